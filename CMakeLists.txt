@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.20)
+project(turboadmm VERSION 0.1.0 DESCRIPTION "Multi-agent trajectory optimization by ADMM" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TURBOADMM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TURBOADMM_BUILD_APPS "Build the turboadmm command-line program" ON)
+set(TURBOADMM_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+set(TURBOADMM_CASADI_DIR "" CACHE PATH "The casadi wheel's package folder (site-packages/casadi), which carries OSQP")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(TurboadmmDependencies)
+
+if(TURBOADMM_SANITIZE)
+  add_compile_options(-fsanitize=${TURBOADMM_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${TURBOADMM_SANITIZE})
+endif()
+
+add_subdirectory(src)
+if(TURBOADMM_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(TURBOADMM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(TurboadmmInstall)

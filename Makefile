@@ -1,0 +1,25 @@
+# The two commands of the README:
+#   make demo   sets up, builds, and solves crossing-14, printing the summary
+#   make test   sets up, builds, and runs every test
+BUILD ?= build
+JOBS ?= 2
+
+.PHONY: setup configure build demo test clean
+
+setup:
+	@scripts/setup.sh
+
+configure: setup
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $$(scripts/deps-prefix.sh) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	$(BUILD)/apps/turboadmm solve --agents 14
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+clean:
+	rm -rf $(BUILD)

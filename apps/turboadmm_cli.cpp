@@ -1,0 +1,103 @@
+// turboadmm: command-line front end.
+//   turboadmm solve [--agents N | --scenario FILE] [--seed S] [--solver NAME] [--json OUT] [--export-qp F.qps]
+//   turboadmm scenario --agents N [--seed S] --out FILE
+//   turboadmm solvers
+// Exit codes: 0 solved, 1 solve failed (status printed), 2 invalid input or usage.
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <iostream>
+
+#include "turboadmm/turboadmm.hpp"
+
+namespace {
+
+using namespace turboadmm;
+
+struct ProblemSource {
+  int agents = 14;
+  std::string scenario_file;
+  std::uint64_t seed = 0;
+
+  void add_to(CLI::App& cmd) {
+    auto* agents_opt = cmd.add_option("--agents,-n", agents, "crossing-N scenario with N agents (default 14)")
+                           ->check(CLI::PositiveNumber);
+    cmd.add_option("--scenario,-s", scenario_file, "scenario JSON file")->excludes(agents_opt);
+    cmd.add_option("--seed", seed, "seed of the crossing scenario's perturbation (default 0)");
+  }
+  Problem load() const { return scenario_file.empty() ? make_crossing(agents, seed) : read_scenario_file(scenario_file); }
+};
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) throw InvalidInputError(path, "cannot open for writing");
+  out << text << '\n';
+}
+
+int run_solve(const ProblemSource& source, const std::string& solver_name, int max_sqp, const std::string& json_out,
+              const std::string& qps_out, bool quiet, bool with_trajectories) {
+  const Problem problem = source.load();
+  SqpSettings settings;
+  settings.max_iterations = max_sqp;
+  SqpSolver solver(make_backend(solver_name), settings);
+  solver.setup(problem);
+  const SqpResult result = solver.solve();
+  if (!quiet) std::cout << result_summary(problem, result);
+  if (!json_out.empty()) write_text(json_out, result_to_json(problem, result, with_trajectories));
+  if (!qps_out.empty()) {
+    // The QP convexified around the returned trajectory (around the reference if none).
+    const Trajectory& point = result.trajectory.empty() ? reference_trajectory(problem) : result.trajectory;
+    write_qps_file(build_centralized_qp(problem, linearize_pairs(problem, point)), qps_out);
+  }
+  return is_solved(result.status) ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"TurboADMM: collision-free trajectories for many agents (version " TURBOADMM_VERSION ")"};
+  app.require_subcommand(1);
+
+  ProblemSource solve_source;
+  std::string solver_name = "osqp", json_out, qps_out;
+  int max_sqp = SqpSettings{}.max_iterations;
+  bool quiet = false, no_trajectories = false;
+  auto* solve = app.add_subcommand("solve", "solve a scenario and print a summary");
+  solve_source.add_to(*solve);
+  solve->add_option("--solver", solver_name, "QP solver of the SQP loop")
+      ->check(CLI::IsMember(backend_names()));
+  solve->add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")->check(CLI::PositiveNumber);
+  solve->add_option("--json", json_out, "write the result (and trajectories) as JSON");
+  solve->add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
+  solve->add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
+  solve->add_flag("--quiet,-q", quiet, "print nothing");
+
+  ProblemSource scenario_source;
+  std::string scenario_out;
+  auto* scenario = app.add_subcommand("scenario", "write a crossing-N scenario as a JSON file");
+  scenario->add_option("--agents,-n", scenario_source.agents, "number of agents")->check(CLI::PositiveNumber);
+  scenario->add_option("--seed", scenario_source.seed, "perturbation seed");
+  scenario->add_option("--out,-o", scenario_out, "output file")->required();
+
+  auto* solvers = app.add_subcommand("solvers", "list the available QP solvers");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*solve) return run_solve(solve_source, solver_name, max_sqp, json_out, qps_out, quiet, !no_trajectories);
+    if (*scenario) {
+      const Problem p = make_crossing(scenario_source.agents, scenario_source.seed);
+      validate(p);
+      write_scenario_file(p, scenario_out,
+                          "crossing-" + std::to_string(scenario_source.agents) + "-seed" + std::to_string(scenario_source.seed));
+      return 0;
+    }
+    if (*solvers) {
+      for (const auto& name : backend_names()) std::cout << name << '\n';
+      return 0;
+    }
+  } catch (const InvalidInputError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+  return 0;
+}

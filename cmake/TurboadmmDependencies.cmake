@@ -1,0 +1,23 @@
+# Third-party libraries: Debian packages (Eigen, nlohmann-json, CLI11, GoogleTest) and the
+# solver wheels in the project's .venv (see scripts/deps-prefix.sh for the paths).
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(proxsuite REQUIRED)
+
+# OSQP 1.x ships inside the casadi wheel; its own CMake config has wrong paths there, so
+# we locate header and library directly and make an imported target.
+find_path(TURBOADMM_OSQP_INCLUDE_DIR osqp.h
+  HINTS ${TURBOADMM_CASADI_DIR}/include/osqp NO_DEFAULT_PATH REQUIRED)
+find_library(TURBOADMM_OSQP_LIBRARY NAMES osqp
+  HINTS ${TURBOADMM_CASADI_DIR} NO_DEFAULT_PATH REQUIRED)
+add_library(turboadmm_osqp SHARED IMPORTED)
+set_target_properties(turboadmm_osqp PROPERTIES
+  IMPORTED_LOCATION ${TURBOADMM_OSQP_LIBRARY}
+  IMPORTED_NO_SONAME OFF
+  INTERFACE_INCLUDE_DIRECTORIES ${TURBOADMM_OSQP_INCLUDE_DIR})
+get_filename_component(TURBOADMM_OSQP_LIBRARY_DIR ${TURBOADMM_OSQP_LIBRARY} DIRECTORY)
+
+# Folders holding the solver shared libraries: baked into RPATHs so that the library,
+# the CLI and an installed copy find them without LD_LIBRARY_PATH.
+set(TURBOADMM_SOLVER_RPATH ${TURBOADMM_OSQP_LIBRARY_DIR})

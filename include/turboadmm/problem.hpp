@@ -1,0 +1,74 @@
+#pragma once
+// The multi-agent problem users bring (DESIGN.md §1).
+//
+//   minimize   Σ_i Σ_t ½‖x_i,t − r_i,t‖²_Q + ½‖u_i,t‖²_R  +  ½‖x_i,T − r_i,T‖²_Q_T
+//   subject to x_i,t+1 = A x_i,t + B u_i,t,  x_i,0 = x0,  boxes on x_i,1..T and u_i,0..T−1,
+//              ‖C_i x_i,t − C_j x_j,t‖ ≥ d_safe for every listed pair, t = 1..T.
+//
+// Positions at t = 0 are fixed by x0; validation rejects starts closer than d_safe.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace turboadmm {
+
+using Matrix = Eigen::MatrixXd;
+using Vector = Eigen::VectorXd;
+
+// One agent: its own dynamics, weights, boxes, start and reference.
+// Heterogeneous agents (different n, m) are allowed; the position dimension
+// (rows of C) must be the same for all agents.
+struct AgentModel {
+  std::string name;
+  Matrix A;          // n × n
+  Matrix B;          // n × m
+  Matrix C;          // d_p × n, position selector
+  Matrix Q;          // n × n, stage state weight (symmetric PSD)
+  Matrix R;          // m × m, input weight (symmetric positive definite)
+  Matrix Q_T;        // n × n, terminal state weight (symmetric PSD)
+  Vector x_min;      // n, lower state box on x_1..x_T (-inf allowed)
+  Vector x_max;      // n, upper state box
+  Vector u_min;      // m, lower input box on u_0..u_{T-1}
+  Vector u_max;      // m
+  Vector x0;         // n, initial state
+  Matrix reference;  // n × (T+1), column t is r_t
+
+  int state_dim() const { return static_cast<int>(A.rows()); }
+  int input_dim() const { return static_cast<int>(B.cols()); }
+  int position_dim() const { return static_cast<int>(C.rows()); }
+};
+
+struct AgentPair {
+  int i = 0;  // i < j
+  int j = 0;
+  friend bool operator==(const AgentPair& a, const AgentPair& b) { return a.i == b.i && a.j == b.j; }
+};
+
+struct Problem {
+  std::vector<AgentModel> agents;
+  int horizon = 0;      // T
+  double d_safe = 0.0;  // minimum separation between the positions of a pair
+  std::vector<AgentPair> pairs;  // collision pairs, each i < j, no duplicates
+
+  int num_agents() const { return static_cast<int>(agents.size()); }
+  int position_dim() const { return agents.empty() ? 0 : agents.front().position_dim(); }
+};
+
+// Every pair (i, j) with 0 ≤ i < j < num_agents, in lexicographic order.
+std::vector<AgentPair> all_pairs(int num_agents);
+
+struct ValidationOptions {
+  double symmetry_tolerance = 1e-9;  // relative, on ‖M − Mᵀ‖∞ / max(1, ‖M‖∞)
+  double psd_tolerance = 1e-10;      // relative, smallest eigenvalue ≥ −tol·max(1, ‖M‖)
+  double pd_tolerance = 1e-12;       // R needs smallest eigenvalue > tol·max(1, ‖R‖)
+};
+
+// Throws InvalidInputError naming the agent and field (e.g. "agents[2].R") on:
+// empty problem, T < 1, d_safe ≤ 0 or not finite, dimension mismatches, NaN/Inf in
+// any matrix or in x0 (bounds may be ±inf, never NaN), non-symmetric or non-PSD Q / Q_T,
+// R not positive definite, lower bound > upper bound,
+// bad pair indices or duplicates, and initial positions of a pair closer than d_safe.
+void validate(const Problem& problem, const ValidationOptions& options = {});
+
+}  // namespace turboadmm

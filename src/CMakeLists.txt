@@ -1,0 +1,34 @@
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/turboadmm/version.hpp)
+
+add_library(turboadmm SHARED
+  problem/status.cpp
+  problem/validate.cpp
+  problem/trajectory.cpp
+  scenario/crossing.cpp
+  scenario/scenario_json.cpp
+  scenario/json_locator.cpp
+  sqp/linearization.cpp
+  sqp/sqp_solver.cpp
+  sqp/report.cpp
+  centralized/centralized_qp.cpp
+  centralized/qps.cpp
+  centralized/kkt.cpp
+  centralized/centralized_backend.cpp
+  centralized/osqp_backend.cpp
+  centralized/proxqp_backend.cpp
+  centralized/backend_factory.cpp
+)
+add_library(turboadmm::turboadmm ALIAS turboadmm)
+target_include_directories(turboadmm
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(turboadmm
+  PUBLIC Eigen3::Eigen
+  PRIVATE turboadmm_osqp proxsuite::proxsuite nlohmann_json::nlohmann_json)
+target_compile_options(turboadmm PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(turboadmm PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  BUILD_RPATH "${TURBOADMM_SOLVER_RPATH}"
+  INSTALL_RPATH "${TURBOADMM_SOLVER_RPATH}")

@@ -1,0 +1,17 @@
+#include "turboadmm/centralized/osqp_backend.hpp"
+#include "turboadmm/centralized/proxqp_backend.hpp"
+#include "turboadmm/errors.hpp"
+
+namespace turboadmm {
+
+std::vector<std::string> backend_names() { return {"osqp", "proxqp"}; }
+
+std::unique_ptr<QpBackend> make_backend(const std::string& name) {
+  if (name == "osqp") return std::make_unique<OsqpBackend>();
+  if (name == "proxqp") return std::make_unique<ProxqpBackend>();
+  std::string known;
+  for (const auto& n : backend_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InvalidInputError("solver", "unknown solver '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace turboadmm

@@ -1,0 +1,165 @@
+// Problem validation: every message names the agent and the field.
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "turboadmm/errors.hpp"
+#include "turboadmm/problem.hpp"
+
+namespace turboadmm {
+
+std::vector<AgentPair> all_pairs(int num_agents) {
+  std::vector<AgentPair> pairs;
+  for (int i = 0; i < num_agents; ++i)
+    for (int j = i + 1; j < num_agents; ++j) pairs.push_back({i, j});
+  return pairs;
+}
+
+namespace {
+
+std::string agent_field(int agent, const char* field) {
+  return "agents[" + std::to_string(agent) + "]." + field;
+}
+
+std::string shape(Eigen::Index rows, Eigen::Index cols) {
+  return std::to_string(rows) + "x" + std::to_string(cols);
+}
+
+void require_shape(const Matrix& m, Eigen::Index rows, Eigen::Index cols, const std::string& field) {
+  if (m.rows() != rows || m.cols() != cols)
+    throw InvalidInputError(field, "expected " + shape(rows, cols) + ", got " + shape(m.rows(), m.cols()));
+}
+
+void require_size(const Vector& v, Eigen::Index size, const std::string& field) {
+  if (v.size() != size)
+    throw InvalidInputError(field, "expected " + std::to_string(size) + " entries, got " +
+                                       std::to_string(v.size()));
+}
+
+void require_finite(const Matrix& m, const std::string& field) {
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      if (!std::isfinite(m(r, c))) {
+        std::ostringstream s;
+        s << "entry (" << r << ", " << c << ") is " << m(r, c) << "; all entries must be finite";
+        throw InvalidInputError(field, s.str());
+      }
+}
+
+double scale_of(const Matrix& m) { return std::max(1.0, m.cwiseAbs().maxCoeff()); }
+
+void require_symmetric(const Matrix& m, const std::string& field, double tolerance) {
+  const double asym = (m - m.transpose()).cwiseAbs().maxCoeff();
+  if (asym > tolerance * scale_of(m))
+    throw InvalidInputError(field, "not symmetric (max |M - M^T| = " + std::to_string(asym) + ")");
+}
+
+double min_eigenvalue(const Matrix& m) {
+  Eigen::SelfAdjointEigenSolver<Matrix> eig(m, Eigen::EigenvaluesOnly);
+  return eig.eigenvalues().minCoeff();
+}
+
+void require_psd(const Matrix& m, const std::string& field, double tolerance) {
+  const double lambda = min_eigenvalue(m);
+  if (lambda < -tolerance * scale_of(m))
+    throw InvalidInputError(field, "not positive semidefinite (smallest eigenvalue " +
+                                       std::to_string(lambda) + ")");
+}
+
+void require_pd(const Matrix& m, const std::string& field, double tolerance) {
+  const double lambda = min_eigenvalue(m);
+  if (!(lambda > tolerance * scale_of(m)))
+    throw InvalidInputError(field, "not positive definite (smallest eigenvalue " +
+                                       std::to_string(lambda) + ")");
+}
+
+void require_box(const Vector& lo, const Vector& hi, int agent, const char* lo_name, const char* hi_name) {
+  for (Eigen::Index k = 0; k < lo.size(); ++k) {
+    if (std::isnan(lo(k))) throw InvalidInputError(agent_field(agent, lo_name), "entry " + std::to_string(k) + " is NaN");
+    if (std::isnan(hi(k))) throw InvalidInputError(agent_field(agent, hi_name), "entry " + std::to_string(k) + " is NaN");
+    if (lo(k) == INFINITY) throw InvalidInputError(agent_field(agent, lo_name), "entry " + std::to_string(k) + " is +inf");
+    if (hi(k) == -INFINITY) throw InvalidInputError(agent_field(agent, hi_name), "entry " + std::to_string(k) + " is -inf");
+    if (lo(k) > hi(k)) {
+      std::ostringstream s;
+      s << "lower bound " << lo(k) << " > upper bound " << hi(k) << " at entry " << k;
+      throw InvalidInputError(agent_field(agent, lo_name), s.str());
+    }
+  }
+}
+
+void validate_agent(const AgentModel& a, int k, int horizon, int position_dim, const ValidationOptions& opt) {
+  const Eigen::Index n = a.A.rows(), m = a.B.cols();
+  if (n < 1) throw InvalidInputError(agent_field(k, "A"), "empty state matrix");
+  if (m < 1) throw InvalidInputError(agent_field(k, "B"), "no inputs (B has 0 columns)");
+  require_shape(a.A, n, n, agent_field(k, "A"));
+  require_shape(a.B, n, m, agent_field(k, "B"));
+  require_shape(a.C, position_dim, n, agent_field(k, "C"));
+  require_shape(a.Q, n, n, agent_field(k, "Q"));
+  require_shape(a.R, m, m, agent_field(k, "R"));
+  require_shape(a.Q_T, n, n, agent_field(k, "Q_T"));
+  require_size(a.x_min, n, agent_field(k, "x_min"));
+  require_size(a.x_max, n, agent_field(k, "x_max"));
+  require_size(a.u_min, m, agent_field(k, "u_min"));
+  require_size(a.u_max, m, agent_field(k, "u_max"));
+  require_size(a.x0, n, agent_field(k, "x0"));
+  require_shape(a.reference, n, horizon + 1, agent_field(k, "reference"));
+
+  const std::pair<const Matrix*, const char*> finite[] = {
+      {&a.A, "A"}, {&a.B, "B"}, {&a.C, "C"}, {&a.Q, "Q"}, {&a.R, "R"}, {&a.Q_T, "Q_T"}, {&a.reference, "reference"}};
+  for (const auto& [mat, name] : finite) require_finite(*mat, agent_field(k, name));
+  require_finite(a.x0, agent_field(k, "x0"));
+
+  require_symmetric(a.Q, agent_field(k, "Q"), opt.symmetry_tolerance);
+  require_symmetric(a.R, agent_field(k, "R"), opt.symmetry_tolerance);
+  require_symmetric(a.Q_T, agent_field(k, "Q_T"), opt.symmetry_tolerance);
+  require_psd(a.Q, agent_field(k, "Q"), opt.psd_tolerance);
+  require_psd(a.Q_T, agent_field(k, "Q_T"), opt.psd_tolerance);
+  require_pd(a.R, agent_field(k, "R"), opt.pd_tolerance);
+  require_box(a.x_min, a.x_max, k, "x_min", "x_max");
+  require_box(a.u_min, a.u_max, k, "u_min", "u_max");
+}
+
+void validate_pairs(const Problem& p) {
+  std::set<std::pair<int, int>> seen;
+  for (std::size_t e = 0; e < p.pairs.size(); ++e) {
+    const auto& pair = p.pairs[e];
+    const std::string field = "pairs[" + std::to_string(e) + "]";
+    if (pair.i < 0 || pair.j >= p.num_agents() || pair.i >= pair.j)
+      throw InvalidInputError(field, "needs 0 <= i < j < " + std::to_string(p.num_agents()) + ", got (" +
+                                         std::to_string(pair.i) + ", " + std::to_string(pair.j) + ")");
+    if (!seen.insert({pair.i, pair.j}).second)
+      throw InvalidInputError(field, "duplicate pair (" + std::to_string(pair.i) + ", " + std::to_string(pair.j) + ")");
+  }
+}
+
+void validate_start_separation(const Problem& p) {
+  for (const auto& pair : p.pairs) {
+    const auto& ai = p.agents[pair.i];
+    const auto& aj = p.agents[pair.j];
+    const double d = (ai.C * ai.x0 - aj.C * aj.x0).norm();
+    if (d < p.d_safe) {
+      std::ostringstream s;
+      s << "infeasible start: agents " << pair.i << " and " << pair.j << " start " << d
+        << " m apart, closer than d_safe = " << p.d_safe;
+      throw InvalidInputError(agent_field(pair.j, "x0"), s.str());
+    }
+  }
+}
+
+}  // namespace
+
+void validate(const Problem& p, const ValidationOptions& options) {
+  if (p.agents.empty()) throw InvalidInputError("agents", "the problem has no agents");
+  if (p.horizon < 1) throw InvalidInputError("horizon", "must be >= 1, got " + std::to_string(p.horizon));
+  if (!std::isfinite(p.d_safe) || p.d_safe <= 0.0)
+    throw InvalidInputError("d_safe", "must be finite and > 0, got " + std::to_string(p.d_safe));
+  const int position_dim = p.position_dim();
+  if (position_dim < 1) throw InvalidInputError(agent_field(0, "C"), "position selector has no rows");
+  for (int k = 0; k < p.num_agents(); ++k) validate_agent(p.agents[k], k, p.horizon, position_dim, options);
+  validate_pairs(p);
+  validate_start_separation(p);
+}
+
+}  // namespace turboadmm

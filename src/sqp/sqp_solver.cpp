@@ -1,0 +1,150 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "turboadmm/errors.hpp"
+#include "turboadmm/sqp.hpp"
+
+namespace turboadmm {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double relative_change(double f, double f_prev) {
+  return std::abs(f - f_prev) / std::max(std::abs(f_prev), std::numeric_limits<double>::min());
+}
+
+// Quality measures of the returned trajectory, computed from the problem, not the solver.
+void measure(const Problem& problem, SqpResult& r) {
+  if (r.trajectory.empty()) return;
+  r.objective = objective(problem, r.trajectory);
+  r.min_separation = min_separation(problem, r.trajectory);
+  r.mean_terminal_error = mean_terminal_error(problem, r.trajectory);
+  r.dynamics_residual = dynamics_residual(problem, r.trajectory);
+  r.bound_violation = bound_violation(problem, r.trajectory);
+}
+
+std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::string& backend) {
+  std::ostringstream s;
+  s << "QP of SQP iteration " << iteration << " not solved by " << backend << ": " << to_string(qp.status)
+    << " (" << qp.solver_status << ")";
+  return s.str();
+}
+
+}  // namespace
+
+void SqpSettings::validate() const {
+  if (max_iterations < 1) throw InvalidInputError("sqp.max_iterations", "must be >= 1");
+  if (!(objective_tolerance > 0.0)) throw InvalidInputError("sqp.objective_tolerance", "must be > 0");
+  if (!(collision_tolerance >= 0.0)) throw InvalidInputError("sqp.collision_tolerance", "must be >= 0");
+  if (!(linearization.tie_break_distance >= 0.0))
+    throw InvalidInputError("sqp.linearization.tie_break_distance", "must be >= 0");
+  if (!(reference_tie_break >= 0.0)) throw InvalidInputError("sqp.reference_tie_break", "must be >= 0");
+}
+
+SqpSolver::SqpSolver(std::unique_ptr<QpBackend> backend, SqpSettings settings)
+    : backend_(std::move(backend)), settings_(std::move(settings)) {
+  if (!backend_) throw InvalidInputError("backend", "no QP backend given");
+}
+
+void SqpSolver::setup(const Problem& problem) {
+  const auto t0 = Clock::now();
+  is_setup_ = false;
+  settings_.validate();
+  validate(problem);
+  problem_ = problem;
+  backend_->setup(problem_);
+  is_setup_ = true;
+  setup_time_s_ = seconds_since(t0);
+}
+
+SqpResult SqpSolver::solve() {
+  if (!is_setup_) {
+    SqpResult r;
+    r.status = Status::InvalidInput;
+    r.message = "solve() called before a successful setup()";
+    return r;
+  }
+  return solve(reference_trajectory(problem_));
+}
+
+SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
+  const auto t0 = Clock::now();
+  SqpResult r;
+  r.backend = backend_->name();
+  if (!is_setup_) {
+    r.status = Status::InvalidInput;
+    r.message = "solve() called before a successful setup()";
+    return r;
+  }
+  Trajectory point = initial_guess;
+  double f_prev = std::numeric_limits<double>::infinity();
+  for (int k = 1; k <= settings_.max_iterations; ++k) {
+    LinearizationOptions lin_options = settings_.linearization;
+    if (k == 1)
+      lin_options.tie_break_distance =
+          std::max(lin_options.tie_break_distance, settings_.reference_tie_break * problem_.d_safe);
+    const Linearization lin = linearize_pairs(problem_, point, lin_options);
+    const auto t_qp = Clock::now();
+    QpSolveResult qp = backend_->solve(lin, point);
+    SqpIterationInfo it;
+    it.iteration = k;
+    it.qp_wall_time_s = seconds_since(t_qp);
+    it.tie_breaks = lin.tie_breaks;
+    it.qp = qp.info;
+    r.qp_time_s += it.qp_wall_time_s;
+    r.iterations = k;
+    if (!is_solved(qp.info.status)) {
+      r.status = qp.info.status;  // the message says it was the QP, not the SQP loop
+      r.message = qp_failure_message(k, qp.info, r.backend);
+      r.trajectory = std::move(qp.trajectory);
+      r.history.push_back(it);
+      break;
+    }
+    it.objective = objective(problem_, qp.trajectory);
+    it.objective_change = relative_change(it.objective, f_prev);
+    it.min_separation = min_separation(problem_, qp.trajectory).distance;
+    r.history.push_back(it);
+    r.trajectory = std::move(qp.trajectory);
+    const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
+    if (it.objective_change < settings_.objective_tolerance && collision_free) {
+      r.status = Status::Solved;
+      r.message = "converged: relative objective change " + std::to_string(it.objective_change) +
+                  " and collision-free";
+      break;
+    }
+    f_prev = it.objective;
+    point = r.trajectory;
+  }
+  if (r.status == Status::Unsolved) {
+    r.status = Status::MaxIterations;
+    r.message = "SQP iteration limit (" + std::to_string(settings_.max_iterations) + ") reached";
+  }
+  measure(problem_, r);
+  r.setup_time_s = setup_time_s_;
+  r.solve_time_s = setup_time_s_ + seconds_since(t0);
+  return r;
+}
+
+SqpResult solve(const Problem& problem, const std::string& backend_name, const SqpSettings& settings) {
+  const auto t0 = Clock::now();
+  try {
+    SqpSolver solver(make_backend(backend_name), settings);
+    solver.setup(problem);
+    SqpResult r = solver.solve();
+    r.solve_time_s = seconds_since(t0);
+    return r;
+  } catch (const InvalidInputError& e) {
+    SqpResult r;
+    r.backend = backend_name;
+    r.status = Status::InvalidInput;
+    r.message = e.what();
+    return r;
+  }
+}
+
+}  // namespace turboadmm
