@@ -35,13 +35,14 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 int run_solve(const ProblemSource& source, const std::string& solver_name, int max_sqp, const std::string& json_out,
-              const std::string& qps_out, bool quiet, bool with_trajectories) {
+              const std::string& qps_out, bool quiet, bool with_trajectories, bool show_history) {
   const Problem problem = source.load();
   SqpSettings settings;
   settings.max_iterations = max_sqp;
   SqpSolver solver(make_backend(solver_name), settings);
   solver.setup(problem);
   const SqpResult result = solver.solve();
+  if (!quiet && show_history) std::cout << history_table(result);
   if (!quiet) std::cout << result_summary(problem, result);
   if (!json_out.empty()) write_text(json_out, result_to_json(problem, result, with_trajectories));
   if (!qps_out.empty()) {
@@ -61,7 +62,7 @@ int main(int argc, char** argv) {
   ProblemSource solve_source;
   std::string solver_name = "osqp", json_out, qps_out;
   int max_sqp = SqpSettings{}.max_iterations;
-  bool quiet = false, no_trajectories = false;
+  bool quiet = false, no_trajectories = false, show_history = false;
   auto* solve = app.add_subcommand("solve", "solve a scenario and print a summary");
   solve_source.add_to(*solve);
   solve->add_option("--solver", solver_name, "QP solver of the SQP loop")
@@ -71,6 +72,7 @@ int main(int argc, char** argv) {
   solve->add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
   solve->add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
   solve->add_flag("--quiet,-q", quiet, "print nothing");
+  solve->add_flag("--history", show_history, "print one line per SQP iteration");
 
   ProblemSource scenario_source;
   std::string scenario_out;
@@ -83,7 +85,8 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*solve) return run_solve(solve_source, solver_name, max_sqp, json_out, qps_out, quiet, !no_trajectories);
+    if (*solve) return run_solve(solve_source, solver_name, max_sqp, json_out, qps_out, quiet, !no_trajectories,
+                                 show_history);
     if (*scenario) {
       const Problem p = make_crossing(scenario_source.agents, scenario_source.seed);
       validate(p);

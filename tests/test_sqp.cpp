@@ -36,6 +36,7 @@ TEST_P(SqpCrossing, BothBackendsSolveCollisionFreeAndAgree) {
     EXPECT_DOUBLE_EQ(r->min_separation.distance, min_separation(p, r->trajectory).distance);
     ASSERT_EQ(r->history.size(), static_cast<std::size_t>(r->iterations));
     EXPECT_LT(r->history.back().objective_change, 1e-4);
+    EXPECT_LE(r->history.back().max_violation, 1e-6);
   }
   EXPECT_NEAR(osqp.objective, proxqp.objective, 1e-4 * std::abs(proxqp.objective));
 }

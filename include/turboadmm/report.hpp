@@ -12,6 +12,9 @@ namespace turboadmm {
 // when `with_trajectories`, every agent's states and inputs (arrays of per-step vectors).
 std::string result_to_json(const Problem& problem, const SqpResult& result, bool with_trajectories = true);
 
+// One line per SQP iteration: objective, change, min separation, violation, QP status and time.
+std::string history_table(const SqpResult& result);
+
 // A few readable lines for a terminal.
 std::string result_summary(const Problem& problem, const SqpResult& result);
 

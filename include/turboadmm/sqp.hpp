@@ -30,6 +30,9 @@ struct SqpIterationInfo {
   double objective = 0.0;          // true objective of the QP solution
   double objective_change = 0.0;   // relative, vs the previous iteration (inf at the first)
   double min_separation = 0.0;
+  // Largest violation of the original problem by the QP solution: collision shortfall
+  // max(0, d_safe − min separation), box excess, or dynamics residual.
+  double max_violation = 0.0;
   int tie_breaks = 0;              // coincident positions resolved by the tie-break
   QpSolveInfo qp;
   double qp_wall_time_s = 0.0;     // backend call, assembly included

@@ -2,18 +2,16 @@
 
 #include <osqp.h>
 
-#include <chrono>
 #include <string>
 
 #include "centralized_backend.hpp"
+#include "common/stopwatch.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 Status map_status(OSQPInt status) {
   switch (status) {
@@ -97,7 +95,7 @@ void OsqpBackend::setup(const Problem& problem) {
 
 QpSolveResult OsqpBackend::solve(const Linearization& linearization, const Trajectory& /*linearization_point*/) {
   if (!impl_->builder) throw InvalidInputError("osqp", "solve() called before setup()");
-  const auto t0 = Clock::now();
+  const detail::Stopwatch t0;
   const SparseQP& qp = impl_->builder->update(linearization);
   const auto stacked = detail::stack_variable_bounds(qp, OSQP_INFTY);
   OsqpCsc A(stacked.A);
@@ -114,7 +112,7 @@ QpSolveResult OsqpBackend::solve(const Linearization& linearization, const Traje
     if (!error) error = osqp_update_data_vec(impl_->solver, nullptr, stacked.lower.data(), stacked.upper.data());
     if (!error && !settings_.warm_start) osqp_cold_start(impl_->solver);
   }
-  result.info.setup_time_s = seconds_since(t0);
+  result.info.setup_time_s = t0.seconds();
   if (error) {
     impl_->release();
     result.info.status = error == OSQP_NONCVX_ERROR ? Status::InvalidInput : Status::NumericalFailure;
@@ -122,9 +120,9 @@ QpSolveResult OsqpBackend::solve(const Linearization& linearization, const Traje
     return result;
   }
 
-  const auto t1 = Clock::now();
+  const detail::Stopwatch t1;
   osqp_solve(impl_->solver);
-  result.info.solve_time_s = seconds_since(t1);
+  result.info.solve_time_s = t1.seconds();
   const OSQPInfo& info = *impl_->solver->info;
   result.info.status = map_status(info.status_val);
   result.info.solver_status = info.status;

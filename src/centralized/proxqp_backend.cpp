@@ -1,10 +1,10 @@
 #include "turboadmm/centralized/proxqp_backend.hpp"
 
-#include <chrono>
 #include <optional>
 #include <proxsuite/proxqp/sparse/sparse.hpp>
 
 #include "centralized_backend.hpp"
+#include "common/stopwatch.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
@@ -12,8 +12,6 @@ namespace turboadmm {
 namespace {
 
 namespace pq = proxsuite::proxqp;
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr double kProxInfinity = 1e20;
 
 Status map_status(pq::QPSolverOutput status) {
@@ -98,7 +96,7 @@ void ProxqpBackend::setup(const Problem& problem) {
 
 QpSolveResult ProxqpBackend::solve(const Linearization& linearization, const Trajectory& /*linearization_point*/) {
   if (!impl_->builder) throw InvalidInputError("proxqp", "solve() called before setup()");
-  const auto t0 = Clock::now();
+  const detail::Stopwatch t0;
   const SparseQP& qp = impl_->builder->update(linearization);
   const auto stacked = detail::stack_variable_bounds(qp, kProxInfinity);
   const SplitRows rows = split_rows(stacked);
@@ -122,11 +120,11 @@ QpSolveResult ProxqpBackend::solve(const Linearization& linearization, const Tra
                                             : pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
     impl_->qp->update(std::nullopt, std::nullopt, std::nullopt, std::nullopt, rows.C_in, rows.l, rows.u);
   }
-  result.info.setup_time_s = seconds_since(t0);
+  result.info.setup_time_s = t0.seconds();
 
-  const auto t1 = Clock::now();
+  const detail::Stopwatch t1;
   impl_->qp->solve();
-  result.info.solve_time_s = seconds_since(t1);
+  result.info.solve_time_s = t1.seconds();
   const auto& info = impl_->qp->results.info;
   result.info.status = map_status(info.status);
   result.info.solver_status = status_text(info.status);

@@ -1,9 +1,9 @@
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
+#include "common/stopwatch.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/sqp.hpp"
 
@@ -11,10 +11,9 @@ namespace turboadmm {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 double relative_change(double f, double f_prev) {
+  if (!std::isfinite(f_prev)) return std::numeric_limits<double>::infinity();  // first iteration
   return std::abs(f - f_prev) / std::max(std::abs(f_prev), std::numeric_limits<double>::min());
 }
 
@@ -52,14 +51,14 @@ SqpSolver::SqpSolver(std::unique_ptr<QpBackend> backend, SqpSettings settings)
 }
 
 void SqpSolver::setup(const Problem& problem) {
-  const auto t0 = Clock::now();
+  const detail::Stopwatch t0;
   is_setup_ = false;
   settings_.validate();
   validate(problem);
   problem_ = problem;
   backend_->setup(problem_);
   is_setup_ = true;
-  setup_time_s_ = seconds_since(t0);
+  setup_time_s_ = t0.seconds();
 }
 
 SqpResult SqpSolver::solve() {
@@ -73,7 +72,7 @@ SqpResult SqpSolver::solve() {
 }
 
 SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
-  const auto t0 = Clock::now();
+  const detail::Stopwatch t0;
   SqpResult r;
   r.backend = backend_->name();
   if (!is_setup_) {
@@ -89,11 +88,11 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
       lin_options.tie_break_distance =
           std::max(lin_options.tie_break_distance, settings_.reference_tie_break * problem_.d_safe);
     const Linearization lin = linearize_pairs(problem_, point, lin_options);
-    const auto t_qp = Clock::now();
+    const detail::Stopwatch t_qp;
     QpSolveResult qp = backend_->solve(lin, point);
     SqpIterationInfo it;
     it.iteration = k;
-    it.qp_wall_time_s = seconds_since(t_qp);
+    it.qp_wall_time_s = t_qp.seconds();
     it.tie_breaks = lin.tie_breaks;
     it.qp = qp.info;
     r.qp_time_s += it.qp_wall_time_s;
@@ -108,6 +107,8 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     it.objective = objective(problem_, qp.trajectory);
     it.objective_change = relative_change(it.objective, f_prev);
     it.min_separation = min_separation(problem_, qp.trajectory).distance;
+    it.max_violation = std::max({0.0, problem_.d_safe - it.min_separation, bound_violation(problem_, qp.trajectory),
+                                 dynamics_residual(problem_, qp.trajectory)});
     r.history.push_back(it);
     r.trajectory = std::move(qp.trajectory);
     const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
@@ -126,17 +127,17 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   }
   measure(problem_, r);
   r.setup_time_s = setup_time_s_;
-  r.solve_time_s = setup_time_s_ + seconds_since(t0);
+  r.solve_time_s = setup_time_s_ + t0.seconds();
   return r;
 }
 
 SqpResult solve(const Problem& problem, const std::string& backend_name, const SqpSettings& settings) {
-  const auto t0 = Clock::now();
+  const detail::Stopwatch t0;
   try {
     SqpSolver solver(make_backend(backend_name), settings);
     solver.setup(problem);
     SqpResult r = solver.solve();
-    r.solve_time_s = seconds_since(t0);
+    r.solve_time_s = t0.seconds();
     return r;
   } catch (const InvalidInputError& e) {
     SqpResult r;

@@ -10,10 +10,13 @@
 namespace turboadmm {
 
 struct ProxqpSettings {
-  double eps_abs = 1e-9;
+  double eps_abs = 1e-8;
   double eps_rel = 0.0;
-  long max_iterations = 1000;  // ProxQP converges in tens of iterations here; it has no early infeasibility exit
-  bool warm_start = true;  // start each SQP iteration from the previous result
+  long max_iterations = 5000;
+  // Start each SQP iteration from the previous result. Off by default: with ProxQP 0.7.3's
+  // WARM_START_WITH_PREVIOUS_RESULT the second QP of crossing-14 ran > 200 s without
+  // converging, while the default equality-constrained guess takes ~40 iterations.
+  bool warm_start = false;
   void validate() const;   // throws InvalidInputError
 };
 
