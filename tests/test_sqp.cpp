@@ -1,5 +1,6 @@
 // SQP on crossing-2/4/6 with both centralized backends, checked against facts that do
 // not come from the solver: collision distances, dynamics, KKT residuals, the other solver.
+#include <cmath>
 #include <sstream>
 
 #include "test_helpers.hpp"
@@ -122,6 +123,26 @@ TEST(SqpStatus, IterationLimitsAreNeverReportedSolved) {
 TEST(SqpStatus, SolveBeforeSetupIsInvalidInput) {
   SqpSolver solver(make_backend("proxqp"));
   EXPECT_EQ(solver.solve().status, Status::InvalidInput);
+}
+
+TEST(SqpStatus, MalformedInitialGuessIsInvalidInput) {
+  const Problem p = make_crossing(3, 0);
+  SqpSolver solver(make_backend("osqp"));
+  solver.setup(p);
+  Trajectory guess = reference_trajectory(p);
+  guess.inputs[1] = Matrix::Zero(2, 3);
+  const SqpResult r = solver.solve(guess);
+  EXPECT_EQ(r.status, Status::InvalidInput);
+  EXPECT_NE(r.message.find("agent 1"), std::string::npos) << r.message;
+  guess = reference_trajectory(p);
+  guess.states[2](0, 4) = std::nan("");
+  EXPECT_EQ(solver.solve(guess).status, Status::InvalidInput);
+  // A valid guess (e.g. a previous solution) is accepted: the MPC warm-start path.
+  const SqpResult first = solver.solve();
+  ASSERT_EQ(first.status, Status::Solved);
+  const SqpResult again = solver.solve(first.trajectory);
+  EXPECT_EQ(again.status, Status::Solved) << again.message;
+  EXPECT_LE(again.iterations, first.iterations);
 }
 
 TEST(QpsExport, CrossingQpRoundTripsExactly) {

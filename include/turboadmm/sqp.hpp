@@ -13,12 +13,13 @@ namespace turboadmm {
 
 struct SqpSettings {
   int max_iterations = 50;
-  double objective_tolerance = 1e-4;   // |f_k − f_k−1| ≤ tol · |f_k−1|
+  double objective_tolerance = 1e-4;   // stop: |f_k − f_k−1| < tol·|f_k−1| and collision-free
   double collision_tolerance = 1e-6;   // collision-free: min separation ≥ d_safe − tol
-  LinearizationOptions linearization;  // used from the second iteration on
+  LinearizationOptions linearization;  // widened at the first iteration, see below
   // The first linearization point (the reference) typically collides: two references a few
   // cm apart give a gap direction that is noise, and with velocity boxes the first QP is
-  // then infeasible. At the first iteration, pairs closer than reference_tie_break·d_safe
+  // then infeasible. At the first iteration, pairs closer than
+  // reference_tie_break·(d_safe − collision_tolerance)
   // take the tie-break normal (perpendicular to their relative reference velocity: a
   // consistent passing side). 0 turns this off.
   double reference_tie_break = 1.0;

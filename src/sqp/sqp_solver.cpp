@@ -34,6 +34,29 @@ std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::
   return s.str();
 }
 
+SqpResult invalid_result(const std::string& backend, const std::string& message) {
+  SqpResult r;
+  r.backend = backend;
+  r.status = Status::InvalidInput;
+  r.message = message;
+  return r;
+}
+
+// Empty when the trajectory has the problem's agents and shapes.
+std::string trajectory_shape_error(const Problem& p, const Trajectory& traj) {
+  if (traj.states.size() != p.agents.size() || traj.inputs.size() != p.agents.size())
+    return "expected " + std::to_string(p.num_agents()) + " agents";
+  for (int i = 0; i < p.num_agents(); ++i) {
+    const auto& a = p.agents[i];
+    if (traj.states[i].rows() != a.state_dim() || traj.states[i].cols() != p.horizon + 1 ||
+        traj.inputs[i].rows() != a.input_dim() || traj.inputs[i].cols() != p.horizon)
+      return "agent " + std::to_string(i) + " has the wrong state or input shape";
+    if (!traj.states[i].allFinite() || !traj.inputs[i].allFinite())
+      return "agent " + std::to_string(i) + " has NaN or Inf entries";
+  }
+  return "";
+}
+
 }  // namespace
 
 void SqpSettings::validate() const {
@@ -62,31 +85,27 @@ void SqpSolver::setup(const Problem& problem) {
 }
 
 SqpResult SqpSolver::solve() {
-  if (!is_setup_) {
-    SqpResult r;
-    r.status = Status::InvalidInput;
-    r.message = "solve() called before a successful setup()";
-    return r;
-  }
+  if (!is_setup_) return invalid_result(backend_->name(), "solve() called before a successful setup()");
   return solve(reference_trajectory(problem_));
 }
 
 SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   const detail::Stopwatch t0;
+  if (!is_setup_) return invalid_result(backend_->name(), "solve() called before a successful setup()");
+  if (const std::string shape_error = trajectory_shape_error(problem_, initial_guess); !shape_error.empty())
+    return invalid_result(backend_->name(), "initial_guess: " + shape_error);
   SqpResult r;
   r.backend = backend_->name();
-  if (!is_setup_) {
-    r.status = Status::InvalidInput;
-    r.message = "solve() called before a successful setup()";
-    return r;
-  }
   Trajectory point = initial_guess;
   double f_prev = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= settings_.max_iterations; ++k) {
     LinearizationOptions lin_options = settings_.linearization;
     if (k == 1)
+      // Only pairs that collide at the starting point: a collision-free guess (e.g. the
+      // previous MPC solution) keeps its own normals.
       lin_options.tie_break_distance =
-          std::max(lin_options.tie_break_distance, settings_.reference_tie_break * problem_.d_safe);
+          std::max(lin_options.tie_break_distance,
+                   settings_.reference_tie_break * (problem_.d_safe - settings_.collision_tolerance));
     const Linearization lin = linearize_pairs(problem_, point, lin_options);
     const detail::Stopwatch t_qp;
     QpSolveResult qp = backend_->solve(lin, point);
@@ -140,11 +159,7 @@ SqpResult solve(const Problem& problem, const std::string& backend_name, const S
     r.solve_time_s = t0.seconds();
     return r;
   } catch (const InvalidInputError& e) {
-    SqpResult r;
-    r.backend = backend_name;
-    r.status = Status::InvalidInput;
-    r.message = e.what();
-    return r;
+    return invalid_result(backend_name, e.what());
   }
 }
 
