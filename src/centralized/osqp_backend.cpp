@@ -12,7 +12,6 @@ namespace turboadmm {
 
 namespace {
 
-
 Status map_status(OSQPInt status) {
   switch (status) {
     case OSQP_SOLVED: return Status::Solved;

@@ -11,7 +11,6 @@ namespace turboadmm {
 
 namespace {
 
-
 double relative_change(double f, double f_prev) {
   if (!std::isfinite(f_prev)) return std::numeric_limits<double>::infinity();  // first iteration
   return std::abs(f - f_prev) / std::max(std::abs(f_prev), std::numeric_limits<double>::min());
@@ -85,8 +84,7 @@ void SqpSolver::setup(const Problem& problem) {
 }
 
 SqpResult SqpSolver::solve() {
-  if (!is_setup_) return invalid_result(backend_->name(), "solve() called before a successful setup()");
-  return solve(reference_trajectory(problem_));
+  return solve(reference_trajectory(problem_));  // solve(guess) rejects a solver that is not set up
 }
 
 SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
