@@ -1,5 +1,5 @@
 // turboadmm: command-line front end.
-//   turboadmm solve [--agents N | --scenario FILE] [--seed S] [--solver NAME] [--json OUT] [--export-qp F.qps]
+//   turboadmm solve [--agents N | --scenario FILE] [--seed S] [--solver NAME] [--threads K] [--json OUT] …
 //   turboadmm scenario --agents N [--seed S] --out FILE
 //   turboadmm solvers
 // Exit codes: 0 solved, 1 solve failed (status printed), 2 invalid input or usage.
@@ -34,12 +34,48 @@ void write_text(const std::string& path, const std::string& text) {
   out << text << '\n';
 }
 
-int run_solve(const ProblemSource& source, const std::string& solver_name, int max_sqp, const std::string& json_out,
-              const std::string& qps_out, bool quiet, bool with_trajectories, bool show_history) {
+struct SolveOptions {
+  std::string solver = "turbo", json_out, qps_out;
+  int max_sqp = SqpSettings{}.max_iterations;
+  bool quiet = false, no_trajectories = false, show_history = false;
+  AdmmSettings admm;
+  std::string projection = "half-space";
+
+  void add_to(CLI::App& cmd) {
+    cmd.add_option("--solver", solver, "QP solver of the SQP loop (default turbo)")->check(CLI::IsMember(backend_names()));
+    cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")->check(CLI::PositiveNumber);
+    cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
+    cmd.add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
+    cmd.add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
+    cmd.add_flag("--quiet,-q", quiet, "print nothing");
+    cmd.add_flag("--history", show_history, "print one line per SQP iteration");
+    auto* g = cmd.add_option_group("ADMM", "settings of the turbo / hotstart / base solvers");
+    g->add_option("--threads", admm.threads, "OpenMP threads over agents and pairs (default 1)")
+        ->check(CLI::PositiveNumber);
+    g->add_option("--rho", admm.rho, "ADMM penalty (½-scaled cost; default 12.5 = the paper's 25)");
+    g->add_option("--over-relaxation", admm.over_relaxation, "over-relaxation α in (0, 2) (default 1)");
+    g->add_option("--admm-eps", admm.eps_abs, "absolute residual tolerance (default 1e-4)");
+    g->add_option("--admm-max-iterations", admm.max_iterations, "ADMM iterations per QP");
+    g->add_option("--projection", projection, "pair set: half-space (default) or exact (non-convex)")
+        ->check(CLI::IsMember({"half-space", "exact"}));
+  }
+
+  std::unique_ptr<QpBackend> make_solver_backend() const {
+    if (solver != "turbo" && solver != "hotstart" && solver != "base") return make_backend(solver);
+    AdmmSettings s = admm;
+    s.variant = admm_variant_from_string(solver);
+    s.projection = projection == "exact" ? PairProjection::Exact : PairProjection::HalfSpace;
+    return std::make_unique<AdmmBackend>(s);
+  }
+};
+
+int run_solve(const ProblemSource& source, const SolveOptions& o) {
+  const std::string &json_out = o.json_out, &qps_out = o.qps_out;
+  const bool quiet = o.quiet, with_trajectories = !o.no_trajectories, show_history = o.show_history;
   const Problem problem = source.load();
   SqpSettings settings;
-  settings.max_iterations = max_sqp;
-  SqpSolver solver(make_backend(solver_name), settings);
+  settings.max_iterations = o.max_sqp;
+  SqpSolver solver(o.make_solver_backend(), settings);
   solver.setup(problem);
   const SqpResult result = solver.solve();
   if (!quiet && show_history) std::cout << history_table(result);
@@ -60,19 +96,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   ProblemSource solve_source;
-  std::string solver_name = "osqp", json_out, qps_out;
-  int max_sqp = SqpSettings{}.max_iterations;
-  bool quiet = false, no_trajectories = false, show_history = false;
+  SolveOptions solve_options;
   auto* solve = app.add_subcommand("solve", "solve a scenario and print a summary");
   solve_source.add_to(*solve);
-  solve->add_option("--solver", solver_name, "QP solver of the SQP loop")
-      ->check(CLI::IsMember(backend_names()));
-  solve->add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")->check(CLI::PositiveNumber);
-  solve->add_option("--json", json_out, "write the result (and trajectories) as JSON");
-  solve->add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
-  solve->add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
-  solve->add_flag("--quiet,-q", quiet, "print nothing");
-  solve->add_flag("--history", show_history, "print one line per SQP iteration");
+  solve_options.add_to(*solve);
 
   ProblemSource scenario_source;
   std::string scenario_out;
@@ -85,8 +112,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*solve) return run_solve(solve_source, solver_name, max_sqp, json_out, qps_out, quiet, !no_trajectories,
-                                 show_history);
+    if (*solve) return run_solve(solve_source, solve_options);
     if (*scenario) {
       const Problem p = make_crossing(scenario_source.agents, scenario_source.seed);
       validate(p);

@@ -21,3 +21,15 @@ get_filename_component(TURBOADMM_OSQP_LIBRARY_DIR ${TURBOADMM_OSQP_LIBRARY} DIRE
 # Folders holding the solver shared libraries: baked into RPATHs so that the library,
 # the CLI and an installed copy find them without LD_LIBRARY_PATH.
 set(TURBOADMM_SOLVER_RPATH ${TURBOADMM_OSQP_LIBRARY_DIR})
+
+# qpOASES 3.2 from the cmeel-qpoases wheel: its config sets variables, no target.
+find_package(qpOASES 3.2 REQUIRED)
+add_library(turboadmm_qpoases SHARED IMPORTED)
+set_target_properties(turboadmm_qpoases PROPERTIES
+  IMPORTED_LOCATION ${qpOASES_LIBRARY}
+  INTERFACE_INCLUDE_DIRECTORIES ${qpOASES_INCLUDE_DIR})
+get_filename_component(TURBOADMM_QPOASES_LIBRARY_DIR ${qpOASES_LIBRARY} DIRECTORY)
+list(APPEND TURBOADMM_SOLVER_RPATH ${TURBOADMM_QPOASES_LIBRARY_DIR})
+
+# OpenMP over agents and pairs (GCC's libgomp, or LLVM's libomp under clang).
+find_package(OpenMP REQUIRED COMPONENTS CXX)

@@ -16,7 +16,12 @@ add_library(turboadmm SHARED
   centralized/centralized_backend.cpp
   centralized/osqp_backend.cpp
   centralized/proxqp_backend.cpp
-  centralized/backend_factory.cpp
+  admm/riccati.cpp
+  admm/agent_qp.cpp
+  admm/consensus.cpp
+  admm/admm_settings.cpp
+  admm/admm_backend.cpp
+  sqp/backend_factory.cpp
 )
 add_library(turboadmm::turboadmm ALIAS turboadmm)
 target_include_directories(turboadmm
@@ -26,7 +31,7 @@ target_include_directories(turboadmm
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(turboadmm
   PUBLIC Eigen3::Eigen
-  PRIVATE turboadmm_osqp proxsuite::proxsuite nlohmann_json::nlohmann_json)
+  PRIVATE turboadmm_osqp turboadmm_qpoases OpenMP::OpenMP_CXX proxsuite::proxsuite nlohmann_json::nlohmann_json)
 target_compile_options(turboadmm PRIVATE -Wall -Wextra -Wpedantic)
 set_target_properties(turboadmm PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}

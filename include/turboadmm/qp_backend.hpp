@@ -1,6 +1,6 @@
 #pragma once
 // The interface between the SQP loop and whatever solves its convexified QP:
-// centralized solvers (OSQP, ProxQP, …) and, later, the ADMM decomposition.
+// centralized solvers (OSQP, ProxQP, …) and the ADMM decomposition (admm/admm_backend.hpp).
 // A backend is set up once per problem and keeps its state (factorizations,
 // warm starts) across the SQP iterations that call solve().
 
@@ -22,6 +22,8 @@ struct QpSolveInfo {
   double primal_residual = 0.0;  // as reported by the solver
   double dual_residual = 0.0;
   double objective = 0.0;        // of the convex QP, constants included
+  long inner_iterations = 0;     // ADMM backends: qpOASES working-set iterations, all agents
+  int hotstart_fallbacks = 0;    // ADMM backends: failed hotstarts redone by a fresh init()
 };
 
 struct QpSolveResult {
@@ -43,7 +45,7 @@ class QpBackend {
                               const Trajectory& linearization_point) = 0;
 };
 
-// Names accepted by make_backend, e.g. {"osqp", "proxqp"}.
+// Names accepted by make_backend: {"turbo", "hotstart", "base", "osqp", "proxqp"}.
 std::vector<std::string> backend_names();
 
 // A backend with its default settings; throws InvalidInputError for unknown names.

@@ -8,6 +8,8 @@
 #include "turboadmm/kkt.hpp"
 #include "turboadmm/linearization.hpp"
 #include "turboadmm/problem.hpp"
+#include "turboadmm/admm/admm_backend.hpp"
+#include "turboadmm/admm/riccati.hpp"
 #include "turboadmm/qp_backend.hpp"
 #include "turboadmm/qps.hpp"
 #include "turboadmm/report.hpp"

@@ -33,6 +33,10 @@ json iteration_json(const SqpIterationInfo& it) {
           {"qp_status", to_string(it.qp.status)},
           {"qp_solver_status", it.qp.solver_status},
           {"qp_iterations", it.qp.iterations},
+          {"qp_inner_iterations", it.qp.inner_iterations},
+          {"qp_hotstart_fallbacks", it.qp.hotstart_fallbacks},
+          {"qp_primal_residual", it.qp.primal_residual},
+          {"qp_dual_residual", it.qp.dual_residual},
           {"qp_wall_time_s", it.qp_wall_time_s},
           {"qp_setup_time_s", it.qp.setup_time_s},
           {"qp_solve_time_s", it.qp.solve_time_s}};
@@ -75,13 +79,13 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
 std::string history_table(const SqpResult& r) {
   std::ostringstream s;
   char line[256];
-  std::snprintf(line, sizeof line, "%4s %14s %10s %10s %9s %7s %9s  %s\n", "iter", "objective", "rel.change",
-                "min sep", "violation", "qp it", "qp ms", "qp status");
+  std::snprintf(line, sizeof line, "%4s %14s %10s %10s %9s %7s %8s %9s  %s\n", "iter", "objective", "rel.change",
+                "min sep", "violation", "qp it", "inner it", "qp ms", "qp status");
   s << line;
   for (const auto& it : r.history) {
-    std::snprintf(line, sizeof line, "%4d %14.8g %10.3e %10.6f %9.2e %7ld %9.2f  %s\n", it.iteration, it.objective,
-                  it.objective_change, it.min_separation, it.max_violation, it.qp.iterations,
-                  1e3 * it.qp_wall_time_s, it.qp.solver_status.c_str());
+    std::snprintf(line, sizeof line, "%4d %14.8g %10.3e %10.6f %9.2e %7ld %8ld %9.2f  %s\n", it.iteration,
+                  it.objective, it.objective_change, it.min_separation, it.max_violation, it.qp.iterations,
+                  it.qp.inner_iterations, 1e3 * it.qp_wall_time_s, it.qp.solver_status.c_str());
     s << line;
   }
   return s.str();
@@ -98,6 +102,12 @@ std::string result_summary(const Problem& problem, const SqpResult& r) {
                 "objective:        %.8g\n",
                 r.iterations, 1e3 * r.solve_time_s, 1e3 * r.setup_time_s, 1e3 * r.qp_time_s, r.objective);
   s << line;
+  long qp_iterations = 0, inner_iterations = 0;
+  for (const auto& it : r.history) qp_iterations += it.qp.iterations, inner_iterations += it.qp.inner_iterations;
+  std::snprintf(line, sizeof line, "QP iterations:    %ld (all SQP iterations)", qp_iterations);
+  s << line;
+  if (inner_iterations > 0) s << ", qpOASES working-set iterations " << inner_iterations;
+  s << "\n";
   if (!r.trajectory.empty()) {
     const bool collision_free = r.min_separation.distance >= problem.d_safe - 1e-6;
     std::snprintf(line, sizeof line,

@@ -1,14 +1,20 @@
+#include "turboadmm/admm/admm_backend.hpp"
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/centralized/proxqp_backend.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
 
-std::vector<std::string> backend_names() { return {"osqp", "proxqp"}; }
+std::vector<std::string> backend_names() { return {"turbo", "hotstart", "base", "osqp", "proxqp"}; }
 
 std::unique_ptr<QpBackend> make_backend(const std::string& name) {
   if (name == "osqp") return std::make_unique<OsqpBackend>();
   if (name == "proxqp") return std::make_unique<ProxqpBackend>();
+  if (name == "turbo" || name == "hotstart" || name == "base") {
+    AdmmSettings s;
+    s.variant = admm_variant_from_string(name);
+    return std::make_unique<AdmmBackend>(s);
+  }
   std::string known;
   for (const auto& n : backend_names()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidInputError("solver", "unknown solver '" + name + "' (known: " + known + ")");
