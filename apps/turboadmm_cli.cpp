@@ -52,8 +52,8 @@ struct SolveOptions {
     auto* g = cmd.add_option_group("ADMM", "settings of the turbo / hotstart / base solvers");
     g->add_option("--threads", admm.threads, "OpenMP threads over agents and pairs (default 1)")
         ->check(CLI::PositiveNumber);
-    g->add_option("--rho", admm.rho, "ADMM penalty (½-scaled cost; default 12.5 = the paper's 25)");
-    g->add_option("--over-relaxation", admm.over_relaxation, "over-relaxation α in (0, 2) (default 1)");
+    g->add_option("--rho", admm.rho, "ADMM penalty, ½-scaled cost (default 5; the paper's 25 is 12.5 here)");
+    g->add_option("--over-relaxation", admm.over_relaxation, "over-relaxation α in (0, 2) (default 1.6)");
     g->add_option("--admm-eps", admm.eps_abs, "absolute residual tolerance (default 1e-4)");
     g->add_option("--admm-max-iterations", admm.max_iterations, "ADMM iterations per QP");
     g->add_option("--projection", projection, "pair set: half-space (default) or exact (non-convex)")

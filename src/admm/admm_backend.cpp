@@ -29,7 +29,21 @@ struct AgentData {
   Matrix positions;         // C x_t, d_p × T (t = 1..T)
   std::vector<Incidence> incidences;
   AgentQpOutcome outcome;
+  bool by_riccati = false;  // the last update took the LQR solution
 };
+
+// Whether the LQR solution satisfies the agent's boxes (then it is the QP's optimum).
+bool within_boxes(const AgentModel& a, const RiccatiSolution& s) {
+  constexpr double tol = 1e-9;
+  const auto T = s.inputs.cols();
+  for (Eigen::Index t = 0; t < T; ++t) {
+    if (((s.inputs.col(t) - a.u_max).array() > tol).any() || ((a.u_min - s.inputs.col(t)).array() > tol).any())
+      return false;
+    if (((s.states.col(t + 1) - a.x_max).array() > tol).any() || ((a.x_min - s.states.col(t + 1)).array() > tol).any())
+      return false;
+  }
+  return true;
+}
 
 // H_t = Q_t + ρ·deg·CᵀC for t = 1..T (Q_T at t = T).
 std::vector<Matrix> state_hessians(const AgentModel& a, int T, double rho, int degree) {
@@ -75,7 +89,7 @@ struct AdmmBackend::Workspace {
     }
   }
 
-  double pair_distance() const { return problem->d_safe + settings.collision_margin; }
+  double pair_distance() const { return problem->d_safe + settings.margin(problem->position_dim()); }
 
   // g for agent i: h_t = −Q_t r_t + ρ Cᵀ Σ_e (y_e,t − w_e,t) on x_t, zero on the inputs.
   void build_gradient(int i) {
@@ -101,11 +115,23 @@ struct AdmmBackend::Workspace {
   void update_agent(int i, bool first_of_fresh_solve) {
     build_gradient(i);
     AgentData& d = agents[i];
+    const AgentModel& a = problem->agents[i];
     const AdmmVariant v = settings.variant;
+    d.by_riccati = false;
+    if (v == AdmmVariant::Turbo && (first_of_fresh_solve || settings.riccati_shortcut || !d.qp.is_initialized())) {
+      riccati[i].solve(a.x0, d.h, d.lqr);
+      if (settings.riccati_shortcut && within_boxes(a, d.lqr)) {
+        d.by_riccati = true;
+        d.outcome = AgentQpOutcome{Status::Solved, 0, false, 0};
+        d.states = d.lqr.states;
+        d.inputs = d.lqr.inputs;
+        d.positions.noalias() = a.C * d.states.rightCols(problem->horizon);
+        return;
+      }
+    }
     if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
       d.outcome = d.qp.solve_cold(d.g);
-    } else if (first_of_fresh_solve && v == AdmmVariant::Turbo) {
-      riccati[i].solve(problem->agents[i].x0, d.h, d.lqr);
+    } else if (v == AdmmVariant::Turbo && (first_of_fresh_solve || !d.qp.is_initialized())) {
       d.outcome = d.qp.solve_warm(d.g, d.lqr);
     } else {
       d.outcome = d.qp.solve_hot(d.g);
@@ -221,6 +247,7 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
         const AgentQpOutcome& o = w.agents[i].outcome;
         qp_iterations += o.iterations;
         info_.hotstart_fallbacks += o.fell_back ? 1 : 0;
+        info_.riccati_solutions += w.agents[i].by_riccati ? 1 : 0;
         if (o.status != Status::Solved && failed_agent < 0) failed_agent = i;
       }
       info_.qp_iterations += qp_iterations;

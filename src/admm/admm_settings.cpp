@@ -30,10 +30,15 @@ void AdmmSettings::validate() const {
   if (max_iterations < 1) throw InvalidInputError("admm.max_iterations", "must be >= 1");
   if (!(time_limit_s > 0.0)) throw InvalidInputError("admm.time_limit_s", "must be > 0");
   if (threads < 1) throw InvalidInputError("admm.threads", "must be >= 1");
-  if (!(collision_margin >= 0.0) || !std::isfinite(collision_margin))
-    throw InvalidInputError("admm.collision_margin", "must be finite and >= 0");
+  if (std::isnan(collision_margin) || std::isinf(collision_margin))
+    throw InvalidInputError("admm.collision_margin", "must be finite (negative: automatic)");
   if (qp.init_max_iterations < 1) throw InvalidInputError("admm.qp.init_max_iterations", "must be >= 1");
   if (qp.hotstart_max_iterations < 0) throw InvalidInputError("admm.qp.hotstart_max_iterations", "must be >= 0");
+}
+
+double AdmmSettings::margin(int position_dim) const {
+  if (collision_margin >= 0.0) return collision_margin;
+  return 2.0 * std::sqrt(static_cast<double>(position_dim)) * eps_abs;
 }
 
 }  // namespace turboadmm

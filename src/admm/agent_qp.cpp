@@ -1,5 +1,6 @@
 #include "turboadmm/admm/agent_qp.hpp"
 
+#include <Eigen/SparseCore>
 #include <cmath>
 #include <qpOASES.hpp>
 
@@ -10,6 +11,7 @@ namespace turboadmm {
 namespace {
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using CscMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 // qpOASES reads |bound| ≥ INFTY as "no bound".
 double to_qpoases_bound(double b) {
@@ -35,13 +37,24 @@ qpOASES::Options quiet_options() {
 
 }  // namespace
 
+const char* to_string(AgentQpForm form) { return form == AgentQpForm::Sparse ? "sparse" : "condensed"; }
+
 struct AgentQp::Impl {
-  int n, m, T, nV, nC;
+  int n, m, T, nz;  // nz = (n+m)T: variables of the sparse form (z order)
+  int nV, nC;        // what qpOASES sees
   AgentQpOptions options;
-  // qpOASES keeps pointers to H and E (shallow copies): they live here, never reallocated.
-  RowMajorMatrix H, E;
-  Vector lb, ub, e, g;
-  Vector z;  // last primal solution
+  // qpOASES keeps pointers to the matrices (shallow copies): they live here, never reallocated.
+  CscMatrix H, E;  // sparse form: H block diagonal, E block bidiagonal
+  RowMajorMatrix Hc, Gamma;  // condensed form: Hessian on u, and x = φ + Γ u (nT × mT)
+  CscMatrix Gamma_sparse;    // Γ for qpOASES: block lower triangular, zeros of B kept out
+  std::unique_ptr<qpOASES::SymmetricMatrix> H_qp;
+  std::unique_ptr<qpOASES::Matrix> E_qp;
+  Vector lb, ub, lbA, ubA;  // qpOASES bounds and row bounds
+  Vector phi;               // condensed: free response [A x0; A² x0; …]
+  Vector Hphi;              // condensed: H̄ φ, the constant part of the state gradient
+  Vector g, gx;             // qpOASES gradient; condensed: scratch for the state gradient
+  Vector w;                 // qpOASES solution
+  Vector z;                 // last solution in z order
   Vector x0;
   qpOASES::QProblem qp;
   qpOASES::Bounds guessed_bounds;
@@ -49,50 +62,137 @@ struct AgentQp::Impl {
   Vector warm_primal, warm_dual;
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
-      : n(a.state_dim()), m(a.input_dim()), T(horizon), nV(horizon * (n + m)), nC(horizon * n), options(o),
+      : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
+        nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o), x0(a.x0),
         qp(nV, nC), guessed_bounds(nV), guessed_rows(nC) {
     if (static_cast<int>(state_hessians.size()) != T)
       throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
-    build(a, state_hessians);
-    x0 = a.x0;
+    if (o.form == AgentQpForm::Sparse)
+      build_sparse(a, state_hessians);
+    else
+      build_condensed(a, state_hessians);
     qp.setOptions(quiet_options());  // sets qpOASES's global print level: call outside parallel regions
     guessed_bounds.setupAllFree();
-    guessed_rows.setupAllLower();  // the dynamics equalities: active
+    if (o.form == AgentQpForm::Sparse)
+      guessed_rows.setupAllLower();  // the dynamics equalities: active
+    else
+      guessed_rows.setupAllInactive();
     warm_primal.setZero(nV);
     warm_dual.setZero(nV + nC);
-    z.setZero(nV);
+    g.setZero(nV);
+    w.setZero(nV);
+    z.setZero(nz);
   }
 
-  int u_index(int t) const { return t * (n + m); }      // u_t, t = 0..T−1
-  int x_index(int t) const { return (t - 1) * (n + m) + m; }  // x_t, t = 1..T
+  int u_index(int t) const { return t * (n + m); }            // u_t in z, t = 0..T−1
+  int x_index(int t) const { return (t - 1) * (n + m) + m; }  // x_t in z, t = 1..T
 
-  void build(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
-    H.setZero(nV, nV);
-    E.setZero(nC, nV);
-    lb.resize(nV);
-    ub.resize(nV);
-    e.setZero(nC);
-    g.setZero(nV);
+  void box_bounds(const AgentModel& a, Vector& lo, Vector& hi, bool inputs) const {
+    const int d = inputs ? m : n;
+    lo.resize(T * d);
+    hi.resize(T * d);
+    for (int t = 0; t < T; ++t)
+      for (int k = 0; k < d; ++k) {
+        lo[t * d + k] = to_qpoases_bound(inputs ? a.u_min[k] : a.x_min[k]);
+        hi[t * d + k] = to_qpoases_bound(inputs ? a.u_max[k] : a.x_max[k]);
+      }
+  }
+
+  void build_sparse(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
+    RowMajorMatrix Hd = RowMajorMatrix::Zero(nz, nz), Ed = RowMajorMatrix::Zero(nC, nz);
+    Vector ulo, uhi, xlo, xhi;
+    box_bounds(a, ulo, uhi, true);
+    box_bounds(a, xlo, xhi, false);
+    lb.resize(nz);
+    ub.resize(nz);
+    lbA.setZero(nC);
     for (int t = 0; t < T; ++t) {
       const int iu = u_index(t), ix = x_index(t + 1);
-      H.block(iu, iu, m, m) = a.R;
-      H.block(ix, ix, n, n) = state_hessians[t];
-      for (int k = 0; k < m; ++k) {
-        lb[iu + k] = to_qpoases_bound(a.u_min[k]);
-        ub[iu + k] = to_qpoases_bound(a.u_max[k]);
-      }
-      for (int k = 0; k < n; ++k) {
-        lb[ix + k] = to_qpoases_bound(a.x_min[k]);
-        ub[ix + k] = to_qpoases_bound(a.x_max[k]);
-      }
+      Hd.block(iu, iu, m, m) = a.R;
+      Hd.block(ix, ix, n, n) = state_hessians[t];
+      lb.segment(iu, m) = ulo.segment(t * m, m);
+      ub.segment(iu, m) = uhi.segment(t * m, m);
+      lb.segment(ix, n) = xlo.segment(t * n, n);
+      ub.segment(ix, n) = xhi.segment(t * n, n);
       // Row block t: x_t+1 − A x_t − B u_t = (A x0 at t = 0, else 0).
       const int row = t * n;
-      E.block(row, ix, n, n).setIdentity();
-      E.block(row, iu, n, m) = -a.B;
+      Ed.block(row, ix, n, n).setIdentity();
+      Ed.block(row, iu, n, m) = -a.B;
       if (t == 0)
-        e.segment(row, n) = a.A * a.x0;
+        lbA.segment(row, n) = a.A * a.x0;
       else
-        E.block(row, x_index(t), n, n) = -a.A;
+        Ed.block(row, x_index(t), n, n) = -a.A;
+    }
+    ubA = lbA;
+    H = Hd.sparseView();
+    E = Ed.sparseView();
+    H.makeCompressed();
+    E.makeCompressed();
+    auto Hs = std::make_unique<qpOASES::SymSparseMat>(nz, nz, H.innerIndexPtr(), H.outerIndexPtr(), H.valuePtr());
+    Hs->createDiagInfo();
+    H_qp = std::move(Hs);
+    E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nz, E.innerIndexPtr(), E.outerIndexPtr(), E.valuePtr());
+  }
+
+  void build_condensed(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
+    // x_t = A^t x0 + Σ_{s<t} A^{t−1−s} B u_s.
+    Gamma.setZero(T * n, T * m);
+    phi.resize(T * n);
+    Matrix Ak_B = a.B;  // A^k B
+    Vector Ak_x0 = a.A * a.x0;
+    for (int k = 0; k < T; ++k) {
+      phi.segment(k * n, n) = Ak_x0;
+      for (int s = 0; s + k < T; ++s) Gamma.block((s + k) * n, s * m, n, m) = Ak_B;  // x_{s+k+1} ← u_s
+      Ak_B = a.A * Ak_B;
+      Ak_x0 = a.A * Ak_x0;
+    }
+    Matrix Hbar = Matrix::Zero(T * n, T * n), Rbar = Matrix::Zero(T * m, T * m);
+    for (int t = 0; t < T; ++t) {
+      Hbar.block(t * n, t * n, n, n) = state_hessians[t];
+      Rbar.block(t * m, t * m, m, m) = a.R;
+    }
+    Hc = Rbar + Gamma.transpose() * Hbar * Gamma;
+    Hc = 0.5 * (Hc + Hc.transpose()).eval();
+    Hphi = Hbar * phi;
+    box_bounds(a, lb, ub, true);
+    box_bounds(a, lbA, ubA, false);
+    for (int r = 0; r < T * n; ++r) {  // the state boxes on Γu, shifted by φ (infinite stays infinite)
+      if (lbA[r] > -qpOASES::INFTY) lbA[r] -= phi[r];
+      if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
+    }
+    gx.setZero(T * n);
+    H_qp = std::make_unique<qpOASES::SymDenseMat>(nV, nV, nV, Hc.data());
+    Gamma_sparse = Gamma.sparseView();
+    Gamma_sparse.makeCompressed();
+    E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Gamma_sparse.innerIndexPtr(), Gamma_sparse.outerIndexPtr(),
+                                                   Gamma_sparse.valuePtr());
+  }
+
+  // qpOASES's gradient from a gradient in z order.
+  void set_gradient(const Vector& g_z) {
+    if (options.form == AgentQpForm::Sparse) {
+      g = g_z;
+      return;
+    }
+    for (int t = 0; t < T; ++t) {
+      g.segment(t * m, m) = g_z.segment(u_index(t), m);
+      gx.segment(t * n, n) = g_z.segment(x_index(t + 1), n);
+    }
+    gx += Hphi;
+    g.noalias() += Gamma.transpose() * gx;  // g_u + Γᵀ(g_x + H̄φ)
+  }
+
+  void store_solution() {
+    qp.getPrimalSolution(w.data());
+    if (options.form == AgentQpForm::Sparse) {
+      z = w;
+      return;
+    }
+    gx.noalias() = Gamma * w;  // reuse as the states' scratch
+    gx += phi;
+    for (int t = 0; t < T; ++t) {
+      z.segment(u_index(t), m) = w.segment(t * m, m);
+      z.segment(x_index(t + 1), n) = gx.segment(t * n, n);
     }
   }
 
@@ -101,31 +201,52 @@ struct AgentQp::Impl {
     out.qpoases_code = static_cast<int>(rv);
     out.iterations = iterations;
     out.status = to_status(rv, qp);
-    if (out.status == Status::Solved) qp.getPrimalSolution(z.data());
+    if (out.status == Status::Solved) store_solution();
     return out;
   }
 
-  AgentQpOutcome init(const Vector& g_new, const double* x_guess, const double* y_guess) {
-    g = g_new;
+  AgentQpOutcome init(const Vector& g_z, const double* x_guess, const double* y_guess) {
+    set_gradient(g_z);
+    return init_prepared(x_guess, y_guess);
+  }
+
+  AgentQpOutcome init_prepared(const double* x_guess, const double* y_guess) {
     qpOASES::int_t nwsr = options.init_max_iterations;  // in/out: reset before every call
     const bool guessed = x_guess != nullptr;
     const qpOASES::returnValue rv =
-        qp.init(H.data(), g.data(), E.data(), lb.data(), ub.data(), e.data(), e.data(), nwsr, nullptr, x_guess,
-                y_guess, guessed ? &guessed_bounds : nullptr, guessed ? &guessed_rows : nullptr);
+        qp.init(H_qp.get(), g.data(), E_qp.get(), lb.data(), ub.data(), lbA.data(), ubA.data(), nwsr, nullptr,
+                x_guess, y_guess, guessed ? &guessed_bounds : nullptr, guessed ? &guessed_rows : nullptr);
     return finish(rv, static_cast<int>(nwsr));
   }
 
-  AgentQpOutcome hotstart(const Vector& g_new) {
-    g = g_new;
+  AgentQpOutcome hotstart(const Vector& g_z) {
+    set_gradient(g_z);
     qpOASES::int_t nwsr = options.hotstart_max_iterations;
-    const qpOASES::returnValue rv = qp.hotstart(g.data(), lb.data(), ub.data(), e.data(), e.data(), nwsr, nullptr);
+    const qpOASES::returnValue rv =
+        qp.hotstart(g.data(), lb.data(), ub.data(), lbA.data(), ubA.data(), nwsr, nullptr);
     AgentQpOutcome out = finish(rv, static_cast<int>(nwsr));
     if (out.status == Status::Solved) return out;
     // A failed hotstart leaves qpOASES mid-homotopy: start afresh, and say so.
-    AgentQpOutcome fresh = init(g_new, nullptr, nullptr);
+    AgentQpOutcome fresh = init_prepared(nullptr, nullptr);
     fresh.iterations += out.iterations;
     fresh.fell_back = true;
     return fresh;
+  }
+
+  AgentQpOutcome warm(const Vector& g_z, const RiccatiSolution& guess) {
+    if (guess.inputs.cols() != T || guess.states.cols() != T + 1 || guess.costates.cols() != T)
+      throw InvalidInputError("agent_qp.guess", "Riccati solution has the wrong horizon");
+    warm_dual.setZero();
+    for (int t = 0; t < T; ++t) {
+      if (options.form == AgentQpForm::Condensed) {
+        warm_primal.segment(t * m, m) = guess.inputs.col(t);
+        continue;
+      }
+      warm_primal.segment(u_index(t), m) = guess.inputs.col(t);
+      warm_primal.segment(x_index(t + 1), n) = guess.states.col(t + 1);
+      warm_dual.segment(nV + t * n, n) = guess.costates.col(t);  // row block t holds x_t+1
+    }
+    return init(g_z, warm_primal.data(), warm_dual.data());
   }
 };
 
@@ -136,7 +257,7 @@ AgentQp::~AgentQp() = default;
 AgentQp::AgentQp(AgentQp&&) noexcept = default;
 AgentQp& AgentQp::operator=(AgentQp&&) noexcept = default;
 
-int AgentQp::num_variables() const { return impl_->nV; }
+int AgentQp::num_variables() const { return impl_->nz; }
 int AgentQp::num_constraints() const { return impl_->nC; }
 bool AgentQp::is_initialized() const { return impl_->qp.isInitialised() == qpOASES::BT_TRUE; }
 
@@ -147,18 +268,7 @@ AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
   return impl_->hotstart(g);
 }
 
-AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) {
-  Impl& d = *impl_;
-  if (guess.inputs.cols() != d.T || guess.states.cols() != d.T + 1 || guess.costates.cols() != d.T)
-    throw InvalidInputError("agent_qp.guess", "Riccati solution has the wrong horizon");
-  for (int t = 0; t < d.T; ++t) {
-    d.warm_primal.segment(d.u_index(t), d.m) = guess.inputs.col(t);
-    d.warm_primal.segment(d.x_index(t + 1), d.n) = guess.states.col(t + 1);
-    d.warm_dual.segment(d.nV + t * d.n, d.n) = guess.costates.col(t);  // row block t holds x_t+1
-  }
-  d.warm_dual.head(d.nV).setZero();
-  return d.init(g, d.warm_primal.data(), d.warm_dual.data());
-}
+AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) { return impl_->warm(g, guess); }
 
 const Vector& AgentQp::primal() const { return impl_->z; }
 
@@ -172,11 +282,11 @@ void AgentQp::unpack(Matrix& states, Matrix& inputs) const {
   const Impl& d = *impl_;
   states.resize(d.n, d.T + 1);
   inputs.resize(d.m, d.T);
+  states.col(0) = d.x0;
   for (int t = 0; t < d.T; ++t) {
     inputs.col(t) = d.z.segment(d.u_index(t), d.m);
     states.col(t + 1) = d.z.segment(d.x_index(t + 1), d.n);
   }
-  states.col(0) = d.x0;
 }
 
 std::string qpoases_message(int code) {

@@ -27,10 +27,11 @@ AdmmVariant admm_variant_from_string(const std::string& name);
 
 struct AdmmSettings {
   AdmmVariant variant = AdmmVariant::Turbo;
-  // Penalty ρ in this project's ½-scaled cost. The paper's cost has no ½, so its ρ = 25
-  // corresponds to ρ = 12.5 here.
-  double rho = 12.5;
-  double over_relaxation = 1.0;  // α ∈ (0, 2): x̂ = α C x + (1 − α) w
+  // Penalty ρ in this project's ½-scaled cost. The paper's cost has no ½, so its ρ = 25 is
+  // ρ = 12.5 here. 5 with α = 1.6 took the fewest ADMM iterations on crossing-6/10/14
+  // (docs/ablation.md); 12.5 with α = 1 is the paper's setting.
+  double rho = 5.0;
+  double over_relaxation = 1.6;  // α ∈ (0, 2): x̂ = α C x + (1 − α) w
   // Stop when ‖C x − w‖∞ ≤ eps_abs + eps_rel·max(‖C x‖∞, ‖w‖∞) and
   //           ρ‖w − w_prev‖∞ ≤ eps_abs + eps_rel·ρ‖y‖∞ (Boyd et al. 2011 §3.3, inf-norm).
   double eps_abs = 1e-4;
@@ -40,11 +41,18 @@ struct AdmmSettings {
   int threads = 1;
   PairProjection projection = PairProjection::HalfSpace;
   // ADMM meets the pair constraints only to its primal tolerance: the pair sets use
-  // d_safe + collision_margin so the returned positions keep d_safe (m).
-  double collision_margin = 1e-3;
+  // d_safe + margin so that the returned positions keep d_safe (m). Negative: automatic,
+  // 2·√d_p·eps_abs, enough when eps_rel = 0 (each coordinate is within eps_abs of its copy).
+  double collision_margin = -1.0;
+  double margin(int position_dim) const;
   // Start each SQP iteration from the previous one's consensus and duals (when the SQP
   // linearizes around this backend's last solution).
   bool carry_over = true;
+  // Turbo only: solve every agent QP by Riccati first and keep the LQR solution whenever it
+  // satisfies the boxes (it is then the QP's exact optimum: KKT with zero bound multipliers);
+  // qpOASES runs only for agents whose boxes are active. false gives the paper's TurboADMM,
+  // where Riccati only warm-starts the first qpOASES solve.
+  bool riccati_shortcut = true;
   bool record_history = true;  // residuals of every ADMM iteration in AdmmInfo::history
   AgentQpOptions qp;
   void validate() const;  // throws InvalidInputError
@@ -62,6 +70,7 @@ struct AdmmInfo {
   int iterations = 0;            // ADMM iterations
   long qp_iterations = 0;        // qpOASES working-set iterations, summed over agents and iterations
   int hotstart_fallbacks = 0;    // failed hotstarts that were redone by a fresh init()
+  long riccati_solutions = 0;    // agent QPs answered by the Riccati shortcut (no qpOASES call)
   bool carried_over = false;     // started from the previous SQP iteration's consensus and duals
   double primal_residual = 0.0;  // ‖C x − w‖∞ at exit
   double dual_residual = 0.0;    // ρ‖w − w_prev‖∞ at exit

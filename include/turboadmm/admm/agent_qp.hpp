@@ -7,6 +7,12 @@
 // once from R and the state Hessians H_t, E z = e the dynamics rows x_t − A x_t−1 − B u_t−1 = 0
 // (x_0 folded into e) and the boxes as bounds. Only g changes between calls, which is
 // what makes qpOASES's hotstart pay. qpOASES stays out of this header.
+//
+// Two forms of the same QP are handed to qpOASES (DESIGN.md §5):
+//  - sparse:    the variables z above, the dynamics as nT equality rows (sparse matrices);
+//  - condensed: the inputs only (x = φ + Γu eliminated), the state boxes as nT general rows.
+//    Each working-set iteration then works on mT instead of (n+m)T variables.
+// The interface (gradients, primal) is in z order for both.
 
 #include <memory>
 #include <string>
@@ -17,7 +23,11 @@
 
 namespace turboadmm {
 
+enum class AgentQpForm { Sparse, Condensed };
+const char* to_string(AgentQpForm form);
+
 struct AgentQpOptions {
+  AgentQpForm form = AgentQpForm::Condensed;
   int init_max_iterations = 1000;     // nWSR for init(): working-set changes allowed
   int hotstart_max_iterations = 200;  // nWSR for hotstart(); reaching it counts as a failed hotstart
 };
@@ -50,11 +60,13 @@ class AgentQp {
   // hotstart that fails or runs out of iterations is followed by a fresh init().
   AgentQpOutcome solve_hot(const Vector& g);
   // TurboADMM's first solve: init() started at the Riccati solution (primal, costates as the
-  // dynamics multipliers, bound multipliers 0, working set = the dynamics equalities).
+  // dynamics multipliers, bound multipliers 0, working set = the dynamics equalities). The
+  // condensed form has no dynamics rows: it starts at the Riccati inputs, all rows inactive.
   AgentQpOutcome solve_warm(const Vector& g, const RiccatiSolution& guess);
 
-  // The last solution, in z order, and qpOASES's multipliers [bounds (nV); rows (nC)], with
-  // qpOASES's sign convention H z + g = y_bounds + Eᵀ y_rows.
+  // The last solution, in z order, and qpOASES's multipliers [bounds (nV); rows (nC)] of the
+  // form it solved, with qpOASES's sign convention H z + g = y_bounds + Eᵀ y_rows (sparse form:
+  // the rows are the dynamics; condensed: the state boxes).
   const Vector& primal() const;
   Vector dual() const;
   // Unpacked: states n × (T+1) (column 0 = x0), inputs m × T.
