@@ -1,3 +1,7 @@
 find_package(CLI11 REQUIRED)
 add_executable(bench_sqp bench_sqp.cpp)
 target_link_libraries(bench_sqp PRIVATE turboadmm::turboadmm CLI11::CLI11)
+add_executable(bench_ablation bench_ablation.cpp)
+target_link_libraries(bench_ablation PRIVATE turboadmm::turboadmm CLI11::CLI11)
+add_executable(bench_turbo bench_turbo.cpp)
+target_link_libraries(bench_turbo PRIVATE turboadmm::turboadmm CLI11::CLI11)

@@ -8,6 +8,8 @@ set(TURBOADMM_TESTS
   test_sqp
   test_qps
   test_scenario_json
+  test_riccati
+  test_admm
 )
 foreach(name ${TURBOADMM_TESTS})
   add_executable(${name} ${name}.cpp)

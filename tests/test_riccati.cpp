@@ -1,0 +1,176 @@
+// Riccati (affine LQR) against qpOASES on the same agent QP, and against its own KKT
+// conditions; the two qpOASES forms (sparse, condensed) against each other.
+#include <random>
+
+#include "test_helpers.hpp"
+
+namespace turboadmm {
+namespace {
+
+// A crossing agent with ADMM-like stage Hessians Q + c·CᵀC and a random affine term.
+struct AgentCase {
+  AgentModel agent;
+  int T = 20;
+  std::vector<Matrix> H;
+  Matrix h;
+};
+
+AgentCase make_case(bool unbounded, std::uint64_t seed) {
+  AgentCase c;
+  const Problem p = make_crossing(4, seed);
+  c.agent = p.agents[1];
+  c.T = p.horizon;
+  if (unbounded) {
+    const double inf = std::numeric_limits<double>::infinity();
+    c.agent.x_min.setConstant(-inf);
+    c.agent.x_max.setConstant(inf);
+    c.agent.u_min.setConstant(-inf);
+    c.agent.u_max.setConstant(inf);
+  }
+  const Matrix penalty = 15.0 * c.agent.C.transpose() * c.agent.C;
+  c.H.assign(c.T, c.agent.Q + penalty);
+  c.H.back() = c.agent.Q_T + penalty;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-30.0, 30.0);
+  c.h = Matrix::NullaryExpr(c.agent.state_dim(), c.T, [&] { return u(rng); });
+  return c;
+}
+
+// The gradient in z order [u_0, x_1, …]: zero on inputs, h_t on x_t.
+Vector gradient(const AgentCase& c) {
+  const int n = c.agent.state_dim(), m = c.agent.input_dim();
+  Vector g = Vector::Zero(c.T * (n + m));
+  for (int t = 0; t < c.T; ++t) g.segment(t * (n + m) + m, n) = c.h.col(t);
+  return g;
+}
+
+TEST(Riccati, SatisfiesItsOwnKktConditions) {
+  const AgentCase c = make_case(true, 1);
+  const RiccatiRecursion lqr(c.agent.A, c.agent.B, c.agent.R, c.H);
+  const RiccatiSolution s = lqr.solve(c.agent.x0, c.h);
+  const Matrix &A = c.agent.A, &B = c.agent.B;
+  for (int t = 0; t < c.T; ++t) {
+    EXPECT_LE((s.states.col(t + 1) - A * s.states.col(t) - B * s.inputs.col(t)).norm(), 1e-10) << t;
+    // ∂/∂u_t: R u_t + Bᵀ λ_t+1 = 0 (λ_t+1 is costates column t).
+    EXPECT_LE((c.agent.R * s.inputs.col(t) + B.transpose() * s.costates.col(t)).norm(), 1e-9) << t;
+    // ∂/∂x_t+1: H x + h − λ_t+1 + Aᵀ λ_t+2 = 0.
+    Vector r = c.H[t] * s.states.col(t + 1) + c.h.col(t) - s.costates.col(t);
+    if (t + 1 < c.T) r += A.transpose() * s.costates.col(t + 1);
+    EXPECT_LE(r.norm(), 1e-9) << t;
+  }
+  EXPECT_EQ(s.states.col(0), c.agent.x0);
+}
+
+TEST(Riccati, EqualsQpoasesWithoutActiveBounds) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const AgentCase c = make_case(true, seed);
+    const RiccatiRecursion lqr(c.agent.A, c.agent.B, c.agent.R, c.H);
+    const RiccatiSolution s = lqr.solve(c.agent.x0, c.h);
+    AgentQpOptions o;
+    o.form = AgentQpForm::Sparse;
+    AgentQp qp(c.agent, c.T, c.H, o);
+    ASSERT_EQ(qp.solve_cold(gradient(c)).status, Status::Solved);
+    Matrix X, U;
+    qp.unpack(X, U);
+    const double scale = std::max(1.0, s.states.lpNorm<Eigen::Infinity>());
+    EXPECT_LE((X - s.states).lpNorm<Eigen::Infinity>(), 1e-8 * scale) << seed;
+    EXPECT_LE((U - s.inputs).lpNorm<Eigen::Infinity>(), 1e-8 * scale) << seed;
+    // Costates = qpOASES's multipliers of the dynamics rows x_t − A x_t−1 − B u_t−1 = 0
+    // (qpOASES: H z + g = y_bounds + Eᵀ y_rows), row block t−1 for λ_t.
+    const Vector y = qp.dual();
+    const int nV = qp.num_variables(), n = c.agent.state_dim();
+    const double lscale = std::max(1.0, s.costates.lpNorm<Eigen::Infinity>());
+    for (int t = 0; t < c.T; ++t)
+      EXPECT_LE((y.segment(nV + t * n, n) - s.costates.col(t)).lpNorm<Eigen::Infinity>(), 1e-8 * lscale) << t;
+    EXPECT_LE(y.head(nV).lpNorm<Eigen::Infinity>(), 1e-12);  // no bound is active
+  }
+}
+
+TEST(Riccati, GainsDoNotDependOnTheAffineTerm) {
+  AgentCase c = make_case(true, 4);
+  const RiccatiRecursion lqr(c.agent.A, c.agent.B, c.agent.R, c.H);
+  const RiccatiSolution s1 = lqr.solve(c.agent.x0, c.h);
+  // Linear in (x0, h): solving with 2h and 2x0 doubles everything.
+  const RiccatiSolution s2 = lqr.solve(2.0 * c.agent.x0, 2.0 * c.h);
+  EXPECT_LE((s2.states - 2.0 * s1.states).lpNorm<Eigen::Infinity>(), 1e-9 * s1.states.lpNorm<Eigen::Infinity>());
+  EXPECT_LE((s2.costates - 2.0 * s1.costates).lpNorm<Eigen::Infinity>(),
+            1e-9 * s1.costates.lpNorm<Eigen::Infinity>());
+}
+
+TEST(Riccati, RejectsBadShapes) {
+  const AgentCase c = make_case(true, 1);
+  test::expect_invalid([&] { RiccatiRecursion(c.agent.A, c.agent.B, c.agent.R, {}); }, "riccati.state_hessians",
+                       "horizon");
+  test::expect_invalid([&] { RiccatiRecursion(c.agent.A, c.agent.B, Matrix::Identity(3, 3), c.H); }, "riccati.R",
+                       "m × m");
+  const RiccatiRecursion lqr(c.agent.A, c.agent.B, c.agent.R, c.H);
+  test::expect_invalid([&] { lqr.solve(c.agent.x0, Matrix::Zero(4, 3)); }, "riccati.h", "n × T");
+}
+
+TEST(AgentQp, SparseAndCondensedFormsAgreeWithActiveBounds) {
+  const AgentCase c = make_case(false, 5);
+  AgentQpOptions sparse_options, condensed_options;
+  sparse_options.form = AgentQpForm::Sparse;
+  condensed_options.form = AgentQpForm::Condensed;
+  AgentQp sparse(c.agent, c.T, c.H, sparse_options), condensed(c.agent, c.T, c.H, condensed_options);
+  const Vector g = gradient(c);
+  ASSERT_EQ(sparse.solve_cold(g).status, Status::Solved);
+  ASSERT_EQ(condensed.solve_cold(g).status, Status::Solved);
+  EXPECT_LE((sparse.primal() - condensed.primal()).lpNorm<Eigen::Infinity>(), 1e-7);
+  // The random gradient pushes the agent into its boxes: some bound must be active.
+  const RiccatiSolution free = RiccatiRecursion(c.agent.A, c.agent.B, c.agent.R, c.H).solve(c.agent.x0, c.h);
+  EXPECT_GT(free.inputs.cwiseAbs().maxCoeff(), 1.0 + 1e-3) << "test case does not activate any input bound";
+  Matrix X, U;
+  sparse.unpack(X, U);
+  EXPECT_LE(U.cwiseAbs().maxCoeff(), 1.0 + 1e-9);
+  EXPECT_LE(X.bottomRows(2).rightCols(c.T).cwiseAbs().maxCoeff(), 2.0 + 1e-9);
+}
+
+TEST(AgentQp, WarmStartAndHotstartReachTheColdSolution) {
+  const AgentCase c = make_case(false, 6);
+  for (AgentQpForm form : {AgentQpForm::Sparse, AgentQpForm::Condensed}) {
+    SCOPED_TRACE(to_string(form));
+    AgentQpOptions o;
+    o.form = form;
+    AgentQp cold(c.agent, c.T, c.H, o), warm(c.agent, c.T, c.H, o);
+    const Vector g = gradient(c);
+    ASSERT_EQ(cold.solve_cold(g).status, Status::Solved);
+    const RiccatiSolution guess = RiccatiRecursion(c.agent.A, c.agent.B, c.agent.R, c.H).solve(c.agent.x0, c.h);
+    ASSERT_EQ(warm.solve_warm(g, guess).status, Status::Solved);
+    EXPECT_LE((cold.primal() - warm.primal()).lpNorm<Eigen::Infinity>(), 1e-7);
+    // A nearby gradient: hotstart and a cold solve agree again.
+    const Vector g2 = 1.05 * g;
+    const AgentQpOutcome hot = warm.solve_hot(g2);
+    ASSERT_EQ(hot.status, Status::Solved);
+    EXPECT_FALSE(hot.fell_back);
+    ASSERT_EQ(cold.solve_cold(g2).status, Status::Solved);
+    EXPECT_LE((cold.primal() - warm.primal()).lpNorm<Eigen::Infinity>(), 1e-7);
+  }
+}
+
+TEST(AgentQp, FailedHotstartFallsBackToInit) {
+  const AgentCase c = make_case(false, 7);
+  AgentQpOptions o;
+  o.hotstart_max_iterations = 0;  // every hotstart runs out of iterations at once
+  AgentQp qp(c.agent, c.T, c.H, o), reference(c.agent, c.T, c.H);
+  const Vector g = gradient(c);
+  ASSERT_EQ(qp.solve_hot(g).status, Status::Solved);  // first call: init()
+  const AgentQpOutcome hot = qp.solve_hot(0.9 * g);
+  ASSERT_EQ(hot.status, Status::Solved);
+  EXPECT_TRUE(hot.fell_back);
+  ASSERT_EQ(reference.solve_cold(0.9 * g).status, Status::Solved);
+  EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-7);
+}
+
+TEST(AgentQp, InfeasibleBoxesAreReportedNotSolved) {
+  AgentCase c = make_case(false, 8);
+  c.agent.x_max.setConstant(-50.0);  // the start cannot reach the box in one step
+  c.agent.x_min.setConstant(-60.0);
+  AgentQp qp(c.agent, c.T, c.H);
+  const AgentQpOutcome o = qp.solve_cold(gradient(c));
+  EXPECT_NE(o.status, Status::Solved);
+  EXPECT_FALSE(qpoases_message(o.qpoases_code).empty());
+}
+
+}  // namespace
+}  // namespace turboadmm
