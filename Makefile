@@ -1,10 +1,11 @@
 # The two commands of the README:
 #   make demo   sets up, builds, and solves crossing-14, printing the summary
 #   make test   sets up, builds, and runs every test
+#   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 BUILD ?= build
 JOBS ?= 2
 
-.PHONY: setup configure build demo test clean
+.PHONY: setup configure build demo test tsan clean
 
 setup:
 	@scripts/setup.sh
@@ -21,5 +22,8 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
+tsan: setup
+	@scripts/tsan.sh
+
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) build-tsan

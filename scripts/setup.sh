@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 DEBIAN_PACKAGES=(cmake g++ make pkg-config python3-venv libeigen3-dev libgtest-dev nlohmann-json3-dev
-                 libcli11-dev libsimde-dev libglpk-dev)
+                 libcli11-dev libsimde-dev libglpk-dev clang libomp-dev)
 
 missing=()
 for pkg in "${DEBIAN_PACKAGES[@]}"; do

@@ -18,7 +18,9 @@ foreach(name ${TURBOADMM_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
-add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:turboadmm_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+if(TARGET turboadmm_cli)
+  add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:turboadmm_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+endif()
 add_test(NAME install_consumer
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer_work)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
