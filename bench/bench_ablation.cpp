@@ -3,8 +3,8 @@
 // hotstart after), turbo-paper (hotstart whose first init starts at the Riccati solution:
 // the paper's TurboADMM, riccati_shortcut = false) and turbo (the library default: Riccati
 // answers every agent QP whose boxes are inactive, qpOASES only for the others).
-// Variants interleaved within each (N, seed, repeat); every run recorded; failures counted,
-// never timed.
+// Variants interleaved within each (N, seed, repeat), order rotated every repeat; every run
+// recorded; failures counted, never timed.
 //   bench_ablation --agents 2,4,6,10,14 --seeds 1 --repeats 3 --csv docs/ablation.csv
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Ablation of the ADMM backend's per-agent QP solver (base / hotstart / turbo-paper / turbo)"};
   std::vector<int> agents{2, 4, 6, 10, 14};
   std::vector<std::string> variant_names{"base", "hotstart", "turbo-paper", "turbo"};
-  int seeds = 1, repeats = 3, threads = 1, max_base_agents = 14;
+  int seeds = 1, repeats = 3, threads = 1, max_base_agents = 14, base_repeats = -1;
   bool paper_rho = false;
   std::string csv_path;
   app.add_option("--agents", agents, "crossing-N sizes")->delimiter(',');
@@ -121,9 +121,11 @@ int main(int argc, char** argv) {
   app.add_option("--repeats", repeats, "timed repetitions of each run");
   app.add_option("--threads", threads, "ADMM threads");
   app.add_option("--max-base-agents", max_base_agents, "skip the base variant above this N");
+  app.add_option("--base-repeats", base_repeats, "repetitions of the base variant (default: --repeats)");
   app.add_flag("--paper-rho", paper_rho, "rho = 12.5, over_relaxation = 1.0 (the paper's rho = 25 in its cost scaling)");
   app.add_option("--csv", csv_path, "write one row per run");
   CLI11_PARSE(app, argc, argv);
+  if (base_repeats < 0) base_repeats = repeats;
 
   std::vector<Variant> variants;
   for (const auto& name : variant_names) {
@@ -149,8 +151,10 @@ int main(int argc, char** argv) {
     csv << "scenario,seed,variant,repeat,threads,rho,alpha,status,sqp_iterations,admm_iterations,qp_iterations,"
            "hotstart_fallbacks,solve_time_ms,objective,min_separation,mean_terminal_error\n";
   }
-  std::printf("# ADMM settings: rho %g, alpha %g, eps_abs %g, threads %d; seeds 0..%d; %d repeat(s)\n",
-              base_settings.rho, base_settings.over_relaxation, base_settings.eps_abs, threads, seeds - 1, repeats);
+  std::printf("# ADMM settings: rho %g, alpha %g, eps_abs %g, threads %d; seeds 0..%d; %d repeat(s), base %d "
+              "repeat(s), base up to N = %d\n",
+              base_settings.rho, base_settings.over_relaxation, base_settings.eps_abs, threads, seeds - 1, repeats,
+              base_repeats, max_base_agents);
 
   struct Row {
     int n;
@@ -165,8 +169,11 @@ int main(int argc, char** argv) {
       const Problem p = make_crossing(n, seed);
       Row row{n, seed, {}};
       for (int rep = 0; rep < repeats; ++rep)
-        for (const auto& v : variants) {  // interleaved: drift hits every variant alike
-          if (v.variant == AdmmVariant::Base && n > max_base_agents) continue;
+        for (std::size_t j = 0; j < variants.size(); ++j) {
+          // Interleaved, and the order rotates by one every repeat: drift and a neighbour's
+          // load burst hit every variant alike.
+          const Variant& v = variants[(j + static_cast<std::size_t>(rep)) % variants.size()];
+          if (v.variant == AdmmVariant::Base && (n > max_base_agents || rep >= base_repeats)) continue;
           AdmmSettings s = base_settings;
           s.variant = v.variant;
           s.riccati_shortcut = v.riccati_shortcut;

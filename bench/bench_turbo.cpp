@@ -35,6 +35,29 @@ double stddev(const std::vector<double>& v) {  // sample standard deviation
   return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
 
+// Forwards to an AdmmBackend and adds up its per-QP AdmmInfo (last_info() holds only the
+// latest QP): the split of ADMM time into agent QPs, pair projections and residuals.
+class Accumulating final : public QpBackend {
+ public:
+  explicit Accumulating(const AdmmSettings& s) : inner_(s) {}
+  std::string name() const override { return inner_.name(); }
+  void setup(const Problem& p) override { inner_.setup(p); }
+  QpSolveResult solve(const Linearization& lin, const Trajectory& point) override {
+    QpSolveResult r = inner_.solve(lin, point);
+    const AdmmInfo& i = inner_.last_info();
+    agent_s += i.agent_time_s;
+    pair_s += i.pair_time_s;
+    residual_s += i.residual_time_s;
+    riccati += i.riccati_solutions;
+    return r;
+  }
+  double agent_s = 0.0, pair_s = 0.0, residual_s = 0.0;
+  long riccati = 0;
+
+ private:
+  AdmmBackend inner_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -63,12 +86,14 @@ int main(int argc, char** argv) {
   if (!csv_path.empty()) {
     csv.open(csv_path);
     csv << "scenario,seed,variant,threads,rho,alpha,status,sqp_iterations,admm_iterations,qp_iterations,"
-           "hotstart_fallbacks,solve_time_ms,setup_time_ms,qp_time_ms,us_per_admm_iteration,objective,"
+           "hotstart_fallbacks,solve_time_ms,setup_time_ms,qp_time_ms,us_per_admm_iteration,us_agent_qps,"
+           "us_pairs,us_residuals,riccati_share,objective,"
            "min_separation,mean_terminal_error\n";
   }
 
   struct Stats {
-    std::vector<double> time_ms, setup_ms, qp_ms, us_per_it, sqp_its, admm_its, qp_its;
+    std::vector<double> time_ms, setup_ms, qp_ms, us_per_it, us_agent, us_pair, us_residual, riccati_share, sqp_its,
+        admm_its, qp_its;
     int runs = 0, failed = 0;
   };
   std::map<int, Stats> stats;
@@ -78,7 +103,9 @@ int main(int argc, char** argv) {
     for (int threads : threads_list) {  // interleaved: drift hits every thread count alike
       AdmmSettings s = defaults;
       s.threads = threads;
-      SqpSolver solver(std::make_unique<AdmmBackend>(s));
+      auto backend = std::make_unique<Accumulating>(s);
+      const Accumulating& acc = *backend;
+      SqpSolver solver(std::move(backend));
       solver.setup(p);
       const SqpResult r = solver.solve();
       long admm_its = 0, qp_its = 0, fallbacks = 0;
@@ -89,7 +116,11 @@ int main(int argc, char** argv) {
         fallbacks += h.qp.hotstart_fallbacks;
         qp_wall += h.qp_wall_time_s;
       }
-      const double us_per_it = admm_its > 0 ? 1e6 * qp_wall / static_cast<double>(admm_its) : NAN;
+      const double its = admm_its > 0 ? static_cast<double>(admm_its) : NAN;
+      const double us_per_it = 1e6 * qp_wall / its;
+      const double us_agent = 1e6 * acc.agent_s / its, us_pair = 1e6 * acc.pair_s / its,
+                   us_residual = 1e6 * acc.residual_s / its;
+      const double riccati_share = acc.riccati / (its * agents);  // agent QPs answered without qpOASES
       const bool ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
       Stats& st = stats[threads];
       ++st.runs;
@@ -98,6 +129,10 @@ int main(int argc, char** argv) {
         st.setup_ms.push_back(1e3 * r.setup_time_s);
         st.qp_ms.push_back(1e3 * qp_wall);
         st.us_per_it.push_back(us_per_it);
+        st.us_agent.push_back(us_agent);
+        st.us_pair.push_back(us_pair);
+        st.us_residual.push_back(us_residual);
+        st.riccati_share.push_back(riccati_share);
         st.sqp_its.push_back(r.iterations);
         st.admm_its.push_back(static_cast<double>(admm_its));
         st.qp_its.push_back(static_cast<double>(qp_its));
@@ -111,7 +146,8 @@ int main(int argc, char** argv) {
         csv << "crossing-" << agents << ',' << seed << ',' << to_string(s.variant) << ',' << threads << ',' << s.rho
             << ',' << s.over_relaxation << ',' << to_string(r.status) << ',' << r.iterations << ',' << admm_its << ','
             << qp_its << ',' << fallbacks << ',' << 1e3 * r.solve_time_s << ',' << 1e3 * r.setup_time_s << ','
-            << 1e3 * qp_wall << ',' << us_per_it << ',' << r.objective << ',' << r.min_separation.distance << ','
+            << 1e3 * qp_wall << ',' << us_per_it << ',' << us_agent << ',' << us_pair << ',' << us_residual << ','
+            << riccati_share << ',' << r.objective << ',' << r.min_separation.distance << ','
             << r.mean_terminal_error << '\n';
         csv.flush();
       }
@@ -126,6 +162,15 @@ int main(int argc, char** argv) {
     std::printf("| %d | %d | %d | %.1f | %.1f ± %.1f | %.2f | %.1f | %.0f | %.0f | %.0f | %.2f |\n", threads, st.runs,
                 st.failed, median(st.time_ms), mean(st.time_ms), stddev(st.time_ms), median(st.setup_ms),
                 median(st.qp_ms), median(st.sqp_its), median(st.admm_its), median(st.qp_its), median(st.us_per_it));
+  }
+  std::printf("\nPer ADMM iteration (median over converged runs; agent QPs + pairs + residuals = ADMM solve "
+              "time, the rest of µs / ADMM it is SQP-side assembly inside the backend call):\n");
+  std::printf("| threads | µs agent QPs | µs pairs + duals | µs residuals | agent QPs answered by Riccati |\n");
+  std::printf("|---:|---:|---:|---:|---:|\n");
+  for (int threads : threads_list) {
+    const Stats& st = stats[threads];
+    std::printf("| %d | %.2f | %.2f | %.2f | %.1f %% |\n", threads, median(st.us_agent), median(st.us_pair),
+                median(st.us_residual), 100.0 * median(st.riccati_share));
   }
   if (threads_list.size() > 1) {
     const double t0 = median(stats[threads_list.front()].time_ms);

@@ -33,6 +33,9 @@ target_link_libraries(turboadmm
   PUBLIC Eigen3::Eigen
   PRIVATE turboadmm_osqp turboadmm_qpoases OpenMP::OpenMP_CXX proxsuite::proxsuite nlohmann_json::nlohmann_json)
 target_compile_options(turboadmm PRIVATE -Wall -Wextra -Wpedantic)
+# With -fopenmp Eigen would run its own OpenMP threads inside large products (condensing in
+# setup): our parallelism is over agents, under the caller's thread setting, and nowhere else.
+target_compile_definitions(turboadmm PRIVATE EIGEN_DONT_PARALLELIZE)
 set_target_properties(turboadmm PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   BUILD_RPATH "${TURBOADMM_SOLVER_RPATH}"

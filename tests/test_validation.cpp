@@ -37,6 +37,8 @@ TEST(Validation, DimensionMismatchNamesAgentAndField) {
   expect_problem_error([](Problem& p) { p.agents[2].B = Matrix::Zero(4, 3); }, "agents[2].R", "expected 3x3");
   expect_problem_error([](Problem& p) { p.agents[0].Q = Matrix::Identity(3, 3); }, "agents[0].Q", "expected 4x4");
   expect_problem_error([](Problem& p) { p.agents[1].C = Matrix::Identity(3, 4); }, "agents[1].C", "expected 2x4");
+  expect_problem_error([](Problem& p) { for (auto& a : p.agents) a.C = Matrix::Identity(4, 4); }, "agents[0].C",
+                       "1-, 2- or 3-dimensional");
   expect_problem_error([](Problem& p) { p.agents[1].x0 = Vector::Zero(3); }, "agents[1].x0", "expected 4 entries");
   expect_problem_error([](Problem& p) { p.agents[2].u_max = Vector::Zero(1); }, "agents[2].u_max", "expected 2");
   expect_problem_error([](Problem& p) { p.agents[0].reference = Matrix::Zero(4, 20); }, "agents[0].reference",

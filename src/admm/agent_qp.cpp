@@ -28,8 +28,10 @@ Status to_status(qpOASES::returnValue rv, const qpOASES::QProblem& qp) {
   return Status::NumericalFailure;
 }
 
-qpOASES::Options quiet_options() {
+qpOASES::Options quiet_options(QpoasesPreset preset) {
   qpOASES::Options o;
+  if (preset == QpoasesPreset::Mpc) o.setToMPC();
+  if (preset == QpoasesPreset::Reliable) o.setToReliable();
   o.printLevel = qpOASES::PL_NONE;
   o.enableEqualities = qpOASES::BT_TRUE;  // dynamics rows stay in the working set
   return o;
@@ -71,7 +73,7 @@ struct AgentQp::Impl {
       build_sparse(a, state_hessians);
     else
       build_condensed(a, state_hessians);
-    qp.setOptions(quiet_options());  // sets qpOASES's global print level: call outside parallel regions
+    qp.setOptions(quiet_options(o.preset));  // sets qpOASES's global print level: call outside parallel regions
     guessed_bounds.setupAllFree();
     if (o.form == AgentQpForm::Sparse)
       guessed_rows.setupAllLower();  // the dynamics equalities: active

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace turboadmm {
 
@@ -52,28 +53,68 @@ void PairConsensus::reset(const Matrix& normals, const Matrix& pos_i, const Matr
                        a.lpNorm<Eigen::Infinity>(), b.lpNorm<Eigen::Infinity>()});
 }
 
+namespace {
+
+// The pair step on raw column-major d_p × T storage, d_p fixed at compile time for the usual
+// 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
+template <int DP>
+void update_columns(int dp_runtime, int T, const double* n, const double* pi, const double* pj, double d, double alpha,
+                    PairProjection mode, double* a, double* b, double* ya, double* yb, PairConsensus& out) {
+  const int dp = DP > 0 ? DP : dp_runtime;
+  double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0;
+  double ha[3], hb[3], va[3], vb[3];
+  for (int t = 0; t < T; ++t) {
+    const int o = t * dp;
+    double gap = 0.0, dist2 = 0.0;
+    for (int k = 0; k < dp; ++k) {
+      ha[k] = alpha * pi[o + k] + (1.0 - alpha) * a[o + k];  // over-relaxed C x
+      hb[k] = alpha * pj[o + k] + (1.0 - alpha) * b[o + k];
+      va[k] = ha[k] + ya[o + k];
+      vb[k] = hb[k] + yb[o + k];
+      gap += n[o + k] * (va[k] - vb[k]);
+      dist2 += (va[k] - vb[k]) * (va[k] - vb[k]);
+    }
+    if (mode == PairProjection::HalfSpace) {
+      if (gap < d) {
+        const double half = 0.5 * (d - gap);
+        for (int k = 0; k < dp; ++k) va[k] += half * n[o + k], vb[k] -= half * n[o + k];
+      }
+    } else {
+      Eigen::Map<Vector> mva(va, dp), mvb(vb, dp);
+      project_exact(Eigen::Map<const Vector>(n + o, dp), d, mva, mvb);
+    }
+    for (int k = 0; k < dp; ++k) {
+      ya[o + k] += ha[k] - va[k];
+      yb[o + k] += hb[k] - vb[k];
+      change = std::max({change, std::abs(va[k] - a[o + k]), std::abs(vb[k] - b[o + k])});
+      a[o + k] = va[k];
+      b[o + k] = vb[k];
+      primal = std::max({primal, std::abs(pi[o + k] - va[k]), std::abs(pj[o + k] - vb[k])});
+      position = std::max({position, std::abs(pi[o + k]), std::abs(pj[o + k]), std::abs(va[k]), std::abs(vb[k])});
+      dual = std::max({dual, std::abs(ya[o + k]), std::abs(yb[o + k])});
+    }
+  }
+  out.primal = primal;
+  out.change = change;
+  out.position = position;
+  out.dual = dual;
+}
+
+}  // namespace
+
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
                            PairProjection mode) {
-  const int dp = static_cast<int>(a.rows());
-  primal = change = position = dual = 0.0;
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> va(dp), vb(dp), ha(dp), hb(dp);  // no heap: d_p ≤ 3
-  for (int t = 0; t < a.cols(); ++t) {
-    ha = alpha * pos_i.col(t) + (1.0 - alpha) * a.col(t);  // over-relaxed C x
-    hb = alpha * pos_j.col(t) + (1.0 - alpha) * b.col(t);
-    va = ha + ya.col(t);
-    vb = hb + yb.col(t);
-    project(mode, normals.col(t), d, va, vb);
-    ya.col(t) += ha - va;
-    yb.col(t) += hb - vb;
-    change = std::max({change, (va - a.col(t)).lpNorm<Eigen::Infinity>(), (vb - b.col(t)).lpNorm<Eigen::Infinity>()});
-    a.col(t) = va;
-    b.col(t) = vb;
-    primal = std::max({primal, (pos_i.col(t) - va).lpNorm<Eigen::Infinity>(),
-                       (pos_j.col(t) - vb).lpNorm<Eigen::Infinity>()});
-    position = std::max({position, pos_i.col(t).lpNorm<Eigen::Infinity>(), pos_j.col(t).lpNorm<Eigen::Infinity>(),
-                         va.lpNorm<Eigen::Infinity>(), vb.lpNorm<Eigen::Infinity>()});
-    dual = std::max({dual, ya.col(t).lpNorm<Eigen::Infinity>(), yb.col(t).lpNorm<Eigen::Infinity>()});
-  }
+  const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
+  auto run = [&](auto tag) {
+    update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, a.data(),
+                                         b.data(), ya.data(), yb.data(), *this);
+  };
+  if (dp == 2)
+    run(std::integral_constant<int, 2>{});
+  else if (dp == 3)
+    run(std::integral_constant<int, 3>{});
+  else
+    run(std::integral_constant<int, 0>{});
 }
 
 }  // namespace turboadmm

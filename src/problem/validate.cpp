@@ -157,6 +157,9 @@ void validate(const Problem& p, const ValidationOptions& options) {
     throw InvalidInputError("d_safe", "must be finite and > 0, got " + std::to_string(p.d_safe));
   const int position_dim = p.position_dim();
   if (position_dim < 1) throw InvalidInputError(agent_field(0, "C"), "position selector has no rows");
+  if (position_dim > 3)
+    throw InvalidInputError(agent_field(0, "C"), "positions must be 1-, 2- or 3-dimensional (C has " +
+                                                     std::to_string(position_dim) + " rows)");
   for (int k = 0; k < p.num_agents(); ++k) validate_agent(p.agents[k], k, p.horizon, position_dim, options);
   validate_pairs(p);
   validate_start_separation(p);
