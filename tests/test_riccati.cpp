@@ -174,3 +174,34 @@ TEST(AgentQp, InfeasibleBoxesAreReportedNotSolved) {
 
 }  // namespace
 }  // namespace turboadmm
+
+namespace turboadmm {
+namespace {
+
+TEST(AgentQp, WorkingSetReuseIsExactOrDeclines) {
+  const AgentCase c = make_case(false, 9);
+  AgentQp qp(c.agent, c.T, c.H), reference(c.agent, c.T, c.H);
+  const Vector g = gradient(c);
+  EXPECT_FALSE(qp.has_working_set());
+  EXPECT_EQ(qp.solve_by_working_set(g).status, Status::Unsolved);  // nothing to reuse yet
+  ASSERT_EQ(qp.solve_cold(g).status, Status::Solved);
+  ASSERT_TRUE(qp.has_working_set());
+  int reused = 0, declined = 0;
+  for (double scale : {1.0001, 1.001, 1.01, 1.1, 2.0, -1.0}) {
+    const Vector g2 = scale * g;
+    ASSERT_EQ(reference.solve_cold(g2).status, Status::Solved);
+    const AgentQpOutcome o = qp.solve_by_working_set(g2);
+    if (o.status == Status::Solved) {
+      ++reused;
+      EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-8) << scale;
+    } else {
+      ++declined;
+      EXPECT_EQ(o.status, Status::Unsolved) << scale;
+    }
+  }
+  EXPECT_GE(reused, 1);    // small changes keep the working set
+  EXPECT_GE(declined, 1);  // a reversed gradient cannot
+}
+
+}  // namespace
+}  // namespace turboadmm

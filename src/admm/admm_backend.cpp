@@ -27,9 +27,11 @@ struct AgentData {
   Matrix h;                 // its state part, n × T (the Riccati's h_t)
   Matrix states, inputs;    // last QP solution
   Matrix positions;         // C x_t, d_p × T (t = 1..T)
+  Matrix consensus_sum;     // Σ over the agent's pair copies of (y − w), d_p × T
   std::vector<Incidence> incidences;
   AgentQpOutcome outcome;
-  bool by_riccati = false;  // the last update took the LQR solution
+  bool by_riccati = false;       // the last update took the LQR solution
+  bool by_working_set = false;   // … or the solution of qpOASES's last working set
 };
 
 // Whether the LQR solution satisfies the agent's boxes (then it is the QP's optimum).
@@ -80,6 +82,7 @@ struct AdmmBackend::Workspace {
       d.g.setZero(d.qp.num_variables());
       d.h.setZero(a.state_dim(), T);
       d.positions.setZero(p.position_dim(), T);
+      d.consensus_sum.setZero(p.position_dim(), T);
     }
     pairs.resize(p.pairs.size());
     for (size_t e = 0; e < p.pairs.size(); ++e) {
@@ -96,20 +99,19 @@ struct AdmmBackend::Workspace {
     AgentData& d = agents[i];
     const AgentModel& a = problem->agents[i];
     const int T = problem->horizon, n = a.state_dim(), m = a.input_dim();
-    SmallVector sum(problem->position_dim());
-    for (int t = 0; t < T; ++t) {
-      sum.setZero();
-      for (const Incidence& inc : d.incidences) {
-        const PairConsensus& c = pairs[inc.pair];
-        if (inc.side == 0)
-          sum += c.ya.col(t) - c.a.col(t);
-        else
-          sum += c.yb.col(t) - c.b.col(t);
-      }
-      d.h.col(t) = tracking[i].col(t);
-      d.h.col(t).noalias() += settings.rho * a.C.transpose() * sum;
-      d.g.segment(t * (n + m) + m, n) = d.h.col(t);  // x_t+1 lives after u_t
+    // S = Σ_e (y_e − w_e) over the agent's pair copies, all steps at once (d_p × T, contiguous).
+    d.consensus_sum.setZero();
+    const Eigen::Index size = d.consensus_sum.size();
+    double* sum = d.consensus_sum.data();
+    for (const Incidence& inc : d.incidences) {
+      const PairConsensus& c = pairs[inc.pair];
+      const double* y = inc.side == 0 ? c.ya.data() : c.yb.data();
+      const double* w = inc.side == 0 ? c.a.data() : c.b.data();
+      for (Eigen::Index k = 0; k < size; ++k) sum[k] += y[k] - w[k];
     }
+    d.h = tracking[i];
+    d.h.noalias() += (settings.rho * a.C.transpose()).lazyProduct(d.consensus_sum);
+    for (int t = 0; t < T; ++t) d.g.segment(t * (n + m) + m, n) = d.h.col(t);  // x_t+1 lives after u_t
   }
 
   void update_agent(int i, bool first_of_fresh_solve) {
@@ -117,7 +119,7 @@ struct AdmmBackend::Workspace {
     AgentData& d = agents[i];
     const AgentModel& a = problem->agents[i];
     const AdmmVariant v = settings.variant;
-    d.by_riccati = false;
+    d.by_riccati = d.by_working_set = false;
     if (v == AdmmVariant::Turbo && (first_of_fresh_solve || settings.riccati_shortcut || !d.qp.is_initialized())) {
       riccati[i].solve(a.x0, d.h, d.lqr);
       if (settings.riccati_shortcut && within_boxes(a, d.lqr)) {
@@ -125,11 +127,17 @@ struct AdmmBackend::Workspace {
         d.outcome = AgentQpOutcome{Status::Solved, 0, false, 0};
         d.states = d.lqr.states;
         d.inputs = d.lqr.inputs;
-        d.positions.noalias() = a.C * d.states.rightCols(problem->horizon);
+        d.positions.noalias() = a.C.lazyProduct(d.states.rightCols(problem->horizon));
         return;
       }
     }
-    if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
+    if (v == AdmmVariant::Turbo && settings.working_set_reuse && !first_of_fresh_solve && d.qp.has_working_set()) {
+      d.outcome = d.qp.solve_by_working_set(d.g);
+      d.by_working_set = d.outcome.status == Status::Solved;
+    }
+    if (d.by_working_set) {
+      // solved without qpOASES
+    } else if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
       d.outcome = d.qp.solve_cold(d.g);
     } else if (v == AdmmVariant::Turbo && (first_of_fresh_solve || !d.qp.is_initialized())) {
       d.outcome = d.qp.solve_warm(d.g, d.lqr);
@@ -138,7 +146,7 @@ struct AdmmBackend::Workspace {
     }
     if (d.outcome.status != Status::Solved) return;
     d.qp.unpack(d.states, d.inputs);
-    d.positions.noalias() = problem->agents[i].C * d.states.rightCols(problem->horizon);
+    d.positions.noalias() = a.C.lazyProduct(d.states.rightCols(problem->horizon));
   }
 
   void update_pair(int e, const Linearization& lin) {
@@ -248,6 +256,7 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
         qp_iterations += o.iterations;
         info_.hotstart_fallbacks += o.fell_back ? 1 : 0;
         info_.riccati_solutions += w.agents[i].by_riccati ? 1 : 0;
+        info_.working_set_solutions += w.agents[i].by_working_set ? 1 : 0;
         if (o.status != Status::Solved && failed_agent < 0) failed_agent = i;
       }
       info_.qp_iterations += qp_iterations;

@@ -1,5 +1,7 @@
 #include "turboadmm/admm/agent_qp.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <qpOASES.hpp>
@@ -62,6 +64,17 @@ struct AgentQp::Impl {
   qpOASES::Bounds guessed_bounds;
   qpOASES::Constraints guessed_rows;
   Vector warm_primal, warm_dual;
+  // The last qpOASES working set (condensed form) and, for it, w(g) = w0 + M (g − g0) and the
+  // active constraints' multipliers λ = L (Hc w + g).
+  struct WorkingSet {
+    bool valid = false;
+    Eigen::VectorXi bounds, rows;  // qpOASES getWorkingSet*: −1 lower, +1 upper, 0 inactive
+    Eigen::VectorXi sign;          // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
+    Matrix M, L;
+    Vector w0, g0;
+  } ws;
+  Vector ws_w, ws_rows, ws_grad, ws_lambda;  // scratch of solve_by_working_set
+  Vector ws_bounds_raw, ws_rows_raw;
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
       : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
@@ -181,21 +194,101 @@ struct AgentQp::Impl {
       gx.segment(t * n, n) = g_z.segment(x_index(t + 1), n);
     }
     gx += Hphi;
-    g.noalias() += Gamma.transpose() * gx;  // g_u + Γᵀ(g_x + H̄φ)
+    g.noalias() += Gamma_sparse.transpose() * gx;  // g_u + Γᵀ(g_x + H̄φ)
   }
 
   void store_solution() {
     qp.getPrimalSolution(w.data());
+    if (options.form == AgentQpForm::Condensed) refresh_working_set();
+    unpack_w();
+  }
+
+  // z from w (condensed: states by x = φ + Γ u).
+  void unpack_w() {
     if (options.form == AgentQpForm::Sparse) {
       z = w;
       return;
     }
-    gx.noalias() = Gamma * w;  // reuse as the states' scratch
+    gx.noalias() = Gamma_sparse * w;  // reuse as the states' scratch
     gx += phi;
     for (int t = 0; t < T; ++t) {
       z.segment(u_index(t), m) = w.segment(t * m, m);
       z.segment(x_index(t + 1), n) = gx.segment(t * n, n);
     }
+  }
+
+  void refresh_working_set() {
+    ws_bounds_raw.resize(nV);
+    ws_rows_raw.resize(nC);
+    qp.getWorkingSetBounds(ws_bounds_raw.data());
+    qp.getWorkingSetConstraints(ws_rows_raw.data());
+    const Eigen::VectorXi b = ws_bounds_raw.array().round().cast<int>(), r = ws_rows_raw.array().round().cast<int>();
+    if (!ws.valid || b != ws.bounds || r != ws.rows) factor_working_set(b, r);
+    ws.w0 = w;
+    ws.g0 = g;
+  }
+
+  void factor_working_set(const Eigen::VectorXi& b, const Eigen::VectorXi& r) {
+    ws.bounds = b;
+    ws.rows = r;
+    ws.valid = false;
+    const int nw = static_cast<int>((b.array() != 0).count() + (r.array() != 0).count());
+    Matrix Aw(nw, nV);
+    ws.sign.resize(nw);
+    int k = 0;
+    for (int i = 0; i < nV; ++i) {
+      if (b[i] == 0) continue;
+      Aw.row(k).setZero();
+      Aw(k, i) = 1.0;
+      ws.sign[k++] = lb[i] == ub[i] ? 0 : (b[i] < 0 ? 1 : -1);
+    }
+    for (int i = 0; i < nC; ++i) {
+      if (r[i] == 0) continue;
+      Aw.row(k) = Gamma.row(i);
+      ws.sign[k++] = lbA[i] == ubA[i] ? 0 : (r[i] < 0 ? 1 : -1);
+    }
+    if (nw == 0) {
+      ws.M = -Matrix(Hc).llt().solve(Matrix::Identity(nV, nV));
+      ws.L.resize(0, nV);
+    } else {
+      const Eigen::HouseholderQR<Matrix> qr(Aw.transpose());
+      const Matrix Q = qr.householderQ() * Matrix::Identity(nV, nV);
+      if (nw < nV) {
+        const Matrix Z = Q.rightCols(nV - nw);
+        const Eigen::LLT<Matrix> reduced(Z.transpose() * Hc * Z);
+        if (reduced.info() != Eigen::Success) return;
+        ws.M = -Z * reduced.solve(Z.transpose());
+      } else {
+        ws.M.setZero(nV, nV);
+      }
+      const Eigen::LLT<Matrix> gram(Aw * Aw.transpose());
+      if (gram.info() != Eigen::Success) return;  // dependent rows: qpOASES should never give them
+      ws.L = gram.solve(Aw);
+    }
+    ws.valid = true;
+  }
+
+  AgentQpOutcome by_working_set(const Vector& g_z) {
+    AgentQpOutcome out;  // Unsolved unless proven optimal
+    if (!ws.valid) return out;
+    set_gradient(g_z);
+    constexpr double tol = 1e-9;
+    ws_w = ws.w0;
+    ws_w.noalias() += ws.M * (g - ws.g0);
+    for (int i = 0; i < nV; ++i)
+      if (ws.bounds[i] == 0 && (ws_w[i] < lb[i] - tol || ws_w[i] > ub[i] + tol)) return out;
+    ws_rows.noalias() = Gamma_sparse * ws_w;
+    for (int i = 0; i < nC; ++i)
+      if (ws.rows[i] == 0 && (ws_rows[i] < lbA[i] - tol || ws_rows[i] > ubA[i] + tol)) return out;
+    ws_grad = g;
+    ws_grad.noalias() += Hc * ws_w;
+    ws_lambda.noalias() = ws.L * ws_grad;
+    for (int k = 0; k < ws_lambda.size(); ++k)
+      if (ws.sign[k] * ws_lambda[k] < -tol) return out;
+    w = ws_w;
+    unpack_w();
+    out.status = Status::Solved;
+    return out;
   }
 
   AgentQpOutcome finish(qpOASES::returnValue rv, int iterations) {
@@ -271,6 +364,9 @@ AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
 }
 
 AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) { return impl_->warm(g, guess); }
+
+AgentQpOutcome AgentQp::solve_by_working_set(const Vector& g) { return impl_->by_working_set(g); }
+bool AgentQp::has_working_set() const { return impl_->ws.valid; }
 
 const Vector& AgentQp::primal() const { return impl_->z; }
 

@@ -53,6 +53,11 @@ struct AdmmSettings {
   // qpOASES runs only for agents whose boxes are active. false gives the paper's TurboADMM,
   // where Riccati only warm-starts the first qpOASES solve.
   bool riccati_shortcut = true;
+  // Turbo only (condensed form): before calling qpOASES, try the solution of qpOASES's last
+  // working set (AgentQp::solve_by_working_set: an affine map, exact when it is primal
+  // feasible with correctly signed multipliers). qpOASES then runs only when the working set
+  // has to change. false, together with riccati_shortcut = false, is the paper's TurboADMM.
+  bool working_set_reuse = true;
   bool record_history = true;  // residuals of every ADMM iteration in AdmmInfo::history
   AgentQpOptions qp;
   void validate() const;  // throws InvalidInputError
@@ -71,6 +76,7 @@ struct AdmmInfo {
   long qp_iterations = 0;        // qpOASES working-set iterations, summed over agents and iterations
   int hotstart_fallbacks = 0;    // failed hotstarts that were redone by a fresh init()
   long riccati_solutions = 0;    // agent QPs answered by the Riccati shortcut (no qpOASES call)
+  long working_set_solutions = 0;  // agent QPs answered by the last working set (no qpOASES call)
   bool carried_over = false;     // started from the previous SQP iteration's consensus and duals
   double primal_residual = 0.0;  // ‖C x − w‖∞ at exit
   double dual_residual = 0.0;    // ρ‖w − w_prev‖∞ at exit

@@ -69,6 +69,13 @@ class AgentQp {
   // dynamics multipliers, bound multipliers 0, working set = the dynamics equalities). The
   // condensed form has no dynamics rows: it starts at the Riccati inputs, all rows inactive.
   AgentQpOutcome solve_warm(const Vector& g, const RiccatiSolution& guess);
+  // Working-set reuse (condensed form): while qpOASES's last working set stays optimal, the
+  // solution is affine in g, w(g) = w0 + M (g − g0), with M from that working set's null
+  // space. Returns Solved (0 iterations) when w(g) is primal feasible and the active
+  // constraints' multipliers have the right signs — then it is the exact optimum —, and
+  // Unsolved otherwise (the caller then runs qpOASES). Never changes qpOASES's state.
+  AgentQpOutcome solve_by_working_set(const Vector& g);
+  bool has_working_set() const;
 
   // The last solution, in z order, and qpOASES's multipliers [bounds (nV); rows (nC)] of the
   // form it solved, with qpOASES's sign convention H z + g = y_bounds + Eᵀ y_rows (sparse form:
