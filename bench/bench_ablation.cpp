@@ -1,8 +1,9 @@
 // Ablation of the ADMM backend's per-agent QP solver on crossing-N (BENCHMARKS.md,
 // DESIGN.md §4): base (cold qpOASES init every ADMM iteration), hotstart (init once,
 // hotstart after), turbo-paper (hotstart whose first init starts at the Riccati solution:
-// the paper's TurboADMM, riccati_shortcut = false) and turbo (the library default: Riccati
-// answers every agent QP whose boxes are inactive, qpOASES only for the others).
+// the paper's TurboADMM, riccati_shortcut = working_set_reuse = false) and turbo (the library
+// default: Riccati answers every agent QP whose boxes are inactive, then qpOASES's last
+// working set is tried as an affine solution; qpOASES runs only when the working set changes).
 // Variants interleaved within each (N, seed, repeat), order rotated every repeat; every run
 // recorded; failures counted, never timed.
 //   bench_ablation --agents 2,4,6,10,14 --seeds 1 --repeats 3 --csv docs/ablation.csv
@@ -33,13 +34,16 @@ struct Variant {
   std::string name;
   AdmmVariant variant;
   bool riccati_shortcut;
+  bool working_set_reuse;
 };
 
 const std::vector<Variant>& all_variants() {
-  static const std::vector<Variant> v{{"base", AdmmVariant::Base, true},
-                                      {"hotstart", AdmmVariant::Hotstart, true},
-                                      {"turbo-paper", AdmmVariant::Turbo, false},
-                                      {"turbo", AdmmVariant::Turbo, true}};
+  // riccati_shortcut and working_set_reuse act on the turbo variant only.
+  static const std::vector<Variant> v{{"base", AdmmVariant::Base, true, true},
+                                      {"hotstart", AdmmVariant::Hotstart, true, true},
+                                      {"turbo-paper", AdmmVariant::Turbo, false, false},
+                                      {"turbo-riccati", AdmmVariant::Turbo, true, false},
+                                      {"turbo", AdmmVariant::Turbo, true, true}};
   return v;
 }
 
@@ -116,7 +120,7 @@ int main(int argc, char** argv) {
   bool paper_rho = false;
   std::string csv_path;
   app.add_option("--agents", agents, "crossing-N sizes")->delimiter(',');
-  app.add_option("--variants", variant_names, "subset of base,hotstart,turbo-paper,turbo")->delimiter(',');
+  app.add_option("--variants", variant_names, "subset of base,hotstart,turbo-paper,turbo-riccati,turbo")->delimiter(',');
   app.add_option("--seeds", seeds, "runs k = 0..seeds-1 (seed = k)");
   app.add_option("--repeats", repeats, "timed repetitions of each run");
   app.add_option("--threads", threads, "ADMM threads");
@@ -177,6 +181,7 @@ int main(int argc, char** argv) {
           AdmmSettings s = base_settings;
           s.variant = v.variant;
           s.riccati_shortcut = v.riccati_shortcut;
+          s.working_set_reuse = v.working_set_reuse;
           const Run r = run_once(p, s);
           row.runs[v.name].push_back(r);
           std::fprintf(stderr, "crossing-%d seed %d rep %d %-11s %-14s sqp %d admm %ld qp %ld fb %ld %.1f ms\n", n,

@@ -49,10 +49,11 @@ class Accumulating final : public QpBackend {
     pair_s += i.pair_time_s;
     residual_s += i.residual_time_s;
     riccati += i.riccati_solutions;
+    working_set += i.working_set_solutions;
     return r;
   }
   double agent_s = 0.0, pair_s = 0.0, residual_s = 0.0;
-  long riccati = 0;
+  long riccati = 0, working_set = 0;
 
  private:
   AdmmBackend inner_;
@@ -78,8 +79,10 @@ int main(int argc, char** argv) {
     defaults.rho = 12.5;
     defaults.over_relaxation = 1.0;
   }
-  std::printf("# crossing-%d, seeds 0..%d, variant %s (riccati_shortcut %d), rho %g, alpha %g, eps_abs %g\n", agents,
-              seeds - 1, to_string(defaults.variant), defaults.riccati_shortcut ? 1 : 0, defaults.rho,
+  std::printf("# crossing-%d, seeds 0..%d, variant %s (riccati_shortcut %d, working_set_reuse %d), rho %g, alpha %g, "
+              "eps_abs %g\n",
+              agents, seeds - 1, to_string(defaults.variant), defaults.riccati_shortcut ? 1 : 0,
+              defaults.working_set_reuse ? 1 : 0, defaults.rho,
               defaults.over_relaxation, defaults.eps_abs);
 
   std::ofstream csv;
@@ -87,13 +90,13 @@ int main(int argc, char** argv) {
     csv.open(csv_path);
     csv << "scenario,seed,variant,threads,rho,alpha,status,sqp_iterations,admm_iterations,qp_iterations,"
            "hotstart_fallbacks,solve_time_ms,setup_time_ms,qp_time_ms,us_per_admm_iteration,us_agent_qps,"
-           "us_pairs,us_residuals,riccati_share,objective,"
+           "us_pairs,us_residuals,riccati_share,working_set_share,objective,"
            "min_separation,mean_terminal_error\n";
   }
 
   struct Stats {
-    std::vector<double> time_ms, setup_ms, qp_ms, us_per_it, us_agent, us_pair, us_residual, riccati_share, sqp_its,
-        admm_its, qp_its;
+    std::vector<double> time_ms, setup_ms, qp_ms, us_per_it, us_agent, us_pair, us_residual, riccati_share,
+        working_set_share, sqp_its, admm_its, qp_its;
     int runs = 0, failed = 0;
   };
   std::map<int, Stats> stats;
@@ -120,7 +123,9 @@ int main(int argc, char** argv) {
       const double us_per_it = 1e6 * qp_wall / its;
       const double us_agent = 1e6 * acc.agent_s / its, us_pair = 1e6 * acc.pair_s / its,
                    us_residual = 1e6 * acc.residual_s / its;
-      const double riccati_share = acc.riccati / (its * agents);  // agent QPs answered without qpOASES
+      // Shares of the agent QPs answered without qpOASES.
+      const double riccati_share = acc.riccati / (its * agents);
+      const double working_set_share = acc.working_set / (its * agents);
       const bool ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
       Stats& st = stats[threads];
       ++st.runs;
@@ -133,6 +138,7 @@ int main(int argc, char** argv) {
         st.us_pair.push_back(us_pair);
         st.us_residual.push_back(us_residual);
         st.riccati_share.push_back(riccati_share);
+        st.working_set_share.push_back(working_set_share);
         st.sqp_its.push_back(r.iterations);
         st.admm_its.push_back(static_cast<double>(admm_its));
         st.qp_its.push_back(static_cast<double>(qp_its));
@@ -147,8 +153,8 @@ int main(int argc, char** argv) {
             << ',' << s.over_relaxation << ',' << to_string(r.status) << ',' << r.iterations << ',' << admm_its << ','
             << qp_its << ',' << fallbacks << ',' << 1e3 * r.solve_time_s << ',' << 1e3 * r.setup_time_s << ','
             << 1e3 * qp_wall << ',' << us_per_it << ',' << us_agent << ',' << us_pair << ',' << us_residual << ','
-            << riccati_share << ',' << r.objective << ',' << r.min_separation.distance << ','
-            << r.mean_terminal_error << '\n';
+            << riccati_share << ',' << working_set_share << ',' << r.objective << ','
+            << r.min_separation.distance << ',' << r.mean_terminal_error << '\n';
         csv.flush();
       }
     }
@@ -165,12 +171,13 @@ int main(int argc, char** argv) {
   }
   std::printf("\nPer ADMM iteration (median over converged runs; agent QPs + pairs + residuals = ADMM solve "
               "time, the rest of µs / ADMM it is SQP-side assembly inside the backend call):\n");
-  std::printf("| threads | µs agent QPs | µs pairs + duals | µs residuals | agent QPs answered by Riccati |\n");
-  std::printf("|---:|---:|---:|---:|---:|\n");
+  std::printf("| threads | µs agent QPs | µs pairs + duals | µs residuals | agent QPs by Riccati | "
+              "by last working set |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|\n");
   for (int threads : threads_list) {
     const Stats& st = stats[threads];
-    std::printf("| %d | %.2f | %.2f | %.2f | %.1f %% |\n", threads, median(st.us_agent), median(st.us_pair),
-                median(st.us_residual), 100.0 * median(st.riccati_share));
+    std::printf("| %d | %.2f | %.2f | %.2f | %.1f %% | %.1f %% |\n", threads, median(st.us_agent), median(st.us_pair),
+                median(st.us_residual), 100.0 * median(st.riccati_share), 100.0 * median(st.working_set_share));
   }
   if (threads_list.size() > 1) {
     const double t0 = median(stats[threads_list.front()].time_ms);
