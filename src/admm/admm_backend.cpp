@@ -32,6 +32,7 @@ struct AgentData {
   AgentQpOutcome outcome;
   bool by_riccati = false;       // the last update took the LQR solution
   bool by_working_set = false;   // … or the solution of qpOASES's last working set
+  bool lqr_fresh = false;        // lqr was computed from this iteration's gradient
 };
 
 // Whether the LQR solution satisfies the agent's boxes (then it is the QP's optimum).
@@ -114,45 +115,58 @@ struct AdmmBackend::Workspace {
     for (int t = 0; t < T; ++t) d.g.segment(t * (n + m) + m, n) = d.h.col(t);  // x_t+1 lives after u_t
   }
 
-  void update_agent(int i, bool first_of_fresh_solve) {
-    build_gradient(i);
+  // Turbo's exact shortcuts, cheapest first; each returns whether it solved the agent QP.
+  bool try_working_set(AgentData& d) {
+    if (!settings.working_set_reuse || !d.qp.has_working_set()) return false;
+    d.outcome = d.qp.solve_by_working_set(d.g);
+    d.by_working_set = d.outcome.status == Status::Solved;
+    if (d.by_working_set) d.qp.unpack(d.states, d.inputs);
+    return d.by_working_set;
+  }
+
+  bool try_riccati(int i) {
     AgentData& d = agents[i];
     const AgentModel& a = problem->agents[i];
+    riccati[i].solve(a.x0, d.h, d.lqr);
+    d.lqr_fresh = true;
+    if (!within_boxes(a, d.lqr)) return false;
+    d.by_riccati = true;
+    d.outcome = AgentQpOutcome{Status::Solved, 0, false, 0};
+    d.states = d.lqr.states;
+    d.inputs = d.lqr.inputs;
+    return true;
+  }
+
+  void solve_with_qpoases(int i, bool first_of_fresh_solve) {
+    AgentData& d = agents[i];
     const AdmmVariant v = settings.variant;
-    d.by_riccati = d.by_working_set = false;
-    if (v == AdmmVariant::Turbo && (first_of_fresh_solve || settings.riccati_shortcut || !d.qp.is_initialized())) {
-      riccati[i].solve(a.x0, d.h, d.lqr);
-      if (settings.riccati_shortcut && within_boxes(a, d.lqr)) {
-        d.by_riccati = true;
-        d.outcome = AgentQpOutcome{Status::Solved, 0, false, 0};
-        d.states = d.lqr.states;
-        d.inputs = d.lqr.inputs;
-        d.positions.noalias() = a.C.lazyProduct(d.states.rightCols(problem->horizon));
-        return;
-      }
-    }
-    if (v == AdmmVariant::Turbo && settings.working_set_reuse && !first_of_fresh_solve && d.qp.has_working_set()) {
-      d.outcome = d.qp.solve_by_working_set(d.g);
-      d.by_working_set = d.outcome.status == Status::Solved;
-    }
-    if (d.by_working_set) {
-      // solved without qpOASES
-    } else if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
+    if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
       d.outcome = d.qp.solve_cold(d.g);
     } else if (v == AdmmVariant::Turbo && (first_of_fresh_solve || !d.qp.is_initialized())) {
+      if (!d.lqr_fresh) riccati[i].solve(problem->agents[i].x0, d.h, d.lqr);
       d.outcome = d.qp.solve_warm(d.g, d.lqr);
     } else {
       d.outcome = d.qp.solve_hot(d.g);
     }
-    if (d.outcome.status != Status::Solved) return;
-    d.qp.unpack(d.states, d.inputs);
-    d.positions.noalias() = a.C.lazyProduct(d.states.rightCols(problem->horizon));
+    if (d.outcome.status == Status::Solved) d.qp.unpack(d.states, d.inputs);
+  }
+
+  void update_agent(int i, bool first_of_fresh_solve) {
+    build_gradient(i);
+    AgentData& d = agents[i];
+    d.by_riccati = d.by_working_set = d.lqr_fresh = false;
+    const bool turbo = settings.variant == AdmmVariant::Turbo;
+    const bool solved = turbo && ((!first_of_fresh_solve && try_working_set(d)) ||
+                                  (settings.riccati_shortcut && try_riccati(i)));
+    if (!solved) solve_with_qpoases(i, first_of_fresh_solve);
+    if (d.outcome.status == Status::Solved)
+      d.positions.noalias() = problem->agents[i].C.lazyProduct(d.states.rightCols(problem->horizon));
   }
 
   void update_pair(int e, const Linearization& lin) {
     const AgentPair& p = problem->pairs[e];
     pairs[e].update(lin.normals[e], agents[p.i].positions, agents[p.j].positions, pair_distance(),
-                    settings.over_relaxation, settings.projection);
+                    settings.over_relaxation, settings.projection, settings.eps_rel > 0.0);
   }
 
   // A fresh start: consensus at the projected positions of the linearization point, duals 0.

@@ -1,7 +1,6 @@
 #include "turboadmm/admm/agent_qp.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/QR>
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <qpOASES.hpp>
@@ -51,6 +50,7 @@ struct AgentQp::Impl {
   CscMatrix H, E;  // sparse form: H block diagonal, E block bidiagonal
   RowMajorMatrix Hc, Gamma;  // condensed form: Hessian on u, and x = φ + Γ u (nT × mT)
   CscMatrix Gamma_sparse;    // Γ for qpOASES: block lower triangular, zeros of B kept out
+  Matrix Hinv;               // Hc⁻¹, for the working-set maps
   std::unique_ptr<qpOASES::SymmetricMatrix> H_qp;
   std::unique_ptr<qpOASES::Matrix> E_qp;
   Vector lb, ub, lbA, ubA;  // qpOASES bounds and row bounds
@@ -169,6 +169,7 @@ struct AgentQp::Impl {
     Hc = Rbar + Gamma.transpose() * Hbar * Gamma;
     Hc = 0.5 * (Hc + Hc.transpose()).eval();
     Hphi = Hbar * phi;
+    Hinv = Hc.llt().solve(Matrix::Identity(nV, nV));
     box_bounds(a, lb, ub, true);
     box_bounds(a, lbA, ubA, false);
     for (int r = 0; r < T * n; ++r) {  // the state boxes on Γu, shifted by φ (infinite stays infinite)
@@ -210,6 +211,11 @@ struct AgentQp::Impl {
       return;
     }
     gx.noalias() = Gamma_sparse * w;  // reuse as the states' scratch
+    fill_z_from_states();
+  }
+
+  // Condensed: z from w and gx = Γ w; adds φ to gx.
+  void fill_z_from_states() {
     gx += phi;
     for (int t = 0; t < T; ++t) {
       z.segment(u_index(t), m) = w.segment(t * m, m);
@@ -247,22 +253,19 @@ struct AgentQp::Impl {
       Aw.row(k) = Gamma.row(i);
       ws.sign[k++] = lbA[i] == ubA[i] ? 0 : (r[i] < 0 ? 1 : -1);
     }
+    // M = −(H⁻¹ − X S⁻¹ Xᵀ) with X = H⁻¹Awᵀ, S = Aw X: the null-space projected inverse,
+    // O(nV² nw) from the H⁻¹ cached at build time.
     if (nw == 0) {
-      ws.M = -Matrix(Hc).llt().solve(Matrix::Identity(nV, nV));
+      ws.M = -Hinv;
       ws.L.resize(0, nV);
     } else {
-      const Eigen::HouseholderQR<Matrix> qr(Aw.transpose());
-      const Matrix Q = qr.householderQ() * Matrix::Identity(nV, nV);
-      if (nw < nV) {
-        const Matrix Z = Q.rightCols(nV - nw);
-        const Eigen::LLT<Matrix> reduced(Z.transpose() * Hc * Z);
-        if (reduced.info() != Eigen::Success) return;
-        ws.M = -Z * reduced.solve(Z.transpose());
-      } else {
-        ws.M.setZero(nV, nV);
-      }
+      const Matrix X = Hinv * Aw.transpose();
+      const Eigen::LLT<Matrix> schur(Aw * X);
+      if (schur.info() != Eigen::Success) return;  // dependent rows: qpOASES should never give them
+      ws.M = -Hinv;
+      ws.M.noalias() += X * schur.solve(X.transpose());
       const Eigen::LLT<Matrix> gram(Aw * Aw.transpose());
-      if (gram.info() != Eigen::Success) return;  // dependent rows: qpOASES should never give them
+      if (gram.info() != Eigen::Success) return;
       ws.L = gram.solve(Aw);
     }
     ws.valid = true;
@@ -286,7 +289,8 @@ struct AgentQp::Impl {
     for (int k = 0; k < ws_lambda.size(); ++k)
       if (ws.sign[k] * ws_lambda[k] < -tol) return out;
     w = ws_w;
-    unpack_w();
+    gx = ws_rows;  // Γ w, already computed for the row check
+    fill_z_from_states();
     out.status = Status::Solved;
     return out;
   }

@@ -59,7 +59,8 @@ namespace {
 // 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
 template <int DP>
 void update_columns(int dp_runtime, int T, const double* n, const double* pi, const double* pj, double d, double alpha,
-                    PairProjection mode, double* a, double* b, double* ya, double* yb, PairConsensus& out) {
+                    PairProjection mode, bool relative, double* a, double* b, double* ya, double* yb,
+                    PairConsensus& out) {
   const int dp = DP > 0 ? DP : dp_runtime;
   double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0;
   double ha[3], hb[3], va[3], vb[3];
@@ -86,12 +87,14 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
     for (int k = 0; k < dp; ++k) {
       ya[o + k] += ha[k] - va[k];
       yb[o + k] += hb[k] - vb[k];
-      change = std::max({change, std::abs(va[k] - a[o + k]), std::abs(vb[k] - b[o + k])});
+      change = std::max(change, std::max(std::abs(va[k] - a[o + k]), std::abs(vb[k] - b[o + k])));
+      primal = std::max(primal, std::max(std::abs(pi[o + k] - va[k]), std::abs(pj[o + k] - vb[k])));
       a[o + k] = va[k];
       b[o + k] = vb[k];
-      primal = std::max({primal, std::abs(pi[o + k] - va[k]), std::abs(pj[o + k] - vb[k])});
-      position = std::max({position, std::abs(pi[o + k]), std::abs(pj[o + k]), std::abs(va[k]), std::abs(vb[k])});
-      dual = std::max({dual, std::abs(ya[o + k]), std::abs(yb[o + k])});
+      if (!relative) continue;  // the next two only enter the eps_rel part of the tolerances
+      position = std::max(position, std::max(std::max(std::abs(pi[o + k]), std::abs(pj[o + k])),
+                                             std::max(std::abs(va[k]), std::abs(vb[k]))));
+      dual = std::max(dual, std::max(std::abs(ya[o + k]), std::abs(yb[o + k])));
     }
   }
   out.primal = primal;
@@ -103,11 +106,11 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
 }  // namespace
 
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-                           PairProjection mode) {
+                           PairProjection mode, bool relative) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
   auto run = [&](auto tag) {
-    update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, a.data(),
-                                         b.data(), ya.data(), yb.data(), *this);
+    update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative,
+                                         a.data(), b.data(), ya.data(), yb.data(), *this);
   };
   if (dp == 2)
     run(std::integral_constant<int, 2>{});

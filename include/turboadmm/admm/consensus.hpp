@@ -27,15 +27,16 @@ struct PairConsensus {
   // Inf-norm pieces of the residuals of the last update, reduced over pairs by the solver.
   double primal = 0.0;    // max |C x − w|
   double change = 0.0;    // max |w − w_prev| (ρ times it is the dual residual)
-  double position = 0.0;  // max(|C x|, |w|)
-  double dual = 0.0;      // max |y|
+  double position = 0.0;  // max(|C x|, |w|)   (only when update() is asked for `relative`)
+  double dual = 0.0;      // max |y|           (likewise)
 
   void resize(int position_dim, int horizon);
   // w = Proj(C x + y) with y = 0: the start of a fresh solve.
   void reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, PairProjection mode);
-  // One ADMM pair step: x̂ = α C x + (1 − α) w, w ← Proj(x̂ + y), y ← y + x̂ − w; fills the residual pieces.
+  // One ADMM pair step: x̂ = α C x + (1 − α) w, w ← Proj(x̂ + y), y ← y + x̂ − w; fills the
+  // residual pieces (position and dual only if `relative`: they scale eps_rel).
   void update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-              PairProjection mode);
+              PairProjection mode, bool relative = true);
 };
 
 }  // namespace turboadmm
