@@ -29,7 +29,7 @@ struct AdmmSettings {
   AdmmVariant variant = AdmmVariant::Turbo;
   // Penalty ρ in this project's ½-scaled cost. The paper's cost has no ½, so its ρ = 25 is
   // ρ = 12.5 here. 5 with α = 1.6 took the fewest ADMM iterations on crossing-6/10/14
-  // (docs/ablation.md); 12.5 with α = 1 is the paper's setting.
+  // (bench_rho, docs/ablation.md); 12.5 with α = 1 is the paper's setting.
   double rho = 5.0;
   double over_relaxation = 1.6;  // α ∈ (0, 2): x̂ = α C x + (1 − α) w
   // Stop when ‖C x − w‖∞ ≤ eps_abs + eps_rel·max(‖C x‖∞, ‖w‖∞) and
@@ -48,16 +48,16 @@ struct AdmmSettings {
   // Start each SQP iteration from the previous one's consensus and duals (when the SQP
   // linearizes around this backend's last solution).
   bool carry_over = true;
-  // Turbo only: solve every agent QP by Riccati first and keep the LQR solution whenever it
-  // satisfies the boxes (it is then the QP's exact optimum: KKT with zero bound multipliers);
-  // qpOASES runs only for agents whose boxes are active. false gives the paper's TurboADMM,
-  // where Riccati only warm-starts the first qpOASES solve.
-  bool riccati_shortcut = true;
-  // Turbo only (condensed form): before calling qpOASES, try the solution of qpOASES's last
-  // working set (AgentQp::solve_by_working_set: an affine map, exact when it is primal
-  // feasible with correctly signed multipliers). qpOASES then runs only when the working set
-  // has to change. false, together with riccati_shortcut = false, is the paper's TurboADMM.
+  // Turbo's exact shortcuts, tried in this order before qpOASES (both off = the paper's
+  // TurboADMM, where Riccati only warm-starts the first qpOASES solve):
+  //  - working_set_reuse (condensed form): the solution for qpOASES's last working set
+  //    (AgentQp::solve_by_working_set, an affine map in the gradient), kept when it is primal
+  //    feasible with correctly signed multipliers — then it is the exact optimum;
+  //  - riccati_shortcut: the LQR solution, kept when it satisfies the boxes (the optimum with
+  //    no active bound).
+  // qpOASES (hotstart) runs only when the working set has to change.
   bool working_set_reuse = true;
+  bool riccati_shortcut = true;
   bool record_history = true;  // residuals of every ADMM iteration in AdmmInfo::history
   AgentQpOptions qp;
   void validate() const;  // throws InvalidInputError
