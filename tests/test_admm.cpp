@@ -92,6 +92,23 @@ TEST(AdmmVariants, SameSolutionFewerQpIterations) {
   EXPECT_EQ(infos[2].riccati_solutions, 0);
 }
 
+TEST(AdmmVariants, SparseAndCondensedAgentQpsAgree) {
+  const Problem p = make_crossing(4, 1);
+  const Linearization lin = first_linearization(p);
+  std::vector<QpSolveResult> results;
+  for (AgentQpForm form : {AgentQpForm::Sparse, AgentQpForm::Condensed}) {
+    AdmmSettings s;
+    s.qp.form = form;
+    AdmmBackend b(s);
+    results.push_back(solve_once(b, p, lin));
+    ASSERT_EQ(results.back().info.status, Status::Solved) << to_string(form);
+  }
+  for (int i = 0; i < p.num_agents(); ++i)
+    EXPECT_LE((results[0].trajectory.states[i] - results[1].trajectory.states[i]).lpNorm<Eigen::Infinity>(), 1e-5);
+  EXPECT_NEAR(objective(p, results[0].trajectory), objective(p, results[1].trajectory),
+              1e-6 * objective(p, results[1].trajectory));
+}
+
 class AdmmSqp : public ::testing::TestWithParam<int> {};
 
 TEST_P(AdmmSqp, FullSolveIsCollisionFree) {

@@ -10,8 +10,6 @@ namespace turboadmm {
 
 namespace {
 
-using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;  // a position, no heap
-
 // (pair, side): side 0 means the agent is the pair's i, side 1 its j.
 struct Incidence {
   int pair;
