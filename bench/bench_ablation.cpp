@@ -127,6 +127,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-base-agents", max_base_agents, "skip the base variant above this N");
   app.add_option("--base-repeats", base_repeats, "repetitions of the base variant (default: --repeats)");
   app.add_flag("--paper-rho", paper_rho, "rho = 12.5, over_relaxation = 1.0 (the paper's rho = 25 in its cost scaling)");
+  std::string form = "condensed";
+  app.add_option("--form", form, "qpOASES form of the agent QPs: condensed (default) or sparse (the paper's: "
+                                 "dynamics as equality rows, so the Riccati costates warm-start their multipliers)")
+      ->check(CLI::IsMember({"condensed", "sparse"}));
   app.add_option("--csv", csv_path, "write one row per run");
   CLI11_PARSE(app, argc, argv);
   if (base_repeats < 0) base_repeats = repeats;
@@ -144,6 +148,7 @@ int main(int argc, char** argv) {
 
   AdmmSettings base_settings;  // library defaults
   base_settings.threads = threads;
+  base_settings.qp.form = form == "sparse" ? AgentQpForm::Sparse : AgentQpForm::Condensed;
   if (paper_rho) {
     base_settings.rho = 12.5;
     base_settings.over_relaxation = 1.0;
@@ -155,6 +160,7 @@ int main(int argc, char** argv) {
     csv << "scenario,seed,variant,repeat,threads,rho,alpha,status,sqp_iterations,admm_iterations,qp_iterations,"
            "hotstart_fallbacks,solve_time_ms,objective,min_separation,mean_terminal_error\n";
   }
+  std::printf("# qpOASES form: %s\n", to_string(base_settings.qp.form));
   std::printf("# ADMM settings: rho %g, alpha %g, eps_abs %g, threads %d; seeds 0..%d; %d repeat(s), base %d "
               "repeat(s), base up to N = %d\n",
               base_settings.rho, base_settings.over_relaxation, base_settings.eps_abs, threads, seeds - 1, repeats,
