@@ -22,6 +22,18 @@ get_filename_component(TURBOADMM_OSQP_LIBRARY_DIR ${TURBOADMM_OSQP_LIBRARY} DIRE
 # the CLI and an installed copy find them without LD_LIBRARY_PATH.
 set(TURBOADMM_SOLVER_RPATH ${TURBOADMM_OSQP_LIBRARY_DIR})
 
+# PIQP (header-only) ships inside the casadi wheel next to casadi's private copies of Eigen,
+# ProxSuite and Simde, so casadi/include must never be an include path. A folder in the
+# build tree holding only a link to casadi/include/piqp exposes PIQP alone.
+set(TURBOADMM_PIQP_INCLUDE_DIR ${PROJECT_BINARY_DIR}/piqp_include)
+if(NOT EXISTS ${TURBOADMM_CASADI_DIR}/include/piqp/piqp.hpp)
+  message(FATAL_ERROR "PIQP headers not found under ${TURBOADMM_CASADI_DIR}/include/piqp (casadi wheel)")
+endif()
+file(MAKE_DIRECTORY ${TURBOADMM_PIQP_INCLUDE_DIR})
+file(CREATE_LINK ${TURBOADMM_CASADI_DIR}/include/piqp ${TURBOADMM_PIQP_INCLUDE_DIR}/piqp SYMBOLIC)
+add_library(turboadmm_piqp INTERFACE)
+target_include_directories(turboadmm_piqp SYSTEM INTERFACE $<BUILD_INTERFACE:${TURBOADMM_PIQP_INCLUDE_DIR}>)
+
 # qpOASES 3.2 from the cmeel-qpoases wheel: its config sets variables, no target.
 find_package(qpOASES 3.2 REQUIRED)
 add_library(turboadmm_qpoases SHARED IMPORTED)

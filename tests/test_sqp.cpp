@@ -1,5 +1,6 @@
-// SQP on crossing-2/4/6 with both centralized backends, checked against facts that do
-// not come from the solver: collision distances, dynamics, KKT residuals, the other solver.
+// SQP on crossing-2/4/6 with the centralized backends (OSQP, ProxQP, PIQP), checked against
+// facts that do not come from the solver: collision distances, dynamics, KKT residuals, the
+// other solvers.
 #include <cmath>
 #include <sstream>
 
@@ -21,11 +22,12 @@ SqpResult solve_with(const Problem& p, const std::string& backend) {
   return solver.solve();
 }
 
-TEST_P(SqpCrossing, BothBackendsSolveCollisionFreeAndAgree) {
+TEST_P(SqpCrossing, CentralizedBackendsSolveCollisionFreeAndAgree) {
   const Problem p = make_crossing(GetParam().agents, GetParam().seed);
   const SqpResult osqp = solve_with(p, "osqp");
   const SqpResult proxqp = solve_with(p, "proxqp");
-  for (const SqpResult* r : {&osqp, &proxqp}) {
+  const SqpResult piqp = solve_with(p, "piqp");
+  for (const SqpResult* r : {&osqp, &proxqp, &piqp}) {
     SCOPED_TRACE(r->backend);
     ASSERT_EQ(r->status, Status::Solved) << r->message;
     EXPECT_GE(r->min_separation.distance, p.d_safe - 1e-6);
@@ -40,6 +42,7 @@ TEST_P(SqpCrossing, BothBackendsSolveCollisionFreeAndAgree) {
     EXPECT_LE(r->history.back().max_violation, 1e-6);
   }
   EXPECT_NEAR(osqp.objective, proxqp.objective, 1e-4 * std::abs(proxqp.objective));
+  EXPECT_NEAR(piqp.objective, proxqp.objective, 1e-4 * std::abs(proxqp.objective));
 }
 
 INSTANTIATE_TEST_SUITE_P(Crossing, SqpCrossing, ::testing::Values(Case{2, 0}, Case{4, 0}, Case{6, 0}, Case{4, 11}),
@@ -79,7 +82,7 @@ TEST_P(BackendKkt, SolutionSatisfiesKktOfTheQp) {
   EXPECT_GT(r.row_duals.tail(QpLayout(p).num_pair_rows()).cwiseAbs().maxCoeff(), 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, BackendKkt, ::testing::Values("osqp", "proxqp"));
+INSTANTIATE_TEST_SUITE_P(Backends, BackendKkt, ::testing::Values("osqp", "proxqp", "piqp"));
 
 TEST(BackendAgreement, SameQpSameSolution) {
   const Problem p = make_crossing(6, 2);

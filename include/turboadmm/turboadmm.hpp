@@ -2,6 +2,7 @@
 // Umbrella header of the TurboADMM library.
 
 #include "turboadmm/centralized/osqp_backend.hpp"
+#include "turboadmm/centralized/piqp_backend.hpp"
 #include "turboadmm/centralized/proxqp_backend.hpp"
 #include "turboadmm/centralized_qp.hpp"
 #include "turboadmm/errors.hpp"

@@ -42,6 +42,19 @@ void split_multipliers(const StackedConstraints& s, const Vector& y, int num_var
     bound_duals(s.bounded_variables[k]) = y(s.num_general_rows + static_cast<int>(k));
 }
 
+SparseMatrix select_rows(const SparseMatrix& M, const std::vector<int>& rows) {
+  std::vector<int> new_index(M.rows(), -1);
+  for (std::size_t k = 0; k < rows.size(); ++k) new_index[rows[k]] = static_cast<int>(k);
+  std::vector<Eigen::Triplet<double, int>> entries;
+  for (int c = 0; c < M.outerSize(); ++c)
+    for (SparseMatrix::InnerIterator it(M, c); it; ++it)
+      if (new_index[it.row()] >= 0) entries.emplace_back(new_index[it.row()], c, it.value());
+  SparseMatrix out(static_cast<int>(rows.size()), M.cols());
+  out.setFromTriplets(entries.begin(), entries.end());
+  out.makeCompressed();
+  return out;
+}
+
 void fill_solution(const CentralizedQpBuilder& builder, const Vector& z, const Vector& row_duals,
                    const Vector& bound_duals, QpSolveResult& result) {
   result.primal = z;

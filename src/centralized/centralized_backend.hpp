@@ -24,6 +24,9 @@ StackedConstraints stack_variable_bounds(const SparseQP& qp, double infinity);
 void split_multipliers(const StackedConstraints& stacked, const Vector& y, int num_variables,
                        Vector& row_duals, Vector& bound_duals);
 
+// The given rows of M, in that order.
+SparseMatrix select_rows(const SparseMatrix& M, const std::vector<int>& rows);
+
 // Fills trajectory, primal and duals of `result` from a centralized solution.
 void fill_solution(const CentralizedQpBuilder& builder, const Vector& z, const Vector& row_duals,
                    const Vector& bound_duals, QpSolveResult& result);

@@ -44,24 +44,11 @@ struct SplitRows {
   Vector b, l, u;
 };
 
-SparseMatrix select_rows(const SparseMatrix& M, const std::vector<int>& rows) {
-  std::vector<int> new_index(M.rows(), -1);
-  for (std::size_t k = 0; k < rows.size(); ++k) new_index[rows[k]] = static_cast<int>(k);
-  std::vector<Eigen::Triplet<double, int>> entries;
-  for (int c = 0; c < M.outerSize(); ++c)
-    for (SparseMatrix::InnerIterator it(M, c); it; ++it)
-      if (new_index[it.row()] >= 0) entries.emplace_back(new_index[it.row()], c, it.value());
-  SparseMatrix out(static_cast<int>(rows.size()), M.cols());
-  out.setFromTriplets(entries.begin(), entries.end());
-  out.makeCompressed();
-  return out;
-}
-
 SplitRows split_rows(const detail::StackedConstraints& s) {
   SplitRows r;
   for (int k = 0; k < s.A.rows(); ++k) (s.lower(k) == s.upper(k) ? r.eq : r.in).push_back(k);
-  r.A_eq = select_rows(s.A, r.eq);
-  r.C_in = select_rows(s.A, r.in);
+  r.A_eq = detail::select_rows(s.A, r.eq);
+  r.C_in = detail::select_rows(s.A, r.in);
   r.b = s.lower(r.eq);
   r.l = s.lower(r.in);
   r.u = s.upper(r.in);
