@@ -17,18 +17,13 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "turboadmm/turboadmm.hpp"
 
 using namespace turboadmm;
+using bench::median;
 
 namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 struct Variant {
   std::string name;

@@ -7,18 +7,11 @@
 #include <fstream>
 #include <map>
 
+#include "bench_stats.hpp"
 #include "turboadmm/turboadmm.hpp"
 
 using namespace turboadmm;
-
-namespace {
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-}  // namespace
+using bench::median;
 
 int main(int argc, char** argv) {
   CLI::App app{"SQP timing of the centralized backends"};

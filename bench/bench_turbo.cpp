@@ -12,28 +12,15 @@
 #include <numeric>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "turboadmm/turboadmm.hpp"
 
 using namespace turboadmm;
+using bench::mean;
+using bench::median;
+using bench::stddev;
 
 namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-double mean(const std::vector<double>& v) {
-  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-double stddev(const std::vector<double>& v) {  // sample standard deviation
-  if (v.size() < 2) return NAN;
-  const double m = mean(v);
-  double s = 0.0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
 
 // Forwards to an AdmmBackend and adds up its per-QP AdmmInfo (last_info() holds only the
 // latest QP): the split of ADMM time into agent QPs, pair projections and residuals.
