@@ -1,0 +1,120 @@
+// Side-by-side benchmark (BENCHMARKS.md): every solver through the same SQP loop on
+// crossing-N × seeds, interleaved per scenario, one CSV row per run. Failures are recorded
+// with their status and never timed; a solver whose run exceeds --time-budget-s is skipped
+// (and recorded as skipped) for the rest of that size and all larger sizes.
+//   bench_compare --agents 2,4,6,10,14,20 --seeds 20 --threads-list 1,2 --csv docs/benchmarks.csv
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+
+#include "bench_stats.hpp"
+#include "turboadmm/turboadmm.hpp"
+
+using namespace turboadmm;
+
+namespace {
+
+bool is_admm(const std::string& solver) { return solver == "turbo" || solver == "hotstart" || solver == "base"; }
+
+std::unique_ptr<QpBackend> make_solver(const std::string& name, int threads) {
+  if (!is_admm(name)) return make_backend(name);
+  AdmmSettings s;
+  s.variant = admm_variant_from_string(name);
+  s.threads = threads;
+  return std::make_unique<AdmmBackend>(s);
+}
+
+// Largest violation of the original problem: collision shortfall, boxes, dynamics.
+double max_violation(const Problem& p, const SqpResult& r) {
+  if (r.trajectory.empty()) return NAN;
+  return std::max({0.0, p.d_safe - r.min_separation.distance, r.bound_violation, r.dynamics_residual});
+}
+
+struct Row {
+  std::string scenario, solver, status;
+  std::uint64_t seed = 0;
+  int threads = 1, sqp_iterations = 0;
+  long qp_iterations = 0, inner_iterations = 0;
+  double time_ms = NAN, objective = NAN, violation = NAN, separation = NAN, terminal = NAN;
+  bool ok = false;
+};
+
+Row run(const Problem& p, const std::string& scenario, std::uint64_t seed, const std::string& solver, int threads) {
+  SqpSolver sqp(make_solver(solver, threads));
+  sqp.setup(p);
+  const SqpResult r = sqp.solve();
+  Row row;
+  row.scenario = scenario;
+  row.seed = seed;
+  row.solver = solver;
+  row.threads = threads;
+  row.status = to_string(r.status);
+  row.sqp_iterations = r.iterations;
+  for (const SqpIterationInfo& h : r.history) row.qp_iterations += h.qp.iterations, row.inner_iterations += h.qp.inner_iterations;
+  row.time_ms = 1e3 * r.solve_time_s;
+  row.objective = r.objective;
+  row.violation = max_violation(p, r);
+  row.separation = r.min_separation.distance;
+  row.terminal = r.mean_terminal_error;
+  row.ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
+  return row;
+}
+
+void write_row(std::ofstream& csv, const Row& r) {
+  csv << r.scenario << ',' << r.seed << ',' << r.solver << ',' << r.threads << ',' << r.status << ','
+      << (r.ok ? 1 : 0) << ',' << r.sqp_iterations << ',' << r.qp_iterations << ',' << r.inner_iterations << ','
+      << r.time_ms << ',' << r.objective << ',' << r.violation << ',' << r.separation << ','
+      << r.terminal << '\n';
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"TurboADMM against the centralized solvers, same SQP loop, same scenarios"};
+  std::vector<int> agents{2, 4, 6, 10, 14, 20}, threads_list{1, 2};
+  std::vector<std::string> solvers = backend_names();
+  int seeds = 20;
+  double budget_s = 60.0;
+  std::string csv_path;
+  app.add_option("--agents", agents, "crossing sizes")->delimiter(',');
+  app.add_option("--solvers", solvers, "solvers (default: all)")->delimiter(',');
+  app.add_option("--seeds", seeds, "seeds 0..K-1");
+  app.add_option("--threads-list", threads_list, "thread counts of the ADMM solvers (centralized ones: 1)")
+      ->delimiter(',');
+  app.add_option("--time-budget-s", budget_s, "a run longer than this retires the solver for this and larger N");
+  app.add_option("--csv", csv_path, "one row per run")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  std::ofstream csv(csv_path);
+  csv << "scenario,seed,solver,threads,status,ok,sqp_iterations,qp_iterations,inner_iterations,time_ms,objective,"
+         "max_violation,min_separation,mean_terminal_error\n";
+  std::set<std::string> retired;
+  for (int n : agents) {
+    const std::string scenario = "crossing-" + std::to_string(n);
+    for (int seed = 0; seed < seeds; ++seed) {
+      const Problem p = make_crossing(n, static_cast<std::uint64_t>(seed));
+      for (const std::string& solver : solvers)
+        for (int threads : threads_list) {
+          if (!is_admm(solver) && threads != threads_list.front()) continue;  // single-threaded libraries
+          const int t = is_admm(solver) ? threads : 1;
+          if (retired.count(solver)) {
+            Row skipped;
+            skipped.scenario = scenario, skipped.seed = seed, skipped.solver = solver, skipped.threads = t;
+            skipped.status = "skipped_time_budget";
+            write_row(csv, skipped);
+            continue;
+          }
+          const Row row = run(p, scenario, seed, solver, t);
+          write_row(csv, row);
+          csv.flush();
+          std::fprintf(stderr, "%s seed %d %-8s t%d: %-16s %3d SQP %9.1f ms\n", scenario.c_str(), seed,
+                       solver.c_str(), t, row.status.c_str(), row.sqp_iterations, row.time_ms);
+          if (row.time_ms > 1e3 * budget_s) retired.insert(solver);
+        }
+    }
+  }
+  return 0;
+}
