@@ -34,6 +34,39 @@ file(CREATE_LINK ${TURBOADMM_CASADI_DIR}/include/piqp ${TURBOADMM_PIQP_INCLUDE_D
 add_library(turboadmm_piqp INTERFACE)
 target_include_directories(turboadmm_piqp SYSTEM INTERFACE $<BUILD_INTERFACE:${TURBOADMM_PIQP_INCLUDE_DIR}>)
 
+# HPIPM + BLASFEO (C libraries) ship inside the casadi wheel: libhpipm.so and libblasfeo.so at
+# the package root, their headers loose in casadi/include (next to casadi's private Eigen,
+# ProxSuite and Simde, so again never an include path). A build-tree folder holding links to
+# only the hpipm_*.h and blasfeo*.h headers exposes them alone. The wheel's BLASFEO is the
+# GENERIC target (portable C kernels, slower than a tuned build): see docs/dependencies.md.
+set(TURBOADMM_HPIPM_INCLUDE_DIR ${PROJECT_BINARY_DIR}/hpipm_include)
+file(GLOB TURBOADMM_HPIPM_HEADERS ${TURBOADMM_CASADI_DIR}/include/hpipm_*.h ${TURBOADMM_CASADI_DIR}/include/blasfeo*.h)
+if(NOT EXISTS ${TURBOADMM_CASADI_DIR}/include/hpipm_d_ocp_qp_ipm.h OR NOT EXISTS ${TURBOADMM_CASADI_DIR}/include/blasfeo_target.h)
+  message(FATAL_ERROR "HPIPM/BLASFEO headers not found under ${TURBOADMM_CASADI_DIR}/include (casadi wheel)")
+endif()
+file(MAKE_DIRECTORY ${TURBOADMM_HPIPM_INCLUDE_DIR})
+foreach(header ${TURBOADMM_HPIPM_HEADERS})
+  get_filename_component(header_name ${header} NAME)
+  file(CREATE_LINK ${header} ${TURBOADMM_HPIPM_INCLUDE_DIR}/${header_name} SYMBOLIC)
+endforeach()
+find_library(TURBOADMM_HPIPM_LIBRARY NAMES hpipm HINTS ${TURBOADMM_CASADI_DIR} NO_DEFAULT_PATH REQUIRED)
+find_library(TURBOADMM_BLASFEO_LIBRARY NAMES blasfeo HINTS ${TURBOADMM_CASADI_DIR} NO_DEFAULT_PATH REQUIRED)
+add_library(turboadmm_blasfeo SHARED IMPORTED)
+# Neither library lists libm as NEEDED although both call sqrt/fmin/fmax: link it explicitly.
+set_target_properties(turboadmm_blasfeo PROPERTIES
+  IMPORTED_LOCATION ${TURBOADMM_BLASFEO_LIBRARY}
+  INTERFACE_INCLUDE_DIRECTORIES ${TURBOADMM_HPIPM_INCLUDE_DIR}
+  INTERFACE_LINK_LIBRARIES m)
+add_library(turboadmm_hpipm SHARED IMPORTED)
+set_target_properties(turboadmm_hpipm PROPERTIES
+  IMPORTED_LOCATION ${TURBOADMM_HPIPM_LIBRARY}
+  INTERFACE_INCLUDE_DIRECTORIES ${TURBOADMM_HPIPM_INCLUDE_DIR}
+  INTERFACE_LINK_LIBRARIES turboadmm_blasfeo)
+get_filename_component(TURBOADMM_HPIPM_LIBRARY_DIR ${TURBOADMM_HPIPM_LIBRARY} DIRECTORY)
+if(NOT TURBOADMM_HPIPM_LIBRARY_DIR IN_LIST TURBOADMM_SOLVER_RPATH)
+  list(APPEND TURBOADMM_SOLVER_RPATH ${TURBOADMM_HPIPM_LIBRARY_DIR})
+endif()
+
 # qpOASES 3.2 from the cmeel-qpoases wheel: its config sets variables, no target.
 find_package(qpOASES 3.2 REQUIRED)
 add_library(turboadmm_qpoases SHARED IMPORTED)

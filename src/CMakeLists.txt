@@ -17,6 +17,7 @@ add_library(turboadmm SHARED
   centralized/osqp_backend.cpp
   centralized/proxqp_backend.cpp
   centralized/piqp_backend.cpp
+  centralized/hpipm_backend.cpp
   admm/riccati.cpp
   admm/agent_qp.cpp
   admm/consensus.cpp
@@ -32,7 +33,7 @@ target_include_directories(turboadmm
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(turboadmm
   PUBLIC Eigen3::Eigen
-  PRIVATE turboadmm_osqp turboadmm_qpoases $<BUILD_INTERFACE:turboadmm_piqp> OpenMP::OpenMP_CXX proxsuite::proxsuite nlohmann_json::nlohmann_json)
+  PRIVATE turboadmm_osqp turboadmm_hpipm turboadmm_qpoases $<BUILD_INTERFACE:turboadmm_piqp> OpenMP::OpenMP_CXX proxsuite::proxsuite nlohmann_json::nlohmann_json)
 target_compile_options(turboadmm PRIVATE -Wall -Wextra -Wpedantic)
 # With -fopenmp Eigen would run its own OpenMP threads inside large products (condensing in
 # setup): our parallelism is over agents, under the caller's thread setting, and nowhere else.

@@ -10,6 +10,7 @@ set(TURBOADMM_TESTS
   test_scenario_json
   test_riccati
   test_admm
+  test_hpipm
 )
 foreach(name ${TURBOADMM_TESTS})
   add_executable(${name} ${name}.cpp)

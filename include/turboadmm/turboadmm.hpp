@@ -1,6 +1,7 @@
 #pragma once
 // Umbrella header of the TurboADMM library.
 
+#include "turboadmm/centralized/hpipm_backend.hpp"
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/centralized/piqp_backend.hpp"
 #include "turboadmm/centralized/proxqp_backend.hpp"
