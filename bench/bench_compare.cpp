@@ -85,12 +85,24 @@ int main(int argc, char** argv) {
   app.add_option("--threads-list", threads_list, "thread counts of the ADMM solvers (centralized ones: 1)")
       ->delimiter(',');
   app.add_option("--time-budget-s", budget_s, "a run longer than this retires the solver for this and larger N");
+  std::vector<std::string> size_limits;
+  app.add_option("--max-agents", size_limits, "solver=N: do not run solver above N agents (recorded as skipped)")
+      ->delimiter(',');
   app.add_option("--csv", csv_path, "one row per run")->required();
   CLI11_PARSE(app, argc, argv);
 
   std::ofstream csv(csv_path);
   csv << "scenario,seed,solver,threads,status,ok,sqp_iterations,qp_iterations,inner_iterations,time_ms,objective,"
          "max_violation,min_separation,mean_terminal_error\n";
+  std::map<std::string, int> max_agents;
+  for (const std::string& limit : size_limits) {
+    const auto eq = limit.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "--max-agents: expected solver=N, got '%s'\n", limit.c_str());
+      return 2;
+    }
+    max_agents[limit.substr(0, eq)] = std::stoi(limit.substr(eq + 1));
+  }
   std::set<std::string> retired;
   for (int n : agents) {
     const std::string scenario = "crossing-" + std::to_string(n);
@@ -100,10 +112,11 @@ int main(int argc, char** argv) {
         for (int threads : threads_list) {
           if (!is_admm(solver) && threads != threads_list.front()) continue;  // single-threaded libraries
           const int t = is_admm(solver) ? threads : 1;
-          if (retired.count(solver)) {
+          const bool too_large = max_agents.count(solver) && n > max_agents[solver];
+          if (retired.count(solver) || too_large) {
             Row skipped;
             skipped.scenario = scenario, skipped.seed = seed, skipped.solver = solver, skipped.threads = t;
-            skipped.status = "skipped_time_budget";
+            skipped.status = too_large ? "skipped_size_limit" : "skipped_time_budget";
             write_row(csv, skipped);
             continue;
           }

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # make bench: every figure of docs/benchmarks.md and docs/ablation.md, from a built tree.
-# About 15–30 min on the 2-core reference machine. Machine, date, commit and compiler go
+# About 15–30 min on the 2-core reference machine. ProxQP stops at 14 agents: one SQP solve
+# of crossing-20 ran for more than 4 minutes (the time budget only retires a solver after a
+# run ends). Machine, date, commit and compiler go
 # into docs/benchmarks_machine.txt next to the numbers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +18,7 @@ SOLVERS=${SOLVERS:-turbo,hotstart,osqp,proxqp,piqp,hpipm}
 } > docs/benchmarks_machine.txt
 cat docs/benchmarks_machine.txt
 "$B/bench/bench_compare" --agents 2,4,6,10,14,20 --seeds 20 --threads-list 1,2 --time-budget-s 20 \
-  --solvers "$SOLVERS" --csv docs/benchmarks.csv
+  --solvers "$SOLVERS" --max-agents proxqp=14 --csv docs/benchmarks.csv
 "$B/bench/bench_ablation" --agents 2,4,6,10,14 --repeats 3 --base-repeats 1 --csv docs/ablation.csv 2>/dev/null
 "$B/apps/turboadmm" scenario -n 14 --out docs/crossing14.json
 "$B/apps/turboadmm" solve -s docs/crossing14.json --json docs/crossing14_turbo.json --quiet

@@ -52,7 +52,7 @@ def summarize(rows, reference="piqp"):
                                                        "terminal": [], "gaps": [], "statuses": defaultdict(int)}))
     for r in rows:
         cell = table[key(r)][size(r)]
-        if r["status"] == "skipped_time_budget":
+        if r["status"].startswith("skipped"):
             cell["skipped"] += 1
             continue
         cell["runs"] += 1
@@ -108,7 +108,7 @@ def markdown(table):
             term = statistics.fmean(c["terminal"]) if c["terminal"] else None
             fails = ", ".join(f"{k} ×{v}" for k, v in sorted(c["statuses"].items()))
             if c["skipped"]:
-                fails = (fails + ", " if fails else "") + f"skipped (time budget) ×{c['skipped']}"
+                fails = (fails + ", " if fails else "") + f"skipped ×{c['skipped']}"
             lines.append(
                 f"| {solver} | {threads} | {n} | {c['runs']} | {c['failed']} | {fmt_ms(med)} | "
                 + (f"{fmt_ms(m)} ± {fmt_ms(s)}" if m is not None else "–")

@@ -18,7 +18,7 @@ def main():
     rows = list(csv.DictReader(open(a.csv, newline="")))
     problems = []
     for solver in a.solvers.split(","):
-        ran = [r for r in rows if r["solver"] == solver and r["status"] != "skipped_time_budget"]
+        ran = [r for r in rows if r["solver"] == solver and not r["status"].startswith("skipped")]
         if not ran:
             problems.append(f"{solver}: no run")
     for r in rows:
