@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${BUILD:-build}
 PY=.venv/bin/python
-SOLVERS=${SOLVERS:-turbo,hotstart,osqp,proxqp,piqp,hpipm}
+SOLVERS=${SOLVERS:-turbo,hotstart,osqp,proxqp,piqp,hpipm,qpoases}
 {
   echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
   echo "commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
@@ -18,7 +18,7 @@ SOLVERS=${SOLVERS:-turbo,hotstart,osqp,proxqp,piqp,hpipm}
 } > docs/benchmarks_machine.txt
 cat docs/benchmarks_machine.txt
 "$B/bench/bench_compare" --agents 2,4,6,10,14,20 --seeds 20 --threads-list 1,2 --time-budget-s 20 \
-  --solvers "$SOLVERS" --max-agents proxqp=14 --csv docs/benchmarks.csv
+  --solvers "$SOLVERS" --max-agents proxqp=14,qpoases=6 --csv docs/benchmarks.csv
 "$B/bench/bench_ablation" --agents 2,4,6,10,14 --repeats 3 --base-repeats 1 --csv docs/ablation.csv 2>/dev/null
 "$B/apps/turboadmm" scenario -n 14 --out docs/crossing14.json
 "$B/apps/turboadmm" solve -s docs/crossing14.json --json docs/crossing14_turbo.json --quiet

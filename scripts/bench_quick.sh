@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${BUILD:-build}
-SOLVERS=${SOLVERS:-turbo,hotstart,base,osqp,proxqp,piqp,hpipm}
+SOLVERS=${SOLVERS:-turbo,hotstart,base,osqp,proxqp,piqp,hpipm,qpoases}
 "$B/bench/bench_compare" --agents 2,4 --seeds 3 --threads-list 1,2 --solvers "$SOLVERS" \
   --csv "$B/bench-quick.csv" 2>/dev/null
 .venv/bin/python scripts/check_bench.py "$B/bench-quick.csv" --solvers "$SOLVERS"

@@ -17,6 +17,7 @@ add_library(turboadmm SHARED
   centralized/osqp_backend.cpp
   centralized/proxqp_backend.cpp
   centralized/piqp_backend.cpp
+  centralized/qpoases_backend.cpp
   centralized/hpipm_backend.cpp
   admm/riccati.cpp
   admm/agent_qp.cpp

@@ -82,7 +82,7 @@ TEST_P(BackendKkt, SolutionSatisfiesKktOfTheQp) {
   EXPECT_GT(r.row_duals.tail(QpLayout(p).num_pair_rows()).cwiseAbs().maxCoeff(), 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, BackendKkt, ::testing::Values("osqp", "proxqp", "piqp"));
+INSTANTIATE_TEST_SUITE_P(Backends, BackendKkt, ::testing::Values("osqp", "proxqp", "piqp", "qpoases"));
 
 TEST(BackendAgreement, SameQpSameSolution) {
   const Problem p = make_crossing(6, 2);
@@ -101,6 +101,19 @@ TEST(BackendAgreement, SameQpSameSolution) {
   // Strictly convex in the inputs, states fixed by dynamics: the solution is unique.
   EXPECT_LT((a.primal - b.primal).cwiseAbs().maxCoeff(), 1e-4);
   EXPECT_NEAR(a.info.objective, b.info.objective, 1e-6 * std::abs(b.info.objective));
+}
+
+TEST(QpoasesDense, SolvesTheFullSqpWhereItFitsAndRefusesLargerProblems) {
+  const Problem p = make_crossing(4, 0);
+  const SqpResult dense = solve_with(p, "qpoases");
+  const SqpResult osqp = solve_with(p, "osqp");
+  ASSERT_EQ(dense.status, Status::Solved) << dense.message;
+  EXPECT_GE(dense.min_separation.distance, p.d_safe - 1e-6);
+  EXPECT_NEAR(dense.objective, osqp.objective, 1e-5 * std::abs(osqp.objective));
+  QpoasesSettings small;
+  small.max_variables = 100;
+  QpoasesBackend refusing(small);
+  test::expect_invalid([&] { refusing.setup(p); }, "qpoases.max_variables", "480 variables");
 }
 
 TEST(SqpStatus, IterationLimitsAreNeverReportedSolved) {

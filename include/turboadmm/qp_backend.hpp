@@ -45,7 +45,7 @@ class QpBackend {
                               const Trajectory& linearization_point) = 0;
 };
 
-// Names accepted by make_backend: {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm"}.
+// Names accepted by make_backend: {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm", "qpoases"}.
 std::vector<std::string> backend_names();
 
 // A backend with its default settings; throws InvalidInputError for unknown names.

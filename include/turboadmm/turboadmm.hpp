@@ -5,6 +5,7 @@
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/centralized/piqp_backend.hpp"
 #include "turboadmm/centralized/proxqp_backend.hpp"
+#include "turboadmm/centralized/qpoases_backend.hpp"
 #include "turboadmm/centralized_qp.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/kkt.hpp"

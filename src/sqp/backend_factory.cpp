@@ -3,17 +3,19 @@
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/centralized/piqp_backend.hpp"
 #include "turboadmm/centralized/proxqp_backend.hpp"
+#include "turboadmm/centralized/qpoases_backend.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
 
-std::vector<std::string> backend_names() { return {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm"}; }
+std::vector<std::string> backend_names() { return {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm", "qpoases"}; }
 
 std::unique_ptr<QpBackend> make_backend(const std::string& name) {
   if (name == "osqp") return std::make_unique<OsqpBackend>();
   if (name == "proxqp") return std::make_unique<ProxqpBackend>();
   if (name == "piqp") return std::make_unique<PiqpBackend>();
   if (name == "hpipm") return std::make_unique<HpipmBackend>();
+  if (name == "qpoases") return std::make_unique<QpoasesBackend>();
   if (name == "turbo" || name == "hotstart" || name == "base") {
     AdmmSettings s;
     s.variant = admm_variant_from_string(name);
