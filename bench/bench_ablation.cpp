@@ -68,11 +68,10 @@ Run run_once(const Problem& p, const AdmmSettings& s) {
   run.status = r.status;
   run.ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
   run.sqp_iterations = r.iterations;
-  for (const auto& h : r.history) {
-    run.admm_iterations += h.qp.iterations;
-    run.qp_iterations += h.qp.inner_iterations;
-    run.fallbacks += h.qp.hotstart_fallbacks;
-  }
+  const SqpTotals totals = iteration_totals(r);
+  run.admm_iterations = totals.qp_iterations;
+  run.qp_iterations = totals.inner_iterations;
+  run.fallbacks = totals.hotstart_fallbacks;
   run.time_s = r.solve_time_s;
   run.objective = r.objective;
   run.min_separation = r.min_separation.distance;

@@ -53,7 +53,9 @@ Row run(const Problem& p, const std::string& scenario, std::uint64_t seed, const
   row.threads = threads;
   row.status = to_string(r.status);
   row.sqp_iterations = r.iterations;
-  for (const SqpIterationInfo& h : r.history) row.qp_iterations += h.qp.iterations, row.inner_iterations += h.qp.inner_iterations;
+  const SqpTotals totals = iteration_totals(r);
+  row.qp_iterations = totals.qp_iterations;
+  row.inner_iterations = totals.inner_iterations;
   row.time_ms = 1e3 * r.solve_time_s;
   row.objective = r.objective;
   row.violation = max_violation(p, r);

@@ -41,8 +41,7 @@ int main(int argc, char** argv) {
         SqpSolver solver(std::make_unique<AdmmBackend>(s));
         solver.setup(p);
         const SqpResult r = solver.solve();
-        long admm = 0;
-        for (const SqpIterationInfo& h : r.history) admm += h.qp.iterations;
+        const long admm = iteration_totals(r).qp_iterations;
         const bool ok = is_solved(r.status);
         if (csv) {
           csv << "crossing-" << n << ',' << seed << ',' << rho << ',' << alpha << ',' << to_string(r.status) << ','

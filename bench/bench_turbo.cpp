@@ -98,14 +98,10 @@ int main(int argc, char** argv) {
       SqpSolver solver(std::move(backend));
       solver.setup(p);
       const SqpResult r = solver.solve();
-      long admm_its = 0, qp_its = 0, fallbacks = 0;
-      double qp_wall = 0.0;
-      for (const auto& h : r.history) {
-        admm_its += h.qp.iterations;
-        qp_its += h.qp.inner_iterations;
-        fallbacks += h.qp.hotstart_fallbacks;
-        qp_wall += h.qp_wall_time_s;
-      }
+      const SqpTotals totals = iteration_totals(r);
+      const long admm_its = totals.qp_iterations, qp_its = totals.inner_iterations,
+                 fallbacks = totals.hotstart_fallbacks;
+      const double qp_wall = totals.qp_wall_time_s;
       const double its = admm_its > 0 ? static_cast<double>(admm_its) : NAN;
       const double us_per_it = 1e6 * qp_wall / its;
       const double us_agent = 1e6 * acc.agent_s / its, us_pair = 1e6 * acc.pair_s / its,

@@ -29,9 +29,7 @@ SqpResult solve_with(const Problem& p, std::unique_ptr<QpBackend> backend) {
 
 // The SQP's first QP: the reference, coincident pairs tie-broken (SqpSettings defaults).
 SparseQP first_qp(const Problem& p) {
-  LinearizationOptions o;
-  o.tie_break_distance = SqpSettings{}.reference_tie_break * (p.d_safe - SqpSettings{}.collision_tolerance);
-  return build_centralized_qp(p, linearize_pairs(p, reference_trajectory(p), o));
+  return build_centralized_qp(p, linearize_pairs(p, reference_trajectory(p), SqpSettings{}.first_linearization(p)));
 }
 
 }  // namespace

@@ -7,12 +7,7 @@
 namespace turboadmm {
 namespace {
 
-// The SQP's first QP: the reference with its coincident pairs tie-broken.
-Linearization first_linearization(const Problem& p) {
-  LinearizationOptions o;
-  o.tie_break_distance = p.d_safe - 1e-6;
-  return linearize_pairs(p, reference_trajectory(p), o);
-}
+using test::first_linearization;
 
 // Largest violation of that QP's constraints: half-space shortfall, boxes, dynamics.
 double qp_violation(const Problem& p, const Linearization& lin, const Trajectory& traj) {

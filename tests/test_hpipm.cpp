@@ -11,12 +11,7 @@
 namespace turboadmm {
 namespace {
 
-// The SQP's first QP: the reference with its coincident pairs tie-broken (as SqpSolver does).
-Linearization first_linearization(const Problem& p) {
-  LinearizationOptions o;
-  o.tie_break_distance = p.d_safe - 1e-6;
-  return linearize_pairs(p, reference_trajectory(p), o);
-}
+using test::first_linearization;
 
 HpipmSettings with_mode(HpipmMode mode) {
   HpipmSettings s;
@@ -48,12 +43,7 @@ void expect_same_qp_solution(const Problem& p, const Linearization& lin, HpipmSe
   const SparseQP qp = build_centralized_qp(p, lin);
   ASSERT_EQ(b.row_duals.size(), qp.num_rows());
   ASSERT_EQ(b.bound_duals.size(), qp.num_variables());
-  const KktResiduals kkt = kkt_residuals(qp, b.primal, b.row_duals, b.bound_duals);
-  EXPECT_LE(kkt.primal, 1e-6);
-  EXPECT_LE(kkt.dual, 1e-5);
-  EXPECT_LE(kkt.complementarity, 1e-5);
-  EXPECT_LE(kkt.sign, 1e-8);
-  EXPECT_NEAR(b.info.objective, qp.objective(b.primal), 1e-9 * std::abs(b.info.objective));
+  test::expect_kkt(qp, b);
   // The trajectory is the primal, with x0 in front.
   EXPECT_LE(dynamics_residual(p, b.trajectory), 1e-8);
   // Not vacuous: pair rows and boxes are active at this QP's optimum, with nonzero multipliers.

@@ -71,13 +71,7 @@ TEST_P(BackendKkt, SolutionSatisfiesKktOfTheQp) {
   backend->setup(p);
   const QpSolveResult r = backend->solve(lin, sqp.trajectory);
   ASSERT_EQ(r.info.status, Status::Solved) << r.info.solver_status;
-  const SparseQP qp = build_centralized_qp(p, lin);
-  const KktResiduals kkt = kkt_residuals(qp, r.primal, r.row_duals, r.bound_duals);
-  EXPECT_LE(kkt.primal, 1e-6);
-  EXPECT_LE(kkt.dual, 1e-5);
-  EXPECT_LE(kkt.complementarity, 1e-5);
-  EXPECT_LE(kkt.sign, 1e-8);
-  EXPECT_NEAR(r.info.objective, qp.objective(r.primal), 1e-9 * std::abs(r.info.objective));
+  test::expect_kkt(build_centralized_qp(p, lin), r);
   // Some pair rows are active at an SQP fixed point: the check is not vacuous.
   EXPECT_GT(r.row_duals.tail(QpLayout(p).num_pair_rows()).cwiseAbs().maxCoeff(), 1e-3);
 }

@@ -24,6 +24,8 @@ struct SqpSettings {
   // consistent passing side). 0 turns this off.
   double reference_tie_break = 1.0;
   void validate() const;               // throws InvalidInputError
+  // The linearization options of the first SQP iteration (tie-break widened as above).
+  LinearizationOptions first_linearization(const Problem& problem) const;
 };
 
 struct SqpIterationInfo {
@@ -79,6 +81,15 @@ class SqpSolver {
   bool is_setup_ = false;
   double setup_time_s_ = 0.0;
 };
+
+// Sums over the SQP iterations of a result.
+struct SqpTotals {
+  long qp_iterations = 0;     // the backends' iterations (ADMM iterations for ADMM backends)
+  long inner_iterations = 0;  // qpOASES working-set iterations (ADMM backends)
+  long hotstart_fallbacks = 0;
+  double qp_wall_time_s = 0.0;
+};
+SqpTotals iteration_totals(const SqpResult& result);
 
 // One call: validate, set up, solve. Never throws on bad input: the result then has
 // status InvalidInput and the validation message.

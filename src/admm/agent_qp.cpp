@@ -65,8 +65,10 @@ struct AgentQp::Impl {
   qpOASES::Constraints guessed_rows;
   Vector warm_primal, warm_dual;
   // The last qpOASES working set (condensed form) and, for it, w(g) = w0 + M (g − g0) and the
-  // active constraints' multipliers λ = L (Hc w + g).
+  // active constraints' multipliers λ = L (Hc w + g). Read from qpOASES only when a reuse is
+  // tried (`pending`), so the variants that never reuse pay nothing for it.
   struct WorkingSet {
+    bool pending = false;  // w0, g0 are qpOASES's current solution; its working set not read yet
     bool valid = false;
     Eigen::VectorXi bounds, rows;  // qpOASES getWorkingSet*: −1 lower, +1 upper, 0 inactive
     Eigen::VectorXi sign;          // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
@@ -200,7 +202,11 @@ struct AgentQp::Impl {
 
   void store_solution() {
     qp.getPrimalSolution(w.data());
-    if (options.form == AgentQpForm::Condensed) refresh_working_set();
+    if (options.form == AgentQpForm::Condensed) {
+      ws.w0 = w;
+      ws.g0 = g;
+      ws.pending = true;
+    }
     unpack_w();
   }
 
@@ -230,8 +236,7 @@ struct AgentQp::Impl {
     qp.getWorkingSetConstraints(ws_rows_raw.data());
     const Eigen::VectorXi b = ws_bounds_raw.array().round().cast<int>(), r = ws_rows_raw.array().round().cast<int>();
     if (!ws.valid || b != ws.bounds || r != ws.rows) factor_working_set(b, r);
-    ws.w0 = w;
-    ws.g0 = g;
+    ws.pending = false;
   }
 
   void factor_working_set(const Eigen::VectorXi& b, const Eigen::VectorXi& r) {
@@ -273,6 +278,7 @@ struct AgentQp::Impl {
 
   AgentQpOutcome by_working_set(const Vector& g_z) {
     AgentQpOutcome out;  // Unsolved unless proven optimal
+    if (ws.pending) refresh_working_set();
     if (!ws.valid) return out;
     set_gradient(g_z);
     constexpr double tol = 1e-9;
@@ -300,7 +306,10 @@ struct AgentQp::Impl {
     out.qpoases_code = static_cast<int>(rv);
     out.iterations = iterations;
     out.status = to_status(rv, qp);
-    if (out.status == Status::Solved) store_solution();
+    if (out.status == Status::Solved)
+      store_solution();
+    else
+      ws.pending = false;  // qpOASES's working set no longer belongs to w0, g0
     return out;
   }
 
@@ -370,7 +379,7 @@ AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
 AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) { return impl_->warm(g, guess); }
 
 AgentQpOutcome AgentQp::solve_by_working_set(const Vector& g) { return impl_->by_working_set(g); }
-bool AgentQp::has_working_set() const { return impl_->ws.valid; }
+bool AgentQp::has_working_set() const { return impl_->ws.pending || impl_->ws.valid; }
 
 const Vector& AgentQp::primal() const { return impl_->z; }
 

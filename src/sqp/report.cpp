@@ -102,11 +102,10 @@ std::string result_summary(const Problem& problem, const SqpResult& r) {
                 "objective:        %.8g\n",
                 r.iterations, 1e3 * r.solve_time_s, 1e3 * r.setup_time_s, 1e3 * r.qp_time_s, r.objective);
   s << line;
-  long qp_iterations = 0, inner_iterations = 0;
-  for (const auto& it : r.history) qp_iterations += it.qp.iterations, inner_iterations += it.qp.inner_iterations;
-  std::snprintf(line, sizeof line, "QP iterations:    %ld (all SQP iterations)", qp_iterations);
+  const SqpTotals totals = iteration_totals(r);
+  std::snprintf(line, sizeof line, "QP iterations:    %ld (all SQP iterations)", totals.qp_iterations);
   s << line;
-  if (inner_iterations > 0) s << ", qpOASES working-set iterations " << inner_iterations;
+  if (totals.inner_iterations > 0) s << ", qpOASES working-set iterations " << totals.inner_iterations;
   s << "\n";
   if (!r.trajectory.empty()) {
     const bool collision_free = r.min_separation.distance >= problem.d_safe - 1e-6;

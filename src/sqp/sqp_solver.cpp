@@ -67,6 +67,26 @@ void SqpSettings::validate() const {
   if (!(reference_tie_break >= 0.0)) throw InvalidInputError("sqp.reference_tie_break", "must be >= 0");
 }
 
+LinearizationOptions SqpSettings::first_linearization(const Problem& problem) const {
+  LinearizationOptions options = linearization;
+  // Only pairs that collide at the starting point: a collision-free guess (e.g. the previous
+  // MPC solution) keeps its own normals.
+  options.tie_break_distance =
+      std::max(options.tie_break_distance, reference_tie_break * (problem.d_safe - collision_tolerance));
+  return options;
+}
+
+SqpTotals iteration_totals(const SqpResult& result) {
+  SqpTotals t;
+  for (const SqpIterationInfo& it : result.history) {
+    t.qp_iterations += it.qp.iterations;
+    t.inner_iterations += it.qp.inner_iterations;
+    t.hotstart_fallbacks += it.qp.hotstart_fallbacks;
+    t.qp_wall_time_s += it.qp_wall_time_s;
+  }
+  return t;
+}
+
 SqpSolver::SqpSolver(std::unique_ptr<QpBackend> backend, SqpSettings settings)
     : backend_(std::move(backend)), settings_(std::move(settings)) {
   if (!backend_) throw InvalidInputError("backend", "no QP backend given");
@@ -97,14 +117,8 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   Trajectory point = initial_guess;
   double f_prev = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= settings_.max_iterations; ++k) {
-    LinearizationOptions lin_options = settings_.linearization;
-    if (k == 1)
-      // Only pairs that collide at the starting point: a collision-free guess (e.g. the
-      // previous MPC solution) keeps its own normals.
-      lin_options.tie_break_distance =
-          std::max(lin_options.tie_break_distance,
-                   settings_.reference_tie_break * (problem_.d_safe - settings_.collision_tolerance));
-    const Linearization lin = linearize_pairs(problem_, point, lin_options);
+    const Linearization lin = linearize_pairs(
+        problem_, point, k == 1 ? settings_.first_linearization(problem_) : settings_.linearization);
     const detail::Stopwatch t_qp;
     QpSolveResult qp = backend_->solve(lin, point);
     SqpIterationInfo it;
