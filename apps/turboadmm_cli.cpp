@@ -61,11 +61,9 @@ struct SolveOptions {
   }
 
   std::unique_ptr<QpBackend> make_solver_backend() const {
-    if (solver != "turbo" && solver != "hotstart" && solver != "base") return make_backend(solver);
     AdmmSettings s = admm;
-    s.variant = admm_variant_from_string(solver);
     s.projection = projection == "exact" ? PairProjection::Exact : PairProjection::HalfSpace;
-    return std::make_unique<AdmmBackend>(s);
+    return make_backend(solver, s);
   }
 };
 

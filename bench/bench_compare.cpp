@@ -17,14 +17,10 @@ using namespace turboadmm;
 
 namespace {
 
-bool is_admm(const std::string& solver) { return solver == "turbo" || solver == "hotstart" || solver == "base"; }
-
 std::unique_ptr<QpBackend> make_solver(const std::string& name, int threads) {
-  if (!is_admm(name)) return make_backend(name);
   AdmmSettings s;
-  s.variant = admm_variant_from_string(name);
   s.threads = threads;
-  return std::make_unique<AdmmBackend>(s);
+  return make_backend(name, s);
 }
 
 // Largest violation of the original problem: collision shortfall, boxes, dynamics.
@@ -112,8 +108,8 @@ int main(int argc, char** argv) {
       const Problem p = make_crossing(n, static_cast<std::uint64_t>(seed));
       for (const std::string& solver : solvers)
         for (int threads : threads_list) {
-          if (!is_admm(solver) && threads != threads_list.front()) continue;  // single-threaded libraries
-          const int t = is_admm(solver) ? threads : 1;
+          if (!is_admm_variant(solver) && threads != threads_list.front()) continue;  // single-threaded libraries
+          const int t = is_admm_variant(solver) ? threads : 1;
           const bool too_large = max_agents.count(solver) && n > max_agents[solver];
           if (retired.count(solver) || too_large) {
             Row skipped;

@@ -10,17 +10,20 @@ namespace turboadmm {
 
 std::vector<std::string> backend_names() { return {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm", "qpoases"}; }
 
+std::unique_ptr<QpBackend> make_backend(const std::string& name, const AdmmSettings& admm) {
+  if (!is_admm_variant(name)) return make_backend(name);
+  AdmmSettings s = admm;
+  s.variant = admm_variant_from_string(name);
+  return std::make_unique<AdmmBackend>(s);
+}
+
 std::unique_ptr<QpBackend> make_backend(const std::string& name) {
+  if (is_admm_variant(name)) return make_backend(name, AdmmSettings{});
   if (name == "osqp") return std::make_unique<OsqpBackend>();
   if (name == "proxqp") return std::make_unique<ProxqpBackend>();
   if (name == "piqp") return std::make_unique<PiqpBackend>();
   if (name == "hpipm") return std::make_unique<HpipmBackend>();
   if (name == "qpoases") return std::make_unique<QpoasesBackend>();
-  if (name == "turbo" || name == "hotstart" || name == "base") {
-    AdmmSettings s;
-    s.variant = admm_variant_from_string(name);
-    return std::make_unique<AdmmBackend>(s);
-  }
   std::string known;
   for (const auto& n : backend_names()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidInputError("solver", "unknown solver '" + name + "' (known: " + known + ")");

@@ -24,6 +24,8 @@ enum class AdmmVariant {
 const char* to_string(AdmmVariant variant);
 // "base" / "hotstart" / "turbo"; throws InvalidInputError otherwise.
 AdmmVariant admm_variant_from_string(const std::string& name);
+bool is_admm_variant(const std::string& name);  // "base", "hotstart" or "turbo"
+
 
 struct AdmmSettings {
   AdmmVariant variant = AdmmVariant::Turbo;
@@ -109,5 +111,9 @@ class AdmmBackend final : public QpBackend {
   AdmmInfo info_;
   std::unique_ptr<Workspace> work_;
 };
+
+// make_backend(name) with ADMM settings: an ADMM variant's name gives an AdmmBackend with
+// `admm` (its variant set from the name); any other name, make_backend(name).
+std::unique_ptr<QpBackend> make_backend(const std::string& name, const AdmmSettings& admm);
 
 }  // namespace turboadmm
