@@ -42,7 +42,9 @@ struct SolveOptions {
   std::string projection = "half-space";
 
   void add_to(CLI::App& cmd) {
-    cmd.add_option("--solver", solver, "QP solver of the SQP loop (default turbo)")->check(CLI::IsMember(backend_names()));
+    cmd.add_option("--solver", solver,
+                   "QP solver of the SQP loop (default turbo), with settings as name:key=value:… "
+                   "(e.g. osqp:eps_abs=1e-5; `turboadmm solvers` lists the keys)");
     cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")->check(CLI::PositiveNumber);
     cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
     cmd.add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
@@ -63,7 +65,7 @@ struct SolveOptions {
   std::unique_ptr<QpBackend> make_solver_backend() const {
     AdmmSettings s = admm;
     s.projection = projection == "exact" ? PairProjection::Exact : PairProjection::HalfSpace;
-    return make_backend(solver, s);
+    return make_backend_from_spec(solver, s);
   }
 };
 
@@ -119,7 +121,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*solvers) {
-      for (const auto& name : backend_names()) std::cout << name << '\n';
+      for (const auto& name : backend_names()) {
+        std::cout << name;
+        const auto keys = backend_option_keys(name);
+        for (std::size_t k = 0; k < keys.size(); ++k) std::cout << (k ? ", " : "  options: ") << keys[k];
+        std::cout << '\n';
+      }
       return 0;
     }
   } catch (const InvalidInputError& e) {

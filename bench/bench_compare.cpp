@@ -20,7 +20,7 @@ namespace {
 std::unique_ptr<QpBackend> make_solver(const std::string& name, int threads) {
   AdmmSettings s;
   s.threads = threads;
-  return make_backend(name, s);
+  return make_backend_from_spec(name, s);
 }
 
 // Largest violation of the original problem: collision shortfall, boxes, dynamics.
@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
   double budget_s = 60.0;
   std::string csv_path;
   app.add_option("--agents", agents, "crossing sizes")->delimiter(',');
-  app.add_option("--solvers", solvers, "solvers (default: all)")->delimiter(',');
+  app.add_option("--solvers", solvers, "solvers (default: all), each a name or name:key=value:… spec")
+      ->delimiter(',');
   app.add_option("--seeds", seeds, "seeds 0..K-1");
   app.add_option("--threads-list", threads_list, "thread counts of the ADMM solvers (centralized ones: 1)")
       ->delimiter(',');
@@ -101,6 +102,14 @@ int main(int argc, char** argv) {
     }
     max_agents[limit.substr(0, eq)] = std::stoi(limit.substr(eq + 1));
   }
+  for (const std::string& solver : solvers) {  // reject a bad spec before hours of runs
+    try {
+      make_solver(solver, 1);
+    } catch (const InvalidInputError& e) {
+      std::fprintf(stderr, "--solvers: %s\n", e.what());
+      return 2;
+    }
+  }
   std::set<std::string> retired;
   for (int n : agents) {
     const std::string scenario = "crossing-" + std::to_string(n);
@@ -108,8 +117,9 @@ int main(int argc, char** argv) {
       const Problem p = make_crossing(n, static_cast<std::uint64_t>(seed));
       for (const std::string& solver : solvers)
         for (int threads : threads_list) {
-          if (!is_admm_variant(solver) && threads != threads_list.front()) continue;  // single-threaded libraries
-          const int t = is_admm_variant(solver) ? threads : 1;
+          const bool admm = is_admm_variant(parse_backend_spec(solver).solver);
+          if (!admm && threads != threads_list.front()) continue;  // single-threaded libraries
+          const int t = admm ? threads : 1;
           const bool too_large = max_agents.count(solver) && n > max_agents[solver];
           if (retired.count(solver) || too_large) {
             Row skipped;

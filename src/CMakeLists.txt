@@ -25,6 +25,7 @@ add_library(turboadmm SHARED
   admm/admm_settings.cpp
   admm/admm_backend.cpp
   sqp/backend_factory.cpp
+  sqp/backend_spec.cpp
 )
 add_library(turboadmm::turboadmm ALIAS turboadmm)
 target_include_directories(turboadmm

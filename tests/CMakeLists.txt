@@ -11,6 +11,7 @@ set(TURBOADMM_TESTS
   test_riccati
   test_admm
   test_hpipm
+  test_backend_spec
 )
 foreach(name ${TURBOADMM_TESTS})
   add_executable(${name} ${name}.cpp)

@@ -56,10 +56,12 @@ class QpLayout {
 
 // Builds the QP once per problem and refreshes only the pair rows (values of A) for each
 // new linearization, so the sparsity pattern never changes between SQP iterations. The
-// problem must outlive the builder.
+// problem must outlive the builder. `collision_margin` (m, ≥ 0) raises the pair rows' lower
+// bound to d_safe + margin, so that a solver stopping at a loose primal tolerance still
+// returns positions that keep d_safe (the ADMM backend does the same, AdmmSettings).
 class CentralizedQpBuilder {
  public:
-  explicit CentralizedQpBuilder(const Problem& problem);
+  explicit CentralizedQpBuilder(const Problem& problem, double collision_margin = 0.0);
 
   const SparseQP& update(const Linearization& linearization);
   const SparseQP& qp() const { return qp_; }

@@ -1,6 +1,7 @@
 #pragma once
 // Umbrella header of the TurboADMM library.
 
+#include "turboadmm/backend_spec.hpp"
 #include "turboadmm/centralized/hpipm_backend.hpp"
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/centralized/piqp_backend.hpp"

@@ -1,7 +1,10 @@
 #include "turboadmm/centralized_qp.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+
+#include "turboadmm/errors.hpp"
 
 namespace turboadmm {
 
@@ -56,7 +59,10 @@ int QpLayout::dynamics_row(int agent, int t) const { return row_offset_[agent] +
 
 int QpLayout::pair_row(int pair, int t) const { return num_dynamics_rows_ + pair * horizon_ + (t - 1); }
 
-CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem) : problem_(problem), layout_(problem) {
+CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem, double collision_margin)
+    : problem_(problem), layout_(problem) {
+  if (!(collision_margin >= 0.0) || !std::isfinite(collision_margin))
+    throw InvalidInputError("collision_margin", "must be finite and >= 0");
   const int T = problem.horizon;
   const int nv = layout_.num_variables();
   const int nrows = layout_.num_dynamics_rows() + layout_.num_pair_rows();
@@ -113,7 +119,7 @@ CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem) : problem_(pr
       const int row = layout_.pair_row(e, t);
       for (int agent : {pair.i, pair.j})
         for (int c : pos_cols[agent]) A.emplace_back(row, layout_.state_index(agent, t) + c, 1.0);
-      qp_.row_lower(row) = problem.d_safe;
+      qp_.row_lower(row) = problem.d_safe + collision_margin;
       qp_.row_upper(row) = kInf;
       qp_.row_names[row] =
           "pair_" + std::to_string(pair.i) + "_" + std::to_string(pair.j) + "_t" + std::to_string(t);

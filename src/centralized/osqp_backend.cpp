@@ -2,6 +2,7 @@
 
 #include <osqp.h>
 
+#include <cmath>
 #include <string>
 
 #include "centralized_backend.hpp"
@@ -50,6 +51,9 @@ void OsqpSettings::validate() const {
   if (max_iterations < 1) throw InvalidInputError("osqp.max_iterations", "must be >= 1");
   if (!(time_limit_s >= 0.0)) throw InvalidInputError("osqp.time_limit_s", "must be >= 0");
   if (polish_refine_iterations < 0) throw InvalidInputError("osqp.polish_refine_iterations", "must be >= 0");
+  if (check_termination < 1) throw InvalidInputError("osqp.check_termination", "must be >= 1");
+  if (!(collision_margin >= 0.0) || !std::isfinite(collision_margin))
+    throw InvalidInputError("osqp.collision_margin", "must be finite and >= 0");
 }
 
 struct OsqpBackend::Impl {
@@ -80,6 +84,7 @@ OsqpBackend::OsqpBackend(OsqpSettings settings) : settings_(settings), impl_(std
   s.max_iter = settings_.max_iterations;
   s.time_limit = settings_.time_limit_s > 0.0 ? settings_.time_limit_s : OSQP_TIME_LIMIT;  // OSQP rejects 0
   s.warm_starting = settings_.warm_start ? 1 : 0;
+  s.check_termination = settings_.check_termination;
 }
 
 OsqpBackend::~OsqpBackend() = default;
@@ -87,7 +92,7 @@ OsqpBackend::~OsqpBackend() = default;
 void OsqpBackend::setup(const Problem& problem) {
   impl_->release();
   impl_->problem = &problem;
-  impl_->builder = std::make_unique<CentralizedQpBuilder>(problem);
+  impl_->builder = std::make_unique<CentralizedQpBuilder>(problem, settings_.collision_margin);
   impl_->P_upper = impl_->builder->qp().P.triangularView<Eigen::Upper>();
   impl_->P_upper.makeCompressed();
 }

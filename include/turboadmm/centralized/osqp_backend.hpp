@@ -20,6 +20,12 @@ struct OsqpSettings {
   long max_iterations = 100000;
   double time_limit_s = 0.0;   // 0: none
   bool warm_start = true;      // reuse the previous SQP iteration's primal/dual
+  // Check termination every this many iterations (OSQP's default 25); a smaller interval
+  // stops sooner at the price of computing residuals more often.
+  int check_termination = 25;
+  // Pair rows ask for d_safe + margin (m): with a loose eps the returned positions then
+  // still keep d_safe, as the ADMM backend's margin does (see CentralizedQpBuilder).
+  double collision_margin = 0.0;
   void validate() const;       // throws InvalidInputError
 };
 
