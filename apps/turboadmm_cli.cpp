@@ -132,6 +132,9 @@ int main(int argc, char** argv) {
   } catch (const InvalidInputError& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
+  } catch (const SolverUnavailableError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 3;
   }
   return 0;
 }

@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::set<std::string> retired;
+  std::set<std::string> retired, unavailable;
   for (int n : agents) {
     const std::string scenario = "crossing-" + std::to_string(n);
     for (int seed = 0; seed < seeds; ++seed) {
@@ -124,11 +124,24 @@ int main(int argc, char** argv) {
           if (retired.count(solver) || too_large) {
             Row skipped;
             skipped.scenario = scenario, skipped.seed = seed, skipped.solver = solver, skipped.threads = t;
-            skipped.status = too_large ? "skipped_size_limit" : "skipped_time_budget";
+            skipped.status = too_large                  ? "skipped_size_limit"
+                             : unavailable.count(solver) ? "skipped_unavailable"
+                                                         : "skipped_time_budget";
             write_row(csv, skipped);
             continue;
           }
-          const Row row = run(p, scenario, seed, solver, t);
+          Row row;
+          try {
+            row = run(p, scenario, seed, solver, t);
+          } catch (const SolverUnavailableError& e) {  // e.g. MOSEK without a licence: say why, once
+            std::fprintf(stderr, "%s: skipped for every size: %s\n", solver.c_str(), e.what());
+            unavailable.insert(solver);
+            retired.insert(solver);
+            row.scenario = scenario, row.seed = seed, row.solver = solver, row.threads = t;
+            row.status = "skipped_unavailable";
+            write_row(csv, row);
+            continue;
+          }
           write_row(csv, row);
           csv.flush();
           std::fprintf(stderr, "%s seed %d %-8s t%d: %-16s %3d SQP %9.1f ms\n", scenario.c_str(), seed,

@@ -78,3 +78,13 @@ list(APPEND TURBOADMM_SOLVER_RPATH ${TURBOADMM_QPOASES_LIBRARY_DIR})
 
 # OpenMP over agents and pairs (GCC's libgomp, or LLVM's libomp under clang).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# MOSEK (optional; a licence is needed at run time): libmosek64 from the PyPI `Mosek` wheel,
+# loaded with dlopen by the mosek backend (the wheel has no C headers). Its path becomes the
+# backend's default library; without the wheel the backend reports itself unavailable.
+file(GLOB TURBOADMM_MOSEK_WHEEL_LIBRARY "${TURBOADMM_CASADI_DIR}/../mosek/libmosek64.so.*")
+if(TURBOADMM_MOSEK_WHEEL_LIBRARY)
+  list(GET TURBOADMM_MOSEK_WHEEL_LIBRARY 0 TURBOADMM_MOSEK_WHEEL_LIBRARY)
+  get_filename_component(TURBOADMM_MOSEK_WHEEL_LIBRARY "${TURBOADMM_MOSEK_WHEEL_LIBRARY}" REALPATH)
+  message(STATUS "MOSEK library (optional, needs a licence): ${TURBOADMM_MOSEK_WHEEL_LIBRARY}")
+endif()

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Smoke check of a bench_compare CSV (make bench-quick, run by CI): every requested solver
-ran, and every run reported as solved is collision-free. It never looks at a time.
+ran (or is unavailable here: MOSEK without a licence), and every run reported as solved is collision-free. It never looks at a time.
 
     python3 scripts/check_bench.py build/bench-quick.csv --solvers turbo,osqp,... --d-safe 2
 """
@@ -18,8 +18,11 @@ def main():
     rows = list(csv.DictReader(open(a.csv, newline="")))
     problems = []
     for solver in a.solvers.split(","):
-        ran = [r for r in rows if r["solver"] == solver and not r["status"].startswith("skipped")]
-        if not ran:
+        mine = [r for r in rows if r["solver"] == solver]
+        ran = [r for r in mine if not r["status"].startswith("skipped")]
+        if mine and all(r["status"] == "skipped_unavailable" for r in mine):
+            print(f"check_bench: {solver} unavailable here (no library or licence; reason in the bench log)")
+        elif not ran:
             problems.append(f"{solver}: no run")
     for r in rows:
         if r["status"] == "solved" and float(r["min_separation"]) < a.d_safe - 1e-6:

@@ -19,6 +19,8 @@ add_library(turboadmm SHARED
   centralized/piqp_backend.cpp
   centralized/qpoases_backend.cpp
   centralized/hpipm_backend.cpp
+  centralized/mosek_api.cpp
+  centralized/mosek_backend.cpp
   admm/riccati.cpp
   admm/agent_qp.cpp
   admm/consensus.cpp
@@ -35,11 +37,14 @@ target_include_directories(turboadmm
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(turboadmm
   PUBLIC Eigen3::Eigen
-  PRIVATE turboadmm_osqp turboadmm_hpipm turboadmm_qpoases $<BUILD_INTERFACE:turboadmm_piqp> OpenMP::OpenMP_CXX proxsuite::proxsuite nlohmann_json::nlohmann_json)
+  PRIVATE turboadmm_osqp turboadmm_hpipm turboadmm_qpoases $<BUILD_INTERFACE:turboadmm_piqp> OpenMP::OpenMP_CXX proxsuite::proxsuite nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_options(turboadmm PRIVATE -Wall -Wextra -Wpedantic)
 # With -fopenmp Eigen would run its own OpenMP threads inside large products (condensing in
 # setup): our parallelism is over agents, under the caller's thread setting, and nowhere else.
 target_compile_definitions(turboadmm PRIVATE EIGEN_DONT_PARALLELIZE)
+if(TURBOADMM_MOSEK_WHEEL_LIBRARY)
+  target_compile_definitions(turboadmm PRIVATE TURBOADMM_MOSEK_WHEEL_LIBRARY="${TURBOADMM_MOSEK_WHEEL_LIBRARY}")
+endif()
 set_target_properties(turboadmm PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   BUILD_RPATH "${TURBOADMM_SOLVER_RPATH}"

@@ -12,6 +12,7 @@ set(TURBOADMM_TESTS
   test_admm
   test_hpipm
   test_backend_spec
+  test_mosek
 )
 foreach(name ${TURBOADMM_TESTS})
   add_executable(${name} ${name}.cpp)

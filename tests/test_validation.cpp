@@ -129,7 +129,7 @@ TEST(Validation, SqpAndBackendSettings) {
   ProxqpSettings ps;
   ps.eps_abs = -1;
   expect_invalid([&] { ProxqpBackend b(ps); }, "proxqp.eps_abs", "> 0");
-  expect_invalid([] { make_backend("mosek"); }, "solver", "unknown solver 'mosek'");
+  expect_invalid([] { make_backend("gurobi"); }, "solver", "unknown solver 'gurobi'");
 }
 
 TEST(Validation, StatusStrings) {

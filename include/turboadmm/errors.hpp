@@ -48,4 +48,16 @@ class ParseError : public InvalidInputError {
   int line_;
 };
 
+// A solver that exists in the API cannot run here: its library is missing or it needs a
+// licence that is not present (MOSEK). what() reads "<solver>: <reason>".
+class SolverUnavailableError : public std::runtime_error {
+ public:
+  SolverUnavailableError(std::string solver, const std::string& reason)
+      : std::runtime_error(solver + ": " + reason), solver_(std::move(solver)) {}
+  const std::string& solver() const noexcept { return solver_; }
+
+ private:
+  std::string solver_;
+};
+
 }  // namespace turboadmm

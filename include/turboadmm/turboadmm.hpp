@@ -3,6 +3,7 @@
 
 #include "turboadmm/backend_spec.hpp"
 #include "turboadmm/centralized/hpipm_backend.hpp"
+#include "turboadmm/centralized/mosek_backend.hpp"
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/centralized/piqp_backend.hpp"
 #include "turboadmm/centralized/proxqp_backend.hpp"

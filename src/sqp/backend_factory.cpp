@@ -1,5 +1,6 @@
 #include "turboadmm/admm/admm_backend.hpp"
 #include "turboadmm/centralized/hpipm_backend.hpp"
+#include "turboadmm/centralized/mosek_backend.hpp"
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/centralized/piqp_backend.hpp"
 #include "turboadmm/centralized/proxqp_backend.hpp"
@@ -8,7 +9,7 @@
 
 namespace turboadmm {
 
-std::vector<std::string> backend_names() { return {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm", "qpoases"}; }
+std::vector<std::string> backend_names() { return {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm", "qpoases", "mosek"}; }
 
 std::unique_ptr<QpBackend> make_backend(const std::string& name, const AdmmSettings& admm) {
   if (!is_admm_variant(name)) return make_backend(name);
@@ -24,6 +25,7 @@ std::unique_ptr<QpBackend> make_backend(const std::string& name) {
   if (name == "piqp") return std::make_unique<PiqpBackend>();
   if (name == "hpipm") return std::make_unique<HpipmBackend>();
   if (name == "qpoases") return std::make_unique<QpoasesBackend>();
+  if (name == "mosek") return std::make_unique<MosekBackend>();
   std::string known;
   for (const auto& n : backend_names()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidInputError("solver", "unknown solver '" + name + "' (known: " + known + ")");

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "turboadmm/centralized/hpipm_backend.hpp"
+#include "turboadmm/centralized/mosek_backend.hpp"
 #include "turboadmm/centralized/osqp_backend.hpp"
 #include "turboadmm/errors.hpp"
 
@@ -90,6 +91,19 @@ const Setters<HpipmSettings>& hpipm_setters() {
   return table;
 }
 
+const Setters<MosekSettings>& mosek_setters() {
+  using S = MosekSettings;
+  static const Setters<S> table{
+      {"library", [](S& s, const std::string&, const std::string& v) { s.library = v; }},
+      {"threads", integer(&S::threads)},
+      {"max_iterations", integer(&S::max_iterations)},
+      {"tol_pfeas", number(&S::tol_pfeas)},
+      {"tol_dfeas", number(&S::tol_dfeas)},
+      {"tol_rel_gap", number(&S::tol_rel_gap)},
+  };
+  return table;
+}
+
 const Setters<AdmmSettings>& admm_setters() {
   using S = AdmmSettings;
   static const Setters<S> table{
@@ -164,6 +178,7 @@ std::vector<std::string> backend_option_keys(const std::string& solver) {
   if (is_admm_variant(solver)) return keys_of(admm_setters());
   if (solver == "osqp") return keys_of(osqp_setters());
   if (solver == "hpipm") return keys_of(hpipm_setters());
+  if (solver == "mosek") return keys_of(mosek_setters());
   return {};
 }
 
@@ -172,6 +187,7 @@ std::unique_ptr<QpBackend> make_backend_from_spec(const std::string& text, const
   if (is_admm_variant(spec.solver)) return make_backend(spec.solver, apply(spec, admm_setters(), admm));
   if (spec.solver == "osqp") return std::make_unique<OsqpBackend>(apply(spec, osqp_setters(), OsqpSettings{}));
   if (spec.solver == "hpipm") return std::make_unique<HpipmBackend>(apply(spec, hpipm_setters(), HpipmSettings{}));
+  if (spec.solver == "mosek") return std::make_unique<MosekBackend>(apply(spec, mosek_setters(), MosekSettings{}));
   if (!spec.options.empty())
     throw InvalidInputError("solver " + spec.solver, "takes no options here (given '" + spec.options[0].first + "')");
   return make_backend(spec.solver);
