@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
          "max_violation,min_separation,mean_terminal_error\n";
   std::map<std::string, int> max_agents;
   for (const std::string& limit : size_limits) {
-    const auto eq = limit.find('=');
+    const auto eq = limit.rfind('=');  // specs contain '=' too: the last one splits
     if (eq == std::string::npos) {
       std::fprintf(stderr, "--max-agents: expected solver=N, got '%s'\n", limit.c_str());
       return 2;

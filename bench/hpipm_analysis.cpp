@@ -4,6 +4,7 @@
 // feasibility check of the first QP's constraint set (independent of every QP solver).
 //   hpipm_analysis --agents 4 --seed 0 --csv docs/hpipm_analysis.csv
 #include <CLI/CLI.hpp>
+#include <tuple>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -80,6 +81,17 @@ int main(int argc, char** argv) {
         report(std::string("hpipm ") + to_string(mode), eliminate ? "eliminated" : "box lbx=ubx",
                solve_with(p, std::make_unique<HpipmBackend>(s)));
       }
+    // The diverging case (SPEED_ABS, x_0 as a box), with the knobs a user would try next.
+    for (const auto& [label, mu0, iter_max] : {std::tuple<const char*, double, int>{"mu0=100", 100.0, 100},
+                                               {"mu0=1e4", 1e4, 100},
+                                               {"iter_max=1000", 10.0, 1000}}) {
+      HpipmSettings s;
+      s.mode = HpipmMode::SpeedAbs;
+      s.eliminate_initial_state = false;
+      s.mu0 = mu0;
+      s.max_iterations = iter_max;
+      report(std::string("hpipm speed_abs ") + label, "box lbx=ubx", solve_with(p, std::make_unique<HpipmBackend>(s)));
+    }
   }
   return 0;
 }

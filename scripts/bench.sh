@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # make bench: every figure of docs/benchmarks.md and docs/ablation.md, from a built tree.
-# About 15–30 min on the 2-core reference machine. ProxQP stops at 14 agents: one SQP solve
+# About 25–30 min on the 2-core reference machine. ProxQP stops at 14 agents: one SQP solve
 # of crossing-20 ran for more than 4 minutes (the time budget only retires a solver after a
-# run ends). Machine, date, commit and compiler go
+# run ends); dense qpOASES at 4 (one crossing-6 solve takes 15 s, 500× TurboADMM); the extra
+# HPIPM modes at 14. Machine, date, commit and compiler go
 # into docs/benchmarks_machine.txt next to the numbers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${BUILD:-build}
 PY=.venv/bin/python
-SOLVERS=${SOLVERS:-turbo,hotstart,osqp,proxqp,piqp,hpipm,qpoases}
+# osqp: tight (1e-6, polished); osqp:…: ADMM's tolerance with the same kind of collision margin
+# (docs/osqp_tuning.md). HPIPM in its three relevant modes; mosek runs only with a licence.
+OSQP_LOOSE=osqp:eps_abs=1e-4:eps_rel=0:collision_margin=1e-4
+SOLVERS=${SOLVERS:-turbo,hotstart,osqp,$OSQP_LOOSE,proxqp,piqp,hpipm,hpipm:mode=speed_abs,hpipm:mode=robust,qpoases,mosek}
 {
   echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
   echo "commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
@@ -18,8 +22,9 @@ SOLVERS=${SOLVERS:-turbo,hotstart,osqp,proxqp,piqp,hpipm,qpoases}
 } > docs/benchmarks_machine.txt
 cat docs/benchmarks_machine.txt
 "$B/bench/bench_compare" --agents 2,4,6,10,14,20 --seeds 20 --threads-list 1,2 --time-budget-s 20 \
-  --solvers "$SOLVERS" --max-agents proxqp=14,qpoases=6 --csv docs/benchmarks.csv
+  --solvers "$SOLVERS" --max-agents proxqp=14,qpoases=4,hpipm:mode=speed_abs=14,hpipm:mode=robust=14 --csv docs/benchmarks.csv
 "$B/bench/bench_ablation" --agents 2,4,6,10,14 --repeats 3 --base-repeats 1 --csv docs/ablation.csv 2>/dev/null
+"$B/bench/hpipm_analysis" --agents 4 --csv docs/hpipm_analysis.csv > docs/hpipm_analysis_table.md
 "$B/apps/turboadmm" scenario -n 14 --out docs/crossing14.json
 "$B/apps/turboadmm" solve -s docs/crossing14.json --json docs/crossing14_turbo.json --quiet
 $PY scripts/bench_report.py docs/benchmarks.csv --out docs --ablation docs/ablation.csv
