@@ -125,24 +125,39 @@ def markdown(table):
 
 
 def plot_times(table, path):
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for (solver, threads), cells in sorted(table.items()):
+    """Mean ± std of solved runs vs N (log-log); × marks sizes with failed runs, drawn at the top
+    of the plot for a solver none of whose runs there succeeded."""
+    fig, ax = plt.subplots(figsize=(8, 5))
+    colors = plt.get_cmap("tab20").colors
+    sizes = sorted({n for cells in table.values() for n in cells})
+    top = max((statistics.fmean(c["times"]) for cells in table.values() for c in cells.values() if c["times"]),
+              default=1.0) * 2.0
+    for k, ((solver, threads), cells) in enumerate(sorted(table.items())):
+        color = colors[(2 * k) % 20 if k < 10 else (2 * k + 1) % 20]
         ns = sorted(n for n, c in cells.items() if c["times"])
-        if not ns:
+        failed = sorted(n for n, c in cells.items() if c["failed"])
+        if not ns and not failed:
             continue
-        means = [statistics.fmean(cells[n]["times"]) for n in ns]
-        stds = [statistics.stdev(cells[n]["times"]) if len(cells[n]["times"]) > 1 else 0 for n in ns]
-        line = ax.errorbar(ns, means, yerr=stds, marker="o", capsize=3, label=f"{solver} ({threads}t)")
-        failed = [n for n, c in cells.items() if c["failed"]]
-        if failed:  # failures marked where they happened, at the top of the axis
-            ax.plot(failed, [max(means) * 1.5] * len(failed), "x", color=line[0].get_color(), markersize=9)
+        label = f"{solver} ({threads}t)" + ("" if ns else ": every run failed")
+        style = "--" if threads > 1 else "-"
+        if ns:
+            means = [statistics.fmean(cells[n]["times"]) for n in ns]
+            stds = [statistics.stdev(cells[n]["times"]) if len(cells[n]["times"]) > 1 else 0 for n in ns]
+            ax.errorbar(ns, means, yerr=stds, marker="o", linestyle=style, capsize=3, color=color, label=label)
+            label = None
+        heights = [statistics.fmean(cells[n]["times"]) if cells[n]["times"] else top for n in failed]
+        if failed:
+            ax.plot(failed, heights, "x", color=color, markersize=10, markeredgewidth=2, label=label)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.set_xticks(sizes)
+    ax.set_xticklabels([str(n) for n in sizes])
+    ax.minorticks_off()
     ax.set_xlabel("agents N")
     ax.set_ylabel("wall time per solve, ms (mean ± std)")
-    ax.set_title("crossing-N: SQP solve time (× = runs that failed)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("crossing-N: SQP solve time (× = sizes with failed runs)")
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -166,16 +181,40 @@ def plot_terminal(table, path):
     plt.close(fig)
 
 
-def plot_ablation(path_csv, path_png):
-    """QP (working-set) iterations and median time per ablation variant vs N."""
-    rows = read_rows(path_csv)
+def ablation_cells(path_csv):
+    """variant -> N -> QP iterations and the times of solved runs; failed runs counted apart."""
     its, times = defaultdict(dict), defaultdict(lambda: defaultdict(list))
-    for r in rows:
-        if r["status"] != "solved":
-            continue
+    failed = defaultdict(int)
+    for r in read_rows(path_csv):
         n, v = size(r), r["variant"]
+        if r["status"] != "solved":
+            failed[(v, n)] += 1
+            continue
         its[v][n] = int(r["qp_iterations"])
         times[v][n].append(float(r["solve_time_ms"]))
+    return its, times, failed
+
+
+def ablation_markdown(path_csv):
+    """Median wall time and qpOASES iterations per variant and N, the numbers behind ablation.png."""
+    its, times, failed = ablation_cells(path_csv)
+    variants = [v for v in ("base", "hotstart", "turbo-paper", "turbo") if v in its] + \
+        sorted(v for v in its if v not in ("base", "hotstart", "turbo-paper", "turbo"))
+    sizes = sorted({n for v in its for n in its[v]})
+    head = "| N | " + " | ".join(f"{v}: QP its | {v}: median ms" for v in variants) + " | failed |"
+    lines = [head, "|" + "---:|" * (1 + 2 * len(variants)) + "---:|"]
+    for n in sizes:
+        cells = []
+        for v in variants:
+            t = times[v].get(n)
+            cells += [f"{its[v].get(n, 0):,}", f"{statistics.median(t):,.1f}" if t else "–"]
+        lines.append(f"| {n} | " + " | ".join(cells) + f" | {sum(failed[(v, n)] for v in variants)} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_ablation(path_csv, path_png):
+    """QP (working-set) iterations and median time per ablation variant vs N."""
+    its, times, _ = ablation_cells(path_csv)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     for v in sorted(its):
         ns = sorted(its[v])
@@ -207,6 +246,8 @@ def main():
     plot_terminal(table, os.path.join(a.out, f"{a.prefix}_terminal_error.png"))
     if a.ablation:
         plot_ablation(a.ablation, os.path.join(a.out, "ablation.png"))
+        with open(os.path.join(a.out, "ablation_table.md"), "w") as f:
+            f.write(ablation_markdown(a.ablation))
     print(markdown(table))
 
 
