@@ -12,11 +12,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TURBOADMM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TURBOADMM_BUILD_APPS "Build the turboadmm command-line program" ON)
 option(TURBOADMM_BUILD_BENCH "Build the benchmark programs" ON)
+option(TURBOADMM_BUILD_PYTHON "Build the Python extension (pip install . turns it on)" OFF)
 set(TURBOADMM_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
 set(TURBOADMM_CASADI_DIR "" CACHE PATH "The casadi wheel's package folder (site-packages/casadi), which carries OSQP")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
+if(TURBOADMM_BUILD_PYTHON)
+  include(TurboadmmPythonWheels)  # the solver wheels of the Python that runs the build
+endif()
 include(TurboadmmDependencies)
 
 if(TURBOADMM_SANITIZE)
@@ -36,4 +40,8 @@ if(TURBOADMM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-include(TurboadmmInstall)
+if(TURBOADMM_BUILD_PYTHON)
+  add_subdirectory(python)  # installs into the wheel instead of a C++ prefix
+else()
+  include(TurboadmmInstall)
+endif()

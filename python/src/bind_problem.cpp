@@ -1,0 +1,197 @@
+// Agents, problems, trajectories, their quality measures and scenarios (files and crossing).
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl_bind.h>
+
+#include <limits>
+
+#include "bindings.hpp"
+#include "turboadmm/scenario.hpp"
+#include "turboadmm/trajectory.hpp"
+
+namespace py = pybind11;
+using namespace py::literals;
+
+namespace turboadmm::python {
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Omitted boxes are unbounded: sized from A (n) and B (m).
+Vector or_constant(const Vector& v, Eigen::Index size, double value) {
+  return v.size() == 0 ? Vector::Constant(size, value) : v;
+}
+
+AgentModel make_agent(std::string name, Matrix A, Matrix B, Matrix C, Matrix Q, Matrix R, Matrix Q_T,
+                      Vector x0, Matrix reference, Vector x_min, Vector x_max, Vector u_min, Vector u_max) {
+  AgentModel a;
+  a.name = std::move(name);
+  a.x_min = or_constant(x_min, A.rows(), -inf);
+  a.x_max = or_constant(x_max, A.rows(), inf);
+  a.u_min = or_constant(u_min, B.cols(), -inf);
+  a.u_max = or_constant(u_max, B.cols(), inf);
+  a.A = std::move(A);
+  a.B = std::move(B);
+  a.C = std::move(C);
+  a.Q = std::move(Q);
+  a.R = std::move(R);
+  a.Q_T = std::move(Q_T);
+  a.x0 = std::move(x0);
+  a.reference = std::move(reference);
+  return a;
+}
+
+std::vector<std::pair<int, int>> pairs_of(const Problem& p) {
+  std::vector<std::pair<int, int>> out;
+  for (const AgentPair& e : p.pairs) out.emplace_back(e.i, e.j);
+  return out;
+}
+
+void set_pairs(Problem& p, const std::vector<std::pair<int, int>>& pairs) {
+  p.pairs.clear();
+  for (const auto& [i, j] : pairs) p.pairs.push_back({i, j});
+}
+
+Problem make_problem(std::vector<AgentModel> agents, int horizon, double d_safe,
+                     const std::optional<std::vector<std::pair<int, int>>>& pairs) {
+  Problem p;
+  p.agents = std::move(agents);
+  p.horizon = horizon;
+  p.d_safe = d_safe;
+  if (pairs) set_pairs(p, *pairs);
+  else p.pairs = all_pairs(p.num_agents());
+  return p;
+}
+
+// An array attribute whose getter is a writable numpy view into the agent (def_readwrite
+// would give a read-only one) and whose setter copies.
+template <class T>
+void array_attribute(py::class_<AgentModel>& cls, const char* name, T AgentModel::*member) {
+  cls.def_property(
+      name, [member](AgentModel& a) -> T& { return a.*member; },
+      [member](AgentModel& a, const T& value) { a.*member = value; }, py::return_value_policy::reference_internal);
+}
+
+void bind_agent(py::module_& m) {
+  py::class_<AgentModel> agent(m, "AgentModel",
+                         "One agent: linear dynamics x+ = A x + B u, positions C x, weights Q, R, Q_T, "
+                         "boxes, start x0 and reference (n × (T+1)). Arrays are read and written as numpy "
+                         "arrays; the attribute returns a view into the agent.")
+      .def(py::init(&make_agent), py::kw_only(), "name"_a = "", "A"_a = Matrix(), "B"_a = Matrix(),
+           "C"_a = Matrix(), "Q"_a = Matrix(), "R"_a = Matrix(), "Q_T"_a = Matrix(), "x0"_a = Vector(),
+           "reference"_a = Matrix(), "x_min"_a = Vector(), "x_max"_a = Vector(), "u_min"_a = Vector(),
+           "u_max"_a = Vector(), "Omitted boxes (x_min, …) are unbounded.")
+      .def_readwrite("name", &AgentModel::name);
+  array_attribute(agent, "A", &AgentModel::A);
+  array_attribute(agent, "B", &AgentModel::B);
+  array_attribute(agent, "C", &AgentModel::C);
+  array_attribute(agent, "Q", &AgentModel::Q);
+  array_attribute(agent, "R", &AgentModel::R);
+  array_attribute(agent, "Q_T", &AgentModel::Q_T);
+  array_attribute(agent, "x_min", &AgentModel::x_min);
+  array_attribute(agent, "x_max", &AgentModel::x_max);
+  array_attribute(agent, "u_min", &AgentModel::u_min);
+  array_attribute(agent, "u_max", &AgentModel::u_max);
+  array_attribute(agent, "x0", &AgentModel::x0);
+  array_attribute(agent, "reference", &AgentModel::reference);
+  agent
+      .def_property_readonly("state_dim", &AgentModel::state_dim)
+      .def_property_readonly("input_dim", &AgentModel::input_dim)
+      .def_property_readonly("position_dim", &AgentModel::position_dim)
+      .def("__repr__", [](const AgentModel& a) {
+        return "AgentModel(name='" + a.name + "', n=" + std::to_string(a.state_dim()) +
+               ", m=" + std::to_string(a.input_dim()) + ")";
+      });
+  py::bind_vector<std::vector<AgentModel>>(m, "AgentList", "The agents of a problem (edited in place).");
+  py::implicitly_convertible<py::list, std::vector<AgentModel>>();
+  py::implicitly_convertible<py::tuple, std::vector<AgentModel>>();
+}
+
+void bind_problem_class(py::module_& m) {
+  py::class_<Problem>(m, "Problem",
+                      "Agents, horizon T, safety distance d_safe and the collision pairs (i < j).")
+      .def(py::init(&make_problem), "agents"_a, "horizon"_a, "d_safe"_a, "pairs"_a = py::none(),
+           "pairs=None means every pair of agents.")
+      .def_readwrite("agents", &Problem::agents)
+      .def_readwrite("horizon", &Problem::horizon)
+      .def_readwrite("d_safe", &Problem::d_safe)
+      .def_property("pairs", &pairs_of, &set_pairs, "Collision pairs as (i, j) tuples (a copy: assign to change).")
+      .def_property_readonly("num_agents", &Problem::num_agents)
+      .def_property_readonly("position_dim", &Problem::position_dim)
+      .def("__repr__", [](const Problem& p) {
+        return "Problem(" + std::to_string(p.num_agents()) + " agents, horizon=" + std::to_string(p.horizon) +
+               ", d_safe=" + py::repr(py::float_(p.d_safe)).cast<std::string>() + ", " +
+               std::to_string(p.pairs.size()) + " pairs)";
+      });
+  m.def("validate", [](const Problem& p) { validate(p); }, "problem"_a,
+        "Raises InvalidInputError naming the agent and field of the first problem found.");
+  m.def("all_pairs", [](int n) {
+    Problem p;
+    p.pairs = all_pairs(n);
+    return pairs_of(p);
+  }, "num_agents"_a, "Every (i, j) with 0 <= i < j < num_agents.");
+}
+
+void bind_trajectory(py::module_& m) {
+  py::class_<Trajectory>(m, "Trajectory", "Per agent: states n × (T+1) (column 0 is x0) and inputs m × T.")
+      .def(py::init([](std::vector<Matrix> states, std::vector<Matrix> inputs) {
+             return Trajectory{std::move(states), std::move(inputs)};
+           }),
+           "states"_a, "inputs"_a)
+      .def_readwrite("states", &Trajectory::states, "List of n × (T+1) arrays (a copy: assign to change).")
+      .def_readwrite("inputs", &Trajectory::inputs, "List of m × T arrays (a copy: assign to change).")
+      .def("__len__", [](const Trajectory& t) { return t.states.size(); });
+
+  py::class_<Separation>(m, "Separation", "Closest approach: distance, the pair (agent_i, agent_j) and the step.")
+      .def_readonly("distance", &Separation::distance)
+      .def_readonly("agent_i", &Separation::agent_i)
+      .def_readonly("agent_j", &Separation::agent_j)
+      .def_readonly("step", &Separation::step)
+      .def("__repr__", [](const Separation& s) {
+        return "Separation(distance=" + py::repr(py::float_(s.distance)).cast<std::string>() + ", agents=(" +
+               std::to_string(s.agent_i) + ", " + std::to_string(s.agent_j) + "), step=" +
+               std::to_string(s.step) + ")";
+      });
+
+  m.def("reference_trajectory", &reference_trajectory, "problem"_a);
+  m.def("rollout", &rollout, "problem"_a, "inputs"_a, "States simulated from x0 with the given inputs.");
+  m.def("objective", &objective, "problem"_a, "trajectory"_a);
+  m.def("dynamics_residual", &dynamics_residual, "problem"_a, "trajectory"_a);
+  m.def("bound_violation", &bound_violation, "problem"_a, "trajectory"_a);
+  m.def("min_separation", &min_separation, "problem"_a, "trajectory"_a);
+  m.def("mean_terminal_error", &mean_terminal_error, "problem"_a, "trajectory"_a);
+}
+
+void bind_scenarios(py::module_& m) {
+  py::class_<CrossingOptions>(m, "CrossingOptions", "Settings of the crossing scenario (keyword arguments).")
+      .def(init_from_keywords<CrossingOptions>())
+      .def_readwrite("horizon", &CrossingOptions::horizon)
+      .def_readwrite("dt", &CrossingOptions::dt)
+      .def_readwrite("d_safe", &CrossingOptions::d_safe)
+      .def_readwrite("circle_radius", &CrossingOptions::circle_radius)
+      .def_readwrite("perturbation", &CrossingOptions::perturbation)
+      .def_readwrite("position_bound", &CrossingOptions::position_bound)
+      .def_readwrite("velocity_bound", &CrossingOptions::velocity_bound)
+      .def_readwrite("acceleration_bound", &CrossingOptions::acceleration_bound)
+      .def_readwrite("position_weight", &CrossingOptions::position_weight)
+      .def_readwrite("velocity_weight", &CrossingOptions::velocity_weight)
+      .def_readwrite("terminal_factor", &CrossingOptions::terminal_factor)
+      .def_readwrite("input_weight", &CrossingOptions::input_weight);
+  m.def("make_crossing", &make_crossing, "num_agents"_a, "seed"_a = 0, "options"_a = CrossingOptions{},
+        "The crossing benchmark: agents on a circle, goals antipodal (2D double integrators).");
+  m.def("read_scenario_json", &read_scenario_json, "text"_a, "source_name"_a = "");
+  m.def("read_scenario_file", &read_scenario_file, "path"_a);
+  m.def("write_scenario_json", &write_scenario_json, "problem"_a, "name"_a = "");
+  m.def("write_scenario_file", &write_scenario_file, "problem"_a, "path"_a, "name"_a = "");
+}
+
+}  // namespace
+
+void bind_problem(py::module_& m) {
+  bind_agent(m);
+  bind_problem_class(m);
+  bind_trajectory(m);
+  bind_scenarios(m);
+}
+
+}  // namespace turboadmm::python

@@ -1,0 +1,238 @@
+// Status codes, solver settings, the SQP solver over any QP backend, and its results.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <optional>
+
+#include "bindings.hpp"
+#include "turboadmm/admm/admm_backend.hpp"
+#include "turboadmm/report.hpp"
+#include "turboadmm/sqp.hpp"
+
+namespace py = pybind11;
+using namespace py::literals;
+
+namespace turboadmm::python {
+namespace {
+
+// The ADMM backend keeps only its last QP's AdmmInfo; this wrapper keeps one per SQP
+// iteration so that residual histories and phase times of every iteration reach Python.
+class RecordingBackend final : public QpBackend {
+ public:
+  RecordingBackend(std::unique_ptr<QpBackend> inner, std::shared_ptr<std::vector<AdmmInfo>> log)
+      : inner_(std::move(inner)), admm_(dynamic_cast<AdmmBackend*>(inner_.get())), log_(std::move(log)) {}
+  std::string name() const override { return inner_->name(); }
+  void setup(const Problem& problem) override { inner_->setup(problem); }
+  QpSolveResult solve(const Linearization& linearization, const Trajectory& point) override {
+    QpSolveResult result = inner_->solve(linearization, point);
+    if (admm_) log_->push_back(admm_->last_info());
+    return result;
+  }
+
+ private:
+  std::unique_ptr<QpBackend> inner_;
+  AdmmBackend* admm_;
+  std::shared_ptr<std::vector<AdmmInfo>> log_;
+};
+
+// An SqpResult with what Python needs beside it: the ADMM info of each SQP iteration
+// (empty for centralized backends) and the solved problem, for reports and plots.
+struct Result : SqpResult {
+  std::vector<AdmmInfo> admm;
+  Problem problem;
+};
+
+class Solver {
+ public:
+  Solver(const std::string& backend, const SqpSettings& settings, const AdmmSettings& admm)
+      : log_(std::make_shared<std::vector<AdmmInfo>>()),
+        sqp_(std::make_unique<RecordingBackend>(make_backend(backend, admm), log_), settings) {}
+
+  void setup(const Problem& problem) { sqp_.setup(problem); }
+
+  Result solve(const std::optional<Trajectory>& initial_guess) {
+    log_->clear();
+    Result r;
+    static_cast<SqpResult&>(r) = initial_guess ? sqp_.solve(*initial_guess) : sqp_.solve();
+    r.admm = *log_;
+    r.problem = sqp_.problem();
+    return r;
+  }
+
+  const SqpSettings& settings() const { return sqp_.settings(); }
+  const Problem& problem() const { return sqp_.problem(); }
+
+ private:
+  std::shared_ptr<std::vector<AdmmInfo>> log_;
+  SqpSolver sqp_;
+};
+
+void bind_enums(py::module_& m) {
+  py::enum_<Status>(m, "Status", "Outcome of a solve; str() gives the lower-case name used in JSON.")
+      .value("Unsolved", Status::Unsolved)
+      .value("Solved", Status::Solved)
+      .value("Inaccurate", Status::Inaccurate)
+      .value("MaxIterations", Status::MaxIterations)
+      .value("TimeLimit", Status::TimeLimit)
+      .value("PrimalInfeasible", Status::PrimalInfeasible)
+      .value("DualInfeasible", Status::DualInfeasible)
+      .value("InvalidInput", Status::InvalidInput)
+      .value("NumericalFailure", Status::NumericalFailure)
+      .def("__str__", [](Status s) { return std::string(to_string(s)); });
+  py::enum_<AdmmVariant>(m, "AdmmVariant", "The ablation variants of the ADMM backend.")
+      .value("Base", AdmmVariant::Base)
+      .value("Hotstart", AdmmVariant::Hotstart)
+      .value("Turbo", AdmmVariant::Turbo)
+      .def("__str__", [](AdmmVariant v) { return std::string(to_string(v)); });
+  py::enum_<PairProjection>(m, "PairProjection", "Pair set of the consensus step.")
+      .value("HalfSpace", PairProjection::HalfSpace)
+      .value("Exact", PairProjection::Exact);
+  py::enum_<AgentQpForm>(m, "AgentQpForm").value("Sparse", AgentQpForm::Sparse).value("Condensed", AgentQpForm::Condensed);
+  py::enum_<QpoasesPreset>(m, "QpoasesPreset")
+      .value("Mpc", QpoasesPreset::Mpc)
+      .value("Default", QpoasesPreset::Default)
+      .value("Reliable", QpoasesPreset::Reliable);
+}
+
+void bind_settings(py::module_& m) {
+  py::class_<LinearizationOptions>(m, "LinearizationOptions")
+      .def(init_from_keywords<LinearizationOptions>())
+      .def_readwrite("tie_break_distance", &LinearizationOptions::tie_break_distance);
+  py::class_<SqpSettings>(m, "SqpSettings", "SQP loop settings (keyword arguments; C++ defaults for the rest).")
+      .def(init_from_keywords<SqpSettings>())
+      .def_readwrite("max_iterations", &SqpSettings::max_iterations)
+      .def_readwrite("objective_tolerance", &SqpSettings::objective_tolerance)
+      .def_readwrite("collision_tolerance", &SqpSettings::collision_tolerance)
+      .def_readwrite("linearization", &SqpSettings::linearization)
+      .def_readwrite("reference_tie_break", &SqpSettings::reference_tie_break)
+      .def("validate", &SqpSettings::validate, "Raises InvalidInputError on a bad value.");
+  py::class_<AgentQpOptions>(m, "AgentQpOptions", "qpOASES options of the per-agent QPs.")
+      .def(init_from_keywords<AgentQpOptions>())
+      .def_readwrite("form", &AgentQpOptions::form)
+      .def_readwrite("preset", &AgentQpOptions::preset)
+      .def_readwrite("init_max_iterations", &AgentQpOptions::init_max_iterations)
+      .def_readwrite("hotstart_max_iterations", &AgentQpOptions::hotstart_max_iterations);
+  py::class_<AdmmSettings>(m, "AdmmSettings", "TurboADMM settings (keyword arguments; C++ defaults for the rest).")
+      .def(init_from_keywords<AdmmSettings>())
+      .def_readwrite("variant", &AdmmSettings::variant)
+      .def_readwrite("rho", &AdmmSettings::rho)
+      .def_readwrite("over_relaxation", &AdmmSettings::over_relaxation)
+      .def_readwrite("eps_abs", &AdmmSettings::eps_abs)
+      .def_readwrite("eps_rel", &AdmmSettings::eps_rel)
+      .def_readwrite("max_iterations", &AdmmSettings::max_iterations)
+      .def_readwrite("time_limit_s", &AdmmSettings::time_limit_s)
+      .def_readwrite("threads", &AdmmSettings::threads)
+      .def_readwrite("projection", &AdmmSettings::projection)
+      .def_readwrite("collision_margin", &AdmmSettings::collision_margin)
+      .def_readwrite("carry_over", &AdmmSettings::carry_over)
+      .def_readwrite("working_set_reuse", &AdmmSettings::working_set_reuse)
+      .def_readwrite("riccati_shortcut", &AdmmSettings::riccati_shortcut)
+      .def_readwrite("record_history", &AdmmSettings::record_history)
+      .def_readwrite("qp", &AdmmSettings::qp)
+      .def("margin", &AdmmSettings::margin, "position_dim"_a)
+      .def("validate", &AdmmSettings::validate, "Raises InvalidInputError on a bad value.");
+}
+
+void bind_infos(py::module_& m) {
+  py::class_<QpSolveInfo>(m, "QpSolveInfo", "What one QP solve (one SQP iteration) did.")
+      .def_readonly("status", &QpSolveInfo::status)
+      .def_readonly("solver_status", &QpSolveInfo::solver_status)
+      .def_readonly("iterations", &QpSolveInfo::iterations)
+      .def_readonly("setup_time_s", &QpSolveInfo::setup_time_s)
+      .def_readonly("solve_time_s", &QpSolveInfo::solve_time_s)
+      .def_readonly("primal_residual", &QpSolveInfo::primal_residual)
+      .def_readonly("dual_residual", &QpSolveInfo::dual_residual)
+      .def_readonly("objective", &QpSolveInfo::objective)
+      .def_readonly("inner_iterations", &QpSolveInfo::inner_iterations)
+      .def_readonly("hotstart_fallbacks", &QpSolveInfo::hotstart_fallbacks);
+  py::class_<SqpIterationInfo>(m, "SqpIterationInfo", "One SQP iteration.")
+      .def_readonly("iteration", &SqpIterationInfo::iteration)
+      .def_readonly("objective", &SqpIterationInfo::objective)
+      .def_readonly("objective_change", &SqpIterationInfo::objective_change)
+      .def_readonly("min_separation", &SqpIterationInfo::min_separation)
+      .def_readonly("max_violation", &SqpIterationInfo::max_violation)
+      .def_readonly("tie_breaks", &SqpIterationInfo::tie_breaks)
+      .def_readonly("qp", &SqpIterationInfo::qp)
+      .def_readonly("qp_wall_time_s", &SqpIterationInfo::qp_wall_time_s);
+  py::class_<AdmmIterationRecord>(m, "AdmmIterationRecord")
+      .def_readonly("primal_residual", &AdmmIterationRecord::primal_residual)
+      .def_readonly("dual_residual", &AdmmIterationRecord::dual_residual)
+      .def_readonly("qp_iterations", &AdmmIterationRecord::qp_iterations);
+  py::class_<AdmmInfo>(m, "AdmmInfo", "What the ADMM backend did in one SQP iteration.")
+      .def_readonly("status", &AdmmInfo::status)
+      .def_readonly("message", &AdmmInfo::message)
+      .def_readonly("iterations", &AdmmInfo::iterations)
+      .def_readonly("qp_iterations", &AdmmInfo::qp_iterations)
+      .def_readonly("hotstart_fallbacks", &AdmmInfo::hotstart_fallbacks)
+      .def_readonly("riccati_solutions", &AdmmInfo::riccati_solutions)
+      .def_readonly("working_set_solutions", &AdmmInfo::working_set_solutions)
+      .def_readonly("carried_over", &AdmmInfo::carried_over)
+      .def_readonly("primal_residual", &AdmmInfo::primal_residual)
+      .def_readonly("dual_residual", &AdmmInfo::dual_residual)
+      .def_readonly("primal_tolerance", &AdmmInfo::primal_tolerance)
+      .def_readonly("dual_tolerance", &AdmmInfo::dual_tolerance)
+      .def_readonly("threads", &AdmmInfo::threads)
+      .def_readonly("agent_time_s", &AdmmInfo::agent_time_s)
+      .def_readonly("pair_time_s", &AdmmInfo::pair_time_s)
+      .def_readonly("residual_time_s", &AdmmInfo::residual_time_s)
+      .def_readonly("total_time_s", &AdmmInfo::total_time_s)
+      .def_readonly("history", &AdmmInfo::history, "Residuals per ADMM iteration (when record_history).");
+}
+
+void bind_result(py::module_& m) {
+  py::class_<Result>(m, "Result", "The outcome of Solver.solve(): status, trajectory, measures, history.")
+      .def_readonly("status", &Result::status)
+      .def_property_readonly("solved", [](const Result& r) { return is_solved(r.status); })
+      .def_readonly("message", &Result::message)
+      .def_readonly("backend", &Result::backend)
+      .def_readonly("trajectory", &Result::trajectory)
+      .def_readonly("iterations", &Result::iterations)
+      .def_readonly("objective", &Result::objective)
+      .def_readonly("min_separation", &Result::min_separation)
+      .def_readonly("mean_terminal_error", &Result::mean_terminal_error)
+      .def_readonly("dynamics_residual", &Result::dynamics_residual)
+      .def_readonly("bound_violation", &Result::bound_violation)
+      .def_readonly("solve_time_s", &Result::solve_time_s)
+      .def_readonly("setup_time_s", &Result::setup_time_s)
+      .def_readonly("qp_time_s", &Result::qp_time_s)
+      .def_readonly("history", &Result::history, "One SqpIterationInfo per SQP iteration.")
+      .def_readonly("admm", &Result::admm, "One AdmmInfo per SQP iteration (ADMM backends; else empty).")
+      .def_readonly("problem", &Result::problem, "The problem that was solved.")
+      .def("summary", [](const Result& r) { return result_summary(r.problem, r); }, "The CLI's summary text.")
+      .def("history_table", [](const Result& r) { return history_table(r); }, "One line per SQP iteration.")
+      .def("to_json", [](const Result& r, bool with_trajectories) { return result_to_json(r.problem, r, with_trajectories); },
+           "with_trajectories"_a = true, "The CLI's --json text.")
+      .def("__repr__", [](const Result& r) {
+        return "Result(status=" + std::string(to_string(r.status)) + ", backend='" + r.backend +
+               "', iterations=" + std::to_string(r.iterations) + ", objective=" +
+               py::repr(py::float_(r.objective)).cast<std::string>() + ")";
+      });
+}
+
+void bind_solver_class(py::module_& m) {
+  py::class_<Solver>(m, "Solver",
+                     "The SQP loop over a QP backend (see backend_names()). Raises InvalidInputError for an "
+                     "unknown backend or bad settings.")
+      .def(py::init<const std::string&, const SqpSettings&, const AdmmSettings&>(), "backend"_a = "turbo",
+           "settings"_a = SqpSettings{}, "admm"_a = AdmmSettings{})
+      .def("setup", &Solver::setup, "problem"_a, py::call_guard<py::gil_scoped_release>(),
+           "Validates (raises InvalidInputError naming the field) and sets up the backend.")
+      .def("solve", &Solver::solve, "initial_guess"_a = py::none(), py::call_guard<py::gil_scoped_release>(),
+           "Solves from the reference trajectory, or from initial_guess.")
+      .def_property_readonly("settings", &Solver::settings)
+      .def_property_readonly("problem", &Solver::problem);
+  m.def("backend_names", &backend_names, "Names accepted by Solver(backend=...).");
+}
+
+}  // namespace
+
+void bind_solver(py::module_& m) {
+  bind_enums(m);
+  bind_settings(m);
+  bind_infos(m);
+  bind_result(m);
+  bind_solver_class(m);
+}
+
+}  // namespace turboadmm::python

@@ -1,0 +1,90 @@
+"""TurboADMM: collision-free trajectories for many agents.
+
+The C++ solver (SQP loop over TurboADMM or a centralized QP backend) seen from Python::
+
+    import turboadmm as ta
+    problem = ta.make_crossing(6, seed=0)
+    result = ta.solve(problem, "turbo", admm=ta.AdmmSettings(threads=2))
+    print(result.status, result.objective, result.min_separation.distance)
+
+Arrays are numpy arrays (float64); C++ InvalidInputError arrives as
+turboadmm.InvalidInputError (a ValueError) with the C++ message.
+Plots live in turboadmm.plot (matplotlib, no display needed).
+"""
+from __future__ import annotations
+
+import os
+from typing import Optional, Union
+
+from ._core import (
+    AdmmInfo,
+    AdmmIterationRecord,
+    AdmmSettings,
+    AdmmVariant,
+    AgentList,
+    AgentModel,
+    AgentQpForm,
+    AgentQpOptions,
+    CrossingOptions,
+    InvalidInputError,
+    LinearizationOptions,
+    PairProjection,
+    ParseError,
+    Problem,
+    QpoasesPreset,
+    QpSolveInfo,
+    Result,
+    Separation,
+    Solver,
+    SqpIterationInfo,
+    SqpSettings,
+    Status,
+    Trajectory,
+    __version__,
+    all_pairs,
+    backend_names,
+    bound_violation,
+    dynamics_residual,
+    make_crossing,
+    mean_terminal_error,
+    min_separation,
+    objective,
+    read_scenario_json,
+    reference_trajectory,
+    rollout,
+    validate,
+    write_scenario_json,
+)
+from . import _core
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def read_scenario_file(path: PathLike) -> Problem:
+    """Reads a scenario JSON file (docs/scenario-format.md); raises ParseError naming file and line."""
+    return _core.read_scenario_file(os.fspath(path))
+
+
+def write_scenario_file(problem: Problem, path: PathLike, name: str = "") -> None:
+    """Writes `problem` as a scenario JSON file that `turboadmm solve -s` reads."""
+    _core.write_scenario_file(problem, os.fspath(path), name)
+
+
+def solve(
+    problem: Problem,
+    backend: str = "turbo",
+    settings: Optional[SqpSettings] = None,
+    admm: Optional[AdmmSettings] = None,
+    initial_guess: Optional[Trajectory] = None,
+) -> Result:
+    """Validates, sets up and solves in one call.
+
+    Unlike C++ turboadmm::solve(), invalid input raises InvalidInputError (naming the
+    field) instead of returning a result with status InvalidInput.
+    """
+    solver = Solver(backend, settings or SqpSettings(), admm or AdmmSettings())
+    solver.setup(problem)
+    return solver.solve(initial_guess)
+
+
+__all__ = [name for name in dir() if not name.startswith("_") and name not in ("annotations", "os", "Optional", "Union")]
