@@ -76,8 +76,8 @@ void bind_agent(py::module_& m) {
   py::class_<AgentModel> agent(m, "AgentModel",
                          "One agent: linear dynamics x+ = A x + B u, positions C x, weights Q, R, Q_T, "
                          "boxes, start x0 and reference (n × (T+1)). Arrays are read and written as numpy "
-                         "arrays; the attribute returns a view into the agent.")
-      .def(py::init(&make_agent), py::kw_only(), "name"_a = "", "A"_a = Matrix(), "B"_a = Matrix(),
+                         "arrays; the attribute returns a view into the agent.");
+  agent.def(py::init(&make_agent), py::kw_only(), "name"_a = "", "A"_a = Matrix(), "B"_a = Matrix(),
            "C"_a = Matrix(), "Q"_a = Matrix(), "R"_a = Matrix(), "Q_T"_a = Matrix(), "x0"_a = Vector(),
            "reference"_a = Matrix(), "x_min"_a = Vector(), "x_max"_a = Vector(), "u_min"_a = Vector(),
            "u_max"_a = Vector(), "Omitted boxes (x_min, …) are unbounded.")

@@ -1,0 +1,265 @@
+"""Type hints of the compiled module turboadmm._core (python/src/*.cpp)."""
+from typing import Iterable, Iterator, List, Optional, Sequence, Tuple, overload
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__version__: str
+Array = NDArray[np.float64]
+
+class InvalidInputError(ValueError):
+    field: str
+
+class ParseError(InvalidInputError):
+    file: str
+    line: int
+
+class AgentModel:
+    name: str
+    A: Array
+    B: Array
+    C: Array
+    Q: Array
+    R: Array
+    Q_T: Array
+    x_min: Array
+    x_max: Array
+    u_min: Array
+    u_max: Array
+    x0: Array
+    reference: Array
+    def __init__(self, *, name: str = "", A: ArrayLike = ..., B: ArrayLike = ..., C: ArrayLike = ...,
+                 Q: ArrayLike = ..., R: ArrayLike = ..., Q_T: ArrayLike = ..., x0: ArrayLike = ...,
+                 reference: ArrayLike = ..., x_min: ArrayLike = ..., x_max: ArrayLike = ...,
+                 u_min: ArrayLike = ..., u_max: ArrayLike = ...) -> None: ...
+    @property
+    def state_dim(self) -> int: ...
+    @property
+    def input_dim(self) -> int: ...
+    @property
+    def position_dim(self) -> int: ...
+
+class AgentList:
+    def __init__(self, agents: Iterable[AgentModel] = ...) -> None: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[AgentModel]: ...
+    @overload
+    def __getitem__(self, index: int) -> AgentModel: ...
+    @overload
+    def __getitem__(self, index: slice) -> "AgentList": ...
+    def __setitem__(self, index: int, agent: AgentModel) -> None: ...
+    def append(self, agent: AgentModel) -> None: ...
+    def extend(self, agents: Iterable[AgentModel]) -> None: ...
+
+class Problem:
+    agents: AgentList
+    horizon: int
+    d_safe: float
+    pairs: List[Tuple[int, int]]
+    def __init__(self, agents: Sequence[AgentModel], horizon: int, d_safe: float,
+                 pairs: Optional[Sequence[Tuple[int, int]]] = None) -> None: ...
+    @property
+    def num_agents(self) -> int: ...
+    @property
+    def position_dim(self) -> int: ...
+
+def validate(problem: Problem) -> None: ...
+def all_pairs(num_agents: int) -> List[Tuple[int, int]]: ...
+
+class Trajectory:
+    states: List[Array]
+    inputs: List[Array]
+    def __init__(self, states: Sequence[ArrayLike], inputs: Sequence[ArrayLike]) -> None: ...
+    def __len__(self) -> int: ...
+
+class Separation:
+    @property
+    def distance(self) -> float: ...
+    @property
+    def agent_i(self) -> int: ...
+    @property
+    def agent_j(self) -> int: ...
+    @property
+    def step(self) -> int: ...
+
+def reference_trajectory(problem: Problem) -> Trajectory: ...
+def rollout(problem: Problem, inputs: Sequence[ArrayLike]) -> Trajectory: ...
+def objective(problem: Problem, trajectory: Trajectory) -> float: ...
+def dynamics_residual(problem: Problem, trajectory: Trajectory) -> float: ...
+def bound_violation(problem: Problem, trajectory: Trajectory) -> float: ...
+def min_separation(problem: Problem, trajectory: Trajectory) -> Separation: ...
+def mean_terminal_error(problem: Problem, trajectory: Trajectory) -> float: ...
+
+class CrossingOptions:
+    horizon: int
+    dt: float
+    d_safe: float
+    circle_radius: float
+    perturbation: float
+    position_bound: float
+    velocity_bound: float
+    acceleration_bound: float
+    position_weight: float
+    velocity_weight: float
+    terminal_factor: float
+    input_weight: float
+    def __init__(self, **settings: float) -> None: ...
+
+def make_crossing(num_agents: int, seed: int = 0, options: CrossingOptions = ...) -> Problem: ...
+def read_scenario_json(text: str, source_name: str = "") -> Problem: ...
+def read_scenario_file(path: str) -> Problem: ...
+def write_scenario_json(problem: Problem, name: str = "") -> str: ...
+def write_scenario_file(problem: Problem, path: str, name: str = "") -> None: ...
+
+class Status:
+    Unsolved: "Status"
+    Solved: "Status"
+    Inaccurate: "Status"
+    MaxIterations: "Status"
+    TimeLimit: "Status"
+    PrimalInfeasible: "Status"
+    DualInfeasible: "Status"
+    InvalidInput: "Status"
+    NumericalFailure: "Status"
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class AdmmVariant:
+    Base: "AdmmVariant"
+    Hotstart: "AdmmVariant"
+    Turbo: "AdmmVariant"
+
+class PairProjection:
+    HalfSpace: "PairProjection"
+    Exact: "PairProjection"
+
+class AgentQpForm:
+    Sparse: "AgentQpForm"
+    Condensed: "AgentQpForm"
+
+class QpoasesPreset:
+    Mpc: "QpoasesPreset"
+    Default: "QpoasesPreset"
+    Reliable: "QpoasesPreset"
+
+class LinearizationOptions:
+    tie_break_distance: float
+    def __init__(self, **settings: float) -> None: ...
+
+class SqpSettings:
+    max_iterations: int
+    objective_tolerance: float
+    collision_tolerance: float
+    linearization: LinearizationOptions
+    reference_tie_break: float
+    def __init__(self, **settings: object) -> None: ...
+    def validate(self) -> None: ...
+
+class AgentQpOptions:
+    form: AgentQpForm
+    preset: QpoasesPreset
+    init_max_iterations: int
+    hotstart_max_iterations: int
+    def __init__(self, **settings: object) -> None: ...
+
+class AdmmSettings:
+    variant: AdmmVariant
+    rho: float
+    over_relaxation: float
+    eps_abs: float
+    eps_rel: float
+    max_iterations: int
+    time_limit_s: float
+    threads: int
+    projection: PairProjection
+    collision_margin: float
+    carry_over: bool
+    working_set_reuse: bool
+    riccati_shortcut: bool
+    record_history: bool
+    qp: AgentQpOptions
+    def __init__(self, **settings: object) -> None: ...
+    def margin(self, position_dim: int) -> float: ...
+    def validate(self) -> None: ...
+
+class QpSolveInfo:
+    status: Status
+    solver_status: str
+    iterations: int
+    setup_time_s: float
+    solve_time_s: float
+    primal_residual: float
+    dual_residual: float
+    objective: float
+    inner_iterations: int
+    hotstart_fallbacks: int
+
+class SqpIterationInfo:
+    iteration: int
+    objective: float
+    objective_change: float
+    min_separation: float
+    max_violation: float
+    tie_breaks: int
+    qp: QpSolveInfo
+    qp_wall_time_s: float
+
+class AdmmIterationRecord:
+    primal_residual: float
+    dual_residual: float
+    qp_iterations: int
+
+class AdmmInfo:
+    status: Status
+    message: str
+    iterations: int
+    qp_iterations: int
+    hotstart_fallbacks: int
+    riccati_solutions: int
+    working_set_solutions: int
+    carried_over: bool
+    primal_residual: float
+    dual_residual: float
+    primal_tolerance: float
+    dual_tolerance: float
+    threads: int
+    agent_time_s: float
+    pair_time_s: float
+    residual_time_s: float
+    total_time_s: float
+    history: List[AdmmIterationRecord]
+
+class Result:
+    status: Status
+    solved: bool
+    message: str
+    backend: str
+    trajectory: Trajectory
+    iterations: int
+    objective: float
+    min_separation: Separation
+    mean_terminal_error: float
+    dynamics_residual: float
+    bound_violation: float
+    solve_time_s: float
+    setup_time_s: float
+    qp_time_s: float
+    history: List[SqpIterationInfo]
+    admm: List[AdmmInfo]
+    problem: Problem
+    def summary(self) -> str: ...
+    def history_table(self) -> str: ...
+    def to_json(self, with_trajectories: bool = True) -> str: ...
+
+class Solver:
+    def __init__(self, backend: str = "turbo", settings: SqpSettings = ..., admm: AdmmSettings = ...) -> None: ...
+    def setup(self, problem: Problem) -> None: ...
+    def solve(self, initial_guess: Optional[Trajectory] = None) -> Result: ...
+    @property
+    def settings(self) -> SqpSettings: ...
+    @property
+    def problem(self) -> Problem: ...
+
+def backend_names() -> List[str]: ...
