@@ -56,6 +56,7 @@ from ._core import (
     write_scenario_json,
 )
 from . import _core
+from . import models
 
 PathLike = Union[str, "os.PathLike[str]"]
 

@@ -1,0 +1,64 @@
+"""Solves from Python: facts about the answer, not only that it runs."""
+import numpy as np
+import pytest
+
+import turboadmm
+
+
+def test_turbo_solves_collision_free(crossing4):
+    result = turboadmm.solve(crossing4, "turbo")
+    assert result.status == turboadmm.Status.Solved and result.solved
+    assert result.min_separation.distance >= crossing4.d_safe - 1e-6
+    assert result.dynamics_residual < 1e-8 and result.bound_violation < 1e-8
+    assert len(result.history) == result.iterations == len(result.admm)
+    assert all(len(info.history) == info.iterations for info in result.admm)
+    assert result.problem.num_agents == 4
+    states = result.trajectory.states
+    assert len(states) == 4 and states[0].shape == (4, 21)
+    np.testing.assert_allclose(states[0][:, 0], crossing4.agents[0].x0)
+    assert abs(turboadmm.objective(crossing4, result.trajectory) - result.objective) < 1e-9
+    assert "status:           solved" in result.summary()
+
+
+def test_turbo_and_osqp_agree(crossing4):
+    turbo = turboadmm.solve(crossing4, "turbo")
+    osqp = turboadmm.solve(crossing4, "osqp")
+    assert turbo.solved and osqp.solved and osqp.admm == []
+    assert abs(turbo.objective - osqp.objective) <= 1e-3 * abs(osqp.objective)
+
+
+@pytest.mark.parametrize("backend", ["hotstart", "base", "proxqp", "piqp", "hpipm", "qpoases"])
+def test_every_backend_solves_crossing2(backend):
+    problem = turboadmm.make_crossing(2, seed=0)
+    result = turboadmm.solve(problem, backend)
+    reference = turboadmm.solve(problem, "osqp")
+    assert result.solved, result.message
+    assert result.min_separation.distance >= problem.d_safe - 1e-6
+    assert abs(result.objective - reference.objective) <= 1e-3 * abs(reference.objective)
+
+
+def test_history_off_and_settings_reach_the_solver(crossing4):
+    admm = turboadmm.AdmmSettings(record_history=False, eps_abs=1e-5)
+    result = turboadmm.solve(crossing4, "turbo", admm=admm)
+    assert result.solved and all(info.history == [] for info in result.admm)
+    assert all(info.primal_tolerance == pytest.approx(1e-5) for info in result.admm)
+    capped = turboadmm.solve(crossing4, "turbo", settings=turboadmm.SqpSettings(max_iterations=1))
+    assert capped.status == turboadmm.Status.MaxIterations and capped.iterations == 1 and not capped.solved
+
+
+def test_solver_object_and_initial_guess(crossing4):
+    solver = turboadmm.Solver("osqp")
+    solver.setup(crossing4)
+    first = solver.solve()
+    warm = solver.solve(first.trajectory)
+    assert first.solved and warm.solved and warm.iterations <= first.iterations
+    assert abs(warm.objective - first.objective) <= 1e-3 * first.objective
+
+
+def test_json_matches_result(crossing4):
+    import json
+
+    result = turboadmm.solve(crossing4, "turbo")
+    data = json.loads(result.to_json())
+    assert data["status"] == "solved" and data["objective"] == result.objective
+    assert data["sqp_iterations"] == result.iterations and len(data["trajectories"]) == 4
