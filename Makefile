@@ -1,13 +1,16 @@
 # The two commands of the README:
 #   make demo   sets up, builds, and solves crossing-14, printing the summary
-#   make test   sets up, builds, and runs every test
+#   make test   sets up, builds, and runs every test (ctest, then pytest on the Python package)
+#   make python installs the Python package into .venv (pip install --no-build-isolation .)
 #   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; 15–30 min)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 BUILD ?= build
 JOBS ?= 2
 
-.PHONY: setup configure build demo test bench bench-quick tsan clean
+PYTHON := .venv/bin/python
+
+.PHONY: setup configure build python demo test bench bench-quick tsan clean
 
 setup:
 	@scripts/setup.sh
@@ -18,11 +21,17 @@ configure: setup
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# Without build isolation, so that the build uses the solver wheels already in .venv;
+# the CMake tree lives in build/python (scikit-build-core's build-dir), reused next time.
+python: setup
+	@CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PYTHON) -m pip install -q --no-build-isolation --no-deps .
+
 demo: build
 	$(BUILD)/apps/turboadmm solve --agents 14
 
-test: build
+test: build python
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	TURBOADMM_BUILD_DIR=$(abspath $(BUILD)) $(PYTHON) -m pytest tests/python -q
 
 bench: build
 	@scripts/bench.sh
