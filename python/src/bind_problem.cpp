@@ -102,7 +102,11 @@ void bind_agent(py::module_& m) {
         return "AgentModel(name='" + a.name + "', n=" + std::to_string(a.state_dim()) +
                ", m=" + std::to_string(a.input_dim()) + ")";
       });
-  py::bind_vector<std::vector<AgentModel>>(m, "AgentList", "The agents of a problem (edited in place).");
+  // Like any std::vector, append/extend may move the agents: an agent object taken from the
+  // list before is then stale (take it again after growing the list).
+  py::bind_vector<std::vector<AgentModel>>(m, "AgentList",
+                                           "The agents of a problem, edited in place. Growing the list "
+                                           "invalidates agents taken from it before: take them again.");
   py::implicitly_convertible<py::list, std::vector<AgentModel>>();
   py::implicitly_convertible<py::tuple, std::vector<AgentModel>>();
 }
