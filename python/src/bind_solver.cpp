@@ -7,6 +7,7 @@
 
 #include "bindings.hpp"
 #include "turboadmm/admm/admm_backend.hpp"
+#include "turboadmm/backend_spec.hpp"
 #include "turboadmm/report.hpp"
 #include "turboadmm/sqp.hpp"
 

@@ -163,7 +163,7 @@ def test_bad_scenario_files_match_the_cli(cli, tmp_path):
      "sqp.objective_tolerance: must be > 0"),
     (lambda: turboadmm.AdmmSettings(max_iterations=0).validate(), "admm.max_iterations: must be >= 1"),
     (lambda: turboadmm.Solver("gurobi"),
-     "solver: unknown solver 'gurobi' (known: turbo, hotstart, base, osqp, proxqp, piqp, hpipm, qpoases)"),
+     "solver: unknown solver 'gurobi' (known: turbo, hotstart, base, osqp, proxqp, piqp, hpipm, qpoases, mosek)"),
 ])
 def test_bad_settings(make, message):
     with pytest.raises(turboadmm.InvalidInputError) as error:
