@@ -6,7 +6,8 @@ pybind11_add_module(_core MODULE
   src/module.cpp
   src/bind_errors.cpp
   src/bind_problem.cpp
-  src/bind_solver.cpp)
+  src/bind_solver.cpp
+  src/agent_views.cpp)
 target_link_libraries(_core PRIVATE turboadmm::turboadmm)
 target_compile_options(_core PRIVATE -Wall -Wextra)
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN;${TURBOADMM_SOLVER_RPATH}")

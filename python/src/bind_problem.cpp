@@ -5,6 +5,7 @@
 
 #include <limits>
 
+#include "agent_views.hpp"
 #include "bindings.hpp"
 #include "turboadmm/scenario.hpp"
 #include "turboadmm/trajectory.hpp"
@@ -64,12 +65,57 @@ Problem make_problem(std::vector<AgentModel> agents, int horizon, double d_safe,
 }
 
 // An array attribute whose getter is a writable numpy view into the agent (def_readwrite
-// would give a read-only one) and whose setter copies.
+// would give a read-only one) and whose setter copies (in place when the shape is kept);
+// agent_views.hpp keeps the views from outliving their storage.
 template <class T>
 void array_attribute(py::class_<AgentModel>& cls, const char* name, T AgentModel::*member) {
   cls.def_property(
-      name, [member](AgentModel& a) -> T& { return a.*member; },
-      [member](AgentModel& a, const T& value) { a.*member = value; }, py::return_value_policy::reference_internal);
+      name, [member](py::object self) { return view_of(self, self.cast<AgentModel&>().*member); },
+      [member, name](AgentModel& a, const T& value) { assign_array(a.*member, value, name); });
+}
+
+// problem.agents: std::vector's interface, but refusing to move or destroy agents Python
+// still holds (ensure_unreferenced), and assigning elements shape-safely (assign_agent).
+template <class ListClass>
+void guard_agent_list(ListClass& list) {
+  using Agents = std::vector<AgentModel>;
+  for (const char* name : {"append", "extend", "insert", "pop", "clear", "__delitem__", "__setitem__"})
+    py::delattr(list, name);
+  auto index = [](const Agents& v, py::ssize_t i) {
+    if (i < 0) i += static_cast<py::ssize_t>(v.size());
+    if (i < 0 || i >= static_cast<py::ssize_t>(v.size())) throw py::index_error("agent index out of range");
+    return static_cast<std::size_t>(i);
+  };
+  list.def("append", [](Agents& v, const AgentModel& a) {
+        ensure_unreferenced(v, "append");
+        v.push_back(a);
+      }, "agent"_a)
+      .def("extend", [](Agents& v, const std::vector<AgentModel>& more) {
+        ensure_unreferenced(v, "extend");
+        v.insert(v.end(), more.begin(), more.end());
+      }, "agents"_a)
+      .def("insert", [index](Agents& v, py::ssize_t i, const AgentModel& a) {
+        ensure_unreferenced(v, "insert");
+        const std::size_t at = i >= static_cast<py::ssize_t>(v.size()) ? v.size() : index(v, i);
+        v.insert(v.begin() + static_cast<std::ptrdiff_t>(at), a);
+      }, "index"_a, "agent"_a)
+      .def("pop", [index](Agents& v, py::ssize_t i) {
+        const std::size_t at = index(v, i);
+        ensure_unreferenced(v, "pop");
+        AgentModel out = v[at];
+        v.erase(v.begin() + static_cast<std::ptrdiff_t>(at));
+        return out;
+      }, "index"_a = -1)
+      .def("clear", [](Agents& v) {
+        ensure_unreferenced(v, "clear");
+        v.clear();
+      })
+      .def("__delitem__", [index](Agents& v, py::ssize_t i) {
+        const std::size_t at = index(v, i);
+        ensure_unreferenced(v, "__delitem__");
+        v.erase(v.begin() + static_cast<std::ptrdiff_t>(at));
+      })
+      .def("__setitem__", [index](Agents& v, py::ssize_t i, const AgentModel& a) { assign_agent(v[index(v, i)], a); });
 }
 
 void bind_agent(py::module_& m) {
@@ -102,11 +148,11 @@ void bind_agent(py::module_& m) {
         return "AgentModel(name='" + a.name + "', n=" + std::to_string(a.state_dim()) +
                ", m=" + std::to_string(a.input_dim()) + ")";
       });
-  // Like any std::vector, append/extend may move the agents: an agent object taken from the
-  // list before is then stale (take it again after growing the list).
-  py::bind_vector<std::vector<AgentModel>>(m, "AgentList",
-                                           "The agents of a problem, edited in place. Growing the list "
-                                           "invalidates agents taken from it before: take them again.");
+  auto list = py::bind_vector<std::vector<AgentModel>>(
+      m, "AgentList",
+      "The agents of a problem, edited in place. Changing its length while an agent taken from it "
+      "(or a numpy view of one) is still held raises RuntimeError instead of leaving it dangling.");
+  guard_agent_list(list);
   py::implicitly_convertible<py::list, std::vector<AgentModel>>();
   py::implicitly_convertible<py::tuple, std::vector<AgentModel>>();
 }
@@ -116,7 +162,13 @@ void bind_problem_class(py::module_& m) {
                       "Agents, horizon T, safety distance d_safe and the collision pairs (i < j).")
       .def(py::init(&make_problem), "agents"_a, "horizon"_a, "d_safe"_a, "pairs"_a = py::none(),
            "pairs=None means every pair of agents.")
-      .def_readwrite("agents", &Problem::agents)
+      .def_property(
+          "agents", [](Problem& p) -> std::vector<AgentModel>& { return p.agents; },
+          [](Problem& p, const std::vector<AgentModel>& agents) {
+            ensure_unreferenced(p.agents, "assign");
+            p.agents = agents;
+          },
+          py::return_value_policy::reference_internal)
       .def_readwrite("horizon", &Problem::horizon)
       .def_readwrite("d_safe", &Problem::d_safe)
       .def_property("pairs", &pairs_of, &set_pairs, "Collision pairs as (i, j) tuples (a copy: assign to change).")

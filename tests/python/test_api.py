@@ -75,3 +75,43 @@ def test_scenario_json_round_trip(crossing4, tmp_path):
         for a, b in zip(problem.agents, crossing4.agents):
             np.testing.assert_array_equal(a.reference, b.reference)
             np.testing.assert_array_equal(a.x_max, b.x_max)
+
+
+def test_agents_held_from_python_are_never_moved_or_destroyed(crossing4):
+    held = crossing4.agents[0]
+    extra = double_integrator_agent((0, 9), (5, 9), 20)
+    for change in (lambda: crossing4.agents.append(extra), lambda: crossing4.agents.pop(),
+                   lambda: crossing4.agents.insert(0, extra), lambda: crossing4.agents.clear(),
+                   lambda: crossing4.agents.extend([extra])):
+        with pytest.raises(RuntimeError, match=r"agents\[0\] \(or a numpy view of it\) is still held"):
+            change()
+    with pytest.raises(RuntimeError, match=r"problem.agents.assign: agents\[0\]"):
+        crossing4.agents = [extra]
+    assert crossing4.num_agents == 4 and held.x0.shape == (4,)  # nothing moved: still valid
+    del held
+    view = crossing4.agents[2].Q  # a view keeps its agent held too
+    with pytest.raises(RuntimeError, match=r"agents\[2\]"):
+        crossing4.agents.append(extra)
+    del view
+    crossing4.agents.append(extra)  # nothing held: the list may grow
+    assert crossing4.num_agents == 5
+    assert crossing4.agents.pop().x0[1] == 9.0 and crossing4.num_agents == 4
+
+
+def test_a_viewed_array_keeps_its_shape(crossing4):
+    agent = crossing4.agents[1]
+    q = agent.Q
+    agent.Q = 2.0 * np.eye(4)  # same shape: copied in place, the view sees it
+    assert q[0, 0] == 2.0
+    with pytest.raises(ValueError, match=r"^Q: cannot change shape from 4x4 to 3x3 while a numpy view"):
+        agent.Q = np.eye(3)
+    standalone = turboadmm.AgentModel(A=np.eye(2), B=np.eye(2), C=np.eye(2), Q=np.eye(2), R=np.eye(2),
+                                      Q_T=np.eye(2), x0=np.zeros(2), reference=np.zeros((2, 6)))
+    x0 = standalone.x0
+    with pytest.raises(ValueError, match=r"^x0: cannot change shape from 2x1 to 3x1"):
+        standalone.x0 = np.zeros(3)
+    del x0
+    standalone.x0 = np.zeros(3)  # no view left: the array may be resized
+    assert standalone.x0.shape == (3,)
+    crossing4.agents[3] = crossing4.agents[0]  # element assignment copies, shape-checked
+    np.testing.assert_array_equal(crossing4.agents[3].x0, crossing4.agents[0].x0)
