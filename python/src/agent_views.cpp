@@ -62,18 +62,8 @@ void assign_array(Matrix& member, const Matrix& value, const std::string& field)
 void assign_array(Vector& member, const Vector& value, const std::string& field) { assign(member, value, field); }
 
 void assign_agent(AgentModel& dst, const AgentModel& src) {
-  assign(dst.A, src.A, "A");
-  assign(dst.B, src.B, "B");
-  assign(dst.C, src.C, "C");
-  assign(dst.Q, src.Q, "Q");
-  assign(dst.R, src.R, "R");
-  assign(dst.Q_T, src.Q_T, "Q_T");
-  assign(dst.x_min, src.x_min, "x_min");
-  assign(dst.x_max, src.x_max, "x_max");
-  assign(dst.u_min, src.u_min, "u_min");
-  assign(dst.u_max, src.u_max, "u_max");
-  assign(dst.x0, src.x0, "x0");
-  assign(dst.reference, src.reference, "reference");
+  for (const auto& f : kMatrixFields) assign(dst.*f.member, src.*f.member, f.name);
+  for (const auto& f : kVectorFields) assign(dst.*f.member, src.*f.member, f.name);
   dst.name = src.name;
 }
 

@@ -17,6 +17,23 @@
 
 namespace turboadmm::python {
 
+// The array members of AgentModel, by Python attribute name.
+struct MatrixField {
+  const char* name;
+  Matrix AgentModel::*member;
+};
+struct VectorField {
+  const char* name;
+  Vector AgentModel::*member;
+};
+inline constexpr MatrixField kMatrixFields[] = {{"A", &AgentModel::A},     {"B", &AgentModel::B},
+                                                {"C", &AgentModel::C},     {"Q", &AgentModel::Q},
+                                                {"R", &AgentModel::R},     {"Q_T", &AgentModel::Q_T},
+                                                {"reference", &AgentModel::reference}};
+inline constexpr VectorField kVectorFields[] = {{"x_min", &AgentModel::x_min}, {"x_max", &AgentModel::x_max},
+                                                {"u_min", &AgentModel::u_min}, {"u_max", &AgentModel::u_max},
+                                                {"x0", &AgentModel::x0}};
+
 // A writable view of `member` of the agent wrapped by `self`; keeps `self` alive.
 pybind11::array view_of(pybind11::object self, Matrix& member);
 pybind11::array view_of(pybind11::object self, Vector& member);

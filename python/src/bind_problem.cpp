@@ -128,18 +128,8 @@ void bind_agent(py::module_& m) {
            "reference"_a = Matrix(), "x_min"_a = Vector(), "x_max"_a = Vector(), "u_min"_a = Vector(),
            "u_max"_a = Vector(), "Omitted boxes (x_min, …) are unbounded.")
       .def_readwrite("name", &AgentModel::name);
-  array_attribute(agent, "A", &AgentModel::A);
-  array_attribute(agent, "B", &AgentModel::B);
-  array_attribute(agent, "C", &AgentModel::C);
-  array_attribute(agent, "Q", &AgentModel::Q);
-  array_attribute(agent, "R", &AgentModel::R);
-  array_attribute(agent, "Q_T", &AgentModel::Q_T);
-  array_attribute(agent, "x_min", &AgentModel::x_min);
-  array_attribute(agent, "x_max", &AgentModel::x_max);
-  array_attribute(agent, "u_min", &AgentModel::u_min);
-  array_attribute(agent, "u_max", &AgentModel::u_max);
-  array_attribute(agent, "x0", &AgentModel::x0);
-  array_attribute(agent, "reference", &AgentModel::reference);
+  for (const auto& f : kMatrixFields) array_attribute(agent, f.name, f.member);
+  for (const auto& f : kVectorFields) array_attribute(agent, f.name, f.member);
   agent
       .def_property_readonly("state_dim", &AgentModel::state_dim)
       .def_property_readonly("input_dim", &AgentModel::input_dim)
