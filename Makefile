@@ -2,7 +2,7 @@
 #   make demo   sets up, builds, and solves crossing-14, printing the summary
 #   make test   sets up, builds, and runs every test (ctest, then pytest on the Python package)
 #   make python installs the Python package into .venv (pip install --no-build-isolation .)
-#   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; 15–30 min)
+#   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 BUILD ?= build
