@@ -61,6 +61,14 @@ Row run(const Problem& p, const std::string& scenario, std::uint64_t seed, const
   return row;
 }
 
+// A run not made (size limit, time budget, solver unavailable): recorded, never timed.
+Row skipped_row(const std::string& scenario, std::uint64_t seed, const std::string& solver, int threads,
+                const char* status) {
+  Row r;
+  r.scenario = scenario, r.seed = seed, r.solver = solver, r.threads = threads, r.status = status;
+  return r;
+}
+
 void write_row(std::ofstream& csv, const Row& r) {
   csv << r.scenario << ',' << r.seed << ',' << r.solver << ',' << r.threads << ',' << r.status << ','
       << (r.ok ? 1 : 0) << ',' << r.sqp_iterations << ',' << r.qp_iterations << ',' << r.inner_iterations << ','
@@ -110,24 +118,24 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::set<std::string> retired, unavailable;
+  std::set<std::string> retired, unavailable, admm_solvers;
+  for (const std::string& solver : solvers)
+    if (is_admm_variant(parse_backend_spec(solver).solver)) admm_solvers.insert(solver);
   for (int n : agents) {
     const std::string scenario = "crossing-" + std::to_string(n);
     for (int seed = 0; seed < seeds; ++seed) {
       const Problem p = make_crossing(n, static_cast<std::uint64_t>(seed));
       for (const std::string& solver : solvers)
         for (int threads : threads_list) {
-          const bool admm = is_admm_variant(parse_backend_spec(solver).solver);
+          const bool admm = admm_solvers.count(solver) != 0;
           if (!admm && threads != threads_list.front()) continue;  // single-threaded libraries
           const int t = admm ? threads : 1;
           const bool too_large = max_agents.count(solver) && n > max_agents[solver];
           if (retired.count(solver) || too_large) {
-            Row skipped;
-            skipped.scenario = scenario, skipped.seed = seed, skipped.solver = solver, skipped.threads = t;
-            skipped.status = too_large                  ? "skipped_size_limit"
-                             : unavailable.count(solver) ? "skipped_unavailable"
-                                                         : "skipped_time_budget";
-            write_row(csv, skipped);
+            write_row(csv, skipped_row(scenario, seed, solver, t,
+                                       too_large                  ? "skipped_size_limit"
+                                       : unavailable.count(solver) ? "skipped_unavailable"
+                                                                   : "skipped_time_budget"));
             continue;
           }
           Row row;
@@ -137,9 +145,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "%s: skipped for every size: %s\n", solver.c_str(), e.what());
             unavailable.insert(solver);
             retired.insert(solver);
-            row.scenario = scenario, row.seed = seed, row.solver = solver, row.threads = t;
-            row.status = "skipped_unavailable";
-            write_row(csv, row);
+            write_row(csv, skipped_row(scenario, seed, solver, t, "skipped_unavailable"));
             continue;
           }
           write_row(csv, row);

@@ -71,11 +71,17 @@ Status map_solution_status(int solsta, mosek::Res trm) {
   return Status::NumericalFailure;
 }
 
-const mosek::Api& load_or_throw(const std::string& library) {
-  std::string error;
-  const mosek::Api* api = mosek::load(library, error);
-  if (!api) throw SolverUnavailableError("mosek", error);
-  return *api;
+// A MOSEK environment with a licence checked out, or the code that refused it (then `env`
+// stays null).
+mosek::Res open_licensed_env(const mosek::Api& api, mosek::Env& env) {
+  mosek::Res r = api.makeenv(&env, nullptr);
+  if (r == mosek::kOk) r = api.checkoutlicense(env, mosek::kFeaturePts);
+  if (r != mosek::kOk && env) api.deleteenv(&env);
+  return r;
+}
+
+std::string licence_refused(const mosek::Api& api, mosek::Res code) {
+  return "no usable licence: " + mosek::describe(api, code);
 }
 
 // Deletes the task however solve() leaves.
@@ -109,9 +115,8 @@ MosekAvailability mosek_availability(const std::string& library) {
   api->getversion(&major, &minor, &revision);
   out.version = std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(revision);
   mosek::Env env = nullptr;
-  mosek::Res r = api->makeenv(&env, nullptr);
-  if (r == mosek::kOk) r = api->checkoutlicense(env, mosek::kFeaturePts);
-  if (r != mosek::kOk) out.reason = "no usable licence: " + mosek::describe(*api, r);
+  const mosek::Res r = open_licensed_env(*api, env);
+  if (r != mosek::kOk) out.reason = licence_refused(*api, r);
   if (env) api->deleteenv(&env);
   out.available = out.reason.empty();
   return out;
@@ -133,14 +138,15 @@ MosekBackend::MosekBackend(MosekSettings settings) : settings_(std::move(setting
 MosekBackend::~MosekBackend() = default;
 
 void MosekBackend::setup(const Problem& problem) {
-  const MosekAvailability availability = mosek_availability(settings_.library);
-  if (!availability.available)
-    throw SolverUnavailableError("mosek", availability.reason + " (library " + availability.library + ")");
+  const std::string library = library_path(settings_.library);
+  const std::string where = " (library " + library + ")";
+  std::string error;
   Impl& m = *impl_;
-  m.api = &load_or_throw(availability.library);
-  if (!m.env) {
-    const mosek::Res r = m.api->makeenv(&m.env, nullptr);
-    if (r != mosek::kOk) throw SolverUnavailableError("mosek", "MSK_makeenv: " + mosek::describe(*m.api, r));
+  m.api = mosek::load(library, error);
+  if (!m.api) throw SolverUnavailableError("mosek", error + where);
+  if (!m.env) {  // the licence is checked out once per backend, on the environment it keeps
+    const mosek::Res r = open_licensed_env(*m.api, m.env);
+    if (r != mosek::kOk) throw SolverUnavailableError("mosek", licence_refused(*m.api, r) + where);
   }
   m.builder = std::make_unique<CentralizedQpBuilder>(problem);
 }

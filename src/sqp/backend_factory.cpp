@@ -1,3 +1,4 @@
+#include "common/strings.hpp"
 #include "turboadmm/admm/admm_backend.hpp"
 #include "turboadmm/centralized/hpipm_backend.hpp"
 #include "turboadmm/centralized/mosek_backend.hpp"
@@ -26,9 +27,7 @@ std::unique_ptr<QpBackend> make_backend(const std::string& name) {
   if (name == "hpipm") return std::make_unique<HpipmBackend>();
   if (name == "qpoases") return std::make_unique<QpoasesBackend>();
   if (name == "mosek") return std::make_unique<MosekBackend>();
-  std::string known;
-  for (const auto& n : backend_names()) known += (known.empty() ? "" : ", ") + n;
-  throw InvalidInputError("solver", "unknown solver '" + name + "' (known: " + known + ")");
+  throw InvalidInputError("solver", "unknown solver '" + name + "' (known: " + detail::join(backend_names()) + ")");
 }
 
 }  // namespace turboadmm

@@ -4,6 +4,7 @@
 #include <functional>
 #include <map>
 
+#include "common/strings.hpp"
 #include "turboadmm/centralized/hpipm_backend.hpp"
 #include "turboadmm/centralized/mosek_backend.hpp"
 #include "turboadmm/centralized/osqp_backend.hpp"
@@ -139,11 +140,9 @@ template <class S>
 S apply(const BackendSpec& spec, const Setters<S>& table, S settings) {
   for (const auto& [key, value] : spec.options) {
     const auto it = table.find(key);
-    if (it == table.end()) {
-      std::string known;
-      for (const auto& k : keys_of(table)) known += (known.empty() ? "" : ", ") + k;
-      throw InvalidInputError("solver " + spec.solver, "unknown option '" + key + "' (known: " + known + ")");
-    }
+    if (it == table.end())
+      throw InvalidInputError("solver " + spec.solver,
+                              "unknown option '" + key + "' (known: " + detail::join(keys_of(table)) + ")");
     it->second(settings, key, value);
   }
   return settings;
