@@ -14,10 +14,7 @@ PY=.venv/bin/python
 OSQP_LOOSE=osqp:eps_abs=1e-4:eps_rel=0:collision_margin=1e-4
 SOLVERS=${SOLVERS:-turbo,hotstart,osqp,$OSQP_LOOSE,proxqp,piqp,hpipm,hpipm:mode=speed_abs,hpipm:mode=robust,qpoases,mosek}
 {
-  echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
-  echo "commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
-  echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores"
-  echo "compiler: $(${CXX:-c++} --version | head -1); build type Release (-O3, no -march)"
+  scripts/machine_info.sh
   echo "solvers: $SOLVERS"
 } > docs/benchmarks_machine.txt
 cat docs/benchmarks_machine.txt

@@ -46,10 +46,12 @@ def reference_objectives(rows, reference):
 
 
 def summarize(rows, reference="piqp"):
-    """(solver, threads) -> N -> dict of run counts and successful times/errors."""
+    """(solver, threads) -> N -> dict of run counts and, of the solved runs, times, terminal
+    errors, objective gaps to `reference`, SQP / QP iterations and constraint violations."""
     refs = reference_objectives(rows, reference)
     table = defaultdict(lambda: defaultdict(lambda: {"runs": 0, "failed": 0, "skipped": 0, "times": [],
-                                                       "terminal": [], "gaps": [], "statuses": defaultdict(int)}))
+                                                       "terminal": [], "gaps": [], "sqp": [], "qp": [],
+                                                       "violation": [], "statuses": defaultdict(int)}))
     for r in rows:
         cell = table[key(r)][size(r)]
         if r["status"].startswith("skipped"):
@@ -59,6 +61,9 @@ def summarize(rows, reference="piqp"):
         if r["ok"] == "1":
             cell["times"].append(float(r["time_ms"]))
             cell["terminal"].append(float(r["mean_terminal_error"]))
+            cell["sqp"].append(int(r["sqp_iterations"]))
+            cell["qp"].append(int(r["qp_iterations"]))
+            cell["violation"].append(float(r["max_violation"]))
             ref = refs.get((size(r), r["seed"]))
             if ref is not None:
                 cell["gaps"].append((float(r["objective"]) - ref) / abs(ref))

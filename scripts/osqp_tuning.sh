@@ -28,10 +28,7 @@ configs=(
 )
 list=$(IFS=,; echo "${configs[*]}")
 {
-  echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
-  echo "commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
-  echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores"
-  echo "compiler: $(${CXX:-c++} --version | head -1); build type Release"
+  scripts/machine_info.sh
   echo "agents: $AGENTS, seeds: $SEEDS, threads: 1"
 } > docs/osqp_tuning_machine.txt
 "$B/bench/bench_compare" --agents "$AGENTS" --seeds "$SEEDS" --threads-list 1 --time-budget-s 30 \

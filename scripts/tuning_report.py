@@ -7,52 +7,33 @@ constraint violation and the objective gap to a reference spec. Failed runs are 
 """
 import argparse
 import statistics
-from collections import defaultdict
 
-from bench_report import read_rows, reference_objectives, size
+from bench_report import read_rows, size, summarize
 
 
 def median(values):
     return statistics.median(values) if values else float("nan")
 
 
-def cells(rows, reference):
-    refs = reference_objectives(rows, reference)
-    out = defaultdict(lambda: {"runs": 0, "failed": defaultdict(int), "ms": [], "sqp": [], "qp": [],
-                               "violation": [], "gap": []})
-    for r in rows:
-        if r["status"].startswith("skipped"):
-            continue
-        c = out[(r["solver"], size(r))]
-        c["runs"] += 1
-        if r["ok"] != "1":
-            c["failed"][r["status"] if r["status"] != "solved" else "collision"] += 1
-            continue
-        c["ms"].append(float(r["time_ms"]))
-        c["sqp"].append(int(r["sqp_iterations"]))
-        c["qp"].append(int(r["qp_iterations"]))
-        c["violation"].append(float(r["max_violation"]))
-        ref = refs.get((size(r), r["seed"]))
-        if ref is not None:
-            c["gap"].append((float(r["objective"]) - ref) / abs(ref))
-    return out
+def failures(cell):
+    """'status ×count, …'; a run reported solved but not collision-free shows as 'collision'."""
+    return ", ".join(f"{'collision' if k == 'solved' else k} ×{v}" for k, v in sorted(cell["statuses"].items()))
 
 
 def markdown(table, solvers, sizes):
     lines = ["| solver spec | N | runs | failed | median ms | × turbo | SQP its | QP its | max violation | gap to reference |",
              "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|"]
     for n in sizes:
-        turbo = median(table[("turbo", n)]["ms"])
-        for s in solvers:
-            c = table.get((s, n))
+        turbo = median(table[solvers["turbo"]][n]["times"]) if "turbo" in solvers else float("nan")
+        for key in solvers.values():
+            c = table[key].get(n)
             if not c or not c["runs"]:
                 continue
-            failed = sum(c["failed"].values())
-            why = ", ".join(f"{k} ×{v}" for k, v in sorted(c["failed"].items()))
-            ms = median(c["ms"])
-            lines.append(f"| `{s}` | {n} | {c['runs']} | {failed}{' (' + why + ')' if why else ''} | {ms:,.1f} | "
-                         f"{ms / turbo:.2f} | {median(c['sqp']):.0f} | {median(c['qp']):,.0f} | "
-                         f"{max(c['violation'], default=float('nan')):.1e} | {median(c['gap']):.1e} |")
+            why = failures(c)
+            ms = median(c["times"])
+            lines.append(f"| `{key[0]}` | {n} | {c['runs']} | {c['failed']}{' (' + why + ')' if why else ''} | "
+                         f"{ms:,.1f} | {ms / turbo:.2f} | {median(c['sqp']):.0f} | {median(c['qp']):,.0f} | "
+                         f"{max(c['violation'], default=float('nan')):.1e} | {median(c['gaps']):.1e} |")
     return "\n".join(lines)
 
 
@@ -64,7 +45,7 @@ def main():
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     rows = read_rows(a.csv)
-    solvers = list(dict.fromkeys(r["solver"] for r in rows))
+    solvers = {r["solver"]: (r["solver"], int(r["threads"])) for r in rows}  # in order of appearance
     sizes = sorted({size(r) for r in rows})
     header = open(a.machine).read().strip().splitlines() if a.machine else []
     with open(a.out, "w") as f:
@@ -72,7 +53,7 @@ def main():
         f.write("".join(f"- {line}\n" for line in header) + "\n")
         f.write(f"Median over solved runs; gap = (objective − `{a.reference}`'s) / |`{a.reference}`'s|, same seed; "
                 "max violation = largest collision shortfall, box violation or dynamics residual over solved runs.\n\n")
-        f.write(markdown(cells(rows, a.reference), solvers, sizes) + "\n")
+        f.write(markdown(summarize(rows, a.reference), solvers, sizes) + "\n")
 
 
 if __name__ == "__main__":
