@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "lp_feasibility.hpp"
-#include "turboadmm/centralized/hpipm_backend.hpp"
+#include "turboadmm/backends/centralized/hpipm_backend.hpp"
 #include "turboadmm/turboadmm.hpp"
 
 using namespace turboadmm;

@@ -4,7 +4,7 @@
 // simplex with a zero objective, independently of every QP solver.
 #include <string>
 
-#include "turboadmm/centralized_qp.hpp"
+#include "turboadmm/backends/centralized/centralized_qp.hpp"
 
 namespace turboadmm::bench {
 

@@ -4,30 +4,30 @@ add_library(turboadmm SHARED
   problem/status.cpp
   problem/validate.cpp
   problem/trajectory.cpp
-  scenario/crossing.cpp
-  scenario/scenario_json.cpp
-  scenario/json_locator.cpp
-  sqp/linearization.cpp
+  scenarios/crossing.cpp
+  convexification/linearization.cpp
+  backends/backend_factory.cpp
+  backends/backend_spec.cpp
+  backends/centralized/centralized_qp.cpp
+  backends/centralized/kkt.cpp
+  backends/centralized/centralized_backend.cpp
+  backends/centralized/osqp_backend.cpp
+  backends/centralized/proxqp_backend.cpp
+  backends/centralized/piqp_backend.cpp
+  backends/centralized/qpoases_backend.cpp
+  backends/centralized/hpipm_backend.cpp
+  backends/centralized/mosek_api.cpp
+  backends/centralized/mosek_backend.cpp
+  backends/admm/riccati.cpp
+  backends/admm/agent_qp.cpp
+  backends/admm/consensus.cpp
+  backends/admm/admm_settings.cpp
+  backends/admm/admm_backend.cpp
   sqp/sqp_solver.cpp
-  sqp/report.cpp
-  centralized/centralized_qp.cpp
-  centralized/qps.cpp
-  centralized/kkt.cpp
-  centralized/centralized_backend.cpp
-  centralized/osqp_backend.cpp
-  centralized/proxqp_backend.cpp
-  centralized/piqp_backend.cpp
-  centralized/qpoases_backend.cpp
-  centralized/hpipm_backend.cpp
-  centralized/mosek_api.cpp
-  centralized/mosek_backend.cpp
-  admm/riccati.cpp
-  admm/agent_qp.cpp
-  admm/consensus.cpp
-  admm/admm_settings.cpp
-  admm/admm_backend.cpp
-  sqp/backend_factory.cpp
-  sqp/backend_spec.cpp
+  io/scenario_json.cpp
+  io/json_locator.cpp
+  io/qps.cpp
+  io/report.cpp
 )
 add_library(turboadmm::turboadmm ALIAS turboadmm)
 target_include_directories(turboadmm

@@ -14,9 +14,16 @@ set(TURBOADMM_TESTS
   test_backend_spec
   test_mosek
 )
+# What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
+add_library(turboadmm_test_support STATIC support/qps_reader.cpp)
+target_include_directories(turboadmm_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(turboadmm_test_support PUBLIC turboadmm::turboadmm)
+target_compile_options(turboadmm_test_support PRIVATE -Wall -Wextra -Wpedantic)
+
 foreach(name ${TURBOADMM_TESTS})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE turboadmm::turboadmm GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE turboadmm_test_support GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()

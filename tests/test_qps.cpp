@@ -1,7 +1,7 @@
 // QPS export/import: exact round trips, the MPS conventions other solvers rely on, and
 // line-accurate parse errors.
 
-#include "turboadmm/qps.hpp"
+#include "qps_reader.hpp"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,8 @@
 #include <string>
 
 #include "turboadmm/errors.hpp"
-#include "turboadmm/scenario.hpp"
+#include "turboadmm/io/scenario_file.hpp"
+#include "turboadmm/scenarios/crossing.hpp"
 
 namespace turboadmm {
 namespace {

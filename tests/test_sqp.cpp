@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "qps_reader.hpp"
 #include "test_helpers.hpp"
 
 namespace turboadmm {

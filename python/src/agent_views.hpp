@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "turboadmm/problem.hpp"
+#include "turboadmm/problem/problem.hpp"
 
 namespace turboadmm::python {
 

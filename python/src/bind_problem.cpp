@@ -7,8 +7,9 @@
 
 #include "agent_views.hpp"
 #include "bindings.hpp"
-#include "turboadmm/scenario.hpp"
-#include "turboadmm/trajectory.hpp"
+#include "turboadmm/io/scenario_file.hpp"
+#include "turboadmm/scenarios/crossing.hpp"
+#include "turboadmm/problem/trajectory.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;

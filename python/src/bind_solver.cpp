@@ -6,10 +6,10 @@
 #include <optional>
 
 #include "bindings.hpp"
-#include "turboadmm/admm/admm_backend.hpp"
-#include "turboadmm/backend_spec.hpp"
-#include "turboadmm/report.hpp"
-#include "turboadmm/sqp.hpp"
+#include "turboadmm/backends/admm/admm_backend.hpp"
+#include "turboadmm/backends/backend_spec.hpp"
+#include "turboadmm/io/report.hpp"
+#include "turboadmm/sqp/sqp.hpp"
 
 namespace py = pybind11;
 using namespace py::literals;

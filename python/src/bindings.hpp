@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "turboadmm/problem.hpp"
+#include "turboadmm/problem/problem.hpp"
 
 // problem.agents is bound as an opaque list so that problem.agents[0].Q[0, 0] = 2 edits the
 // problem itself, not a converted copy.

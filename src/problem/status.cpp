@@ -1,4 +1,4 @@
-#include "turboadmm/status.hpp"
+#include "turboadmm/problem/status.hpp"
 
 namespace turboadmm {
 

@@ -1,4 +1,4 @@
-#include "turboadmm/trajectory.hpp"
+#include "turboadmm/problem/trajectory.hpp"
 
 #include <algorithm>
 #include <cmath>

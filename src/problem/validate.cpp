@@ -6,7 +6,7 @@
 #include <utility>
 
 #include "turboadmm/errors.hpp"
-#include "turboadmm/problem.hpp"
+#include "turboadmm/problem/problem.hpp"
 
 namespace turboadmm {
 

@@ -5,7 +5,7 @@
 
 #include "common/stopwatch.hpp"
 #include "turboadmm/errors.hpp"
-#include "turboadmm/sqp.hpp"
+#include "turboadmm/sqp/sqp.hpp"
 
 namespace turboadmm {
 

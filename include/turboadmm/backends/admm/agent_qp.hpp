@@ -1,0 +1,96 @@
+#pragma once
+// One agent's ADMM subproblem (DESIGN.md §4), solved by qpOASES (dense QProblem):
+//
+//   minimize ½ zᵀ H z + gᵀ z   subject to  lb ≤ z ≤ ub,  E z = e
+//
+// with z = [u_0, x_1, u_1, x_2, …, u_T−1, x_T] (the per-agent block of QpLayout), H built
+// once from R and the state Hessians H_t, E z = e the dynamics rows x_t − A x_t−1 − B u_t−1 = 0
+// (x_0 folded into e) and the boxes as bounds. Only g changes between calls, which is
+// what makes qpOASES's hotstart pay. qpOASES stays out of this header.
+//
+// Two forms of the same QP are handed to qpOASES (DESIGN.md §5):
+//  - sparse:    the variables z above, the dynamics as nT equality rows (sparse matrices);
+//  - condensed: the inputs only (x = φ + Γu eliminated), the state boxes as nT general rows.
+//    Each working-set iteration then works on mT instead of (n+m)T variables.
+// The interface (gradients, primal) is in z order for both.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "turboadmm/backends/admm/riccati.hpp"
+#include "turboadmm/problem/status.hpp"
+
+namespace turboadmm {
+
+enum class AgentQpForm { Sparse, Condensed };
+const char* to_string(AgentQpForm form);
+
+// qpOASES option presets (Options::setToMPC / setToDefault / setToReliable).
+enum class QpoasesPreset { Mpc, Default, Reliable };
+
+struct AgentQpOptions {
+  AgentQpForm form = AgentQpForm::Condensed;
+  // Mpc: no refinement steps, no far bounds/ramping/flipping, termination tolerance ~2e-7 —
+  // 20–35 % faster ADMM iterations than Default on crossing-14 with the same iterates.
+  QpoasesPreset preset = QpoasesPreset::Mpc;
+  int init_max_iterations = 1000;     // nWSR for init(): working-set changes allowed
+  int hotstart_max_iterations = 200;  // nWSR for hotstart(); reaching it counts as a failed hotstart
+};
+
+// What one solve did. qpOASES counts an iteration for every working-set change and one for
+// the final full step, so a hotstart that keeps its working set costs 1.
+struct AgentQpOutcome {
+  Status status = Status::Unsolved;
+  int iterations = 0;        // working-set iterations used, the fallback's included
+  bool fell_back = false;    // hotstart failed and a fresh init() solved the QP instead
+  int qpoases_code = 0;      // qpOASES returnValue of the call that decided the status
+};
+
+class AgentQp {
+ public:
+  // state_hessians[t−1] = H_t (t = 1..T). The boxes, A, B, R and x0 come from `agent`.
+  AgentQp(const AgentModel& agent, int horizon, const std::vector<Matrix>& state_hessians,
+          const AgentQpOptions& options = {});
+  ~AgentQp();
+  AgentQp(AgentQp&&) noexcept;
+  AgentQp& operator=(AgentQp&&) noexcept;
+
+  int num_variables() const;
+  int num_constraints() const;
+  bool is_initialized() const;
+
+  // BaseADMM: a cold init() from scratch, forgetting any previous working set.
+  AgentQpOutcome solve_cold(const Vector& g);
+  // HotstartADMM: hotstart() from the previous solution (init() at the first call). A
+  // hotstart that fails or runs out of iterations is followed by a fresh init().
+  AgentQpOutcome solve_hot(const Vector& g);
+  // TurboADMM's first solve: init() started at the Riccati solution (primal, costates as the
+  // dynamics multipliers, bound multipliers 0, working set = the dynamics equalities). The
+  // condensed form has no dynamics rows: it starts at the Riccati inputs, all rows inactive.
+  AgentQpOutcome solve_warm(const Vector& g, const RiccatiSolution& guess);
+  // Working-set reuse (condensed form): while qpOASES's last working set stays optimal, the
+  // solution is affine in g, w(g) = w0 + M (g − g0), with M from that working set's null
+  // space. Returns Solved (0 iterations) when w(g) is primal feasible and the active
+  // constraints' multipliers have the right signs — then it is the exact optimum —, and
+  // Unsolved otherwise (the caller then runs qpOASES). Never changes qpOASES's state.
+  AgentQpOutcome solve_by_working_set(const Vector& g);
+  bool has_working_set() const;
+
+  // The last solution, in z order, and qpOASES's multipliers [bounds (nV); rows (nC)] of the
+  // form it solved, with qpOASES's sign convention H z + g = y_bounds + Eᵀ y_rows (sparse form:
+  // the rows are the dynamics; condensed: the state boxes).
+  const Vector& primal() const;
+  Vector dual() const;
+  // Unpacked: states n × (T+1) (column 0 = x0), inputs m × T.
+  void unpack(Matrix& states, Matrix& inputs) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// qpOASES's message for a returnValue, e.g. "RET_MAX_NWSR_REACHED"-like text.
+std::string qpoases_message(int code);
+
+}  // namespace turboadmm

@@ -1,0 +1,42 @@
+#pragma once
+// The pair side of the consensus ADMM (DESIGN.md §4). Every pair e = (i, j) keeps, at every
+// step t = 1..T, a copy w_e,t = (a, b) of the two positions (C_i x_i,t, C_j x_j,t) and their
+// scaled duals (y_a, y_b). The copy must lie in the pair set
+//   half-space (inside SQP):  n_e,tᵀ (a − b) ≥ d       or   exact:  ‖a − b‖ ≥ d.
+
+#include <Eigen/Core>
+
+#include "turboadmm/problem/problem.hpp"
+
+namespace turboadmm {
+
+enum class PairProjection { HalfSpace, Exact };
+
+// Euclidean projection of (a, b) onto {n ᵀ(a − b) ≥ d}, n a unit vector: keep the midpoint and
+// move a and b apart along ±n by half the shortfall. In place.
+void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b);
+
+// Projection of (a, b) onto the non-convex {‖a − b‖ ≥ d}: keep the midpoint, push a and b apart
+// along their difference (along n when they coincide). In place.
+void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b);
+
+// One pair's consensus state; d_p × T matrices, column t−1 for step t.
+struct PairConsensus {
+  Matrix a, b;            // copies of the positions of agents i and j
+  Matrix ya, yb;          // scaled duals of C_i x_i = a and C_j x_j = b
+  // Inf-norm pieces of the residuals of the last update, reduced over pairs by the solver.
+  double primal = 0.0;    // max |C x − w|
+  double change = 0.0;    // max |w − w_prev| (ρ times it is the dual residual)
+  double position = 0.0;  // max(|C x|, |w|)   (only when update() is asked for `relative`)
+  double dual = 0.0;      // max |y|           (likewise)
+
+  void resize(int position_dim, int horizon);
+  // w = Proj(C x + y) with y = 0: the start of a fresh solve.
+  void reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, PairProjection mode);
+  // One ADMM pair step: x̂ = α C x + (1 − α) w, w ← Proj(x̂ + y), y ← y + x̂ − w; fills the
+  // residual pieces (position and dual only if `relative`: they scale eps_rel).
+  void update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
+              PairProjection mode, bool relative = true);
+};
+
+}  // namespace turboadmm

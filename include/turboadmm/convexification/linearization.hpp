@@ -1,0 +1,38 @@
+#pragma once
+// Convexification of the collision constraints around a trajectory (DESIGN.md §2):
+//   n_e,t = (p̄_i,t − p̄_j,t) / ‖p̄_i,t − p̄_j,t‖,   n_e,tᵀ (p_i,t − p_j,t) ≥ d_safe.
+
+#include <vector>
+
+#include "turboadmm/problem/trajectory.hpp"
+
+namespace turboadmm {
+
+struct Linearization {
+  // normals[e] is d_p × T; column t−1 is the unit normal of pair e at step t = 1..T.
+  std::vector<Matrix> normals;
+  // How many (pair, step) normals came from the tie-break rule below.
+  int tie_breaks = 0;
+};
+
+struct LinearizationOptions {
+  // Pairs closer than this (m) at a step use the tie-break normal instead of their gap
+  // direction. 1e-9 handles exact coincidence; the SQP loop raises it to d_safe for its
+  // first linearization (see SqpSettings::reference_tie_break).
+  double tie_break_distance = 1e-9;
+};
+
+// Normals of every pair of `problem.pairs` at every step, taken from `around`.
+//
+// Tie-break for coincident (closer than tie_break_distance) positions, deterministic and
+// in this order:
+//  1. perpendicular to the pair's relative reference velocity C(r_i,t+1 − r_i,t) −
+//     C(r_j,t+1 − r_j,t) (t < T; the backward difference at t = T): rotated +90° in the
+//     first two position coordinates, so agents pass each other side by side;
+//  2. if that velocity vanishes, the direction between the two initial positions
+//     (never zero: validation keeps starts d_safe apart);
+//  3. failing both (only for a caller-built trajectory), the first coordinate axis.
+Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
+                              const LinearizationOptions& options = {});
+
+}  // namespace turboadmm

@@ -1,0 +1,21 @@
+#pragma once
+// Human- and machine-readable reports of a solve (used by the CLI and the benchmarks).
+
+#include <string>
+
+#include "turboadmm/sqp/sqp.hpp"
+
+namespace turboadmm {
+
+// JSON text: status, message, backend, iterations, times, objective, min separation
+// (with the pair and step), mean terminal error, residuals, per-iteration history and,
+// when `with_trajectories`, every agent's states and inputs (arrays of per-step vectors).
+std::string result_to_json(const Problem& problem, const SqpResult& result, bool with_trajectories = true);
+
+// One line per SQP iteration: objective, change, min separation, violation, QP status and time.
+std::string history_table(const SqpResult& result);
+
+// A few readable lines for a terminal.
+std::string result_summary(const Problem& problem, const SqpResult& result);
+
+}  // namespace turboadmm

@@ -1,0 +1,22 @@
+#pragma once
+// Scenario files (JSON): reader and writer.
+
+#include <string>
+
+#include "turboadmm/problem/problem.hpp"
+
+namespace turboadmm {
+
+// Scenario files. Format (see docs/scenario-format.md): {"format": "turboadmm-scenario",
+// "version": 1, "horizon", "d_safe", "pairs": "all" | [[i, j], …], "agent_defaults": {…},
+// "agents": [{"name", "A", "B", "C", "Q", "R", "Q_T", "x_min", "x_max", "u_min",
+// "u_max", "x0", "reference"}, …]}. Matrices are arrays of rows; "inf"/"-inf" strings
+// stand for infinite bounds. Any agent field may come from "agent_defaults".
+// Readers throw ParseError naming the field and its line.
+Problem read_scenario_json(const std::string& text, const std::string& source_name = "");
+Problem read_scenario_file(const std::string& path);
+std::string write_scenario_json(const Problem& problem, const std::string& name = "");
+void write_scenario_file(const Problem& problem, const std::string& path,
+                         const std::string& name = "");
+
+}  // namespace turboadmm

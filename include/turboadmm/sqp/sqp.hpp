@@ -1,0 +1,99 @@
+#pragma once
+// The SQP loop (DESIGN.md §2): linearize the collision constraints around the current
+// trajectory, solve the convex QP with a backend, repeat until the relative objective
+// change is below tolerance and the trajectory is collision-free.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "turboadmm/backends/qp_backend.hpp"
+
+namespace turboadmm {
+
+struct SqpSettings {
+  int max_iterations = 50;
+  double objective_tolerance = 1e-4;   // stop: |f_k − f_k−1| < tol·|f_k−1| and collision-free
+  double collision_tolerance = 1e-6;   // collision-free: min separation ≥ d_safe − tol
+  LinearizationOptions linearization;  // widened at the first iteration, see below
+  // The first linearization point (the reference) typically collides: two references a few
+  // cm apart give a gap direction that is noise, and with velocity boxes the first QP is
+  // then infeasible. At the first iteration, pairs closer than
+  // reference_tie_break·(d_safe − collision_tolerance)
+  // take the tie-break normal (perpendicular to their relative reference velocity: a
+  // consistent passing side). 0 turns this off.
+  double reference_tie_break = 1.0;
+  void validate() const;               // throws InvalidInputError
+  // The linearization options of the first SQP iteration (tie-break widened as above).
+  LinearizationOptions first_linearization(const Problem& problem) const;
+};
+
+struct SqpIterationInfo {
+  int iteration = 0;               // 1-based
+  double objective = 0.0;          // true objective of the QP solution
+  double objective_change = 0.0;   // relative, vs the previous iteration (inf at the first)
+  double min_separation = 0.0;
+  // Largest violation of the original problem by the QP solution: collision shortfall
+  // max(0, d_safe − min separation), box excess, or dynamics residual.
+  double max_violation = 0.0;
+  int tie_breaks = 0;              // coincident positions resolved by the tie-break
+  QpSolveInfo qp;
+  double qp_wall_time_s = 0.0;     // backend call, assembly included
+};
+
+struct SqpResult {
+  Status status = Status::Unsolved;
+  std::string message;             // why it stopped, in words
+  std::string backend;
+  Trajectory trajectory;           // last QP solution (labelled by status, even on failure)
+  int iterations = 0;
+  double objective = 0.0;
+  Separation min_separation;
+  double mean_terminal_error = 0.0;
+  double dynamics_residual = 0.0;
+  double bound_violation = 0.0;
+  double solve_time_s = 0.0;       // wall time of the whole solve, setup included
+  double setup_time_s = 0.0;       // validation + backend setup
+  double qp_time_s = 0.0;          // sum of backend calls
+  std::vector<SqpIterationInfo> history;
+};
+
+class SqpSolver {
+ public:
+  explicit SqpSolver(std::unique_ptr<QpBackend> backend, SqpSettings settings = {});
+  // The backend keeps a reference to the solver's copy of the problem: not movable.
+  SqpSolver(const SqpSolver&) = delete;
+  SqpSolver& operator=(const SqpSolver&) = delete;
+
+  // Validates the problem and settings (throws InvalidInputError) and sets up the backend.
+  void setup(const Problem& problem);
+  // Solves from the reference trajectory, or from `initial_guess` when given.
+  SqpResult solve();
+  SqpResult solve(const Trajectory& initial_guess);
+
+  const Problem& problem() const { return problem_; }
+  const SqpSettings& settings() const { return settings_; }
+
+ private:
+  std::unique_ptr<QpBackend> backend_;
+  SqpSettings settings_;
+  Problem problem_;
+  bool is_setup_ = false;
+  double setup_time_s_ = 0.0;
+};
+
+// Sums over the SQP iterations of a result.
+struct SqpTotals {
+  long qp_iterations = 0;     // the backends' iterations (ADMM iterations for ADMM backends)
+  long inner_iterations = 0;  // qpOASES working-set iterations (ADMM backends)
+  long hotstart_fallbacks = 0;
+  double qp_wall_time_s = 0.0;
+};
+SqpTotals iteration_totals(const SqpResult& result);
+
+// One call: validate, set up, solve. Never throws on bad input: the result then has
+// status InvalidInput and the validation message.
+SqpResult solve(const Problem& problem, const std::string& backend_name,
+                const SqpSettings& settings = {});
+
+}  // namespace turboadmm

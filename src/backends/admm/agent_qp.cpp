@@ -1,0 +1,407 @@
+#include "turboadmm/backends/admm/agent_qp.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/SparseCore>
+#include <cmath>
+#include <qpOASES.hpp>
+
+#include "turboadmm/errors.hpp"
+
+namespace turboadmm {
+
+namespace {
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using CscMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+// qpOASES reads |bound| ≥ INFTY as "no bound".
+double to_qpoases_bound(double b) {
+  if (std::isinf(b)) return b > 0 ? qpOASES::INFTY : -qpOASES::INFTY;
+  return b;
+}
+
+Status to_status(qpOASES::returnValue rv, const qpOASES::QProblem& qp) {
+  if (rv == qpOASES::SUCCESSFUL_RETURN) return Status::Solved;
+  if (rv == qpOASES::RET_MAX_NWSR_REACHED) return Status::MaxIterations;
+  if (qp.isInfeasible() || rv == qpOASES::RET_INIT_FAILED_INFEASIBILITY ||
+      rv == qpOASES::RET_HOTSTART_STOPPED_INFEASIBILITY || rv == qpOASES::RET_QP_INFEASIBLE)
+    return Status::PrimalInfeasible;
+  return Status::NumericalFailure;
+}
+
+qpOASES::Options quiet_options(QpoasesPreset preset) {
+  qpOASES::Options o;
+  if (preset == QpoasesPreset::Mpc) o.setToMPC();
+  if (preset == QpoasesPreset::Reliable) o.setToReliable();
+  o.printLevel = qpOASES::PL_NONE;
+  o.enableEqualities = qpOASES::BT_TRUE;  // dynamics rows stay in the working set
+  return o;
+}
+
+}  // namespace
+
+const char* to_string(AgentQpForm form) { return form == AgentQpForm::Sparse ? "sparse" : "condensed"; }
+
+struct AgentQp::Impl {
+  int n, m, T, nz;  // nz = (n+m)T: variables of the sparse form (z order)
+  int nV, nC;        // what qpOASES sees
+  AgentQpOptions options;
+  // qpOASES keeps pointers to the matrices (shallow copies): they live here, never reallocated.
+  CscMatrix H, E;  // sparse form: H block diagonal, E block bidiagonal
+  RowMajorMatrix Hc, Gamma;  // condensed form: Hessian on u, and x = φ + Γ u (nT × mT)
+  CscMatrix Gamma_sparse;    // Γ for qpOASES: block lower triangular, zeros of B kept out
+  Matrix Hinv;               // Hc⁻¹, for the working-set maps
+  std::unique_ptr<qpOASES::SymmetricMatrix> H_qp;
+  std::unique_ptr<qpOASES::Matrix> E_qp;
+  Vector lb, ub, lbA, ubA;  // qpOASES bounds and row bounds
+  Vector phi;               // condensed: free response [A x0; A² x0; …]
+  Vector Hphi;              // condensed: H̄ φ, the constant part of the state gradient
+  Vector g, gx;             // qpOASES gradient; condensed: scratch for the state gradient
+  Vector w;                 // qpOASES solution
+  Vector z;                 // last solution in z order
+  Vector x0;
+  qpOASES::QProblem qp;
+  qpOASES::Bounds guessed_bounds;
+  qpOASES::Constraints guessed_rows;
+  Vector warm_primal, warm_dual;
+  // The last qpOASES working set (condensed form) and, for it, w(g) = w0 + M (g − g0) and the
+  // active constraints' multipliers λ = L (Hc w + g). Read from qpOASES only when a reuse is
+  // tried (`pending`), so the variants that never reuse pay nothing for it.
+  struct WorkingSet {
+    bool pending = false;  // w0, g0 are qpOASES's current solution; its working set not read yet
+    bool valid = false;
+    Eigen::VectorXi bounds, rows;  // qpOASES getWorkingSet*: −1 lower, +1 upper, 0 inactive
+    Eigen::VectorXi sign;          // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
+    Matrix M, L;
+    Vector w0, g0;
+  } ws;
+  Vector ws_w, ws_rows, ws_grad, ws_lambda;  // scratch of solve_by_working_set
+  Vector ws_bounds_raw, ws_rows_raw;
+
+  Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
+      : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
+        nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o), x0(a.x0),
+        qp(nV, nC), guessed_bounds(nV), guessed_rows(nC) {
+    if (static_cast<int>(state_hessians.size()) != T)
+      throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
+    if (o.form == AgentQpForm::Sparse)
+      build_sparse(a, state_hessians);
+    else
+      build_condensed(a, state_hessians);
+    qp.setOptions(quiet_options(o.preset));  // sets qpOASES's global print level: call outside parallel regions
+    guessed_bounds.setupAllFree();
+    if (o.form == AgentQpForm::Sparse)
+      guessed_rows.setupAllLower();  // the dynamics equalities: active
+    else
+      guessed_rows.setupAllInactive();
+    warm_primal.setZero(nV);
+    warm_dual.setZero(nV + nC);
+    g.setZero(nV);
+    w.setZero(nV);
+    z.setZero(nz);
+  }
+
+  int u_index(int t) const { return t * (n + m); }            // u_t in z, t = 0..T−1
+  int x_index(int t) const { return (t - 1) * (n + m) + m; }  // x_t in z, t = 1..T
+
+  void box_bounds(const AgentModel& a, Vector& lo, Vector& hi, bool inputs) const {
+    const int d = inputs ? m : n;
+    lo.resize(T * d);
+    hi.resize(T * d);
+    for (int t = 0; t < T; ++t)
+      for (int k = 0; k < d; ++k) {
+        lo[t * d + k] = to_qpoases_bound(inputs ? a.u_min[k] : a.x_min[k]);
+        hi[t * d + k] = to_qpoases_bound(inputs ? a.u_max[k] : a.x_max[k]);
+      }
+  }
+
+  void build_sparse(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
+    RowMajorMatrix Hd = RowMajorMatrix::Zero(nz, nz), Ed = RowMajorMatrix::Zero(nC, nz);
+    Vector ulo, uhi, xlo, xhi;
+    box_bounds(a, ulo, uhi, true);
+    box_bounds(a, xlo, xhi, false);
+    lb.resize(nz);
+    ub.resize(nz);
+    lbA.setZero(nC);
+    for (int t = 0; t < T; ++t) {
+      const int iu = u_index(t), ix = x_index(t + 1);
+      Hd.block(iu, iu, m, m) = a.R;
+      Hd.block(ix, ix, n, n) = state_hessians[t];
+      lb.segment(iu, m) = ulo.segment(t * m, m);
+      ub.segment(iu, m) = uhi.segment(t * m, m);
+      lb.segment(ix, n) = xlo.segment(t * n, n);
+      ub.segment(ix, n) = xhi.segment(t * n, n);
+      // Row block t: x_t+1 − A x_t − B u_t = (A x0 at t = 0, else 0).
+      const int row = t * n;
+      Ed.block(row, ix, n, n).setIdentity();
+      Ed.block(row, iu, n, m) = -a.B;
+      if (t == 0)
+        lbA.segment(row, n) = a.A * a.x0;
+      else
+        Ed.block(row, x_index(t), n, n) = -a.A;
+    }
+    ubA = lbA;
+    H = Hd.sparseView();
+    E = Ed.sparseView();
+    H.makeCompressed();
+    E.makeCompressed();
+    auto Hs = std::make_unique<qpOASES::SymSparseMat>(nz, nz, H.innerIndexPtr(), H.outerIndexPtr(), H.valuePtr());
+    Hs->createDiagInfo();
+    H_qp = std::move(Hs);
+    E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nz, E.innerIndexPtr(), E.outerIndexPtr(), E.valuePtr());
+  }
+
+  void build_condensed(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
+    // x_t = A^t x0 + Σ_{s<t} A^{t−1−s} B u_s.
+    Gamma.setZero(T * n, T * m);
+    phi.resize(T * n);
+    Matrix Ak_B = a.B;  // A^k B
+    Vector Ak_x0 = a.A * a.x0;
+    for (int k = 0; k < T; ++k) {
+      phi.segment(k * n, n) = Ak_x0;
+      for (int s = 0; s + k < T; ++s) Gamma.block((s + k) * n, s * m, n, m) = Ak_B;  // x_{s+k+1} ← u_s
+      Ak_B = a.A * Ak_B;
+      Ak_x0 = a.A * Ak_x0;
+    }
+    Matrix Hbar = Matrix::Zero(T * n, T * n), Rbar = Matrix::Zero(T * m, T * m);
+    for (int t = 0; t < T; ++t) {
+      Hbar.block(t * n, t * n, n, n) = state_hessians[t];
+      Rbar.block(t * m, t * m, m, m) = a.R;
+    }
+    Hc = Rbar + Gamma.transpose() * Hbar * Gamma;
+    Hc = 0.5 * (Hc + Hc.transpose()).eval();
+    Hphi = Hbar * phi;
+    Hinv = Hc.llt().solve(Matrix::Identity(nV, nV));
+    box_bounds(a, lb, ub, true);
+    box_bounds(a, lbA, ubA, false);
+    for (int r = 0; r < T * n; ++r) {  // the state boxes on Γu, shifted by φ (infinite stays infinite)
+      if (lbA[r] > -qpOASES::INFTY) lbA[r] -= phi[r];
+      if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
+    }
+    gx.setZero(T * n);
+    H_qp = std::make_unique<qpOASES::SymDenseMat>(nV, nV, nV, Hc.data());
+    Gamma_sparse = Gamma.sparseView();
+    Gamma_sparse.makeCompressed();
+    E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Gamma_sparse.innerIndexPtr(), Gamma_sparse.outerIndexPtr(),
+                                                   Gamma_sparse.valuePtr());
+  }
+
+  // qpOASES's gradient from a gradient in z order.
+  void set_gradient(const Vector& g_z) {
+    if (options.form == AgentQpForm::Sparse) {
+      g = g_z;
+      return;
+    }
+    for (int t = 0; t < T; ++t) {
+      g.segment(t * m, m) = g_z.segment(u_index(t), m);
+      gx.segment(t * n, n) = g_z.segment(x_index(t + 1), n);
+    }
+    gx += Hphi;
+    g.noalias() += Gamma_sparse.transpose() * gx;  // g_u + Γᵀ(g_x + H̄φ)
+  }
+
+  void store_solution() {
+    qp.getPrimalSolution(w.data());
+    if (options.form == AgentQpForm::Condensed) {
+      ws.w0 = w;
+      ws.g0 = g;
+      ws.pending = true;
+    }
+    unpack_w();
+  }
+
+  // z from w (condensed: states by x = φ + Γ u).
+  void unpack_w() {
+    if (options.form == AgentQpForm::Sparse) {
+      z = w;
+      return;
+    }
+    gx.noalias() = Gamma_sparse * w;  // reuse as the states' scratch
+    fill_z_from_states();
+  }
+
+  // Condensed: z from w and gx = Γ w; adds φ to gx.
+  void fill_z_from_states() {
+    gx += phi;
+    for (int t = 0; t < T; ++t) {
+      z.segment(u_index(t), m) = w.segment(t * m, m);
+      z.segment(x_index(t + 1), n) = gx.segment(t * n, n);
+    }
+  }
+
+  void refresh_working_set() {
+    ws_bounds_raw.resize(nV);
+    ws_rows_raw.resize(nC);
+    qp.getWorkingSetBounds(ws_bounds_raw.data());
+    qp.getWorkingSetConstraints(ws_rows_raw.data());
+    const Eigen::VectorXi b = ws_bounds_raw.array().round().cast<int>(), r = ws_rows_raw.array().round().cast<int>();
+    if (!ws.valid || b != ws.bounds || r != ws.rows) factor_working_set(b, r);
+    ws.pending = false;
+  }
+
+  void factor_working_set(const Eigen::VectorXi& b, const Eigen::VectorXi& r) {
+    ws.bounds = b;
+    ws.rows = r;
+    ws.valid = false;
+    const int nw = static_cast<int>((b.array() != 0).count() + (r.array() != 0).count());
+    Matrix Aw(nw, nV);
+    ws.sign.resize(nw);
+    int k = 0;
+    for (int i = 0; i < nV; ++i) {
+      if (b[i] == 0) continue;
+      Aw.row(k).setZero();
+      Aw(k, i) = 1.0;
+      ws.sign[k++] = lb[i] == ub[i] ? 0 : (b[i] < 0 ? 1 : -1);
+    }
+    for (int i = 0; i < nC; ++i) {
+      if (r[i] == 0) continue;
+      Aw.row(k) = Gamma.row(i);
+      ws.sign[k++] = lbA[i] == ubA[i] ? 0 : (r[i] < 0 ? 1 : -1);
+    }
+    // M = −(H⁻¹ − X S⁻¹ Xᵀ) with X = H⁻¹Awᵀ, S = Aw X: the null-space projected inverse,
+    // O(nV² nw) from the H⁻¹ cached at build time.
+    if (nw == 0) {
+      ws.M = -Hinv;
+      ws.L.resize(0, nV);
+    } else {
+      const Matrix X = Hinv * Aw.transpose();
+      const Eigen::LLT<Matrix> schur(Aw * X);
+      if (schur.info() != Eigen::Success) return;  // dependent rows: qpOASES should never give them
+      ws.M = -Hinv;
+      ws.M.noalias() += X * schur.solve(X.transpose());
+      const Eigen::LLT<Matrix> gram(Aw * Aw.transpose());
+      if (gram.info() != Eigen::Success) return;
+      ws.L = gram.solve(Aw);
+    }
+    ws.valid = true;
+  }
+
+  AgentQpOutcome by_working_set(const Vector& g_z) {
+    AgentQpOutcome out;  // Unsolved unless proven optimal
+    if (ws.pending) refresh_working_set();
+    if (!ws.valid) return out;
+    set_gradient(g_z);
+    constexpr double tol = 1e-9;
+    ws_w = ws.w0;
+    ws_w.noalias() += ws.M * (g - ws.g0);
+    for (int i = 0; i < nV; ++i)
+      if (ws.bounds[i] == 0 && (ws_w[i] < lb[i] - tol || ws_w[i] > ub[i] + tol)) return out;
+    ws_rows.noalias() = Gamma_sparse * ws_w;
+    for (int i = 0; i < nC; ++i)
+      if (ws.rows[i] == 0 && (ws_rows[i] < lbA[i] - tol || ws_rows[i] > ubA[i] + tol)) return out;
+    ws_grad = g;
+    ws_grad.noalias() += Hc * ws_w;
+    ws_lambda.noalias() = ws.L * ws_grad;
+    for (int k = 0; k < ws_lambda.size(); ++k)
+      if (ws.sign[k] * ws_lambda[k] < -tol) return out;
+    w = ws_w;
+    gx = ws_rows;  // Γ w, already computed for the row check
+    fill_z_from_states();
+    out.status = Status::Solved;
+    return out;
+  }
+
+  AgentQpOutcome finish(qpOASES::returnValue rv, int iterations) {
+    AgentQpOutcome out;
+    out.qpoases_code = static_cast<int>(rv);
+    out.iterations = iterations;
+    out.status = to_status(rv, qp);
+    if (out.status == Status::Solved)
+      store_solution();
+    else
+      ws.pending = false;  // qpOASES's working set no longer belongs to w0, g0
+    return out;
+  }
+
+  AgentQpOutcome init(const Vector& g_z, const double* x_guess, const double* y_guess) {
+    set_gradient(g_z);
+    return init_prepared(x_guess, y_guess);
+  }
+
+  AgentQpOutcome init_prepared(const double* x_guess, const double* y_guess) {
+    qpOASES::int_t nwsr = options.init_max_iterations;  // in/out: reset before every call
+    const bool guessed = x_guess != nullptr;
+    const qpOASES::returnValue rv =
+        qp.init(H_qp.get(), g.data(), E_qp.get(), lb.data(), ub.data(), lbA.data(), ubA.data(), nwsr, nullptr,
+                x_guess, y_guess, guessed ? &guessed_bounds : nullptr, guessed ? &guessed_rows : nullptr);
+    return finish(rv, static_cast<int>(nwsr));
+  }
+
+  AgentQpOutcome hotstart(const Vector& g_z) {
+    set_gradient(g_z);
+    qpOASES::int_t nwsr = options.hotstart_max_iterations;
+    const qpOASES::returnValue rv =
+        qp.hotstart(g.data(), lb.data(), ub.data(), lbA.data(), ubA.data(), nwsr, nullptr);
+    AgentQpOutcome out = finish(rv, static_cast<int>(nwsr));
+    if (out.status == Status::Solved) return out;
+    // A failed hotstart leaves qpOASES mid-homotopy: start afresh, and say so.
+    AgentQpOutcome fresh = init_prepared(nullptr, nullptr);
+    fresh.iterations += out.iterations;
+    fresh.fell_back = true;
+    return fresh;
+  }
+
+  AgentQpOutcome warm(const Vector& g_z, const RiccatiSolution& guess) {
+    if (guess.inputs.cols() != T || guess.states.cols() != T + 1 || guess.costates.cols() != T)
+      throw InvalidInputError("agent_qp.guess", "Riccati solution has the wrong horizon");
+    warm_dual.setZero();
+    for (int t = 0; t < T; ++t) {
+      if (options.form == AgentQpForm::Condensed) {
+        warm_primal.segment(t * m, m) = guess.inputs.col(t);
+        continue;
+      }
+      warm_primal.segment(u_index(t), m) = guess.inputs.col(t);
+      warm_primal.segment(x_index(t + 1), n) = guess.states.col(t + 1);
+      warm_dual.segment(nV + t * n, n) = guess.costates.col(t);  // row block t holds x_t+1
+    }
+    return init(g_z, warm_primal.data(), warm_dual.data());
+  }
+};
+
+AgentQp::AgentQp(const AgentModel& agent, int horizon, const std::vector<Matrix>& state_hessians,
+                 const AgentQpOptions& options)
+    : impl_(std::make_unique<Impl>(agent, horizon, state_hessians, options)) {}
+AgentQp::~AgentQp() = default;
+AgentQp::AgentQp(AgentQp&&) noexcept = default;
+AgentQp& AgentQp::operator=(AgentQp&&) noexcept = default;
+
+int AgentQp::num_variables() const { return impl_->nz; }
+int AgentQp::num_constraints() const { return impl_->nC; }
+bool AgentQp::is_initialized() const { return impl_->qp.isInitialised() == qpOASES::BT_TRUE; }
+
+AgentQpOutcome AgentQp::solve_cold(const Vector& g) { return impl_->init(g, nullptr, nullptr); }
+
+AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
+  if (!is_initialized() || !impl_->qp.isSolved()) return impl_->init(g, nullptr, nullptr);
+  return impl_->hotstart(g);
+}
+
+AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) { return impl_->warm(g, guess); }
+
+AgentQpOutcome AgentQp::solve_by_working_set(const Vector& g) { return impl_->by_working_set(g); }
+bool AgentQp::has_working_set() const { return impl_->ws.pending || impl_->ws.valid; }
+
+const Vector& AgentQp::primal() const { return impl_->z; }
+
+Vector AgentQp::dual() const {
+  Vector y(impl_->nV + impl_->nC);
+  impl_->qp.getDualSolution(y.data());
+  return y;
+}
+
+void AgentQp::unpack(Matrix& states, Matrix& inputs) const {
+  const Impl& d = *impl_;
+  states.resize(d.n, d.T + 1);
+  inputs.resize(d.m, d.T);
+  states.col(0) = d.x0;
+  for (int t = 0; t < d.T; ++t) {
+    inputs.col(t) = d.z.segment(d.u_index(t), d.m);
+    states.col(t + 1) = d.z.segment(d.x_index(t + 1), d.n);
+  }
+}
+
+std::string qpoases_message(int code) {
+  return qpOASES::MessageHandling::getErrorCodeMessage(static_cast<qpOASES::returnValue>(code));
+}
+
+}  // namespace turboadmm

@@ -1,0 +1,123 @@
+#include "turboadmm/backends/admm/consensus.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+namespace turboadmm {
+
+void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b) {
+  const double gap = n.dot(a - b);
+  if (gap >= d) return;
+  // The set's normal in (a, b) space is (n, −n), of squared norm 2.
+  const double half = 0.5 * (d - gap);
+  a += half * n;
+  b -= half * n;
+}
+
+void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b) {
+  const double dist = (a - b).norm();
+  if (dist >= d) return;
+  const Vector mid = 0.5 * (a + b);
+  // Coincident copies have no direction of their own: use the linearization's normal.
+  const Vector dir = dist > 1e-12 ? Vector((a - b) / dist) : Vector(n);
+  a = mid + 0.5 * d * dir;
+  b = mid - 0.5 * d * dir;
+}
+
+void PairConsensus::resize(int position_dim, int horizon) {
+  for (Matrix* m : {&a, &b, &ya, &yb}) m->setZero(position_dim, horizon);
+}
+
+namespace {
+
+void project(PairProjection mode, const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a,
+             Eigen::Ref<Vector> b) {
+  if (mode == PairProjection::HalfSpace)
+    project_half_space(n, d, a, b);
+  else
+    project_exact(n, d, a, b);
+}
+
+}  // namespace
+
+void PairConsensus::reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d,
+                          PairProjection mode) {
+  a = pos_i;
+  b = pos_j;
+  ya.setZero();
+  yb.setZero();
+  for (int t = 0; t < a.cols(); ++t) project(mode, normals.col(t), d, a.col(t), b.col(t));
+  primal = change = dual = 0.0;
+  position = std::max({pos_i.lpNorm<Eigen::Infinity>(), pos_j.lpNorm<Eigen::Infinity>(),
+                       a.lpNorm<Eigen::Infinity>(), b.lpNorm<Eigen::Infinity>()});
+}
+
+namespace {
+
+// The pair step on raw column-major d_p × T storage, d_p fixed at compile time for the usual
+// 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
+template <int DP>
+void update_columns(int dp_runtime, int T, const double* n, const double* pi, const double* pj, double d, double alpha,
+                    PairProjection mode, bool relative, double* a, double* b, double* ya, double* yb,
+                    PairConsensus& out) {
+  const int dp = DP > 0 ? DP : dp_runtime;
+  double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0;
+  double ha[3], hb[3], va[3], vb[3];
+  for (int t = 0; t < T; ++t) {
+    const int o = t * dp;
+    double gap = 0.0, dist2 = 0.0;
+    for (int k = 0; k < dp; ++k) {
+      ha[k] = alpha * pi[o + k] + (1.0 - alpha) * a[o + k];  // over-relaxed C x
+      hb[k] = alpha * pj[o + k] + (1.0 - alpha) * b[o + k];
+      va[k] = ha[k] + ya[o + k];
+      vb[k] = hb[k] + yb[o + k];
+      gap += n[o + k] * (va[k] - vb[k]);
+      dist2 += (va[k] - vb[k]) * (va[k] - vb[k]);
+    }
+    if (mode == PairProjection::HalfSpace) {
+      if (gap < d) {
+        const double half = 0.5 * (d - gap);
+        for (int k = 0; k < dp; ++k) va[k] += half * n[o + k], vb[k] -= half * n[o + k];
+      }
+    } else {
+      Eigen::Map<Vector> mva(va, dp), mvb(vb, dp);
+      project_exact(Eigen::Map<const Vector>(n + o, dp), d, mva, mvb);
+    }
+    for (int k = 0; k < dp; ++k) {
+      ya[o + k] += ha[k] - va[k];
+      yb[o + k] += hb[k] - vb[k];
+      change = std::max(change, std::max(std::abs(va[k] - a[o + k]), std::abs(vb[k] - b[o + k])));
+      primal = std::max(primal, std::max(std::abs(pi[o + k] - va[k]), std::abs(pj[o + k] - vb[k])));
+      a[o + k] = va[k];
+      b[o + k] = vb[k];
+      if (!relative) continue;  // the next two only enter the eps_rel part of the tolerances
+      position = std::max(position, std::max(std::max(std::abs(pi[o + k]), std::abs(pj[o + k])),
+                                             std::max(std::abs(va[k]), std::abs(vb[k]))));
+      dual = std::max(dual, std::max(std::abs(ya[o + k]), std::abs(yb[o + k])));
+    }
+  }
+  out.primal = primal;
+  out.change = change;
+  out.position = position;
+  out.dual = dual;
+}
+
+}  // namespace
+
+void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
+                           PairProjection mode, bool relative) {
+  const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
+  auto run = [&](auto tag) {
+    update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative,
+                                         a.data(), b.data(), ya.data(), yb.data(), *this);
+  };
+  if (dp == 2)
+    run(std::integral_constant<int, 2>{});
+  else if (dp == 3)
+    run(std::integral_constant<int, 3>{});
+  else
+    run(std::integral_constant<int, 0>{});
+}
+
+}  // namespace turboadmm

@@ -1,0 +1,124 @@
+#include "turboadmm/io/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace turboadmm {
+
+namespace {
+
+using nlohmann::json;
+
+json columns_of(const Matrix& m) {
+  json cols = json::array();
+  for (Eigen::Index t = 0; t < m.cols(); ++t) {
+    json col = json::array();
+    for (Eigen::Index k = 0; k < m.rows(); ++k) col.push_back(m(k, t));
+    cols.push_back(std::move(col));
+  }
+  return cols;
+}
+
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json iteration_json(const SqpIterationInfo& it) {
+  return {{"iteration", it.iteration},
+          {"objective", it.objective},
+          {"objective_change", finite_or_null(it.objective_change)},
+          {"min_separation", finite_or_null(it.min_separation)},
+          {"max_violation", it.max_violation},
+          {"tie_breaks", it.tie_breaks},
+          {"qp_status", to_string(it.qp.status)},
+          {"qp_solver_status", it.qp.solver_status},
+          {"qp_iterations", it.qp.iterations},
+          {"qp_inner_iterations", it.qp.inner_iterations},
+          {"qp_hotstart_fallbacks", it.qp.hotstart_fallbacks},
+          {"qp_primal_residual", it.qp.primal_residual},
+          {"qp_dual_residual", it.qp.dual_residual},
+          {"qp_wall_time_s", it.qp_wall_time_s},
+          {"qp_setup_time_s", it.qp.setup_time_s},
+          {"qp_solve_time_s", it.qp.solve_time_s}};
+}
+
+}  // namespace
+
+std::string result_to_json(const Problem& problem, const SqpResult& r, bool with_trajectories) {
+  json j;
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+  j["solver"] = r.backend;
+  j["num_agents"] = problem.num_agents();
+  j["horizon"] = problem.horizon;
+  j["d_safe"] = problem.d_safe;
+  j["sqp_iterations"] = r.iterations;
+  j["solve_time_s"] = r.solve_time_s;
+  j["setup_time_s"] = r.setup_time_s;
+  j["qp_time_s"] = r.qp_time_s;
+  j["objective"] = r.objective;
+  j["min_separation"] = {{"distance", finite_or_null(r.min_separation.distance)},
+                         {"agents", {r.min_separation.agent_i, r.min_separation.agent_j}},
+                         {"step", r.min_separation.step}};
+  j["mean_terminal_error"] = r.mean_terminal_error;
+  j["dynamics_residual"] = r.dynamics_residual;
+  j["bound_violation"] = r.bound_violation;
+  j["history"] = json::array();
+  for (const auto& it : r.history) j["history"].push_back(iteration_json(it));
+  if (with_trajectories && !r.trajectory.empty()) {
+    json agents = json::array();
+    for (int i = 0; i < problem.num_agents(); ++i)
+      agents.push_back({{"name", problem.agents[i].name},
+                        {"states", columns_of(r.trajectory.states[i])},
+                        {"inputs", columns_of(r.trajectory.inputs[i])}});
+    j["trajectories"] = std::move(agents);
+  }
+  return j.dump(2);
+}
+
+std::string history_table(const SqpResult& r) {
+  std::ostringstream s;
+  char line[256];
+  std::snprintf(line, sizeof line, "%4s %14s %10s %10s %9s %7s %8s %9s  %s\n", "iter", "objective", "rel.change",
+                "min sep", "violation", "qp it", "inner it", "qp ms", "qp status");
+  s << line;
+  for (const auto& it : r.history) {
+    std::snprintf(line, sizeof line, "%4d %14.8g %10.3e %10.6f %9.2e %7ld %8ld %9.2f  %s\n", it.iteration,
+                  it.objective, it.objective_change, it.min_separation, it.max_violation, it.qp.iterations,
+                  it.qp.inner_iterations, 1e3 * it.qp_wall_time_s, it.qp.solver_status.c_str());
+    s << line;
+  }
+  return s.str();
+}
+
+std::string result_summary(const Problem& problem, const SqpResult& r) {
+  std::ostringstream s;
+  char line[256];
+  std::snprintf(line, sizeof line, "%d agents, horizon %d, d_safe %.3g m, %zu pairs, solver %s\n",
+                problem.num_agents(), problem.horizon, problem.d_safe, problem.pairs.size(), r.backend.c_str());
+  s << line << "status:           " << to_string(r.status) << " (" << r.message << ")\n";
+  std::snprintf(line, sizeof line,
+                "SQP iterations:   %d\nsolve time:       %.2f ms (setup %.2f ms, QPs %.2f ms)\n"
+                "objective:        %.8g\n",
+                r.iterations, 1e3 * r.solve_time_s, 1e3 * r.setup_time_s, 1e3 * r.qp_time_s, r.objective);
+  s << line;
+  const SqpTotals totals = iteration_totals(r);
+  std::snprintf(line, sizeof line, "QP iterations:    %ld (all SQP iterations)", totals.qp_iterations);
+  s << line;
+  if (totals.inner_iterations > 0) s << ", qpOASES working-set iterations " << totals.inner_iterations;
+  s << "\n";
+  if (!r.trajectory.empty()) {
+    const bool collision_free = r.min_separation.distance >= problem.d_safe - 1e-6;
+    std::snprintf(line, sizeof line,
+                  "min separation:   %.6f m (agents %d-%d at t=%d) %s\n"
+                  "terminal error:   %.4f m (mean over agents)\n"
+                  "dynamics resid.:  %.2e   bound violation: %.2e\n",
+                  r.min_separation.distance, r.min_separation.agent_i, r.min_separation.agent_j,
+                  r.min_separation.step, collision_free ? "collision-free" : "COLLISION", r.mean_terminal_error,
+                  r.dynamics_residual, r.bound_violation);
+    s << line;
+  }
+  return s.str();
+}
+
+}  // namespace turboadmm

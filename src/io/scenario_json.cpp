@@ -1,0 +1,457 @@
+// Scenario files: JSON reader and writer (format in include/turboadmm/scenario.hpp).
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "io/json_locator.hpp"
+#include "turboadmm/errors.hpp"
+#include "turboadmm/io/scenario_file.hpp"
+
+namespace turboadmm {
+
+namespace {
+
+using json = nlohmann::json;
+using detail::JsonLocator;
+
+constexpr const char* kFormat = "turboadmm-scenario";
+constexpr int kVersion = 1;
+
+const std::array<const char*, 8> kTopLevelKeys = {
+    "format", "version", "name", "horizon", "d_safe", "pairs", "agent_defaults", "agents"};
+const std::array<const char*, 13> kAgentKeys = {
+    "name", "A", "B", "C", "Q", "R", "Q_T", "x_min", "x_max", "u_min", "u_max", "x0", "reference"};
+
+template <std::size_t N>
+bool is_one_of(const std::string& key, const std::array<const char*, N>& keys) {
+  for (const char* k : keys)
+    if (key == k) return true;
+  return false;
+}
+
+template <std::size_t N>
+std::string list_of(const std::array<const char*, N>& keys) {
+  std::string out;
+  for (const char* k : keys) out += (out.empty() ? "" : ", ") + std::string(k);
+  return out;
+}
+
+std::string index_path(const std::string& base, std::size_t k) {
+  return base + "[" + std::to_string(k) + "]";
+}
+
+std::string key_path(const std::string& base, const std::string& key) {
+  return base.empty() ? key : base + "." + key;
+}
+
+// "agents[3].Q[1]" -> "agents[3].Q" -> "agents[3]" -> "agents" -> "".
+std::string parent_path(const std::string& path) {
+  const std::size_t cut = path.find_last_of(".[");
+  return cut == std::string::npos ? std::string() : path.substr(0, cut);
+}
+
+// 1-based line of a byte offset: newlines strictly before it, plus one.
+int line_at(const std::string& text, std::size_t offset) {
+  if (offset > text.size()) offset = text.size();
+  int line = 1;
+  for (std::size_t k = 0; k < offset; ++k)
+    if (text[k] == '\n') ++line;
+  return line;
+}
+
+// nlohmann's what() starts with "[json.exception.parse_error.101] "; the rest is the message.
+std::string without_exception_tag(const std::string& what) {
+  if (what.empty() || what[0] != '[') return what;
+  const std::size_t close = what.find("] ");
+  return close == std::string::npos ? what : what.substr(close + 2);
+}
+
+// Turns the parsed JSON into a Problem; every error names a path and its line.
+class ScenarioReader {
+ public:
+  ScenarioReader(const std::string& source, const JsonLocator& locator)
+      : source_(source), locator_(locator) {}
+
+  Problem read(const json& root);
+  [[noreturn]] void fail(const std::string& path, const std::string& message) const {
+    throw ParseError(source_, line_for(path), path, message);
+  }
+  // Line of the longest prefix of `path` that exists in the text. Agent fields taken
+  // from agent_defaults point at the default, where the user has to fix it.
+  int line_for(const std::string& path) const;
+
+ private:
+  const json& member(const json& object, const std::string& path, const std::string& key) const;
+  template <std::size_t N>
+  void check_keys(const json& object, const std::string& path,
+                  const std::array<const char*, N>& allowed) const;
+
+  int integer(const json& v, const std::string& path) const;
+  double number(const json& v, const std::string& path) const;
+  std::string string(const json& v, const std::string& path) const;
+  Vector vector(const json& v, const std::string& path) const;
+  Matrix matrix(const json& v, const std::string& path) const;
+  std::vector<AgentPair> pairs(const json& v, const std::string& path, int num_agents) const;
+
+  void read_agent_field(const std::string& key, const json& v, const std::string& path,
+                        AgentModel& agent) const;
+  std::set<std::string> read_agent_fields(const json& object, const std::string& path,
+                                          AgentModel& agent) const;
+  AgentModel read_agent(const json& object, std::size_t k, const AgentModel& defaults,
+                        const std::set<std::string>& defaulted);
+
+  const std::string& source_;
+  const JsonLocator& locator_;
+  std::map<std::string, std::string> aliases_;  // "agents[k].F" -> "agent_defaults.F"
+};
+
+int ScenarioReader::line_for(const std::string& path) const {
+  for (std::string p = path;; p = parent_path(p)) {
+    if (locator_.contains(p)) return locator_.line_of(p);
+    const auto alias = aliases_.find(p);
+    if (alias != aliases_.end()) return line_for(alias->second + path.substr(p.size()));
+    if (p.empty()) return 0;
+  }
+}
+
+const json& ScenarioReader::member(const json& object, const std::string& path,
+                                   const std::string& key) const {
+  const auto it = object.find(key);
+  if (it == object.end()) fail(key_path(path, key), "missing required field \"" + key + "\"");
+  return *it;
+}
+
+template <std::size_t N>
+void ScenarioReader::check_keys(const json& object, const std::string& path,
+                                const std::array<const char*, N>& allowed) const {
+  for (const auto& item : object.items())
+    if (!is_one_of(item.key(), allowed))
+      fail(key_path(path, item.key()),
+           "unknown key \"" + item.key() + "\" (allowed: " + list_of(allowed) + ")");
+}
+
+int ScenarioReader::integer(const json& v, const std::string& path) const {
+  constexpr auto kMax = static_cast<std::int64_t>(std::numeric_limits<int>::max());
+  constexpr auto kMin = static_cast<std::int64_t>(std::numeric_limits<int>::min());
+  if (v.is_number_unsigned()) {
+    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(kMax)) fail(path, "integer out of range");
+    return static_cast<int>(v.get<std::uint64_t>());
+  }
+  if (v.is_number_integer()) {
+    const auto s = v.get<std::int64_t>();
+    if (s < kMin || s > kMax) fail(path, "integer out of range");
+    return static_cast<int>(s);
+  }
+  fail(path, std::string("expected an integer, got ") +
+                 (v.is_number_float() ? "a non-integer number" : v.type_name()));
+}
+
+double ScenarioReader::number(const json& v, const std::string& path) const {
+  if (v.is_number()) return v.get<double>();
+  if (v.is_string()) {
+    // JSON has no infinity literal; unbounded boxes are written as strings.
+    const auto& s = v.get_ref<const std::string&>();
+    if (s == "inf" || s == "+inf") return std::numeric_limits<double>::infinity();
+    if (s == "-inf") return -std::numeric_limits<double>::infinity();
+    fail(path, "expected a number, \"inf\" or \"-inf\", got the string \"" + s + "\"");
+  }
+  fail(path, std::string("expected a number, got ") + v.type_name());
+}
+
+std::string ScenarioReader::string(const json& v, const std::string& path) const {
+  if (!v.is_string()) fail(path, std::string("expected a string, got ") + v.type_name());
+  return v.get<std::string>();
+}
+
+Vector ScenarioReader::vector(const json& v, const std::string& path) const {
+  if (!v.is_array()) fail(path, std::string("expected an array of numbers, got ") + v.type_name());
+  Vector out(static_cast<Eigen::Index>(v.size()));
+  for (std::size_t k = 0; k < v.size(); ++k)
+    out(static_cast<Eigen::Index>(k)) = number(v[k], index_path(path, k));
+  return out;
+}
+
+Matrix ScenarioReader::matrix(const json& v, const std::string& path) const {
+  if (!v.is_array())
+    fail(path, std::string("expected a matrix (array of rows), got ") + v.type_name());
+  const std::size_t rows = v.size();
+  const std::size_t cols = rows == 0 || !v[0].is_array() ? 0 : v[0].size();
+  Matrix out(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+  for (std::size_t r = 0; r < rows; ++r) {
+    const std::string row_path = index_path(path, r);
+    if (!v[r].is_array())
+      fail(row_path, std::string("expected a matrix row (array of numbers), got ") + v[r].type_name());
+    if (v[r].size() != cols)
+      fail(row_path, "ragged matrix: row " + std::to_string(r) + " has " +
+                         std::to_string(v[r].size()) + " entries, row 0 has " + std::to_string(cols));
+    for (std::size_t c = 0; c < cols; ++c)
+      out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+          number(v[r][c], index_path(row_path, c));
+  }
+  return out;
+}
+
+std::vector<AgentPair> ScenarioReader::pairs(const json& v, const std::string& path,
+                                             int num_agents) const {
+  if (v.is_string()) {
+    if (v.get_ref<const std::string&>() != "all")
+      fail(path, "expected \"all\" or a list of [i, j] pairs, got the string \"" +
+                     v.get<std::string>() + "\"");
+    return all_pairs(num_agents);
+  }
+  if (!v.is_array())
+    fail(path, std::string("expected \"all\" or a list of [i, j] pairs, got ") + v.type_name());
+  std::vector<AgentPair> out;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const std::string pair_path = index_path(path, k);
+    if (!v[k].is_array() || v[k].size() != 2) fail(pair_path, "expected a pair [i, j] of agent indices");
+    out.push_back({integer(v[k][0], index_path(pair_path, 0)), integer(v[k][1], index_path(pair_path, 1))});
+  }
+  return out;
+}
+
+void ScenarioReader::read_agent_field(const std::string& key, const json& v,
+                                      const std::string& path, AgentModel& agent) const {
+  if (key == "name") agent.name = string(v, path);
+  else if (key == "A") agent.A = matrix(v, path);
+  else if (key == "B") agent.B = matrix(v, path);
+  else if (key == "C") agent.C = matrix(v, path);
+  else if (key == "Q") agent.Q = matrix(v, path);
+  else if (key == "R") agent.R = matrix(v, path);
+  else if (key == "Q_T") agent.Q_T = matrix(v, path);
+  else if (key == "x_min") agent.x_min = vector(v, path);
+  else if (key == "x_max") agent.x_max = vector(v, path);
+  else if (key == "u_min") agent.u_min = vector(v, path);
+  else if (key == "u_max") agent.u_max = vector(v, path);
+  else if (key == "x0") agent.x0 = vector(v, path);
+  else if (key == "reference") agent.reference = matrix(v, path).transpose();  // rows are r_t
+}
+
+// Reads the fields present in `object` into `agent`; returns their keys.
+std::set<std::string> ScenarioReader::read_agent_fields(const json& object, const std::string& path,
+                                                        AgentModel& agent) const {
+  if (!object.is_object()) fail(path, std::string("expected an object, got ") + object.type_name());
+  check_keys(object, path, kAgentKeys);
+  std::set<std::string> present;
+  for (const auto& item : object.items()) {
+    read_agent_field(item.key(), item.value(), key_path(path, item.key()), agent);
+    present.insert(item.key());
+  }
+  return present;
+}
+
+AgentModel ScenarioReader::read_agent(const json& object, std::size_t k, const AgentModel& defaults,
+                                      const std::set<std::string>& defaulted) {
+  const std::string path = index_path("agents", k);
+  AgentModel agent = defaults;
+  const std::set<std::string> present = read_agent_fields(object, path, agent);
+  for (const char* key : kAgentKeys) {
+    if (present.count(key)) continue;
+    if (defaulted.count(key)) {
+      aliases_[key_path(path, key)] = key_path("agent_defaults", key);
+    } else if (std::string(key) == "name") {
+      agent.name = "agent" + std::to_string(k);
+    } else {
+      fail(key_path(path, key),
+           std::string("missing field \"") + key + "\" (neither in the agent nor in agent_defaults)");
+    }
+  }
+  return agent;
+}
+
+Problem ScenarioReader::read(const json& root) {
+  if (!root.is_object()) fail("", std::string("expected a JSON object, got ") + root.type_name());
+  const json& format = member(root, "", "format");
+  if (!format.is_string() || format.get_ref<const std::string&>() != kFormat)
+    fail("format", std::string("expected \"") + kFormat + "\", got " + format.dump());
+  const json& version = member(root, "", "version");
+  if (!version.is_number_integer() || version.get<std::int64_t>() != kVersion)
+    fail("version", "unsupported version " + version.dump() + " (this reader knows version 1)");
+  check_keys(root, "", kTopLevelKeys);
+  if (root.contains("name")) string(root.at("name"), "name");  // informational only
+
+  Problem problem;
+  problem.horizon = integer(member(root, "", "horizon"), "horizon");
+  problem.d_safe = number(member(root, "", "d_safe"), "d_safe");
+
+  AgentModel defaults;
+  std::set<std::string> defaulted;
+  if (root.contains("agent_defaults"))
+    defaulted = read_agent_fields(root.at("agent_defaults"), "agent_defaults", defaults);
+
+  const json& agents = member(root, "", "agents");
+  if (!agents.is_array()) fail("agents", std::string("expected an array of agents, got ") + agents.type_name());
+  for (std::size_t k = 0; k < agents.size(); ++k)
+    problem.agents.push_back(read_agent(agents[k], k, defaults, defaulted));
+
+  problem.pairs = pairs(member(root, "", "pairs"), "pairs", problem.num_agents());
+  return problem;
+}
+
+// ---- writer -------------------------------------------------------------------------
+
+using ordered_json = nlohmann::ordered_json;
+
+ordered_json number_json(double x, const std::string& field) {
+  if (std::isnan(x)) throw InvalidInputError(field, "NaN cannot be written to a scenario file");
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return x;
+}
+
+ordered_json vector_json(const Vector& v, const std::string& field) {
+  ordered_json out = ordered_json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k) out.push_back(number_json(v(k), field));
+  return out;
+}
+
+ordered_json matrix_json(const Matrix& m, const std::string& field) {
+  ordered_json out = ordered_json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) out.push_back(vector_json(m.row(r).transpose(), field));
+  return out;
+}
+
+// dump() throws on invalid UTF-8; fail here, naming the field, rather than deep inside.
+ordered_json string_json(const std::string& s, const std::string& field) {
+  ordered_json out = s;
+  try {
+    (void)out.dump();
+  } catch (const nlohmann::json::type_error&) {
+    throw InvalidInputError(field, "not valid UTF-8, cannot be written as JSON");
+  }
+  return out;
+}
+
+ordered_json agent_json(const AgentModel& a, int k) {
+  const std::string base = "agents[" + std::to_string(k) + "].";
+  ordered_json out = ordered_json::object();
+  out["name"] = string_json(a.name, base + "name");
+  out["A"] = matrix_json(a.A, base + "A");
+  out["B"] = matrix_json(a.B, base + "B");
+  out["C"] = matrix_json(a.C, base + "C");
+  out["Q"] = matrix_json(a.Q, base + "Q");
+  out["R"] = matrix_json(a.R, base + "R");
+  out["Q_T"] = matrix_json(a.Q_T, base + "Q_T");
+  out["x_min"] = vector_json(a.x_min, base + "x_min");
+  out["x_max"] = vector_json(a.x_max, base + "x_max");
+  out["u_min"] = vector_json(a.u_min, base + "u_min");
+  out["u_max"] = vector_json(a.u_max, base + "u_max");
+  out["x0"] = vector_json(a.x0, base + "x0");
+  out["reference"] = matrix_json(a.reference.transpose(), base + "reference");  // one row per r_t
+  return out;
+}
+
+bool is_scalar_array(const ordered_json& v) {
+  for (const auto& e : v)
+    if (e.is_structured()) return false;
+  return true;
+}
+
+// Like dump(2), but arrays of scalars (vectors, matrix rows) stay on one line so that a
+// matrix reads as rows and error lines point at a row. Scalars use nlohmann's dump,
+// whose doubles round-trip exactly.
+void pretty(const ordered_json& v, int indent, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
+  if (v.is_object() && !v.empty()) {
+    out += "{\n";
+    bool first = true;
+    for (const auto& item : v.items()) {
+      out += (first ? "" : ",\n") + pad + ordered_json(item.key()).dump() + ": ";
+      pretty(item.value(), indent + 2, out);
+      first = false;
+    }
+    out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
+  } else if (v.is_array() && !v.empty() && !is_scalar_array(v)) {
+    out += "[\n";
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      out += (k == 0 ? "" : ",\n") + pad;
+      pretty(v[k], indent + 2, out);
+    }
+    out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "]";
+  } else if (v.is_array()) {
+    out += "[";
+    for (std::size_t k = 0; k < v.size(); ++k) out += (k == 0 ? "" : ", ") + v[k].dump();
+    out += "]";
+  } else {
+    out += v.dump();
+  }
+}
+
+}  // namespace
+
+Problem read_scenario_json(const std::string& text, const std::string& source_name) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte is 1-based (the last character read); the line is the one holding it.
+    const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;
+    throw ParseError(source_name, line_at(text, offset), "", without_exception_tag(e.what()));
+  }
+  const JsonLocator locator(text);
+  ScenarioReader reader(source_name, locator);
+  if (locator.has_duplicate_key())
+    reader.fail(locator.duplicate_path(), "duplicate key (a JSON object may name each key once)");
+  Problem problem = reader.read(root);
+  try {
+    validate(problem);
+  } catch (const InvalidInputError& e) {
+    // what() is "field: message"; ParseError composes its own prefix.
+    std::string message = e.what();
+    const std::string prefix = e.field() + ": ";
+    if (!e.field().empty() && message.compare(0, prefix.size(), prefix) == 0)
+      message = message.substr(prefix.size());
+    throw ParseError(source_name, reader.line_for(e.field()), e.field(), message);
+  }
+  return problem;
+}
+
+Problem read_scenario_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path, 0, "", "cannot open scenario file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ParseError(path, 0, "", "cannot read scenario file");
+  return read_scenario_json(text.str(), path);
+}
+
+std::string write_scenario_json(const Problem& problem, const std::string& name) {
+  ordered_json root = ordered_json::object();
+  root["format"] = kFormat;
+  root["version"] = kVersion;
+  if (!name.empty()) root["name"] = string_json(name, "name");
+  root["horizon"] = problem.horizon;
+  root["d_safe"] = number_json(problem.d_safe, "d_safe");
+  if (problem.pairs == all_pairs(problem.num_agents())) {
+    root["pairs"] = "all";
+  } else {
+    ordered_json pairs = ordered_json::array();
+    for (const AgentPair& p : problem.pairs) pairs.push_back(ordered_json::array({p.i, p.j}));
+    root["pairs"] = std::move(pairs);
+  }
+  ordered_json agents = ordered_json::array();
+  for (int k = 0; k < problem.num_agents(); ++k) agents.push_back(agent_json(problem.agents[k], k));
+  root["agents"] = std::move(agents);
+
+  std::string out;
+  pretty(root, 0, out);
+  out += "\n";
+  return out;
+}
+
+void write_scenario_file(const Problem& problem, const std::string& path, const std::string& name) {
+  const std::string text = write_scenario_json(problem, name);  // before truncating the file
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw InvalidInputError("path", "cannot open \"" + path + "\" for writing");
+  out << text;
+  out.flush();
+  if (!out) throw InvalidInputError("path", "cannot write \"" + path + "\"");
+}
+
+}  // namespace turboadmm
