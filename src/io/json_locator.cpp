@@ -9,7 +9,7 @@ namespace turboadmm::detail {
 namespace {
 
 struct Frame {
-  std::string path;
+  std::size_t path_length = 0;  // the container's own path is path_.substr(0, path_length)
   bool is_array = false;
   int next_index = 0;
   std::unordered_set<std::string> keys;  // objects only, to spot duplicates
@@ -35,31 +35,31 @@ void append_utf8(std::uint32_t cp, std::string& out) {
 
 // A single forward pass. The text is known to be valid JSON, so the scanner only has
 // to tell tokens apart, not to diagnose them. Iterative (explicit stack) so that deep
-// nesting cannot overflow the call stack.
+// nesting cannot overflow the call stack. The path of the current value is one string,
+// extended and cut back as the scan enters and leaves members: no allocation per value.
 class Scanner {
  public:
   static constexpr std::size_t kMaxDepth = 64;
 
-  Scanner(const std::string& text, std::unordered_map<std::string, int>& lines,
-          std::string& duplicate)
-      : text_(text), lines_(lines), duplicate_(duplicate) {}
+  // With a `target`, stops at the value of that path; without, scans for duplicate keys.
+  Scanner(const std::string& text, const std::string* target) : text_(text), target_(target) {}
 
-  void run() {
+  // Line of the target's value (0 if absent), or 0 after a full duplicate scan.
+  int run() {
     if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // nlohmann skips a BOM too
     std::vector<Frame> stack;
-    std::string path;  // path of the value that starts next
     for (;;) {
       skip_whitespace();
-      lines_[path] = line_;
+      if (target_ && path_ == *target_) return line_;
       const char c = peek();
       if ((c == '{' || c == '[') && stack.size() >= kMaxDepth) {
         skip_container();
       } else if (c == '{' || c == '[') {
         ++pos_;
-        stack.push_back(Frame{path, c == '[', 0, {}});
+        stack.push_back(Frame{path_.size(), c == '[', 0, {}});
         skip_whitespace();
         if (peek() != '}' && peek() != ']') {
-          path = next_member_path(stack.back());
+          enter_next_member(stack.back());
           continue;
         }
         ++pos_;  // empty container
@@ -69,9 +69,13 @@ class Scanner {
       } else {
         skip_scalar();
       }
-      if (!close_until_next(stack, path)) return;
+      if (!close_until_next(stack)) return 0;
+      if (!target_ && !duplicate_.empty()) return 0;
     }
   }
+
+  const std::string& duplicate() const { return duplicate_; }
+  int duplicate_line() const { return duplicate_line_; }
 
  private:
   char peek() const { return pos_ < text_.size() ? text_[pos_] : '\0'; }
@@ -163,26 +167,36 @@ class Scanner {
     return cp;
   }
 
-  std::string next_member_path(Frame& frame) {
-    if (frame.is_array) return frame.path + "[" + std::to_string(frame.next_index++) + "]";
+  // Sets path_ to the path of the container's next member (after reading its key).
+  void enter_next_member(Frame& frame) {
+    path_.resize(frame.path_length);
+    if (frame.is_array) {
+      path_ += '[';
+      path_ += std::to_string(frame.next_index++);
+      path_ += ']';
+      return;
+    }
     skip_whitespace();
     std::string key = read_string();
     skip_whitespace();
     ++pos_;  // ':'
-    std::string path = frame.path.empty() ? key : frame.path + "." + key;
-    if (!frame.keys.insert(std::move(key)).second && duplicate_.empty()) duplicate_ = path;
-    return path;
+    if (frame.path_length > 0) path_ += '.';
+    path_ += key;
+    if (!target_ && !frame.keys.insert(std::move(key)).second && duplicate_.empty()) {
+      duplicate_ = path_;
+      duplicate_line_ = line_;
+    }
   }
 
   // After a value: pops every container that closes here. Returns false when the root
   // value is complete, true with `path` set when another member or element follows.
-  bool close_until_next(std::vector<Frame>& stack, std::string& path) {
+  bool close_until_next(std::vector<Frame>& stack) {
     while (!stack.empty()) {
       skip_whitespace();
       const char c = peek();
       ++pos_;
       if (c == ',') {
-        path = next_member_path(stack.back());
+        enter_next_member(stack.back());
         return true;
       }
       stack.pop_back();  // '}' or ']'
@@ -191,21 +205,23 @@ class Scanner {
   }
 
   const std::string& text_;
-  std::unordered_map<std::string, int>& lines_;
-  std::string& duplicate_;
+  const std::string* target_;
+  std::string path_;       // of the value that starts next
+  std::string duplicate_;  // path of the first repeated key
+  int duplicate_line_ = 0;
   std::size_t pos_ = 0;
   int line_ = 1;
 };
 
 }  // namespace
 
-JsonLocator::JsonLocator(const std::string& text) {
-  Scanner(text, lines_, duplicate_path_).run();
+JsonLocator::JsonLocator(const std::string& text) : text_(text) {
+  Scanner scanner(text_, nullptr);
+  scanner.run();
+  duplicate_path_ = scanner.duplicate();
+  duplicate_line_ = scanner.duplicate_line();
 }
 
-int JsonLocator::line_of(const std::string& path) const {
-  const auto it = lines_.find(path);
-  return it == lines_.end() ? 0 : it->second;
-}
+int JsonLocator::line_of(const std::string& path) const { return Scanner(text_, &path).run(); }
 
 }  // namespace turboadmm::detail

@@ -1,13 +1,16 @@
 // Scenario files: JSON reader and writer (format in include/turboadmm/scenario.hpp).
+#include <sys/stat.h>
+
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <string>
 
 #include "io/json_locator.hpp"
@@ -73,6 +76,64 @@ std::string without_exception_tag(const std::string& what) {
   return close == std::string::npos ? what : what.substr(close + 2);
 }
 
+// A key of a million characters must not make a message of a million characters. Cut at
+// a UTF-8 character boundary, so that the message stays valid UTF-8 (Python decodes it).
+std::string shortened(const std::string& text, std::size_t limit = 120) {
+  if (text.size() <= limit) return text;
+  std::size_t cut = limit;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return text.substr(0, cut) + "...";
+}
+
+// A value in a message: scalars as JSON, containers by their type (dumping a deeply nested
+// container would recurse, and a long one would flood the message).
+std::string describe(const json& v) {
+  if (v.is_structured()) return std::string("a JSON ") + v.type_name();
+  return shortened(v.dump(-1, ' ', false, json::error_handler_t::replace));
+}
+
+// nlohmann's DOM builder, except that a parse error becomes a ParseError with the line.
+// json::parse alone throws out_of_range.406 for "1e400" with no position, and
+// parse_error.101 with only a byte offset: the parser hands both positions to the SAX
+// handler, so we take them there. (json_sax_dom_parser is nlohmann's own DOM builder.)
+class LocatingDomBuilder {
+ public:
+  LocatingDomBuilder(json& root, const std::string& text, const std::string& source)
+      : dom_(root), text_(text), source_(source) {}
+
+  bool null() { return dom_.null(); }
+  bool boolean(bool v) { return dom_.boolean(v); }
+  bool number_integer(json::number_integer_t v) { return dom_.number_integer(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return dom_.number_unsigned(v); }
+  bool number_float(json::number_float_t v, const json::string_t& s) { return dom_.number_float(v, s); }
+  bool string(json::string_t& v) { return dom_.string(v); }
+  bool binary(json::binary_t& v) { return dom_.binary(v); }
+  bool start_object(std::size_t n) { return dom_.start_object(n); }
+  bool key(json::string_t& v) { return dom_.key(v); }
+  bool end_object() { return dom_.end_object(); }
+  bool start_array(std::size_t n) { return dom_.start_array(n); }
+  bool end_array() { return dom_.end_array(); }
+
+  template <class Exception>
+  [[noreturn]] bool parse_error(std::size_t chars_read, const std::string& /*token*/, const Exception& e) {
+    // chars_read counts the last character read; the line is the one holding it.
+    const std::size_t offset = chars_read == 0 ? 0 : chars_read - 1;
+    throw ParseError(source_, line_at(text_, offset), "", shortened(without_exception_tag(e.what()), 300));
+  }
+
+ private:
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  const std::string& text_;
+  const std::string& source_;
+};
+
+json parse_json(const std::string& text, const std::string& source) {
+  json root;
+  LocatingDomBuilder builder(root, text, source);
+  json::sax_parse(text, &builder);
+  return root;
+}
+
 // Turns the parsed JSON into a Problem; every error names a path and its line.
 class ScenarioReader {
  public:
@@ -81,7 +142,7 @@ class ScenarioReader {
 
   Problem read(const json& root);
   [[noreturn]] void fail(const std::string& path, const std::string& message) const {
-    throw ParseError(source_, line_for(path), path, message);
+    throw ParseError(source_, line_for(path), shortened(path), message);
   }
   // Line of the longest prefix of `path` that exists in the text. Agent fields taken
   // from agent_defaults point at the default, where the user has to fix it.
@@ -113,12 +174,17 @@ class ScenarioReader {
 };
 
 int ScenarioReader::line_for(const std::string& path) const {
-  for (std::string p = path;; p = parent_path(p)) {
-    if (locator_.contains(p)) return locator_.line_of(p);
+  // Each step is a scan of the text; paths built by this reader are a few levels deep, so
+  // the cap only guards against a pathological key full of '.' and '['.
+  constexpr int kMaxSteps = 16;
+  std::string p = path;
+  for (int step = 0; step < kMaxSteps; ++step, p = parent_path(p)) {
+    if (const int line = locator_.line_of(p); line > 0) return line;
     const auto alias = aliases_.find(p);
     if (alias != aliases_.end()) return line_for(alias->second + path.substr(p.size()));
     if (p.empty()) return 0;
   }
+  return 0;
 }
 
 const json& ScenarioReader::member(const json& object, const std::string& path,
@@ -134,7 +200,7 @@ void ScenarioReader::check_keys(const json& object, const std::string& path,
   for (const auto& item : object.items())
     if (!is_one_of(item.key(), allowed))
       fail(key_path(path, item.key()),
-           "unknown key \"" + item.key() + "\" (allowed: " + list_of(allowed) + ")");
+           "unknown key \"" + shortened(item.key()) + "\" (allowed: " + list_of(allowed) + ")");
 }
 
 int ScenarioReader::integer(const json& v, const std::string& path) const {
@@ -149,6 +215,9 @@ int ScenarioReader::integer(const json& v, const std::string& path) const {
     if (s < kMin || s > kMax) fail(path, "integer out of range");
     return static_cast<int>(s);
   }
+  // JSON integers beyond 64 bits arrive as doubles (nlohmann's fallback).
+  if (v.is_number_float() && std::abs(v.get<double>()) >= 0x1p63)
+    fail(path, "integer out of range (" + describe(v) + ")");
   fail(path, std::string("expected an integer, got ") +
                  (v.is_number_float() ? "a non-integer number" : v.type_name()));
 }
@@ -160,7 +229,7 @@ double ScenarioReader::number(const json& v, const std::string& path) const {
     const auto& s = v.get_ref<const std::string&>();
     if (s == "inf" || s == "+inf") return std::numeric_limits<double>::infinity();
     if (s == "-inf") return -std::numeric_limits<double>::infinity();
-    fail(path, "expected a number, \"inf\" or \"-inf\", got the string \"" + s + "\"");
+    fail(path, "expected a number, \"inf\" or \"-inf\", got the string \"" + shortened(s) + "\"");
   }
   fail(path, std::string("expected a number, got ") + v.type_name());
 }
@@ -203,7 +272,7 @@ std::vector<AgentPair> ScenarioReader::pairs(const json& v, const std::string& p
   if (v.is_string()) {
     if (v.get_ref<const std::string&>() != "all")
       fail(path, "expected \"all\" or a list of [i, j] pairs, got the string \"" +
-                     v.get<std::string>() + "\"");
+                     shortened(v.get<std::string>()) + "\"");
     return all_pairs(num_agents);
   }
   if (!v.is_array())
@@ -270,10 +339,10 @@ Problem ScenarioReader::read(const json& root) {
   if (!root.is_object()) fail("", std::string("expected a JSON object, got ") + root.type_name());
   const json& format = member(root, "", "format");
   if (!format.is_string() || format.get_ref<const std::string&>() != kFormat)
-    fail("format", std::string("expected \"") + kFormat + "\", got " + format.dump());
+    fail("format", std::string("expected \"") + kFormat + "\", got " + describe(format));
   const json& version = member(root, "", "version");
   if (!version.is_number_integer() || version.get<std::int64_t>() != kVersion)
-    fail("version", "unsupported version " + version.dump() + " (this reader knows version 1)");
+    fail("version", "unsupported version " + describe(version) + " (this reader knows version 1)");
   check_keys(root, "", kTopLevelKeys);
   if (root.contains("name")) string(root.at("name"), "name");  // informational only
 
@@ -386,19 +455,20 @@ void pretty(const ordered_json& v, int indent, std::string& out) {
 }  // namespace
 
 Problem read_scenario_json(const std::string& text, const std::string& source_name) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // e.byte is 1-based (the last character read); the line is the one holding it.
-    const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;
-    throw ParseError(source_name, line_at(text, offset), "", without_exception_tag(e.what()));
-  }
+  const json root = parse_json(text, source_name);
   const JsonLocator locator(text);
   ScenarioReader reader(source_name, locator);
   if (locator.has_duplicate_key())
-    reader.fail(locator.duplicate_path(), "duplicate key (a JSON object may name each key once)");
-  Problem problem = reader.read(root);
+    throw ParseError(source_name, locator.duplicate_line(), shortened(locator.duplicate_path()),
+                     "duplicate key (a JSON object may name each key once)");
+  Problem problem;
+  try {
+    problem = reader.read(root);
+  } catch (const json::exception& e) {
+    // The reader checks every type before it converts; this is the backstop that keeps a
+    // missed case an error of the file instead of an abort.
+    throw ParseError(source_name, 0, "", without_exception_tag(e.what()));
+  }
   try {
     validate(problem);
   } catch (const InvalidInputError& e) {
@@ -413,12 +483,22 @@ Problem read_scenario_json(const std::string& text, const std::string& source_na
 }
 
 Problem read_scenario_file(const std::string& path) {
+  // stat first: reading /dev/zero or a FIFO would never end, a directory "reads" as empty.
+  struct stat info {};
+  if (::stat(path.c_str(), &info) != 0)
+    throw ParseError(path, 0, "", std::string("cannot open scenario file: ") + std::strerror(errno));
+  if (!S_ISREG(info.st_mode)) throw ParseError(path, 0, "", "not a regular file");
+  if (static_cast<std::uintmax_t>(info.st_size) > kMaxScenarioFileBytes)
+    throw ParseError(path, 0, "", "file of " + std::to_string(info.st_size) + " bytes exceeds the limit of " +
+                                      std::to_string(kMaxScenarioFileBytes) + " bytes");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ParseError(path, 0, "", "cannot open scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text;
+  text.resize(static_cast<std::size_t>(info.st_size));
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));  // the file may have shrunk meanwhile
   if (in.bad()) throw ParseError(path, 0, "", "cannot read scenario file");
-  return read_scenario_json(text.str(), path);
+  return read_scenario_json(text, path);
 }
 
 std::string write_scenario_json(const Problem& problem, const std::string& name) {

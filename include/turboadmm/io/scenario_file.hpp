@@ -1,6 +1,7 @@
 #pragma once
 // Scenario files (JSON): reader and writer.
 
+#include <cstdint>
 #include <string>
 
 #include "turboadmm/problem/problem.hpp"
@@ -12,7 +13,12 @@ namespace turboadmm {
 // "agents": [{"name", "A", "B", "C", "Q", "R", "Q_T", "x_min", "x_max", "u_min",
 // "u_max", "x0", "reference"}, …]}. Matrices are arrays of rows; "inf"/"-inf" strings
 // stand for infinite bounds. Any agent field may come from "agent_defaults".
-// Readers throw ParseError naming the field and its line.
+// Readers throw ParseError naming the field and its line, never anything else.
+// read_scenario_file reads regular files only (not /dev/zero, FIFOs or directories) of at
+// most kMaxScenarioFileBytes: crossing-1000 is 3 MB, so 64 MiB leaves room for large
+// heterogeneous scenarios while bounding the reader's memory (at worst about 25× the
+// file, for a file of bare numbers: nlohmann keeps 16 bytes and more per value).
+constexpr std::uintmax_t kMaxScenarioFileBytes = 64u << 20;
 Problem read_scenario_json(const std::string& text, const std::string& source_name = "");
 Problem read_scenario_file(const std::string& path);
 std::string write_scenario_json(const Problem& problem, const std::string& name = "");
