@@ -5,12 +5,15 @@
 #   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
+#   make fuzz   libFuzzer targets of the readers (build-fuzz/), FUZZ_SECONDS each (default 60)
 BUILD ?= build
 JOBS ?= 2
 
 PYTHON := .venv/bin/python
 
-.PHONY: setup configure build python demo test bench bench-quick tsan clean
+FUZZ_SECONDS ?= 60
+
+.PHONY: setup configure build python demo test bench bench-quick tsan fuzz clean
 
 setup:
 	@scripts/setup.sh
@@ -42,5 +45,8 @@ bench-quick: build
 tsan: setup
 	@scripts/tsan.sh
 
+fuzz: setup
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz.sh
+
 clean:
-	rm -rf $(BUILD) build-tsan
+	rm -rf $(BUILD) build-tsan build-fuzz

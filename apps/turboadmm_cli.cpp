@@ -78,6 +78,7 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   SqpSolver solver(o.make_solver_backend(), settings);
   solver.setup(problem);
   const SqpResult result = solver.solve();
+  for (const Diagnostic& w : result.warnings) std::cerr << "warning: " << w.to_string() << '\n';
   if (!quiet && show_history) std::cout << history_table(result);
   if (!quiet) std::cout << result_summary(problem, result);
   if (!json_out.empty()) write_text(json_out, result_to_json(problem, result, with_trajectories));

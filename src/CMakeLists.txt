@@ -4,6 +4,7 @@ add_library(turboadmm SHARED
   problem/status.cpp
   problem/validate.cpp
   problem/trajectory.cpp
+  problem/diagnostics.cpp
   scenarios/crossing.cpp
   convexification/linearization.cpp
   backends/backend_factory.cpp
@@ -24,6 +25,7 @@ add_library(turboadmm SHARED
   backends/admm/admm_settings.cpp
   backends/admm/admm_backend.cpp
   sqp/sqp_solver.cpp
+  sqp/solution_check.cpp
   io/scenario_json.cpp
   io/json_locator.cpp
   io/qps.cpp

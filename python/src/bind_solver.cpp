@@ -107,6 +107,9 @@ void bind_settings(py::module_& m) {
       .def_readwrite("collision_tolerance", &SqpSettings::collision_tolerance)
       .def_readwrite("linearization", &SqpSettings::linearization)
       .def_readwrite("reference_tie_break", &SqpSettings::reference_tie_break)
+      .def_readwrite("bound_tolerance", &SqpSettings::bound_tolerance)
+      .def_readwrite("dynamics_tolerance", &SqpSettings::dynamics_tolerance)
+      .def_readwrite("memory_limit_bytes", &SqpSettings::memory_limit_bytes)
       .def("validate", &SqpSettings::validate, "Raises InvalidInputError on a bad value.");
   py::class_<AgentQpOptions>(m, "AgentQpOptions", "qpOASES options of the per-agent QPs.")
       .def(init_from_keywords<AgentQpOptions>())
@@ -194,6 +197,14 @@ void bind_result(py::module_& m) {
       .def_readonly("mean_terminal_error", &Result::mean_terminal_error)
       .def_readonly("dynamics_residual", &Result::dynamics_residual)
       .def_readonly("bound_violation", &Result::bound_violation)
+      .def_property_readonly(
+          "warnings",
+          [](const Result& r) {
+            std::vector<std::string> out;
+            for (const Diagnostic& w : r.warnings) out.push_back(w.to_string());
+            return out;
+          },
+          "Ill-conditioning warnings of the problem ('field: message'), from setup.")
       .def_readonly("solve_time_s", &Result::solve_time_s)
       .def_readonly("setup_time_s", &Result::setup_time_s)
       .def_readonly("qp_time_s", &Result::qp_time_s)

@@ -163,6 +163,9 @@ class SqpSettings:
     collision_tolerance: float
     linearization: LinearizationOptions
     reference_tie_break: float
+    bound_tolerance: float
+    dynamics_tolerance: float
+    memory_limit_bytes: float
     def __init__(self, **settings: object) -> None: ...
     def validate(self) -> None: ...
 
@@ -252,6 +255,7 @@ class Result:
     mean_terminal_error: float
     dynamics_residual: float
     bound_violation: float
+    warnings: list[str]
     solve_time_s: float
     setup_time_s: float
     qp_time_s: float

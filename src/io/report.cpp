@@ -63,6 +63,8 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
   j["mean_terminal_error"] = r.mean_terminal_error;
   j["dynamics_residual"] = r.dynamics_residual;
   j["bound_violation"] = r.bound_violation;
+  j["warnings"] = json::array();
+  for (const Diagnostic& w : r.warnings) j["warnings"].push_back({{"field", w.field}, {"message", w.message}});
   j["history"] = json::array();
   for (const auto& it : r.history) j["history"].push_back(iteration_json(it));
   if (with_trajectories && !r.trajectory.empty()) {
@@ -97,6 +99,7 @@ std::string result_summary(const Problem& problem, const SqpResult& r) {
   std::snprintf(line, sizeof line, "%d agents, horizon %d, d_safe %.3g m, %zu pairs, solver %s\n",
                 problem.num_agents(), problem.horizon, problem.d_safe, problem.pairs.size(), r.backend.c_str());
   s << line << "status:           " << to_string(r.status) << " (" << r.message << ")\n";
+  for (const Diagnostic& w : r.warnings) s << "warning:          " << w.to_string() << "\n";
   std::snprintf(line, sizeof line,
                 "SQP iterations:   %d\nsolve time:       %.2f ms (setup %.2f ms, QPs %.2f ms)\n"
                 "objective:        %.8g\n",

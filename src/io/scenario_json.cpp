@@ -25,6 +25,10 @@ using json = nlohmann::json;
 using detail::JsonLocator;
 
 constexpr const char* kFormat = "turboadmm-scenario";
+// Matrix and vector entries of all agents together (agent_defaults counted once per agent
+// that takes them): 128 MB of doubles. "{}" is an agent of 3 bytes that copies the
+// defaults, so the file size alone does not bound the memory.
+constexpr double kMaxTotalEntries = 1 << 24;
 constexpr int kVersion = 1;
 
 const std::array<const char*, 8> kTopLevelKeys = {
@@ -74,6 +78,13 @@ std::string without_exception_tag(const std::string& what) {
   if (what.empty() || what[0] != '[') return what;
   const std::size_t close = what.find("] ");
   return close == std::string::npos ? what : what.substr(close + 2);
+}
+
+double entry_count(const AgentModel& a) {
+  const Eigen::Index matrices = a.A.size() + a.B.size() + a.C.size() + a.Q.size() + a.R.size() + a.Q_T.size() +
+                                a.reference.size();
+  const Eigen::Index vectors = a.x_min.size() + a.x_max.size() + a.u_min.size() + a.u_max.size() + a.x0.size();
+  return static_cast<double>(matrices + vectors);
 }
 
 // A key of a million characters must not make a message of a million characters. Cut at
@@ -357,8 +368,17 @@ Problem ScenarioReader::read(const json& root) {
 
   const json& agents = member(root, "", "agents");
   if (!agents.is_array()) fail("agents", std::string("expected an array of agents, got ") + agents.type_name());
-  for (std::size_t k = 0; k < agents.size(); ++k)
+  // Before copying agent_defaults into each: "{}" is a whole agent, 3 bytes of the file.
+  if (agents.size() > static_cast<std::size_t>(kMaxAgents))
+    fail("agents", std::to_string(agents.size()) + " agents, at most " + std::to_string(kMaxAgents));
+  double entries = 0.0;
+  for (std::size_t k = 0; k < agents.size(); ++k) {
     problem.agents.push_back(read_agent(agents[k], k, defaults, defaulted));
+    entries += entry_count(problem.agents.back());
+    if (entries > kMaxTotalEntries)
+      fail(index_path("agents", k), "the agents' matrices exceed " + std::to_string(int(kMaxTotalEntries)) +
+                                        " entries in all (limit of the reader)");
+  }
 
   problem.pairs = pairs(member(root, "", "pairs"), "pairs", problem.num_agents());
   return problem;

@@ -11,7 +11,11 @@
 namespace turboadmm {
 
 std::vector<AgentPair> all_pairs(int num_agents) {
+  if (num_agents > kMaxAgents)
+    throw InvalidInputError("num_agents", "at most " + std::to_string(kMaxAgents) + " agents, got " +
+                                              std::to_string(num_agents));
   std::vector<AgentPair> pairs;
+  if (num_agents > 1) pairs.reserve(static_cast<std::size_t>(num_agents) * (num_agents - 1) / 2);
   for (int i = 0; i < num_agents; ++i)
     for (int j = i + 1; j < num_agents; ++j) pairs.push_back({i, j});
   return pairs;
@@ -93,6 +97,10 @@ void validate_agent(const AgentModel& a, int k, int horizon, int position_dim, c
   const Eigen::Index n = a.A.rows(), m = a.B.cols();
   if (n < 1) throw InvalidInputError(agent_field(k, "A"), "empty state matrix");
   if (m < 1) throw InvalidInputError(agent_field(k, "B"), "no inputs (B has 0 columns)");
+  if (n > kMaxStateDim)
+    throw InvalidInputError(agent_field(k, "A"), std::to_string(n) + " states, at most " + std::to_string(kMaxStateDim));
+  if (m > kMaxStateDim)
+    throw InvalidInputError(agent_field(k, "B"), std::to_string(m) + " inputs, at most " + std::to_string(kMaxStateDim));
   require_shape(a.A, n, n, agent_field(k, "A"));
   require_shape(a.B, n, m, agent_field(k, "B"));
   require_shape(a.C, position_dim, n, agent_field(k, "C"));
@@ -104,7 +112,7 @@ void validate_agent(const AgentModel& a, int k, int horizon, int position_dim, c
   require_size(a.u_min, m, agent_field(k, "u_min"));
   require_size(a.u_max, m, agent_field(k, "u_max"));
   require_size(a.x0, n, agent_field(k, "x0"));
-  require_shape(a.reference, n, horizon + 1, agent_field(k, "reference"));
+  require_shape(a.reference, n, Eigen::Index{horizon} + 1, agent_field(k, "reference"));
 
   const std::pair<const Matrix*, const char*> finite[] = {
       {&a.A, "A"}, {&a.B, "B"}, {&a.C, "C"}, {&a.Q, "Q"}, {&a.R, "R"}, {&a.Q_T, "Q_T"}, {&a.reference, "reference"}};
@@ -152,6 +160,8 @@ void validate_start_separation(const Problem& p) {
 
 void validate(const Problem& p, const ValidationOptions& options) {
   if (p.agents.empty()) throw InvalidInputError("agents", "the problem has no agents");
+  if (p.num_agents() > kMaxAgents)
+    throw InvalidInputError("agents", std::to_string(p.num_agents()) + " agents, at most " + std::to_string(kMaxAgents));
   if (p.horizon < 1) throw InvalidInputError("horizon", "must be >= 1, got " + std::to_string(p.horizon));
   if (!std::isfinite(p.d_safe) || p.d_safe <= 0.0)
     throw InvalidInputError("d_safe", "must be finite and > 0, got " + std::to_string(p.d_safe));

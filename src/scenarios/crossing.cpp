@@ -50,6 +50,9 @@ double radius_for(int num_agents, const CrossingOptions& o) {
 
 Problem make_crossing(int num_agents, std::uint64_t seed, const CrossingOptions& o) {
   if (num_agents < 1) throw InvalidInputError("num_agents", "must be >= 1, got " + std::to_string(num_agents));
+  if (num_agents > kMaxAgents)
+    throw InvalidInputError("num_agents", "at most " + std::to_string(kMaxAgents) + " agents, got " +
+                                              std::to_string(num_agents));
   if (o.horizon < 1) throw InvalidInputError("horizon", "must be >= 1");
   if (!(o.dt > 0.0)) throw InvalidInputError("dt", "must be > 0");
   Problem p;

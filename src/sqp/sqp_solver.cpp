@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "common/stopwatch.hpp"
+#include "sqp/solution_check.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 
@@ -65,7 +66,39 @@ void SqpSettings::validate() const {
   if (!(linearization.tie_break_distance >= 0.0))
     throw InvalidInputError("sqp.linearization.tie_break_distance", "must be >= 0");
   if (!(reference_tie_break >= 0.0)) throw InvalidInputError("sqp.reference_tie_break", "must be >= 0");
+  if (!(bound_tolerance > 0.0) || !std::isfinite(bound_tolerance))
+    throw InvalidInputError("sqp.bound_tolerance", "must be finite and > 0");
+  if (!(dynamics_tolerance > 0.0) || !std::isfinite(dynamics_tolerance))
+    throw InvalidInputError("sqp.dynamics_tolerance", "must be finite and > 0");
+  if (!(memory_limit_bytes >= 0.0)) throw InvalidInputError("sqp.memory_limit_bytes", "must be >= 0 (0: no limit)");
 }
+
+namespace {
+
+void check_memory(const Problem& problem, double limit_bytes) {
+  const double estimate = detail::estimated_solve_bytes(problem);
+  if (limit_bytes > 0.0 && estimate > limit_bytes) {
+    std::ostringstream s;
+    s.precision(3);
+    s << problem.num_agents() << " agents, " << problem.pairs.size() << " pairs, horizon " << problem.horizon
+      << ": the solve would need about " << estimate / (1 << 30) << " GiB, above the limit of "
+      << limit_bytes / (1 << 30) << " GiB (SqpSettings::memory_limit_bytes)";
+    throw InvalidInputError("problem", s.str());
+  }
+}
+
+// A converged loop earns Solved only if the trajectory passes the problem's own checks.
+void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult& r) {
+  if (r.status != Status::Solved) return;
+  const std::string failure = detail::failed_solution_check(
+      problem, r.trajectory,
+      {settings.collision_tolerance, settings.bound_tolerance, settings.dynamics_tolerance});
+  if (failure.empty()) return;
+  r.status = Status::Inaccurate;
+  r.message = "converged, but the trajectory fails the problem's checks: " + failure;
+}
+
+}  // namespace
 
 LinearizationOptions SqpSettings::first_linearization(const Problem& problem) const {
   LinearizationOptions options = linearization;
@@ -96,7 +129,9 @@ void SqpSolver::setup(const Problem& problem) {
   const detail::Stopwatch t0;
   is_setup_ = false;
   settings_.validate();
+  check_memory(problem, settings_.memory_limit_bytes);  // from sizes alone, before any copy
   validate(problem);
+  warnings_ = diagnose(problem);
   problem_ = problem;
   backend_->setup(problem_);
   is_setup_ = true;
@@ -156,7 +191,9 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     r.status = Status::MaxIterations;
     r.message = "SQP iteration limit (" + std::to_string(settings_.max_iterations) + ") reached";
   }
+  gate_solved(problem_, settings_, r);
   measure(problem_, r);
+  r.warnings = warnings_;
   r.setup_time_s = setup_time_s_;
   r.solve_time_s = setup_time_s_ + t0.seconds();
   return r;

@@ -8,7 +8,8 @@
 namespace turboadmm {
 
 // JSON text: status, message, backend, iterations, times, objective, min separation
-// (with the pair and step), mean terminal error, residuals, per-iteration history and,
+// (with the pair and step), mean terminal error, residuals, warnings ({field, message}),
+// per-iteration history and,
 // when `with_trajectories`, every agent's states and inputs (arrays of per-step vectors).
 std::string result_to_json(const Problem& problem, const SqpResult& result, bool with_trajectories = true);
 

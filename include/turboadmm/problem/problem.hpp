@@ -55,7 +55,15 @@ struct Problem {
   int position_dim() const { return agents.empty() ? 0 : agents.front().position_dim(); }
 };
 
+// Size limits, checked before anything is allocated for them: far beyond what the solvers
+// handle on one machine (all pairs of 10,000 agents are 5e7 pairs, 400 MB as a list; the
+// solve's own memory check, SqpSettings::memory_limit_bytes, refuses such sizes anyway),
+// small enough that the list of all pairs and eigen-decompositions at validation stay cheap.
+constexpr int kMaxAgents = 10000;
+constexpr int kMaxStateDim = 1000;  // n and m per agent
+
 // Every pair (i, j) with 0 ≤ i < j < num_agents, in lexicographic order.
+// Throws InvalidInputError("num_agents") above kMaxAgents.
 std::vector<AgentPair> all_pairs(int num_agents);
 
 struct ValidationOptions {
@@ -65,7 +73,8 @@ struct ValidationOptions {
 };
 
 // Throws InvalidInputError naming the agent and field (e.g. "agents[2].R") on:
-// empty problem, T < 1, d_safe ≤ 0 or not finite, dimension mismatches, NaN/Inf in
+// empty problem, more than kMaxAgents agents, n or m above kMaxStateDim,
+// T < 1, d_safe ≤ 0 or not finite, dimension mismatches, NaN/Inf in
 // any matrix or in x0 (bounds may be ±inf, never NaN), non-symmetric or non-PSD Q / Q_T,
 // R not positive definite, lower bound > upper bound,
 // bad pair indices or duplicates, and initial positions of a pair closer than d_safe.

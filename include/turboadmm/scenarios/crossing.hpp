@@ -27,6 +27,7 @@ struct CrossingOptions {
 // references straight lines at constant velocity from start to goal over T·dt.
 // Dynamics: exact discretization of the 2D double integrator, x = (px, py, vx, vy).
 // `seed` drives the perturbation (a fixed 64-bit Mersenne Twister, portable).
+// Throws InvalidInputError("num_agents") outside 1..kMaxAgents (problem.hpp).
 Problem make_crossing(int num_agents, std::uint64_t seed = 0, const CrossingOptions& options = {});
 
 }  // namespace turboadmm

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "turboadmm/backends/qp_backend.hpp"
+#include "turboadmm/problem/diagnostics.hpp"
 
 namespace turboadmm {
 
@@ -23,6 +24,18 @@ struct SqpSettings {
   // take the tie-break normal (perpendicular to their relative reference velocity: a
   // consistent passing side). 0 turns this off.
   double reference_tie_break = 1.0;
+  // A "solved" trajectory must pass the problem's own checks, recomputed from the problem
+  // (else the status is Inaccurate): separation ≥ d_safe − collision_tolerance, every box
+  // kept within bound_tolerance·max(1, |bound|), and every dynamics row within
+  // dynamics_tolerance·max(1, |x_t+1|, |A x_t|, |B u_t|) (entrywise: rounding errs relative to
+  // the terms of the sum). 1e-4 is above what every backend reaches at its defaults
+  // (docs/benchmarks.csv: largest violation of a solved run 6e-5, OSQP at eps_abs = 1e-4).
+  double bound_tolerance = 1e-4;
+  double dynamics_tolerance = 1e-4;
+  // setup() refuses a problem whose estimated solve memory exceeds this (InvalidInputError
+  // naming the estimate), before allocating anything big. The estimate is rough: 32 doubles
+  // per pair and step, plus each agent's dense condensed QP (solution_check.cpp). 0: no limit.
+  double memory_limit_bytes = 8.0 * (1ull << 30);
   void validate() const;               // throws InvalidInputError
   // The linearization options of the first SQP iteration (tie-break widened as above).
   LinearizationOptions first_linearization(const Problem& problem) const;
@@ -52,6 +65,7 @@ struct SqpResult {
   double mean_terminal_error = 0.0;
   double dynamics_residual = 0.0;
   double bound_violation = 0.0;
+  std::vector<Diagnostic> warnings;  // diagnose(problem) at setup: ill-conditioned data
   double solve_time_s = 0.0;       // wall time of the whole solve, setup included
   double setup_time_s = 0.0;       // validation + backend setup
   double qp_time_s = 0.0;          // sum of backend calls
@@ -65,7 +79,9 @@ class SqpSolver {
   SqpSolver(const SqpSolver&) = delete;
   SqpSolver& operator=(const SqpSolver&) = delete;
 
-  // Validates the problem and settings (throws InvalidInputError) and sets up the backend.
+  // Validates the problem and settings (throws InvalidInputError), checks the memory estimate
+  // against settings.memory_limit_bytes, diagnoses ill-conditioning (SqpResult::warnings)
+  // and sets up the backend.
   void setup(const Problem& problem);
   // Solves from the reference trajectory, or from `initial_guess` when given.
   SqpResult solve();
@@ -80,6 +96,7 @@ class SqpSolver {
   Problem problem_;
   bool is_setup_ = false;
   double setup_time_s_ = 0.0;
+  std::vector<Diagnostic> warnings_;
 };
 
 // Sums over the SQP iterations of a result.

@@ -1,0 +1,104 @@
+#include "sqp/solution_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace turboadmm::detail {
+
+namespace {
+
+// The worst offence of one check, as the ratio amount / tolerance (> 1 fails).
+struct Worst {
+  double ratio = 0.0;
+  double amount = 0.0;
+  double tolerance = 0.0;
+  std::string where;
+
+  void offer(double amount_, double tolerance_, const std::string& where_) {
+    const double r = amount_ / tolerance_;
+    if (r > ratio || std::isnan(amount_)) *this = {std::isnan(amount_) ? INFINITY : r, amount_, tolerance_, where_};
+  }
+};
+
+std::string at(int agent, int step, const char* field, Eigen::Index entry) {
+  return "agent " + std::to_string(agent) + ", step " + std::to_string(step) + ", " + field + "[" +
+         std::to_string(entry) + "]";
+}
+
+// Boxes: a value may leave its bound by tolerance·max(1, |bound|): relative to the bound as
+// QP solvers' own feasibility tolerances are (eps_abs + eps_rel·|value|), absolute near 0.
+void check_box(const Matrix& values, int first_col, const Vector& lo, const Vector& hi, int agent,
+               const char* lo_name, const char* hi_name, double tolerance, Worst& worst) {
+  for (Eigen::Index t = first_col; t < values.cols(); ++t)
+    for (Eigen::Index k = 0; k < values.rows(); ++k) {
+      const double v = values(k, t);
+      if (std::isfinite(lo(k)) && !(v >= lo(k) - tolerance * std::max(1.0, std::abs(lo(k)))))
+        worst.offer(lo(k) - v, tolerance * std::max(1.0, std::abs(lo(k))), at(agent, int(t), lo_name, k));
+      if (std::isfinite(hi(k)) && !(v <= hi(k) + tolerance * std::max(1.0, std::abs(hi(k)))))
+        worst.offer(v - hi(k), tolerance * std::max(1.0, std::abs(hi(k))), at(agent, int(t), hi_name, k));
+    }
+}
+
+// Dynamics: entry k of x_t+1 − A x_t − B u_t may be tolerance·max(1, |x_t+1,k|, |(A x_t)_k|,
+// |(B u_t)_k|): floating-point sums err relative to their terms, so a model with entries of
+// 1e6 cannot be held to 1e-6 absolute, while a model of unit scale is.
+void check_dynamics(const AgentModel& a, const Matrix& x, const Matrix& u, int agent, double tolerance,
+                    Worst& worst) {
+  for (Eigen::Index k = 0; k < x.rows(); ++k)
+    worst.offer(std::abs(x(k, 0) - a.x0(k)), tolerance * std::max(1.0, std::abs(a.x0(k))), at(agent, 0, "x0", k));
+  for (Eigen::Index t = 0; t + 1 < x.cols(); ++t) {
+    const Vector ax = a.A * x.col(t), bu = a.B * u.col(t);
+    for (Eigen::Index k = 0; k < x.rows(); ++k) {
+      const double scale = std::max({1.0, std::abs(x(k, t + 1)), std::abs(ax(k)), std::abs(bu(k))});
+      worst.offer(std::abs(x(k, t + 1) - ax(k) - bu(k)), tolerance * scale, at(agent, int(t + 1), "x", k));
+    }
+  }
+}
+
+std::string describe(const char* check, const Worst& w) {
+  std::ostringstream s;
+  s.precision(3);
+  s << check << " " << w.amount << " > tolerance " << w.tolerance << " (" << w.where << ")";
+  return s.str();
+}
+
+}  // namespace
+
+std::string failed_solution_check(const Problem& p, const Trajectory& traj, const SolutionTolerances& tol) {
+  const Separation sep = min_separation(p, traj);
+  if (!(sep.distance >= p.d_safe - tol.collision)) {
+    std::ostringstream s;
+    s.precision(6);
+    s << "collision: agents " << sep.agent_i << " and " << sep.agent_j << " are " << sep.distance
+      << " apart at step " << sep.step << ", below d_safe " << p.d_safe << " by " << p.d_safe - sep.distance;
+    return s.str();
+  }
+  Worst bounds, dynamics;
+  for (int i = 0; i < p.num_agents(); ++i) {
+    const AgentModel& a = p.agents[i];
+    check_box(traj.states[i], 1, a.x_min, a.x_max, i, "x_min", "x_max", tol.bound, bounds);  // x_0 is given
+    check_box(traj.inputs[i], 0, a.u_min, a.u_max, i, "u_min", "u_max", tol.bound, bounds);
+    check_dynamics(a, traj.states[i], traj.inputs[i], i, tol.dynamics, dynamics);
+  }
+  if (bounds.ratio > 1.0) return describe("bound violation", bounds);
+  if (dynamics.ratio > 1.0) return describe("dynamics residual", dynamics);
+  return "";
+}
+
+double estimated_solve_bytes(const Problem& p) {
+  // Counted in doubles, as double to avoid overflow. Per pair and step: the linearized
+  // constraint, ADMM's copies of both positions and their duals, the centralized QP's row
+  // with its nonzeros (4 d_p + 8 ≈ 20 doubles; 32 leaves room for the backends' own copies).
+  // Per agent: the dense condensed QP of qpOASES, (T·m)² Hessian and (T·n)×(T·m) constraint
+  // blocks, a few times over, which dominates small problems.
+  const double T = p.horizon, pairs = static_cast<double>(p.pairs.size());
+  double doubles = 32.0 * pairs * (T + 1.0);
+  for (const AgentModel& a : p.agents) {
+    const double n = static_cast<double>(a.A.rows()), m = static_cast<double>(a.B.cols());
+    doubles += 4.0 * (T * m) * (T * (n + m)) + 16.0 * (T + 1.0) * (n + m) * (n + m);
+  }
+  return 8.0 * doubles;
+}
+
+}  // namespace turboadmm::detail
