@@ -8,6 +8,8 @@ set(TURBOADMM_TESTS
   test_sqp
   test_qps
   test_scenario_json
+  test_scenario_hardening
+  test_solution_gate
   test_riccati
   test_admm
   test_hpipm

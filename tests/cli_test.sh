@@ -41,4 +41,27 @@ printf '{\n "format": "turboadmm-scenario",\n "version": 1,\n "horizon": "twenty
 grep -q "bad.json:4 (horizon)" "$work/err.txt" || fail "error lacks location: $(cat "$work/err.txt")"
 "$cli" solve --scenario "$work/missing.json" 2>"$work/err.txt"; [ $? -eq 2 ] || fail "missing file"
 "$cli" solve --solver nope 2>/dev/null; [ $? -ne 0 ] || fail "unknown solver accepted"
+# Not a regular file: refused before reading (reading /dev/zero never ended), exit 2 at once.
+timeout 10 "$cli" solve --scenario /dev/zero 2>"$work/err.txt"; code=$?
+[ $code -eq 2 ] || fail "/dev/zero exit $code"
+grep -q "/dev/zero: not a regular file" "$work/err.txt" || fail "/dev/zero message: $(cat "$work/err.txt")"
+# A number overflowing double during parsing: exit 2 naming line and field (was an abort).
+printf '{\n "format": "turboadmm-scenario",\n "version": 1,\n "horizon": 1e400\n}\n' >"$work/overflow.json"
+"$cli" solve --scenario "$work/overflow.json" 2>"$work/err.txt"; code=$?
+[ $code -eq 2 ] || fail "overflow exit $code"
+grep -q "overflow.json:4 (horizon): number overflow" "$work/err.txt" || fail "overflow message: $(cat "$work/err.txt")"
+# Ill-conditioned data: a warning on stderr, the solve goes on.
+"$py" - "$work/s.json" "$work/rank.json" <<'PY' || fail "rank-deficient scenario"
+import json, sys
+s = json.load(open(sys.argv[1]))
+for a in s["agents"]:
+    a["C"][1] = a["C"][0]
+    a["x0"][1] = a["reference"][0][1] = 0.0
+s["agents"][0]["x0"][0] = s["agents"][0]["reference"][0][0] = -9.0
+s["agents"][1]["x0"][0] = s["agents"][1]["reference"][0][0] = 0.0
+s["agents"][2]["x0"][0] = s["agents"][2]["reference"][0][0] = 9.0
+json.dump(s, open(sys.argv[2], "w"))
+PY
+"$cli" solve --scenario "$work/rank.json" --max-sqp-iterations 1 -q 2>"$work/err.txt"
+grep -q "^warning: agents\[0\].C: rank 1 < 2 rows" "$work/err.txt" || fail "no rank warning: $(cat "$work/err.txt")"
 echo "cli_test: all checks passed"

@@ -434,6 +434,18 @@ TEST(QpsRead, BadNumberReportsLine) {
   expect_parse_error(replaced(kValidFile, "X  OBJ  1", "X  OBJ  nan"), 8, "COLUMNS");
 }
 
+// Every malformed number is a ParseError naming section and line, never an exception of
+// the conversion or a silently wrong value.
+TEST(QpsRead, MalformedNumbersReportLine) {
+  for (const char* bad : {"1e400", "-1e400", "1e99999999999999999999", "0x10", "1.5.3", "--1", "+-1", "1e",
+                          "e5", ".", "-", "inf1", "nan(1)", "1,5", "\xff"}) {
+    SCOPED_TRACE(bad);
+    expect_parse_error(replaced(kValidFile, "RHS  LIM  4", std::string("RHS  LIM  ") + bad), 11, "RHS");
+    expect_parse_error(replaced(kValidFile, "X  OBJ  1", std::string("X  OBJ  ") + bad), 8, "COLUMNS");
+    expect_parse_error(replaced(kValidFile, "UP BND  X  3", std::string("UP BND  X  ") + bad), 13, "BOUNDS");
+  }
+}
+
 TEST(QpsRead, MissingEndataReportsLastLine) {
   expect_parse_error(replaced(kValidFile, "ENDATA\n", ""), 13, "");
 }

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "io/json_locator.hpp"
 #include "turboadmm/errors.hpp"
@@ -103,39 +104,71 @@ std::string describe(const json& v) {
   return shortened(v.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
-// nlohmann's DOM builder, except that a parse error becomes a ParseError with the line.
-// json::parse alone throws out_of_range.406 for "1e400" with no position, and
-// parse_error.101 with only a byte offset: the parser hands both positions to the SAX
-// handler, so we take them there. (json_sax_dom_parser is nlohmann's own DOM builder.)
+// nlohmann's DOM builder, except that a parse error becomes a ParseError with the line and
+// the path of the value being read. json::parse alone throws out_of_range.406 for "1e400"
+// with no position, and parse_error.101 with only a byte offset: the parser hands the
+// position to the SAX handler, so we take it there. The path costs a counter per value;
+// its string is built only on error. (json_sax_dom_parser is nlohmann's own DOM builder.)
 class LocatingDomBuilder {
  public:
   LocatingDomBuilder(json& root, const std::string& text, const std::string& source)
       : dom_(root), text_(text), source_(source) {}
 
-  bool null() { return dom_.null(); }
-  bool boolean(bool v) { return dom_.boolean(v); }
-  bool number_integer(json::number_integer_t v) { return dom_.number_integer(v); }
-  bool number_unsigned(json::number_unsigned_t v) { return dom_.number_unsigned(v); }
-  bool number_float(json::number_float_t v, const json::string_t& s) { return dom_.number_float(v, s); }
-  bool string(json::string_t& v) { return dom_.string(v); }
-  bool binary(json::binary_t& v) { return dom_.binary(v); }
-  bool start_object(std::size_t n) { return dom_.start_object(n); }
-  bool key(json::string_t& v) { return dom_.key(v); }
-  bool end_object() { return dom_.end_object(); }
-  bool start_array(std::size_t n) { return dom_.start_array(n); }
-  bool end_array() { return dom_.end_array(); }
+  bool null() { return value(), dom_.null(); }
+  bool boolean(bool v) { return value(), dom_.boolean(v); }
+  bool number_integer(json::number_integer_t v) { return value(), dom_.number_integer(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return value(), dom_.number_unsigned(v); }
+  bool number_float(json::number_float_t v, const json::string_t& s) { return value(), dom_.number_float(v, s); }
+  bool string(json::string_t& v) { return value(), dom_.string(v); }
+  bool binary(json::binary_t& v) { return value(), dom_.binary(v); }
+  bool start_object(std::size_t n) { return open(false), dom_.start_object(n); }
+  bool key(json::string_t& v) { return frames_.back().key = v, dom_.key(v); }
+  bool end_object() { return frames_.pop_back(), dom_.end_object(); }
+  bool start_array(std::size_t n) { return open(true), dom_.start_array(n); }
+  bool end_array() { return frames_.pop_back(), dom_.end_array(); }
 
   template <class Exception>
   [[noreturn]] bool parse_error(std::size_t chars_read, const std::string& /*token*/, const Exception& e) {
     // chars_read counts the last character read; the line is the one holding it.
     const std::size_t offset = chars_read == 0 ? 0 : chars_read - 1;
-    throw ParseError(source_, line_at(text_, offset), "", shortened(without_exception_tag(e.what()), 300));
+    throw ParseError(source_, line_at(text_, offset), shortened(path()),
+                     shortened(without_exception_tag(e.what()), 300));
   }
 
  private:
+  struct Frame {
+    bool is_array = false;
+    std::size_t started = 0;  // arrays: elements begun so far
+    std::string key;          // objects: the current member's key
+  };
+
+  void value() {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().started;
+  }
+  void open(bool is_array) {
+    value();
+    frames_.push_back({is_array, 0, {}});
+  }
+  // Path of the value being read when the error came: the open element of each array
+  // (the next one in the innermost), the current key of each object.
+  std::string path() const {
+    std::string out;
+    for (std::size_t d = 0; d < frames_.size(); ++d) {
+      const Frame& f = frames_[d];
+      if (f.is_array) {
+        const std::size_t k = d + 1 == frames_.size() ? f.started : f.started - 1;
+        out = index_path(out, k);
+      } else if (!f.key.empty()) {  // empty before an object's first key
+        out = key_path(out, f.key);
+      }
+    }
+    return out;
+  }
+
   nlohmann::detail::json_sax_dom_parser<json> dom_;
   const std::string& text_;
   const std::string& source_;
+  std::vector<Frame> frames_;
 };
 
 json parse_json(const std::string& text, const std::string& source) {
