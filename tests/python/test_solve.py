@@ -84,3 +84,18 @@ def test_mosek_without_licence_says_why(crossing4):
     else:  # a licence exists here: then it must solve like the others
         result = solver.solve()
         assert result.solved and result.min_separation.distance >= crossing4.d_safe - 1e-6
+
+
+def test_warnings_name_ill_conditioned_data():
+    problem = turboadmm.make_crossing(2, seed=0)
+    assert turboadmm.solve(problem, "osqp").warnings == []
+    problem.agents[1].R[1, 1] = 1e-12  # condition number 1e11
+    result = turboadmm.solve(problem, "osqp", settings=turboadmm.SqpSettings(max_iterations=1))
+    assert any(w.startswith("agents[1].R: condition number 1.00e+11") for w in result.warnings), result.warnings
+    assert "warning:          agents[1].R" in result.summary()
+
+
+def test_solved_tolerances_and_memory_limit_are_settings():
+    settings = turboadmm.SqpSettings(bound_tolerance=1e-5, dynamics_tolerance=1e-5, memory_limit_bytes=1e3)
+    with pytest.raises(turboadmm.InvalidInputError, match="memory_limit_bytes"):
+        turboadmm.solve(turboadmm.make_crossing(2, seed=0), "osqp", settings=settings)
