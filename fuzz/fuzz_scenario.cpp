@@ -3,7 +3,8 @@
 //  - it writes and reads back to an identical problem,
 //  - small ones are solved (OSQP, a few SQP iterations); a "solved" result must pass the
 //    independent checks of problem/trajectory.hpp, else abort().
-// Malformed files must throw ParseError; any other exception escapes and is a crash.
+// Malformed files must throw ParseError with a message that is valid UTF-8 (Python decodes
+// it strictly); any other exception escapes and is a crash.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -21,6 +22,22 @@ using namespace turboadmm;
 [[noreturn]] void defect(const char* what) {
   std::fprintf(stderr, "fuzz_scenario: %s\n", what);
   std::abort();
+}
+
+bool is_valid_utf8(const std::string& s) {
+  for (std::size_t k = 0; k < s.size();) {
+    const auto c = static_cast<unsigned char>(s[k]);
+    std::size_t n = 0;
+    if (c < 0x80) n = 1;
+    else if (c >= 0xC2 && c < 0xE0) n = 2;
+    else if (c >= 0xE0 && c < 0xF0) n = 3;
+    else if (c >= 0xF0 && c < 0xF5) n = 4;
+    if (n == 0 || k + n > s.size()) return false;
+    for (std::size_t j = 1; j < n; ++j)
+      if ((static_cast<unsigned char>(s[k + j]) & 0xC0) != 0x80) return false;
+    k += n;
+  }
+  return true;
 }
 
 bool identical(const Matrix& a, const Matrix& b) {
@@ -105,7 +122,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Problem problem;
   try {
     problem = read_scenario_json(text, "fuzz.json");
-  } catch (const ParseError&) {
+  } catch (const ParseError& e) {
+    if (!is_valid_utf8(e.what())) defect("a ParseError message is not valid UTF-8");
     return 0;
   }
   try {

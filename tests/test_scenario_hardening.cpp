@@ -158,6 +158,16 @@ TEST(ScenarioHardening, DeepNestingAndLongKeysGiveShortMessages) {
   EXPECT_EQ(long_key.line(), 3);
 }
 
+// nlohmann quotes the bytes it read: an unexpected 'é' after its first byte. The message
+// must stay valid UTF-8 (Python decodes it strictly).
+TEST(ScenarioHardening, ParseErrorMessagesAreValidUtf8) {
+  const ParseError e = parse_error_of(replaced(kBase, "\"horizon\": 2", "\"horizon\": \xC3\xA9"));
+  EXPECT_EQ(e.field(), "horizon");
+  const std::string what = e.what();
+  EXPECT_EQ(what.find('\xC3'), std::string::npos) << what;
+  EXPECT_NE(what.find("invalid literal; last read: '\"horizon\": ?'"), std::string::npos) << what;
+}
+
 // Before: JsonLocator kept a hash-map entry per value, 2.4 s per million numbers.
 TEST(ScenarioHardening, LargeFileWithAnUnknownKeyIsRejectedInLinearTime) {
   std::string numbers;

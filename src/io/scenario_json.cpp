@@ -97,6 +97,28 @@ std::string shortened(const std::string& text, std::size_t limit = 120) {
   return text.substr(0, cut) + "...";
 }
 
+// nlohmann's messages quote the bytes it read, which may end inside a UTF-8 character (an
+// unexpected 'é' is reported after its first byte): such bytes become '?', so that every
+// message is valid UTF-8 (Python decodes it strictly).
+std::string valid_utf8(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t k = 0; k < text.size();) {
+    const auto c = static_cast<unsigned char>(text[k]);
+    const std::size_t length = c < 0x80 ? 1 : c < 0xC2 ? 0 : c < 0xE0 ? 2 : c < 0xF0 ? 3 : c < 0xF5 ? 4 : 0;
+    bool ok = length > 0 && k + length <= text.size();
+    for (std::size_t j = 1; ok && j < length; ++j) ok = (static_cast<unsigned char>(text[k + j]) & 0xC0) == 0x80;
+    if (ok) {
+      out.append(text, k, length);
+      k += length;
+    } else {
+      out += '?';
+      ++k;
+    }
+  }
+  return out;
+}
+
 // A value in a message: scalars as JSON, containers by their type (dumping a deeply nested
 // container would recurse, and a long one would flood the message).
 std::string describe(const json& v) {
@@ -132,7 +154,7 @@ class LocatingDomBuilder {
     // chars_read counts the last character read; the line is the one holding it.
     const std::size_t offset = chars_read == 0 ? 0 : chars_read - 1;
     throw ParseError(source_, line_at(text_, offset), shortened(path()),
-                     shortened(without_exception_tag(e.what()), 300));
+                     shortened(valid_utf8(without_exception_tag(e.what())), 300));
   }
 
  private:
@@ -520,7 +542,7 @@ Problem read_scenario_json(const std::string& text, const std::string& source_na
   } catch (const json::exception& e) {
     // The reader checks every type before it converts; this is the backstop that keeps a
     // missed case an error of the file instead of an abort.
-    throw ParseError(source_name, 0, "", without_exception_tag(e.what()));
+    throw ParseError(source_name, 0, "", valid_utf8(without_exception_tag(e.what())));
   }
   try {
     validate(problem);
