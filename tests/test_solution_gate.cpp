@@ -163,7 +163,9 @@ TEST(Diagnostics, RepeatedRowOfCIsRankDeficient) {
 
 TEST(Diagnostics, IllConditionedRIsWarned) {
   Problem p = make_crossing(2, 0);
-  p.agents[1].R(1, 1) = 1e-12;
+  p.agents[1].R(0, 0) = 100.0;  // condition number 1e11, still positive definite
+  p.agents[1].R(1, 1) = 1e-9;
+  validate(p);
   const auto warnings = diagnose(p);
   EXPECT_TRUE(has_warning(warnings, "agents[1].R", "condition number 1.00e+11"));
   EXPECT_FALSE(has_warning(warnings, "agents[0].R", ""));

@@ -147,7 +147,7 @@ def test_bad_scenario_files_match_the_cli(cli, tmp_path):
             turboadmm.read_scenario_file(path)
         cli_run = run([cli, "solve", "-s", path])
         assert cli_run.returncode == 2 and cli_run.stderr.strip() == f"error: {error.value}"
-    assert str(error.value) == f"{tmp_path / 'missing.json'}: cannot open scenario file"
+    assert str(error.value) == f"{tmp_path / 'missing.json'}: cannot open scenario file: No such file or directory"
 
 
 @pytest.mark.parametrize("make, message", [

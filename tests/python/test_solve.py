@@ -89,7 +89,8 @@ def test_mosek_without_licence_says_why(crossing4):
 def test_warnings_name_ill_conditioned_data():
     problem = turboadmm.make_crossing(2, seed=0)
     assert turboadmm.solve(problem, "osqp").warnings == []
-    problem.agents[1].R[1, 1] = 1e-12  # condition number 1e11
+    problem.agents[1].R[0, 0] = 100.0  # condition number 1e11, still positive definite
+    problem.agents[1].R[1, 1] = 1e-9
     result = turboadmm.solve(problem, "osqp", settings=turboadmm.SqpSettings(max_iterations=1))
     assert any(w.startswith("agents[1].R: condition number 1.00e+11") for w in result.warnings), result.warnings
     assert "warning:          agents[1].R" in result.summary()
