@@ -272,7 +272,7 @@ TEST(ScenarioJson, AgentFieldOverridesDefault) {
 TEST(ScenarioJsonErrors, SyntaxErrorReportsItsLine) {
   const std::string text = replaced(kBase, "\"horizon\": 3,", "\"horizon\": 3");  // missing comma
   const ParseError e = parse_error_of(text);
-  EXPECT_EQ(e.field(), "");
+  EXPECT_EQ(e.field(), "horizon");  // the member being read when the syntax broke
   EXPECT_EQ(e.line(), line_of(text, "\"d_safe\""));
   EXPECT_NE(std::string(e.what()).find("test.json:"), std::string::npos) << e.what();
 }
@@ -281,7 +281,7 @@ TEST(ScenarioJsonErrors, TruncatedTextReportsLastLine) {
   const std::string base = kBase;
   const std::string text = base.substr(0, base.find("\"u_min\""));
   const ParseError e = parse_error_of(text);
-  EXPECT_EQ(e.field(), "");
+  EXPECT_EQ(e.field(), "agent_defaults.x_max");  // the last member read
   EXPECT_EQ(e.line(), 1 + static_cast<int>(std::count(text.begin(), text.end(), '\n')));
 }
 
