@@ -1,12 +1,20 @@
 // turboadmm: command-line front end.
-//   turboadmm solve [--agents N | --scenario FILE] [--seed S] [--solver NAME] [--threads K] [--json OUT] …
+//   turboadmm solve [--agents N | --scenario FILE] [--seed S] [--solver SPEC] [--threads K] [--json OUT] …
 //   turboadmm scenario --agents N [--seed S] --out FILE
-//   turboadmm solvers
-// Exit codes: 0 solved, 1 solve failed (status printed), 2 invalid input or usage.
+//   turboadmm solvers [NAME]
+//   turboadmm --version
+// Exit codes (ExitCode below): 0 solved, 1 solve failed (status printed), 2 invalid input or
+// usage, 3 the solver cannot run here, 4 internal error (out of memory, a bug).
 
 #include <CLI/CLI.hpp>
+#include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <new>
+#include <optional>
+#include <thread>
 
 #include "turboadmm/turboadmm.hpp"
 
@@ -14,79 +22,203 @@ namespace {
 
 using namespace turboadmm;
 
+enum ExitCode : int { kSolved = 0, kSolveFailed = 1, kInvalidInput = 2, kUnavailable = 3, kInternalError = 4 };
+
+// A usage error found after CLI11's own parsing (conflicting options and the like).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Whole-text unsigned integer in [lo, hi]; CLI11 alone wraps "-1" and saturates huge values.
+template <class T>
+std::optional<T> parse_unsigned(const std::string& text, T lo, T hi) {
+  T value{};
+  if (text.empty() || text[0] == '+' || text[0] == '-') return std::nullopt;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || value < lo || value > hi) return std::nullopt;
+  return value;
+}
+
+// CLI11 validator with a readable message (CLI::PositiveNumber prints DBL_MAX in 300 digits).
+template <class T>
+CLI::Validator integer_in(T lo, T hi) {
+  const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        return parse_unsigned<T>(text, lo, hi) ? std::string() : "must be " + range + ", got '" + text + "'";
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 struct ProblemSource {
   int agents = 14;
   std::string scenario_file;
-  std::uint64_t seed = 0;
+  std::string seed = "0";
+  CLI::Option* agents_option = nullptr;
 
-  void add_to(CLI::App& cmd) {
-    auto* agents_opt = cmd.add_option("--agents,-n", agents, "crossing-N scenario with N agents (default 14)")
-                           ->check(CLI::PositiveNumber);
-    cmd.add_option("--scenario,-s", scenario_file, "scenario JSON file")->excludes(agents_opt);
-    cmd.add_option("--seed", seed, "seed of the crossing scenario's perturbation (default 0)");
+  void add_to(CLI::App& cmd, bool with_file) {
+    agents_option = cmd.add_option("--agents,-n", agents, "crossing-N scenario with N agents (default 14)")
+                        ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
+    auto* seed_opt = cmd.add_option("--seed", seed, "seed of the crossing scenario's perturbation (default 0)")
+                         ->check(integer_in<std::uint64_t>(0, std::numeric_limits<std::uint64_t>::max()));
+    if (with_file)
+      cmd.add_option("--scenario,-s", scenario_file, "scenario JSON file (docs/scenario-format.md)")
+          ->excludes(agents_option)
+          ->excludes(seed_opt);
   }
-  Problem load() const { return scenario_file.empty() ? make_crossing(agents, seed) : read_scenario_file(scenario_file); }
+  std::uint64_t seed_value() const { return *parse_unsigned<std::uint64_t>(seed, 0, std::numeric_limits<std::uint64_t>::max()); }
+  Problem load() const {
+    return scenario_file.empty() ? make_crossing(agents, seed_value()) : read_scenario_file(scenario_file);
+  }
 };
+
+// An output path must be writable before hours of solving, not after.
+void require_writable(const std::string& path, const std::string& option) {
+  if (path.empty()) return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InvalidInputError(option, "'" + path + "' is a directory");
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec))
+    throw InvalidInputError(option, "folder '" + parent.string() + "' does not exist");
+}
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path);
   if (!out) throw InvalidInputError(path, "cannot open for writing");
   out << text << '\n';
+  if (!out.flush()) throw InvalidInputError(path, "write failed");
 }
+
+// --threads, --rho, … are sugar for keys of the solver spec; SpecSugar merges them into it.
+struct SpecSugar {
+  const char* option;  // as on the command line
+  const char* key;     // the spec key (AdmmSettings field)
+  std::string value;
+  CLI::Option* cli = nullptr;
+};
 
 struct SolveOptions {
   std::string solver = "turbo", json_out, qps_out;
   int max_sqp = SqpSettings{}.max_iterations;
   bool quiet = false, no_trajectories = false, show_history = false;
-  AdmmSettings admm;
-  std::string projection = "half-space";
+  std::vector<SpecSugar> sugar = {{"--threads", "threads", ""},         {"--rho", "rho", ""},
+                                  {"--over-relaxation", "over_relaxation", ""}, {"--admm-eps", "eps_abs", ""},
+                                  {"--admm-max-iterations", "max_iterations", ""}, {"--projection", "projection", ""}};
 
   void add_to(CLI::App& cmd) {
     cmd.add_option("--solver", solver,
                    "QP solver of the SQP loop (default turbo), with settings as name:key=value:… "
                    "(e.g. osqp:eps_abs=1e-5; `turboadmm solvers` lists the keys)");
-    cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")->check(CLI::PositiveNumber);
+    cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")
+        ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
     cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
     cmd.add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
     cmd.add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
     cmd.add_flag("--quiet,-q", quiet, "print nothing");
     cmd.add_flag("--history", show_history, "print one line per SQP iteration");
-    auto* g = cmd.add_option_group("ADMM", "settings of the turbo / hotstart / base solvers");
-    g->add_option("--threads", admm.threads, "OpenMP threads over agents and pairs (default 1)")
-        ->check(CLI::PositiveNumber);
-    g->add_option("--rho", admm.rho, "ADMM penalty, ½-scaled cost (default 5; the paper's 25 is 12.5 here)");
-    g->add_option("--over-relaxation", admm.over_relaxation, "over-relaxation α in (0, 2) (default 1.6)");
-    g->add_option("--admm-eps", admm.eps_abs, "absolute residual tolerance (default 1e-4)");
-    g->add_option("--admm-max-iterations", admm.max_iterations, "ADMM iterations per QP");
-    g->add_option("--projection", projection, "pair set: half-space (default) or exact (non-convex)")
-        ->check(CLI::IsMember({"half-space", "exact"}));
+    auto* g = cmd.add_option_group("ADMM", "shorthands for keys of the turbo / hotstart / base specs");
+    const char* help[] = {"OpenMP threads over agents and pairs = threads= (default 1; capped at the cores)",
+                          "ADMM penalty = rho= (default 5, ½-scaled cost: the paper's 25 is 12.5 here)",
+                          "over-relaxation α in (0, 2) = over_relaxation= (default 1.6)",
+                          "absolute residual tolerance = eps_abs= (default 1e-4)",
+                          "ADMM iterations per QP = max_iterations= (default 10000)",
+                          "pair set: half-space (default) or exact (non-convex) = projection="};
+    for (std::size_t k = 0; k < sugar.size(); ++k) sugar[k].cli = g->add_option(sugar[k].option, sugar[k].value, help[k]);
   }
 
-  std::unique_ptr<QpBackend> make_solver_backend() const {
-    AdmmSettings s = admm;
-    s.projection = projection == "exact" ? PairProjection::Exact : PairProjection::HalfSpace;
-    return make_backend_from_spec(solver, s);
+  // The --solver spec with the shorthands merged in; a shorthand for a solver that has no
+  // such key, or that contradicts the spec, is a usage error, never silently dropped.
+  std::string spec() const {
+    BackendSpec spec = parse_backend_spec(solver);
+    const BackendInfo& info = backend_info(spec.solver);
+    for (const SpecSugar& s : sugar) {
+      if (s.cli->count() == 0) continue;
+      if (info.kind != BackendKind::Admm)
+        throw UsageError(std::string(s.option) + " applies to the ADMM solvers (turbo, hotstart, base), not to " +
+                         spec.solver);
+      const auto same = std::find_if(spec.options.begin(), spec.options.end(), [&](const auto& kv) { return kv.first == s.key; });
+      if (same == spec.options.end()) spec.options.emplace_back(s.key, s.value);
+      else if (same->second != s.value)
+        throw UsageError(std::string(s.option) + " " + s.value + " conflicts with " + s.key + "=" + same->second +
+                         " in --solver " + solver);
+    }
+    return to_string(spec);
   }
 };
 
 int run_solve(const ProblemSource& source, const SolveOptions& o) {
-  const std::string &json_out = o.json_out, &qps_out = o.qps_out;
-  const bool quiet = o.quiet, with_trajectories = !o.no_trajectories, show_history = o.show_history;
+  const std::string spec = o.spec();  // usage errors before any work
+  require_writable(o.json_out, "--json");
+  require_writable(o.qps_out, "--export-qp");
+  std::unique_ptr<QpBackend> backend = make_backend(spec);
+  const auto* admm = dynamic_cast<const AdmmBackend*>(backend.get());
   const Problem problem = source.load();
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
-  SqpSolver solver(o.make_solver_backend(), settings);
+  SqpSolver solver(std::move(backend), settings);
   solver.setup(problem);
+  if (admm && admm->threads() < admm->settings().threads && !o.quiet)
+    std::cerr << "warning: " << admm->settings().threads << " threads requested, running " << admm->threads()
+              << " (cores: " << std::thread::hardware_concurrency() << ", agents: " << problem.num_agents() << ")\n";
   const SqpResult result = solver.solve();
-  if (!quiet && show_history) std::cout << history_table(result);
-  if (!quiet) std::cout << result_summary(problem, result);
-  if (!json_out.empty()) write_text(json_out, result_to_json(problem, result, with_trajectories));
-  if (!qps_out.empty()) {
+  if (!o.quiet && o.show_history) std::cout << history_table(result);
+  if (!o.quiet) std::cout << result_summary(problem, result);
+  if (!o.json_out.empty()) write_text(o.json_out, result_to_json(problem, result, !o.no_trajectories));
+  if (!o.qps_out.empty()) {
     // The QP convexified around the returned trajectory (around the reference if none).
     const Trajectory& point = result.trajectory.empty() ? reference_trajectory(problem) : result.trajectory;
-    write_qps_file(build_centralized_qp(problem, linearize_pairs(problem, point)), qps_out);
+    write_qps_file(build_centralized_qp(problem, linearize_pairs(problem, point)), o.qps_out);
   }
-  return is_solved(result.status) ? 0 : 1;
+  return is_solved(result.status) ? kSolved : kSolveFailed;
+}
+
+int run_scenario(const ProblemSource& source, const std::string& out) {
+  require_writable(out, "--out");
+  const Problem p = make_crossing(source.agents, source.seed_value());
+  validate(p);
+  write_scenario_file(p, out, "crossing-" + std::to_string(source.agents) + "-seed" + source.seed);
+  return kSolved;
+}
+
+void print_backend(const BackendInfo& info) {
+  const BackendAvailability a = backend_availability(info.name);
+  std::cout << info.name << " (" << to_string(info.kind) << (a.available ? "" : ", unavailable here") << "): "
+            << info.description << '\n';
+  if (!a.available) std::cout << "  cannot run here: " << a.reason << '\n';
+  std::size_t width = 0;
+  for (const BackendOption& o : info.options) width = std::max(width, o.key.size() + o.default_value.size() + 1);
+  for (const BackendOption& o : info.options) {
+    const std::string key_default = o.key + "=" + o.default_value;
+    std::cout << "  " << key_default << std::string(width - key_default.size() + 2, ' ') << o.help << '\n';
+  }
+}
+
+int run_solvers(const std::string& name) {
+  if (!name.empty()) {
+    print_backend(backend_info(name));
+    return kSolved;
+  }
+  for (const BackendInfo& info : backend_infos()) print_backend(info);
+  std::cout << "\nA spec is name:key=value:… (e.g. osqp:eps_abs=1e-5:polish=0); unlisted keys keep the default shown.\n";
+  return kSolved;
+}
+
+// CLI11's own parse errors, help and version; every usage error exits 2 on one line.
+int parse_or_exit(CLI::App& app, int argc, char** argv, bool& done) {
+  done = true;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string message = e.what();
+    for (char& c : message) c = c == '\n' ? ' ' : c;
+    std::cerr << "error: " << message << " (see turboadmm --help)\n";
+    return kInvalidInput;
+  }
+  done = false;
+  return 0;
 }
 
 }  // namespace
@@ -94,47 +226,49 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
 int main(int argc, char** argv) {
   CLI::App app{"TurboADMM: collision-free trajectories for many agents (version " TURBOADMM_VERSION ")"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", TURBOADMM_VERSION);
 
   ProblemSource solve_source;
   SolveOptions solve_options;
   auto* solve = app.add_subcommand("solve", "solve a scenario and print a summary");
-  solve_source.add_to(*solve);
+  solve_source.add_to(*solve, /*with_file=*/true);
   solve_options.add_to(*solve);
 
   ProblemSource scenario_source;
   std::string scenario_out;
   auto* scenario = app.add_subcommand("scenario", "write a crossing-N scenario as a JSON file");
-  scenario->add_option("--agents,-n", scenario_source.agents, "number of agents")->check(CLI::PositiveNumber);
-  scenario->add_option("--seed", scenario_source.seed, "perturbation seed");
+  scenario_source.add_to(*scenario, /*with_file=*/false);
   scenario->add_option("--out,-o", scenario_out, "output file")->required();
 
-  auto* solvers = app.add_subcommand("solvers", "list the available QP solvers");
+  std::string solver_name;
+  auto* solvers = app.add_subcommand("solvers", "list the QP solvers, their spec options and defaults");
+  solvers->add_option("name", solver_name, "only this solver");
 
-  CLI11_PARSE(app, argc, argv);
+  bool done = false;
+  if (const int code = parse_or_exit(app, argc, argv, done); done) return code;
+  // Nothing escapes as an abort: every exception becomes a message and an exit code.
   try {
     if (*solve) return run_solve(solve_source, solve_options);
-    if (*scenario) {
-      const Problem p = make_crossing(scenario_source.agents, scenario_source.seed);
-      validate(p);
-      write_scenario_file(p, scenario_out,
-                          "crossing-" + std::to_string(scenario_source.agents) + "-seed" + std::to_string(scenario_source.seed));
-      return 0;
-    }
-    if (*solvers) {
-      for (const auto& name : backend_names()) {
-        std::cout << name;
-        const auto keys = backend_option_keys(name);
-        for (std::size_t k = 0; k < keys.size(); ++k) std::cout << (k ? ", " : "  options: ") << keys[k];
-        std::cout << '\n';
-      }
-      return 0;
-    }
+    if (*scenario) return run_scenario(scenario_source, scenario_out);
+    if (*solvers) return run_solvers(solver_name);
+  } catch (const UsageError& e) {
+    std::cerr << "error: " << e.what() << " (see turboadmm --help)\n";
+    return kInvalidInput;
   } catch (const InvalidInputError& e) {
     std::cerr << "error: " << e.what() << '\n';
-    return 2;
+    return kInvalidInput;
   } catch (const SolverUnavailableError& e) {
     std::cerr << "error: " << e.what() << '\n';
-    return 3;
+    return kUnavailable;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory\n";
+    return kInternalError;
+  } catch (const std::exception& e) {
+    std::cerr << "error: internal error: " << e.what() << '\n';
+    return kInternalError;
+  } catch (...) {
+    std::cerr << "error: internal error (unknown exception)\n";
+    return kInternalError;
   }
-  return 0;
+  return kSolved;
 }

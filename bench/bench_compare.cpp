@@ -18,9 +18,10 @@ using namespace turboadmm;
 namespace {
 
 std::unique_ptr<QpBackend> make_solver(const std::string& name, int threads) {
+  if (backend_info(parse_backend_spec(name).solver).kind != BackendKind::Admm) return make_backend(name);
   AdmmSettings s;
   s.threads = threads;
-  return make_backend_from_spec(name, s);
+  return make_backend(name, s);
 }
 
 // Largest violation of the original problem: collision shortfall, boxes, dynamics.
@@ -120,7 +121,7 @@ int main(int argc, char** argv) {
   }
   std::set<std::string> retired, unavailable, admm_solvers;
   for (const std::string& solver : solvers)
-    if (is_admm_variant(parse_backend_spec(solver).solver)) admm_solvers.insert(solver);
+    if (backend_info(parse_backend_spec(solver).solver).kind == BackendKind::Admm) admm_solvers.insert(solver);
   for (int n : agents) {
     const std::string scenario = "crossing-" + std::to_string(n);
     for (int seed = 0; seed < seeds; ++seed) {

@@ -6,8 +6,7 @@ add_library(turboadmm SHARED
   problem/trajectory.cpp
   scenarios/crossing.cpp
   convexification/linearization.cpp
-  backends/backend_factory.cpp
-  backends/backend_spec.cpp
+  backends/registry.cpp
   backends/centralized/centralized_qp.cpp
   backends/centralized/kkt.cpp
   backends/centralized/centralized_backend.cpp

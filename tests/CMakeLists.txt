@@ -11,7 +11,7 @@ set(TURBOADMM_TESTS
   test_riccati
   test_admm
   test_hpipm
-  test_backend_spec
+  test_registry
   test_mosek
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.

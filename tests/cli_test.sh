@@ -41,4 +41,37 @@ printf '{\n "format": "turboadmm-scenario",\n "version": 1,\n "horizon": "twenty
 grep -q "bad.json:4 (horizon)" "$work/err.txt" || fail "error lacks location: $(cat "$work/err.txt")"
 "$cli" solve --scenario "$work/missing.json" 2>"$work/err.txt"; [ $? -eq 2 ] || fail "missing file"
 "$cli" solve --solver nope 2>/dev/null; [ $? -ne 0 ] || fail "unknown solver accepted"
+
+# Usage errors: exit 2 with one line on stderr, naming the option; never CLI11's own codes.
+usage_error() {  # expected-text, args...
+  local want=$1; shift
+  "$cli" "$@" >"$work/out.txt" 2>"$work/err.txt"; local code=$?
+  [ $code -eq 2 ] || fail "'$*' exit $code, expected 2: $(cat "$work/err.txt")"
+  [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "'$*' printed more than one line: $(cat "$work/err.txt")"
+  grep -qF -- "$want" "$work/err.txt" || fail "'$*' message lacks '$want': $(cat "$work/err.txt")"
+}
+usage_error "--agents: must be an integer in [1, " solve -n 0
+usage_error "--agents: must be an integer" solve --agents 1.5
+usage_error "--agents excludes --scenario" solve -n 3 -s "$work/s.json"
+usage_error "--out is required" scenario -n 4
+usage_error "--seed: must be an integer in [0, 18446744073709551615], got '-1'" solve --seed -1 -n 2
+usage_error "--seed: must be an integer" solve --seed 99999999999999999999999 -n 2
+usage_error "--seed excludes --scenario" solve -s "$work/s.json" --seed 3
+usage_error "'inf' is not a finite number" solve -n 2 --solver osqp:eps_abs=inf
+usage_error "--threads applies to the ADMM solvers" solve -n 2 --solver osqp --threads 2
+usage_error "--rho applies to the ADMM solvers" solve -n 2 --solver piqp --rho 3
+usage_error "--threads 1 conflicts with threads=2" solve -n 2 --solver turbo:threads=2 --threads 1
+usage_error "unknown option 'eps'" solve -n 2 --solver proxqp:eps=1
+usage_error "folder '$work/nowhere' does not exist" solve -n 2 --json "$work/nowhere/r.json"
+usage_error "A subcommand is required"
+# A shorthand that agrees with the spec is fine; more threads than cores run capped, with a warning.
+"$cli" solve -n 2 --solver turbo:threads=2 --threads 2 -q || fail "agreeing --threads refused"
+"$cli" solve -n 2 --threads 1000 >"$work/out.txt" 2>"$work/err.txt" || fail "--threads 1000 exit $?"
+grep -q "^warning: 1000 threads requested, running" "$work/err.txt" || fail "no thread warning: $(cat "$work/err.txt")"
+# Every listed solver shows its options with defaults; --version prints the one version.
+"$cli" solvers >"$work/solvers.txt" || fail "solvers exit"
+for key in "turbo (admm)" "rho=5" "proxqp (centralized)" "eps_abs=1e-08" "qpoases (centralized)" "max_variables=1000" "mosek (centralized"; do
+  grep -qF "$key" "$work/solvers.txt" || fail "solvers lacks '$key'"
+done
+"$cli" --version | grep -qE '^[0-9]+\.[0-9]+\.[0-9]+$' || fail "--version"
 echo "cli_test: all checks passed"

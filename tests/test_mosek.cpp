@@ -51,7 +51,7 @@ TEST(Mosek, SettingsAreValidated) {
   MosekSettings s;
   s.threads = 0;
   test::expect_invalid([&] { MosekBackend{s}; }, "mosek.threads", ">= 1");
-  test::expect_invalid([] { make_backend_from_spec("mosek:tol_pfeas=0"); }, "mosek.tol", "> 0");
+  test::expect_invalid([] { make_backend("mosek:tol_pfeas=0"); }, "mosek.tol", "> 0");
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 
 #include "turboadmm/backends/admm/admm_backend.hpp"
 #include "turboadmm/backends/admm/riccati.hpp"
-#include "turboadmm/backends/backend_spec.hpp"
+#include "turboadmm/backends/registry.hpp"
 #include "turboadmm/backends/centralized/centralized_qp.hpp"
 #include "turboadmm/backends/centralized/hpipm_backend.hpp"
 #include "turboadmm/backends/centralized/kkt.hpp"

@@ -7,7 +7,7 @@
 
 #include "bindings.hpp"
 #include "turboadmm/backends/admm/admm_backend.hpp"
-#include "turboadmm/backends/backend_spec.hpp"
+#include "turboadmm/backends/registry.hpp"
 #include "turboadmm/io/report.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 
@@ -46,9 +46,12 @@ struct Result : SqpResult {
 
 class Solver {
  public:
-  Solver(const std::string& backend, const SqpSettings& settings, const AdmmSettings& admm)
+  // `admm`, when given, is the starting point of an ADMM spec's settings; with a centralized
+  // spec it is an error (make_backend), never silently ignored.
+  Solver(const std::string& backend, const SqpSettings& settings, const std::optional<AdmmSettings>& admm)
       : log_(std::make_shared<std::vector<AdmmInfo>>()),
-        sqp_(std::make_unique<RecordingBackend>(make_backend_from_spec(backend, admm), log_), settings) {}
+        sqp_(std::make_unique<RecordingBackend>(admm ? make_backend(backend, *admm) : make_backend(backend), log_),
+             settings) {}
 
   void setup(const Problem& problem) { sqp_.setup(problem); }
 
@@ -217,8 +220,8 @@ void bind_solver_class(py::module_& m) {
                      "(e.g. 'osqp:eps_abs=1e-5', keys: backend_option_keys(name)). Raises InvalidInputError for "
                      "an unknown backend, option or bad settings; SolverUnavailableError from setup() when the "
                      "backend cannot run here (MOSEK without a licence).")
-      .def(py::init<const std::string&, const SqpSettings&, const AdmmSettings&>(), "backend"_a = "turbo",
-           "settings"_a = SqpSettings{}, "admm"_a = AdmmSettings{})
+      .def(py::init<const std::string&, const SqpSettings&, const std::optional<AdmmSettings>&>(), "backend"_a = "turbo",
+           "settings"_a = SqpSettings{}, "admm"_a = py::none())
       .def("setup", &Solver::setup, "problem"_a, py::call_guard<py::gil_scoped_release>(),
            "Validates (raises InvalidInputError naming the field) and sets up the backend.")
       .def("solve", &Solver::solve, "initial_guess"_a = py::none(), py::call_guard<py::gil_scoped_release>(),
@@ -227,7 +230,34 @@ void bind_solver_class(py::module_& m) {
       .def_property_readonly("problem", &Solver::problem);
   m.def("backend_names", &backend_names, "Names accepted by Solver(backend=...).");
   m.def("backend_option_keys", &backend_option_keys, "solver"_a,
-        "The keys a spec 'solver:key=value' accepts (empty for solvers without options).");
+        "The keys a spec 'solver:key=value' accepts; raises InvalidInputError for an unknown solver.");
+}
+
+void bind_registry(py::module_& m) {
+  py::enum_<BackendKind>(m, "BackendKind", "ADMM decomposition or one centralized solver.")
+      .value("Admm", BackendKind::Admm)
+      .value("Centralized", BackendKind::Centralized)
+      .def("__str__", [](BackendKind k) { return std::string(to_string(k)); });
+  py::class_<BackendOption>(m, "BackendOption", "One key of a solver spec: its default and a line of help.")
+      .def_readonly("key", &BackendOption::key)
+      .def_readonly("default", &BackendOption::default_value)
+      .def_readonly("help", &BackendOption::help)
+      .def("__repr__", [](const BackendOption& o) { return "BackendOption('" + o.key + "', default='" + o.default_value + "')"; });
+  py::class_<BackendAvailability>(m, "BackendAvailability", "Whether a backend can run here, and why not.")
+      .def_readonly("available", &BackendAvailability::available)
+      .def_readonly("reason", &BackendAvailability::reason)
+      .def("__bool__", [](const BackendAvailability& a) { return a.available; });
+  py::class_<BackendInfo>(m, "BackendInfo", "A registered backend: name, kind, description and spec options.")
+      .def_readonly("name", &BackendInfo::name)
+      .def_readonly("kind", &BackendInfo::kind)
+      .def_readonly("description", &BackendInfo::description)
+      .def_readonly("options", &BackendInfo::options)
+      .def("availability", [](const BackendInfo& b) { return backend_availability(b.name); },
+           "Whether it can run here (MOSEK needs its library and a licence).")
+      .def("__repr__", [](const BackendInfo& b) { return "BackendInfo('" + b.name + "', " + to_string(b.kind) + ")"; });
+  m.def("backend_infos", &backend_infos, "The backend registry, in display order.");
+  m.def("backend_info", &backend_info, "name"_a, py::return_value_policy::reference,
+        "The registry entry of one backend; raises InvalidInputError for an unknown name.");
 }
 
 }  // namespace
@@ -238,6 +268,7 @@ void bind_solver(py::module_& m) {
   bind_infos(m);
   bind_result(m);
   bind_solver_class(m);
+  bind_registry(m);
 }
 
 }  // namespace turboadmm::python

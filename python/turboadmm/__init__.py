@@ -43,6 +43,12 @@ from ._core import (
     Trajectory,
     __version__,
     all_pairs,
+    BackendAvailability,
+    BackendInfo,
+    BackendKind,
+    BackendOption,
+    backend_info,
+    backend_infos,
     backend_names,
     backend_option_keys,
     bound_violation,
@@ -85,7 +91,7 @@ def solve(
     Unlike C++ turboadmm::solve(), invalid input raises InvalidInputError (naming the
     field) instead of returning a result with status InvalidInput.
     """
-    solver = Solver(backend, settings or SqpSettings(), admm or AdmmSettings())
+    solver = Solver(backend, settings or SqpSettings(), admm)
     solver.setup(problem)
     return solver.solve(initial_guess)
 

@@ -18,7 +18,7 @@ def _parse(argv: Optional[List[str]]) -> argparse.Namespace:
     ap.add_argument("--agents", "-n", type=int, default=14, help="crossing-N scenario (default 14)")
     ap.add_argument("--seed", type=int, default=0, help="perturbation seed (default 0)")
     ap.add_argument("--solver", default="turbo", choices=turboadmm.backend_names(), help="QP backend (default turbo)")
-    ap.add_argument("--threads", type=int, default=1, help="OpenMP threads of the ADMM backends (default 1)")
+    ap.add_argument("--threads", type=int, default=None, help="OpenMP threads of the ADMM backends (default 1)")
     ap.add_argument("--history", action="store_true", help="print one line per SQP iteration")
     ap.add_argument("--plot", metavar="DIR", help="write trajectories.png, residuals.png, timings.png there")
     return ap.parse_args(argv)
@@ -37,9 +37,15 @@ def _write_figures(result: turboadmm.Result, folder: str) -> None:
 
 def main(argv: Optional[List[str]] = None) -> int:
     args = _parse(argv)
+    spec = args.solver
+    if args.threads is not None:  # a shorthand for the spec's key, as in the C++ CLI
+        if turboadmm.backend_info(args.solver).kind != turboadmm.BackendKind.Admm:
+            print(f"error: --threads applies to the ADMM solvers, not to {args.solver}", file=sys.stderr)
+            return 2
+        spec += f":threads={args.threads}"
     try:
         problem = turboadmm.make_crossing(args.agents, args.seed)
-        result = turboadmm.solve(problem, args.solver, admm=turboadmm.AdmmSettings(threads=args.threads))
+        result = turboadmm.solve(problem, spec)
     except turboadmm.InvalidInputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -1,5 +1,5 @@
 """Type hints of the compiled module turboadmm._core (python/src/*.cpp)."""
-from typing import Iterable, Iterator, List, Optional, Sequence, Tuple, overload
+from typing import ClassVar, Iterable, Iterator, List, Optional, Sequence, Tuple, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -263,7 +263,7 @@ class Result:
     def to_json(self, with_trajectories: bool = True) -> str: ...
 
 class Solver:
-    def __init__(self, backend: str = "turbo", settings: SqpSettings = ..., admm: AdmmSettings = ...) -> None: ...
+    def __init__(self, backend: str = "turbo", settings: SqpSettings = ..., admm: Optional[AdmmSettings] = None) -> None: ...
     def setup(self, problem: Problem) -> None: ...
     def solve(self, initial_guess: Optional[Trajectory] = None) -> Result: ...
     @property
@@ -273,3 +273,27 @@ class Solver:
 
 def backend_names() -> List[str]: ...
 def backend_option_keys(solver: str) -> List[str]: ...
+
+class BackendKind:
+    Admm: ClassVar[BackendKind]
+    Centralized: ClassVar[BackendKind]
+
+class BackendOption:
+    key: str
+    default: str
+    help: str
+
+class BackendAvailability:
+    available: bool
+    reason: str
+    def __bool__(self) -> bool: ...
+
+class BackendInfo:
+    name: str
+    kind: BackendKind
+    description: str
+    options: List[BackendOption]
+    def availability(self) -> BackendAvailability: ...
+
+def backend_infos() -> List[BackendInfo]: ...
+def backend_info(name: str) -> BackendInfo: ...

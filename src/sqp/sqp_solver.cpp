@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "common/stopwatch.hpp"
+#include "turboadmm/backends/registry.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 
@@ -162,16 +163,16 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   return r;
 }
 
-SqpResult solve(const Problem& problem, const std::string& backend_name, const SqpSettings& settings) {
+SqpResult solve(const Problem& problem, const std::string& spec, const SqpSettings& settings) {
   const detail::Stopwatch t0;
   try {
-    SqpSolver solver(make_backend(backend_name), settings);
+    SqpSolver solver(make_backend(spec), settings);
     solver.setup(problem);
     SqpResult r = solver.solve();
     r.solve_time_s = t0.seconds();
     return r;
   } catch (const InvalidInputError& e) {
-    return invalid_result(backend_name, e.what());
+    return invalid_result(spec, e.what());
   }
 }
 

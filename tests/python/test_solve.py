@@ -72,6 +72,30 @@ def test_solver_specs_carry_settings(crossing4):
     assert "collision_margin" in turboadmm.backend_option_keys("osqp")
     with pytest.raises(turboadmm.InvalidInputError, match=r"unknown option 'eps' \(known: "):
         turboadmm.Solver("osqp:eps=1")
+    with pytest.raises(turboadmm.InvalidInputError, match=r"'inf' is not a finite number"):
+        turboadmm.Solver("osqp:eps_abs=inf")
+    with pytest.raises(turboadmm.InvalidInputError, match=r"osqp is a centralized solver"):
+        turboadmm.Solver("osqp", admm=turboadmm.AdmmSettings(threads=2))  # never silently ignored
+
+
+def test_registry_lists_every_backend_with_its_defaults():
+    infos = turboadmm.backend_infos()
+    assert [b.name for b in infos] == turboadmm.backend_names()
+    for info in infos:
+        assert info.description and info.options, info.name
+        keys = [o.key for o in info.options]
+        assert keys == turboadmm.backend_option_keys(info.name)
+        # A spec restating every default builds the same backend as the bare name.
+        spec = info.name + "".join(f":{o.key}={o.default}" for o in info.options)
+        turboadmm.Solver(spec)
+    turbo = turboadmm.backend_info("turbo")
+    assert turbo.kind == turboadmm.BackendKind.Admm and str(turbo.kind) == "admm"
+    assert float({o.key: o.default for o in turbo.options}["rho"]) == turboadmm.AdmmSettings().rho
+    assert turboadmm.backend_info("osqp").availability()
+    mosek = turboadmm.backend_info("mosek").availability()
+    assert bool(mosek) == (mosek.reason == "")
+    with pytest.raises(turboadmm.InvalidInputError, match=r"unknown solver 'gurobi'"):
+        turboadmm.backend_info("gurobi")
 
 
 def test_mosek_without_licence_says_why(crossing4):

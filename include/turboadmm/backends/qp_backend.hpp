@@ -45,11 +45,4 @@ class QpBackend {
                               const Trajectory& linearization_point) = 0;
 };
 
-// Names accepted by make_backend: {"turbo", "hotstart", "base", "osqp", "proxqp", "piqp", "hpipm", "qpoases", "mosek"}
-// (mosek is optional: its setup() throws SolverUnavailableError without library or licence).
-std::vector<std::string> backend_names();
-
-// A backend with its default settings; throws InvalidInputError for unknown names.
-std::unique_ptr<QpBackend> make_backend(const std::string& name);
-
 }  // namespace turboadmm

@@ -91,9 +91,10 @@ struct SqpTotals {
 };
 SqpTotals iteration_totals(const SqpResult& result);
 
-// One call: validate, set up, solve. Never throws on bad input: the result then has
-// status InvalidInput and the validation message.
-SqpResult solve(const Problem& problem, const std::string& backend_name,
-                const SqpSettings& settings = {});
+// One call: build the backend of `spec` (a solver spec, backends/registry.hpp: "turbo",
+// "osqp:eps_abs=1e-5", …), validate, set up, solve. Never throws on bad input or a bad spec:
+// the result then has status InvalidInput and the message. A backend that cannot run here
+// (MOSEK without a licence) throws SolverUnavailableError: that is not the input's fault.
+SqpResult solve(const Problem& problem, const std::string& spec, const SqpSettings& settings = {});
 
 }  // namespace turboadmm

@@ -1,5 +1,7 @@
 #include "turboadmm/backends/admm/admm_backend.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <sstream>
 
@@ -63,6 +65,7 @@ struct AdmmBackend::Workspace {
   std::vector<Matrix> tracking;           // −Q_t r_t, n × T: the constant part of h
   std::vector<AgentData> agents;
   std::vector<PairConsensus> pairs;
+  int threads = 1;  // settings.threads capped by cores and work items (effective_threads)
   Trajectory last_solution;
 
   Workspace(const Problem& p, const AdmmSettings& s) : problem(&p), settings(s) {
@@ -186,14 +189,29 @@ struct AdmmBackend::Workspace {
   }
 };
 
+namespace {
+
+// More threads than cores makes every one of the loop's barriers wait out a scheduler slice
+// (seconds per QP), and more than max(agents, pairs) leaves threads with nothing to do.
+int effective_threads(int requested, const Problem& p) {
+  const int work_items = std::max(p.num_agents(), static_cast<int>(p.pairs.size()));
+  return std::max(1, std::min({requested, omp_get_num_procs(), work_items}));
+}
+
+}  // namespace
+
 AdmmBackend::AdmmBackend(AdmmSettings settings) : settings_(std::move(settings)) { settings_.validate(); }
 AdmmBackend::~AdmmBackend() = default;
 
 std::string AdmmBackend::name() const { return to_string(settings_.variant); }
 
+int AdmmBackend::threads() const { return work_ ? work_->threads : 0; }
+
 void AdmmBackend::setup(const Problem& problem) {
   work_ = std::make_unique<Workspace>(problem, settings_);
+  work_->threads = effective_threads(settings_.threads, problem);
   info_ = AdmmInfo{};
+  info_.threads = work_->threads;
 }
 
 namespace {
@@ -232,7 +250,6 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
   const detail::Stopwatch t_total;
   QpSolveResult result;
   info_ = AdmmInfo{};
-  info_.threads = settings_.threads;
   if (!work_) {
     info_.status = result.info.status = Status::InvalidInput;
     info_.message = result.info.solver_status = "solve() called before setup()";
@@ -245,12 +262,13 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
   info_.carried_over = s.carry_over && w.is_last_solution(point);
   if (!info_.carried_over) w.reset_consensus(lin, point);
   const bool fresh = !info_.carried_over;
+  info_.threads = w.threads;
 
   bool stop = false;
   int failed_agent = -1;
   double t_agents_done = 0.0, t_pairs_done = 0.0, t_iteration_start = 0.0;
   Convergence conv;
-#pragma omp parallel num_threads(s.threads) if (s.threads > 1)
+#pragma omp parallel num_threads(w.threads) if (w.threads > 1)
   for (int k = 1; !stop; ++k) {
 #pragma omp for schedule(static)
     for (int i = 0; i < N; ++i) w.update_agent(i, fresh && k == 1);

@@ -42,6 +42,15 @@ qpOASES::Options quiet_options(QpoasesPreset preset) {
 
 const char* to_string(AgentQpForm form) { return form == AgentQpForm::Sparse ? "sparse" : "condensed"; }
 
+const char* to_string(QpoasesPreset preset) {
+  switch (preset) {
+    case QpoasesPreset::Mpc: return "mpc";
+    case QpoasesPreset::Default: return "default";
+    case QpoasesPreset::Reliable: return "reliable";
+  }
+  return "unknown";
+}
+
 struct AgentQp::Impl {
   int n, m, T, nz;  // nz = (n+m)T: variables of the sparse form (z order)
   int nV, nC;        // what qpOASES sees

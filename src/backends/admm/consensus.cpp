@@ -6,6 +6,10 @@
 
 namespace turboadmm {
 
+const char* to_string(PairProjection projection) {
+  return projection == PairProjection::Exact ? "exact" : "half-space";
+}
+
 void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b) {
   const double gap = n.dot(a - b);
   if (gap >= d) return;

@@ -98,8 +98,8 @@ struct TaskGuard {
 void MosekSettings::validate() const {
   if (threads < 1) throw InvalidInputError("mosek.threads", "must be >= 1");
   if (max_iterations < 1) throw InvalidInputError("mosek.max_iterations", "must be >= 1");
-  if (!(tol_pfeas > 0.0) || !(tol_dfeas > 0.0) || !(tol_rel_gap > 0.0))
-    throw InvalidInputError("mosek.tol", "tolerances must be > 0");
+  for (const double tol : {tol_pfeas, tol_dfeas, tol_rel_gap})
+    if (!(tol > 0.0) || !std::isfinite(tol)) throw InvalidInputError("mosek.tol", "tolerances must be finite and > 0");
 }
 
 MosekAvailability mosek_availability(const std::string& library) {

@@ -45,11 +45,12 @@ struct OsqpCsc {
 }  // namespace
 
 void OsqpSettings::validate() const {
-  if (!(eps_abs >= 0.0) || !(eps_rel >= 0.0) || eps_abs + eps_rel <= 0.0)
-    throw InvalidInputError("osqp.eps_abs", "eps_abs and eps_rel must be >= 0, not both 0");
-  if (!(rho > 0.0)) throw InvalidInputError("osqp.rho", "must be > 0");
+  if (!(eps_abs >= 0.0) || !(eps_rel >= 0.0) || eps_abs + eps_rel <= 0.0 || !std::isfinite(eps_abs + eps_rel))
+    throw InvalidInputError("osqp.eps_abs", "eps_abs and eps_rel must be finite and >= 0, not both 0");
+  if (!(rho > 0.0) || !std::isfinite(rho)) throw InvalidInputError("osqp.rho", "must be finite and > 0");
   if (max_iterations < 1) throw InvalidInputError("osqp.max_iterations", "must be >= 1");
-  if (!(time_limit_s >= 0.0)) throw InvalidInputError("osqp.time_limit_s", "must be >= 0");
+  if (!(time_limit_s >= 0.0) || !std::isfinite(time_limit_s))
+    throw InvalidInputError("osqp.time_limit_s", "must be finite and >= 0 (0: none)");
   if (polish_refine_iterations < 0) throw InvalidInputError("osqp.polish_refine_iterations", "must be >= 0");
   if (check_termination < 1) throw InvalidInputError("osqp.check_termination", "must be >= 1");
   if (!(collision_margin >= 0.0) || !std::isfinite(collision_margin))

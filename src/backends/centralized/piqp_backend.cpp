@@ -1,5 +1,6 @@
 #include "turboadmm/backends/centralized/piqp_backend.hpp"
 
+#include <cmath>
 #include <piqp/piqp.hpp>
 
 #include "backends/centralized/centralized_backend.hpp"
@@ -42,8 +43,8 @@ SplitRows split_rows(const SparseQP& qp) {
 }  // namespace
 
 void PiqpSettings::validate() const {
-  if (!(eps_abs > 0.0)) throw InvalidInputError("piqp.eps_abs", "must be > 0");
-  if (!(eps_rel >= 0.0)) throw InvalidInputError("piqp.eps_rel", "must be >= 0");
+  if (!(eps_abs > 0.0) || !std::isfinite(eps_abs)) throw InvalidInputError("piqp.eps_abs", "must be finite and > 0");
+  if (!(eps_rel >= 0.0) || !std::isfinite(eps_rel)) throw InvalidInputError("piqp.eps_rel", "must be finite and >= 0");
   if (max_iterations < 1) throw InvalidInputError("piqp.max_iterations", "must be >= 1");
 }
 

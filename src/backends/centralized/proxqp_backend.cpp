@@ -1,5 +1,6 @@
 #include "turboadmm/backends/centralized/proxqp_backend.hpp"
 
+#include <cmath>
 #include <optional>
 #include <proxsuite/proxqp/sparse/sparse.hpp>
 
@@ -58,8 +59,8 @@ SplitRows split_rows(const detail::StackedConstraints& s) {
 }  // namespace
 
 void ProxqpSettings::validate() const {
-  if (!(eps_abs > 0.0)) throw InvalidInputError("proxqp.eps_abs", "must be > 0");
-  if (!(eps_rel >= 0.0)) throw InvalidInputError("proxqp.eps_rel", "must be >= 0");
+  if (!(eps_abs > 0.0) || !std::isfinite(eps_abs)) throw InvalidInputError("proxqp.eps_abs", "must be finite and > 0");
+  if (!(eps_rel >= 0.0) || !std::isfinite(eps_rel)) throw InvalidInputError("proxqp.eps_rel", "must be finite and >= 0");
   if (max_iterations < 1) throw InvalidInputError("proxqp.max_iterations", "must be >= 1");
 }
 

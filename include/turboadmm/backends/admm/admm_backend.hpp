@@ -40,6 +40,8 @@ struct AdmmSettings {
   double eps_rel = 0.0;
   int max_iterations = 10000;  // per QP (one SQP iteration)
   double time_limit_s = std::numeric_limits<double>::infinity();  // per QP
+  // OpenMP threads over agents and pairs, at most: setup() caps them at the cores
+  // (omp_get_num_procs) and at max(agents, pairs); AdmmInfo::threads says what ran.
   int threads = 1;
   PairProjection projection = PairProjection::HalfSpace;
   // ADMM meets the pair constraints only to its primal tolerance: the pair sets use
@@ -84,7 +86,7 @@ struct AdmmInfo {
   double dual_residual = 0.0;    // ρ‖w − w_prev‖∞ at exit
   double primal_tolerance = 0.0;
   double dual_tolerance = 0.0;
-  int threads = 1;
+  int threads = 1;               // threads that ran (AdmmSettings::threads after setup()'s cap)
   double agent_time_s = 0.0;     // agent QPs (qpOASES and Riccati), wall time
   double pair_time_s = 0.0;      // pair projections and dual updates
   double residual_time_s = 0.0;  // reduction and convergence test
@@ -104,6 +106,8 @@ class AdmmBackend final : public QpBackend {
 
   const AdmmSettings& settings() const { return settings_; }
   const AdmmInfo& last_info() const { return info_; }
+  // Threads the solves run with after setup() (AdmmSettings::threads, capped); 0 before.
+  int threads() const;
 
  private:
   struct Workspace;
@@ -111,9 +115,5 @@ class AdmmBackend final : public QpBackend {
   AdmmInfo info_;
   std::unique_ptr<Workspace> work_;
 };
-
-// make_backend(name) with ADMM settings: an ADMM variant's name gives an AdmmBackend with
-// `admm` (its variant set from the name); any other name, make_backend(name).
-std::unique_ptr<QpBackend> make_backend(const std::string& name, const AdmmSettings& admm);
 
 }  // namespace turboadmm

@@ -28,6 +28,7 @@ const char* to_string(AgentQpForm form);
 
 // qpOASES option presets (Options::setToMPC / setToDefault / setToReliable).
 enum class QpoasesPreset { Mpc, Default, Reliable };
+const char* to_string(QpoasesPreset preset);  // "mpc" / "default" / "reliable"
 
 struct AgentQpOptions {
   AgentQpForm form = AgentQpForm::Condensed;

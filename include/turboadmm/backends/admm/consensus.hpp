@@ -11,6 +11,7 @@
 namespace turboadmm {
 
 enum class PairProjection { HalfSpace, Exact };
+const char* to_string(PairProjection projection);  // "half-space" / "exact"
 
 // Euclidean projection of (a, b) onto {n ᵀ(a − b) ≥ d}, n a unit vector: keep the midpoint and
 // move a and b apart along ±n by half the shortfall. In place.
