@@ -207,6 +207,12 @@ int run_solvers(const std::string& name) {
 // CLI11's own parse errors, help and version; every usage error exits 2 on one line.
 int parse_or_exit(CLI::App& app, int argc, char** argv, bool& done) {
   done = true;
+  // CLI11 2.1 ignores an empty argument at the end and loops for ever on one before others.
+  for (int k = 1; k < argc; ++k)
+    if (argv[k][0] == '\0') {
+      std::cerr << "error: argument " << k << " is empty (see turboadmm --help)\n";
+      return kInvalidInput;
+    }
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --version

@@ -45,7 +45,7 @@ grep -q "bad.json:4 (horizon)" "$work/err.txt" || fail "error lacks location: $(
 # Usage errors: exit 2 with one line on stderr, naming the option; never CLI11's own codes.
 usage_error() {  # expected-text, args...
   local want=$1; shift
-  "$cli" "$@" >"$work/out.txt" 2>"$work/err.txt"; local code=$?
+  timeout 60 "$cli" "$@" >"$work/out.txt" 2>"$work/err.txt"; local code=$?  # 124: a hang
   [ $code -eq 2 ] || fail "'$*' exit $code, expected 2: $(cat "$work/err.txt")"
   [ "$(wc -l <"$work/err.txt")" -eq 1 ] || fail "'$*' printed more than one line: $(cat "$work/err.txt")"
   grep -qF -- "$want" "$work/err.txt" || fail "'$*' message lacks '$want': $(cat "$work/err.txt")"
@@ -64,6 +64,8 @@ usage_error "--threads 1 conflicts with threads=2" solve -n 2 --solver turbo:thr
 usage_error "unknown option 'eps'" solve -n 2 --solver proxqp:eps=1
 usage_error "folder '$work/nowhere' does not exist" solve -n 2 --json "$work/nowhere/r.json"
 usage_error "A subcommand is required"
+usage_error "argument 4 is empty" solve -n 2 ''
+usage_error "argument 2 is empty" solve '' -n 2   # CLI11 alone loops for ever on this one
 # A shorthand that agrees with the spec is fine; more threads than cores run capped, with a warning.
 "$cli" solve -n 2 --solver turbo:threads=2 --threads 2 -q || fail "agreeing --threads refused"
 "$cli" solve -n 2 --threads 1000 >"$work/out.txt" 2>"$work/err.txt" || fail "--threads 1000 exit $?"
