@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(turboadmm VERSION 0.1.0 DESCRIPTION "Multi-agent trajectory optimization by ADMM" LANGUAGES CXX)
+project(turboadmm VERSION 0.2.0 DESCRIPTION "Multi-agent trajectory optimization by ADMM" LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

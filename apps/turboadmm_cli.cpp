@@ -93,6 +93,7 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
 
 int main(int argc, char** argv) {
   CLI::App app{"TurboADMM: collision-free trajectories for many agents (version " TURBOADMM_VERSION ")"};
+  app.set_version_flag("--version", TURBOADMM_VERSION);  // prints the bare number (tests compare it)
   app.require_subcommand(1);
 
   ProblemSource solve_source;
