@@ -80,11 +80,22 @@ list(APPEND TURBOADMM_SOLVER_RPATH ${TURBOADMM_QPOASES_LIBRARY_DIR})
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # MOSEK (optional; a licence is needed at run time): libmosek64 from the PyPI `Mosek` wheel,
-# loaded with dlopen by the mosek backend (the wheel has no C headers). Its path becomes the
-# backend's default library; without the wheel the backend reports itself unavailable.
-file(GLOB TURBOADMM_MOSEK_WHEEL_LIBRARY "${TURBOADMM_CASADI_DIR}/../mosek/libmosek64.so.*")
+# loaded with dlopen by the mosek backend (the wheel has no C headers). Without the wheel the
+# backend reports itself unavailable; TURBOADMM_MOSEK_LIBRARY (environment) overrides the default.
+# In the Python package the default is the bare soname: dlopen then searches libturboadmm's
+# RUNPATH, which holds $ORIGIN/../mosek (python/CMakeLists.txt), the wheel of the [mosek] extra
+# wherever it is installed. Elsewhere it is the absolute path of the wheel in the build's .venv.
+set(TURBOADMM_MOSEK_SONAME libmosek64.so.11.2 CACHE STRING
+  "libmosek64 soname of the Mosek wheel of pyproject's [mosek] extra (Mosek==11.2.*)")
+if(TURBOADMM_BUILD_PYTHON)
+  set(TURBOADMM_MOSEK_WHEEL_LIBRARY ${TURBOADMM_MOSEK_SONAME})
+else()
+  file(GLOB TURBOADMM_MOSEK_WHEEL_LIBRARY "${TURBOADMM_CASADI_DIR}/../mosek/libmosek64.so.*")
+  if(TURBOADMM_MOSEK_WHEEL_LIBRARY)
+    list(GET TURBOADMM_MOSEK_WHEEL_LIBRARY 0 TURBOADMM_MOSEK_WHEEL_LIBRARY)
+    get_filename_component(TURBOADMM_MOSEK_WHEEL_LIBRARY "${TURBOADMM_MOSEK_WHEEL_LIBRARY}" REALPATH)
+  endif()
+endif()
 if(TURBOADMM_MOSEK_WHEEL_LIBRARY)
-  list(GET TURBOADMM_MOSEK_WHEEL_LIBRARY 0 TURBOADMM_MOSEK_WHEEL_LIBRARY)
-  get_filename_component(TURBOADMM_MOSEK_WHEEL_LIBRARY "${TURBOADMM_MOSEK_WHEEL_LIBRARY}" REALPATH)
   message(STATUS "MOSEK library (optional, needs a licence): ${TURBOADMM_MOSEK_WHEEL_LIBRARY}")
 endif()
