@@ -2,6 +2,8 @@
 #   make demo   sets up, builds, and solves crossing-14, printing the summary
 #   make test   sets up, builds, and runs every test (ctest, then pytest on the Python package)
 #   make python installs the Python package into .venv (pip install --no-build-isolation .)
+#   make demo-python  make python, then the same demo from Python (python -m turboadmm)
+#   make install-check  pip install . into a brand-new venv (build isolation, from PyPI), then runs it
 #   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
@@ -10,7 +12,7 @@ JOBS ?= 2
 
 PYTHON := .venv/bin/python
 
-.PHONY: setup configure build python demo test bench bench-quick tsan clean
+.PHONY: setup configure build python demo demo-python install-check test bench bench-quick tsan clean
 
 setup:
 	@scripts/setup.sh
@@ -24,10 +26,17 @@ build: configure
 # Without build isolation, so that the build uses the solver wheels already in .venv;
 # the CMake tree lives in build/python (scikit-build-core's build-dir), reused next time.
 python: setup
-	@CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PYTHON) -m pip install -q --no-build-isolation --no-deps .
+	@CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PYTHON) -m pip install -q --no-build-isolation --no-deps -C build-dir=build/python .
 
 demo: build
 	$(BUILD)/apps/turboadmm solve --agents 14
+
+# The Python package is a second build of the core (build/python, ~75 s the first time).
+demo-python: python
+	$(PYTHON) -m turboadmm
+
+install-check:
+	@JOBS=$(JOBS) scripts/check_fresh_install.sh
 
 test: build python
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
