@@ -34,3 +34,7 @@ endif()
 add_test(NAME install_consumer
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer_work)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+if(TARGET turboadmm_cli)  # one version: CMakeLists.txt, the installed CLI, CMake package and header
+  add_test(NAME version
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/version_work)
+endif()
