@@ -35,7 +35,7 @@ demo: build
 demo-python: python
 	$(PYTHON) -m turboadmm
 
-install-check:
+install-check: setup
 	@JOBS=$(JOBS) scripts/check_fresh_install.sh
 
 test: build python
