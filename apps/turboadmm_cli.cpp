@@ -231,8 +231,8 @@ int parse_or_exit(CLI::App& app, int argc, char** argv, bool& done) {
 
 int main(int argc, char** argv) {
   CLI::App app{"TurboADMM: collision-free trajectories for many agents (version " TURBOADMM_VERSION ")"};
+  app.set_version_flag("--version", TURBOADMM_VERSION);  // prints the bare number (tests compare it)
   app.require_subcommand(1);
-  app.set_version_flag("--version", TURBOADMM_VERSION);
 
   ProblemSource solve_source;
   SolveOptions solve_options;
