@@ -4,13 +4,14 @@
 #   make python installs the Python package into .venv (pip install --no-build-isolation .)
 #   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
+#   make asan   AddressSanitizer + UBSan build (clang, build-asan/) of everything ctest runs, and ctest
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 BUILD ?= build
 JOBS ?= 2
 
 PYTHON := .venv/bin/python
 
-.PHONY: setup configure build python demo test bench bench-quick tsan clean
+.PHONY: setup configure build python demo test bench bench-quick asan tsan clean
 
 setup:
 	@scripts/setup.sh
@@ -39,8 +40,11 @@ bench: build
 bench-quick: build
 	@scripts/bench_quick.sh
 
+asan: setup
+	@scripts/asan.sh
+
 tsan: setup
 	@scripts/tsan.sh
 
 clean:
-	rm -rf $(BUILD) build-tsan
+	rm -rf $(BUILD) build-asan build-tsan

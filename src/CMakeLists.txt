@@ -45,6 +45,10 @@ target_compile_definitions(turboadmm PRIVATE EIGEN_DONT_PARALLELIZE)
 if(TURBOADMM_MOSEK_WHEEL_LIBRARY)
   target_compile_definitions(turboadmm PRIVATE TURBOADMM_MOSEK_WHEEL_LIBRARY="${TURBOADMM_MOSEK_WHEEL_LIBRARY}")
 endif()
+if(TURBOADMM_SANITIZE)
+  # A sanitized library needs the sanitizer runtime in every program linking it (install consumer).
+  target_link_options(turboadmm INTERFACE -fsanitize=${TURBOADMM_SANITIZE})
+endif()
 set_target_properties(turboadmm PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   BUILD_RPATH "${TURBOADMM_SOLVER_RPATH}"
