@@ -254,5 +254,19 @@ TEST(PairProjection, ExactKeepsTheMidpointAndDirection) {
   EXPECT_NEAR(b[1], 0.0, 1e-15);
 }
 
+// The pair step works on 1..3-D positions; a wider copy (possible through the public struct,
+// without validate()) is refused instead of overrunning the step's fixed-size buffers.
+TEST(PairConsensusUpdate, OneDimensionalStepAndTooManyDimensionsRefused) {
+  PairConsensus pair;
+  pair.resize(1, 1);
+  const Matrix normal = Matrix::Ones(1, 1), pos_i = Matrix::Zero(1, 1), pos_j = Matrix::Constant(1, 1, 0.5);
+  pair.update(normal, pos_i, pos_j, 2.0, 1.0, PairProjection::HalfSpace, true);
+  EXPECT_NEAR(pair.a(0, 0) - pair.b(0, 0), 2.0, 1e-15);  // gap −0.5 raised to d = 2
+  EXPECT_NEAR(pair.a(0, 0) + pair.b(0, 0), 0.5, 1e-15);  // around the midpoint
+  pair.resize(4, 1);
+  const Matrix normal4 = Matrix::Ones(4, 1), pos4 = Matrix::Zero(4, 1);
+  EXPECT_THROW(pair.update(normal4, pos4, pos4, 2.0, 1.0, PairProjection::HalfSpace, true), InvalidInputError);
+}
+
 }  // namespace
 }  // namespace turboadmm

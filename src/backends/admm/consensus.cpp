@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <type_traits>
+
+#include "turboadmm/errors.hpp"
 
 namespace turboadmm {
 
@@ -55,6 +58,9 @@ void PairConsensus::reset(const Matrix& normals, const Matrix& pos_i, const Matr
 
 namespace {
 
+// Positions are at most 3-D (validate() enforces it); the pair step keeps them on the stack.
+constexpr int kMaxPositionDim = 3;
+
 // The pair step on raw column-major d_p × T storage, d_p fixed at compile time for the usual
 // 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
 template <int DP>
@@ -63,17 +69,16 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
                     PairConsensus& out) {
   const int dp = DP > 0 ? DP : dp_runtime;
   double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0;
-  double ha[3], hb[3], va[3], vb[3];
+  double ha[kMaxPositionDim], hb[kMaxPositionDim], va[kMaxPositionDim], vb[kMaxPositionDim];
   for (int t = 0; t < T; ++t) {
     const int o = t * dp;
-    double gap = 0.0, dist2 = 0.0;
+    double gap = 0.0;
     for (int k = 0; k < dp; ++k) {
       ha[k] = alpha * pi[o + k] + (1.0 - alpha) * a[o + k];  // over-relaxed C x
       hb[k] = alpha * pj[o + k] + (1.0 - alpha) * b[o + k];
       va[k] = ha[k] + ya[o + k];
       vb[k] = hb[k] + yb[o + k];
       gap += n[o + k] * (va[k] - vb[k]);
-      dist2 += (va[k] - vb[k]) * (va[k] - vb[k]);
     }
     if (mode == PairProjection::HalfSpace) {
       if (gap < d) {
@@ -108,6 +113,8 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
                            PairProjection mode, bool relative) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
+  if (dp > kMaxPositionDim)  // PairConsensus is public: never trust that validate() ran
+    throw InvalidInputError("pair.position_dim", std::to_string(dp) + " rows, at most 3 supported");
   auto run = [&](auto tag) {
     update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative,
                                          a.data(), b.data(), ya.data(), yb.data(), *this);
