@@ -1,5 +1,5 @@
-// Ablation of the ADMM backend's per-agent QP solver on crossing-N (BENCHMARKS.md,
-// DESIGN.md §4): base (cold qpOASES init every ADMM iteration), hotstart (init once,
+// Ablation of the ADMM backend's per-agent QP solver on crossing-N (docs/design.md §7,
+// §4.3): base (cold qpOASES init every ADMM iteration), hotstart (init once,
 // hotstart after), turbo-paper (hotstart whose first init starts at the Riccati solution:
 // the paper's TurboADMM, riccati_shortcut = working_set_reuse = false) and turbo (the library
 // default: Riccati answers every agent QP whose boxes are inactive, then qpOASES's last

@@ -1,4 +1,4 @@
-// Side-by-side benchmark (BENCHMARKS.md): every solver through the same SQP loop on
+// Side-by-side benchmark (docs/design.md §7): every solver through the same SQP loop on
 // crossing-N × seeds, interleaved per scenario, one CSV row per run. Failures are recorded
 // with their status and never timed; a solver whose run exceeds --time-budget-s is skipped
 // (and recorded as skipped) for the rest of that size and all larger sizes.

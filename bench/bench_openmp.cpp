@@ -1,4 +1,4 @@
-// Fork/join and barrier cost of OpenMP on this machine (DESIGN.md §5 says 3–20 µs): the
+// Fork/join and barrier cost of OpenMP on this machine (docs/design.md §5 says 3–20 µs): the
 // reason TurboADMM keeps one parallel region around its whole loop.
 #include <omp.h>
 

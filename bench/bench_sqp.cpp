@@ -1,4 +1,4 @@
-// SQP end-to-end timing of the centralized backends on crossing-N (BENCHMARKS.md):
+// SQP end-to-end timing of the centralized backends on crossing-N (docs/design.md §7):
 // solvers interleaved in one process, every run recorded, failures counted, never timed.
 //   bench_sqp --agents 2,4,6,10,14 --seeds 1 --repeats 5 --csv out.csv
 #include <CLI/CLI.hpp>

@@ -1,5 +1,5 @@
 // End-to-end speed of the default TurboADMM backend on crossing-N over many seeds
-// (BENCHMARKS.md): thread counts interleaved per seed, every run recorded, failures
+// (docs/design.md §7): thread counts interleaved per seed, every run recorded, failures
 // counted, never timed.
 //   bench_turbo --agents 14 --seeds 20 --threads-list 1,2 --csv docs/turbo_speed.csv
 #include <CLI/CLI.hpp>

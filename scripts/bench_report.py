@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Turns bench_compare's CSV into docs/benchmarks.md tables and the solve-time and
-tracking-error figures (BENCHMARKS.md "Outputs"). Failed runs are counted, never timed.
+tracking-error figures (docs/design.md §7). Failed runs are counted, never timed.
 
     .venv/bin/python scripts/bench_report.py docs/benchmarks.csv --out docs
 """

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The machine lines every benchmark figure carries (BENCHMARKS.md): date, commit, CPU, compiler.
+# The machine lines every benchmark figure carries (docs/design.md §7): date, commit, CPU, compiler.
 echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
 echo "commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores"

@@ -1,5 +1,5 @@
 #pragma once
-// Convexification of the collision constraints around a trajectory (DESIGN.md §2):
+// Convexification of the collision constraints around a trajectory (docs/design.md §2):
 //   n_e,t = (p̄_i,t − p̄_j,t) / ‖p̄_i,t − p̄_j,t‖,   n_e,tᵀ (p_i,t − p_j,t) ≥ d_safe.
 
 #include <vector>

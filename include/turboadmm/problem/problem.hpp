@@ -1,5 +1,5 @@
 #pragma once
-// The multi-agent problem users bring (DESIGN.md §1).
+// The multi-agent problem users bring (docs/design.md §1).
 //
 //   minimize   Σ_i Σ_t ½‖x_i,t − r_i,t‖²_Q + ½‖u_i,t‖²_R  +  ½‖x_i,T − r_i,T‖²_Q_T
 //   subject to x_i,t+1 = A x_i,t + B u_i,t,  x_i,0 = x0,  boxes on x_i,1..T and u_i,0..T−1,

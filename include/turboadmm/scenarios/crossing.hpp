@@ -7,7 +7,7 @@
 
 namespace turboadmm {
 
-// The paper's crossing benchmark (BENCHMARKS.md). Every default lives here, once.
+// The paper's crossing benchmark (docs/design.md §1.1). Every default lives here, once.
 struct CrossingOptions {
   int horizon = 20;
   double dt = 1.0;                 // s

@@ -1,5 +1,5 @@
 #pragma once
-// The SQP loop (DESIGN.md §2): linearize the collision constraints around the current
+// The SQP loop (docs/design.md §2): linearize the collision constraints around the current
 // trajectory, solve the convex QP with a backend, repeat until the relative objective
 // change is below tolerance and the trajectory is collision-free.
 

@@ -1,5 +1,5 @@
 #pragma once
-// TurboADMM (DESIGN.md §4): the convexified QP decomposed by agents. Each ADMM iteration
+// TurboADMM (docs/design.md §4): the convexified QP decomposed by agents. Each ADMM iteration
 // solves one qpOASES QP per agent (in parallel), projects every pair's consensus copies onto
 // its pair set (in parallel) and updates the scaled duals. Plugged into the SQP loop as a
 // QpBackend; its fixed point is the centralized QP's optimum.
@@ -15,7 +15,7 @@
 
 namespace turboadmm {
 
-// The ablation variants (DESIGN.md §4, "Per-agent QP solver").
+// The ablation variants (docs/design.md §4.3).
 enum class AdmmVariant {
   Base,      // qpOASES cold init() every ADMM iteration
   Hotstart,  // init() once, hotstart() after

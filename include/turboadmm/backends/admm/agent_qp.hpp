@@ -1,5 +1,5 @@
 #pragma once
-// One agent's ADMM subproblem (DESIGN.md §4), solved by qpOASES (dense QProblem):
+// One agent's ADMM subproblem (docs/design.md §4), solved by qpOASES (dense QProblem):
 //
 //   minimize ½ zᵀ H z + gᵀ z   subject to  lb ≤ z ≤ ub,  E z = e
 //
@@ -8,7 +8,7 @@
 // (x_0 folded into e) and the boxes as bounds. Only g changes between calls, which is
 // what makes qpOASES's hotstart pay. qpOASES stays out of this header.
 //
-// Two forms of the same QP are handed to qpOASES (DESIGN.md §5):
+// Two forms of the same QP are handed to qpOASES (docs/design.md §4.3):
 //  - sparse:    the variables z above, the dynamics as nT equality rows (sparse matrices);
 //  - condensed: the inputs only (x = φ + Γu eliminated), the state boxes as nT general rows.
 //    Each working-set iteration then works on mT instead of (n+m)T variables.

@@ -1,5 +1,5 @@
 #pragma once
-// The pair side of the consensus ADMM (DESIGN.md §4). Every pair e = (i, j) keeps, at every
+// The pair side of the consensus ADMM (docs/design.md §4). Every pair e = (i, j) keeps, at every
 // step t = 1..T, a copy w_e,t = (a, b) of the two positions (C_i x_i,t, C_j x_j,t) and their
 // scaled duals (y_a, y_b). The copy must lie in the pair set
 //   half-space (inside SQP):  n_e,tᵀ (a − b) ≥ d       or   exact:  ‖a − b‖ ≥ d.

@@ -1,5 +1,5 @@
 #pragma once
-// Affine LQR by Riccati recursion (DESIGN.md §4), one agent:
+// Affine LQR by Riccati recursion (docs/design.md §4.4), one agent:
 //
 //   minimize   Σ_{t=0}^{T−1} ½ u_tᵀ R u_t  +  Σ_{t=1}^{T} ½ x_tᵀ H_t x_t + h_tᵀ x_t
 //   subject to x_{t+1} = A x_t + B u_t,  x_0 given          (no boxes)

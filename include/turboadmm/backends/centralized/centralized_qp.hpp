@@ -1,5 +1,5 @@
 #pragma once
-// The centralized convexified QP (DESIGN.md §3), the form every baseline solves:
+// The centralized convexified QP (docs/design.md §3), the form every baseline solves:
 //
 //   minimize ½ zᵀ P z + qᵀ z + constant
 //   subject to row_lower ≤ A z ≤ row_upper,   var_lower ≤ z ≤ var_upper

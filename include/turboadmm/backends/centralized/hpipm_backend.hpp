@@ -1,7 +1,7 @@
 #pragma once
 // HPIPM (structure-exploiting interior point, C library from the casadi wheel, with that wheel's
 // GENERIC BLASFEO: portable, slower than a tuned build) on the centralized QP in HPIPM's OCP QP
-// form (DESIGN.md §3): stages t = 0..T, the state of a stage is the stacked x_t of all agents
+// form (docs/design.md §3): stages t = 0..T, the state of a stage is the stacked x_t of all agents
 // (Σ n_i), its input the stacked u_t (Σ m_i, none at t = T); block-diagonal dynamics, cost and
 // boxes; the pair rows of step t are the general constraints (C rows, D = 0) of stage t,
 // lg = d_safe with the upper side masked out (ug_mask = 0). x_0 is eliminated: stage 0 has no
