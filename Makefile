@@ -6,13 +6,14 @@
 #   make install-check  pip install . into a brand-new venv (build isolation, from PyPI), then runs it
 #   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
+#   make asan   AddressSanitizer + UBSan build (clang, build-asan/) of everything ctest runs, and ctest
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 BUILD ?= build
 JOBS ?= 2
 
 PYTHON := .venv/bin/python
 
-.PHONY: setup configure build python demo demo-python install-check test bench bench-quick tsan clean
+.PHONY: setup configure build python demo demo-python install-check test bench bench-quick asan tsan clean
 
 setup:
 	@scripts/setup.sh
@@ -48,8 +49,11 @@ bench: build
 bench-quick: build
 	@scripts/bench_quick.sh
 
+asan: setup
+	@scripts/asan.sh
+
 tsan: setup
 	@scripts/tsan.sh
 
 clean:
-	rm -rf $(BUILD) build-tsan
+	rm -rf $(BUILD) build-asan build-tsan
