@@ -1,6 +1,6 @@
-// libFuzzer target: solver specs ("osqp:eps_abs=1e-4:…"). Any spec either throws
-// InvalidInputError / SolverUnavailableError or gives a backend that a small problem can be
-// set up with (settings are validated there); nothing else may happen.
+// libFuzzer target: solver specs ("osqp:eps_abs=1e-4:…", backends/registry.hpp). Any spec
+// either throws InvalidInputError / SolverUnavailableError or gives a backend that a small
+// problem can be set up with; nothing else may happen.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string spec(reinterpret_cast<const char*>(data), size);
   try {
     const turboadmm::BackendSpec parsed = turboadmm::parse_backend_spec(spec);
-    auto backend = turboadmm::make_backend_from_spec(spec);
+    auto backend = turboadmm::make_backend(spec);
     // MOSEK's setup loads the library named by "library=": never a path the fuzzer chose.
     if (parsed.solver != "mosek") backend->setup(small_problem());
   } catch (const turboadmm::InvalidInputError&) {

@@ -7,8 +7,7 @@ add_library(turboadmm SHARED
   problem/diagnostics.cpp
   scenarios/crossing.cpp
   convexification/linearization.cpp
-  backends/backend_factory.cpp
-  backends/backend_spec.cpp
+  backends/registry.cpp
   backends/centralized/centralized_qp.cpp
   backends/centralized/kkt.cpp
   backends/centralized/centralized_backend.cpp
@@ -46,6 +45,10 @@ target_compile_options(turboadmm PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(turboadmm PRIVATE EIGEN_DONT_PARALLELIZE)
 if(TURBOADMM_MOSEK_WHEEL_LIBRARY)
   target_compile_definitions(turboadmm PRIVATE TURBOADMM_MOSEK_WHEEL_LIBRARY="${TURBOADMM_MOSEK_WHEEL_LIBRARY}")
+endif()
+if(TURBOADMM_SANITIZE)
+  # A sanitized library needs the sanitizer runtime in every program linking it (install consumer).
+  target_link_options(turboadmm INTERFACE -fsanitize=${TURBOADMM_SANITIZE})
 endif()
 set_target_properties(turboadmm PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}

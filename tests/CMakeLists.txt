@@ -13,7 +13,7 @@ set(TURBOADMM_TESTS
   test_riccati
   test_admm
   test_hpipm
-  test_backend_spec
+  test_registry
   test_mosek
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
@@ -36,3 +36,7 @@ endif()
 add_test(NAME install_consumer
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer_work)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+if(TARGET turboadmm_cli)  # one version: CMakeLists.txt, the installed CLI, CMake package and header
+  add_test(NAME version
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/version_work)
+endif()

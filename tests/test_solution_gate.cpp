@@ -118,7 +118,7 @@ TEST(SolutionGate, ViolationsAboveToleranceMakeInaccurateWithWhatAndWhere) {
   settings.objective_tolerance = 1e9;
   settings.collision_tolerance = 0.2;
   settings.bound_tolerance = 1e-9;  // beyond what OSQP at eps 1 keeps
-  SqpSolver solver(make_backend_from_spec("osqp:eps_abs=1:eps_rel=0:polish=0:check_termination=1"), settings);
+  SqpSolver solver(make_backend("osqp:eps_abs=1:eps_rel=0:polish=0:check_termination=1"), settings);
   solver.setup(p);
   const SqpResult r = solver.solve();
   ASSERT_FALSE(r.trajectory.empty());
