@@ -1,6 +1,7 @@
 // Ill-conditioning warnings (diagnostics.hpp).
 #include "turboadmm/problem/diagnostics.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
@@ -34,6 +35,7 @@ double dynamic_range(const Matrix& m) {
   return largest == 0.0 ? 1.0 : largest / smallest;
 }
 
+// Of C: at most 3 rows, so the SVD is cheap whatever n is.
 Eigen::VectorXd singular_values(const Matrix& m) { return Eigen::JacobiSVD<Matrix>(m).singularValues(); }
 
 void check_range(const Matrix& m, int agent, const char* name, const DiagnosticThresholds& th,
@@ -50,8 +52,10 @@ void check_agent(const AgentModel& a, int k, const DiagnosticThresholds& th, std
       {&a.A, "A"}, {&a.B, "B"}, {&a.Q, "Q"}, {&a.R, "R"}, {&a.Q_T, "Q_T"}};
   for (const auto& [m, name] : matrices) check_range(*m, k, name, th, out);
 
-  const Eigen::VectorXd r = singular_values(a.R);  // R is symmetric PD (validated): σ = λ
-  const double condition = r(0) / r(r.size() - 1);
+  // R is symmetric positive definite (validated): its singular values are its eigenvalues,
+  // which are cheaper (a Jacobi SVD of a 1000 × 1000 R takes seconds).
+  const Eigen::VectorXd r = Eigen::SelfAdjointEigenSolver<Matrix>(a.R, Eigen::EigenvaluesOnly).eigenvalues();
+  const double condition = r.maxCoeff() / r.minCoeff();
   if (condition > th.max_condition_number)
     out.push_back({agent_field(k, "R"), "condition number " + sci(condition) +
                                             ": input weights this uneven make the QPs ill-conditioned"});
