@@ -249,7 +249,9 @@ template <class S>
 S apply(const BackendSpec& spec, const OptionTable<S>& table, S settings) {
   std::set<std::string> given;
   for (const auto& [key, value] : spec.options) {
-    const auto it = std::find_if(table.begin(), table.end(), [&](const Option<S>& o) { return o.key == key; });
+    // C++17 lambdas cannot capture structured bindings (clang rejects it): capture a reference.
+    const std::string& wanted = key;
+    const auto it = std::find_if(table.begin(), table.end(), [&](const Option<S>& o) { return o.key == wanted; });
     if (it == table.end())
       throw InvalidInputError("solver " + spec.solver, "unknown option '" + key + "' (known: " + known_keys(table) + ")");
     if (!given.insert(key).second)
