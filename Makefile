@@ -9,6 +9,7 @@
 #   make asan   AddressSanitizer + UBSan build (clang, build-asan/) of everything ctest runs, and ctest
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 #   make fuzz   libFuzzer targets of the readers (build-fuzz/), FUZZ_SECONDS each (default 60)
+#   make fuzz-cli  FUZZ_CLI_RUNS random, mostly malformed argument lists through the CLI (default 1000)
 BUILD ?= build
 JOBS ?= 2
 
@@ -16,7 +17,7 @@ PYTHON := .venv/bin/python
 
 FUZZ_SECONDS ?= 60
 
-.PHONY: setup configure build python demo demo-python install-check test bench bench-quick asan tsan fuzz clean
+.PHONY: setup configure build python demo demo-python install-check test bench bench-quick asan tsan fuzz fuzz-cli clean
 
 setup:
 	@scripts/setup.sh
@@ -60,6 +61,10 @@ tsan: setup
 
 fuzz: setup
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz.sh
+
+FUZZ_CLI_RUNS ?= 1000
+fuzz-cli: build
+	@$(PYTHON) scripts/fuzz_cli.py $(BUILD)/apps/turboadmm --runs $(FUZZ_CLI_RUNS) --work $(BUILD)/fuzz_cli
 
 clean:
 	rm -rf $(BUILD) build-asan build-tsan build-fuzz

@@ -63,8 +63,9 @@ class Fuzzer:
                              self.valid_scenario] + self.broken)
         if option == "--solver":
             return random_spec(r)
-        if option in ("--json", "--export-qp", "--out", "-o"):
-            return r.choice([os.path.join(self.work, "out.json"), "/nonexistent/out.json", self.work, ""])
+        if option in ("--json", "--export-qp", "--out", "-o"):  # one file per option: --json's stays JSON
+            name = {"--json": "out.json", "--export-qp": "out.qps"}.get(option, "scenario_out.json")
+            return r.choice([os.path.join(self.work, name), "/nonexistent/out.json", self.work, ""])
         if option == "--projection":
             return r.choice(["half-space", "exact", "round", ""])
         if option == "--admm-max-iterations":
@@ -83,6 +84,8 @@ class Fuzzer:
             args.append(option)
             if option not in ("--history", "--quiet", "--no-trajectories", "--help") and r.random() < 0.93:
                 args.append(self.value_for(option))
+        if sub == "solve" and not {"-n", "--agents", "-s", "--scenario"} & set(args):
+            args += ["-n", "3"]  # the default crossing-14 is tested elsewhere; keep runs short
         if sub == "solve" and "--max-sqp-iterations" not in args:
             args += ["--max-sqp-iterations", "8"]  # keeps accidental big valid solves short
         return args
