@@ -13,9 +13,14 @@
 
 #include "turboadmm/errors.hpp"
 #include "turboadmm/io/scenario_file.hpp"
+#include "scenario_text_helpers.hpp"
 
 namespace turboadmm {
 namespace {
+
+using test::line_of;
+using test::parse_error_of;
+using test::replaced;
 
 // One agent per line group, so that each field sits on a line of its own.
 const char* const kBase = R"({
@@ -42,31 +47,6 @@ const char* const kBase = R"({
   ]
 }
 )";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  if (at == std::string::npos) {
-    ADD_FAILURE() << "test bug: \"" << from << "\" not in the text";
-    return text;
-  }
-  return text.replace(at, from.size(), to);
-}
-
-int line_of(const std::string& text, const std::string& needle) {
-  const std::size_t at = text.find(needle);
-  EXPECT_NE(at, std::string::npos) << needle;
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-}
-
-ParseError parse_error_of(const std::string& text) {
-  try {
-    read_scenario_json(text, "s.json");
-  } catch (const ParseError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "expected a ParseError";
-  return ParseError("", 0, "", "");
-}
 
 TEST(ScenarioHardening, BaseIsValid) { EXPECT_EQ(read_scenario_json(kBase).num_agents(), 2); }
 
