@@ -1,6 +1,6 @@
 // turboadmm: command-line front end.
 //   turboadmm solve [--agents N | --scenario FILE] [--seed S] [--solver SPEC] [--threads K] [--json OUT] …
-//   turboadmm scenario --agents N [--seed S] --out FILE
+//   turboadmm scenario [--family F] --agents N [--seed S] [--density D] --out FILE
 //   turboadmm solvers [NAME]
 //   turboadmm --version
 // Exit codes (ExitCode below): 0 solved, 1 solve failed (status printed), 2 invalid input or
@@ -52,24 +52,34 @@ CLI::Validator integer_in(T lo, T hi) {
 
 struct ProblemSource {
   int agents = 14;
-  std::string scenario_file;
+  std::string scenario_file, family = "crossing";
   std::string seed = "0";
+  FamilyOptions family_options;
   CLI::Option* agents_option = nullptr;
 
   void add_to(CLI::App& cmd, bool with_file) {
-    agents_option = cmd.add_option("--agents,-n", agents, "crossing-N scenario with N agents (default 14)")
+    agents_option = cmd.add_option("--agents,-n", agents, "number of agents of the built-in scenario (default 14)")
                         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
-    auto* seed_opt = cmd.add_option("--seed", seed, "seed of the crossing scenario's perturbation (default 0)")
+    auto* seed_opt = cmd.add_option("--seed", seed, "seed of the built-in scenario (default 0)")
                          ->check(integer_in<std::uint64_t>(0, std::numeric_limits<std::uint64_t>::max()));
+    auto* family_opt = cmd.add_option("--family", family, "built-in scenario family (default crossing; see "
+                                                          "docs/scenario-format.md)")
+                           ->check(CLI::IsMember(scenario_family_names()));
+    auto* density_opt = cmd.add_option("--density", family_options.density,
+                                       "agents per area relative to the family's default (default 1; not crossing)")
+                            ->check(CLI::Range(1e-3, 1e3));
     if (with_file)
       cmd.add_option("--scenario,-s", scenario_file, "scenario JSON file (docs/scenario-format.md)")
           ->excludes(agents_option)
-          ->excludes(seed_opt);
+          ->excludes(seed_opt)
+          ->excludes(family_opt)
+          ->excludes(density_opt);
   }
   std::uint64_t seed_value() const { return *parse_unsigned<std::uint64_t>(seed, 0, std::numeric_limits<std::uint64_t>::max()); }
-  Problem load() const {
-    return scenario_file.empty() ? make_crossing(agents, seed_value()) : read_scenario_file(scenario_file);
+  Problem built_in() const {
+    return make_scenario(scenario_family_from_string(family), agents, seed_value(), family_options);
   }
+  Problem load() const { return scenario_file.empty() ? built_in() : read_scenario_file(scenario_file); }
 };
 
 // An output path must be writable before hours of solving, not after.
@@ -177,9 +187,9 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
 
 int run_scenario(const ProblemSource& source, const std::string& out) {
   require_writable(out, "--out");
-  const Problem p = make_crossing(source.agents, source.seed_value());
+  const Problem p = source.built_in();
   validate(p);
-  write_scenario_file(p, out, "crossing-" + std::to_string(source.agents) + "-seed" + source.seed);
+  write_scenario_file(p, out, source.family + "-" + std::to_string(source.agents) + "-seed" + source.seed);
   return kSolved;
 }
 
@@ -244,7 +254,8 @@ int main(int argc, char** argv) {
 
   ProblemSource scenario_source;
   std::string scenario_out;
-  auto* scenario = app.add_subcommand("scenario", "write a crossing-N scenario as a JSON file");
+  auto* scenario = app.add_subcommand("scenario", "write a built-in scenario (crossing, swap, corridor, grid, random3d, "
+                                                  "hetero) as a JSON file");
   scenario_source.add_to(*scenario, /*with_file=*/false);
   scenario->add_option("--out,-o", scenario_out, "output file")->required();
 

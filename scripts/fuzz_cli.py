@@ -66,6 +66,8 @@ class Fuzzer:
         if option in ("--json", "--export-qp", "--out", "-o"):  # one file per option: --json's stays JSON
             name = {"--json": "out.json", "--export-qp": "out.qps"}.get(option, "scenario_out.json")
             return r.choice([os.path.join(self.work, name), "/nonexistent/out.json", self.work, ""])
+        if option == "--family":
+            return r.choice(["crossing", "swap", "corridor", "grid", "random3d", "hetero", "spiral", ""])
         if option == "--projection":
             return r.choice(["half-space", "exact", "round", ""])
         if option == "--admm-max-iterations":
@@ -76,7 +78,7 @@ class Fuzzer:
         r = self.rng
         sub = r.choice(["solve"] * 6 + ["scenario", "solvers", "bogus", "--help", "--version", ""])
         args = [sub] if sub else []
-        options = ["--agents", "-n", "--seed", "--scenario", "--solver", "--threads", "--rho", "--over-relaxation",
+        options = ["--agents", "-n", "--seed", "--scenario", "--family", "--density", "--solver", "--threads", "--rho", "--over-relaxation",
                    "--admm-eps", "--admm-max-iterations", "--projection", "--max-sqp-iterations", "--json",
                    "--export-qp", "--out", "--history", "--quiet", "--no-trajectories", "--bogus", "--help"]
         for _ in range(r.randint(0, 5)):
@@ -144,7 +146,7 @@ def main() -> int:
         elif p.returncode == 2 and (not err_lines or not err_lines[-1].startswith("error: ")):
             problem = f"exit 2 without a one-line error: {p.stderr[:300]!r}"
         elif (p.returncode == 0 and args and args[0] == "solve" and os.path.exists(out_json)
-              and "--scenario" not in args and "-s" not in args):
+              and not {"--scenario", "-s", "--family"} & set(args)):
             problem = check_solved_json(out_json)
         if problem:
             failures.append((args, problem))

@@ -6,6 +6,7 @@ add_library(turboadmm SHARED
   problem/trajectory.cpp
   problem/diagnostics.cpp
   scenarios/crossing.cpp
+  scenarios/families.cpp
   convexification/linearization.cpp
   backends/registry.cpp
   backends/centralized/centralized_qp.cpp

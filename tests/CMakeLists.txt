@@ -14,6 +14,7 @@ set(TURBOADMM_TESTS
   test_admm
   test_hpipm
   test_registry
+  test_families
   test_mosek
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.

@@ -70,6 +70,15 @@ usage_error "argument 2 is empty" solve '' -n 2   # CLI11 alone loops for ever o
 "$cli" solve -n 2 --solver turbo:threads=2 --threads 2 -q || fail "agreeing --threads refused"
 "$cli" solve -n 2 --threads 1000 >"$work/out.txt" 2>"$work/err.txt" || fail "--threads 1000 exit $?"
 grep -q "^warning: 1000 threads requested, running" "$work/err.txt" || fail "no thread warning: $(cat "$work/err.txt")"
+# Scenario families: each writes a valid file that reads back; bad family or density is a usage error.
+for family in crossing swap corridor grid random3d hetero; do
+  "$cli" scenario --family $family -n 5 --seed 3 --out "$work/$family.json" || fail "scenario --family $family"
+  grep -q "\"name\": \"$family-5-seed3\"" "$work/$family.json" || fail "$family file lacks its name"
+done
+"$cli" solve --family grid -n 4 --seed 1 -q || fail "solve --family grid"
+usage_error "--family: " scenario --family spiral -n 4 --out "$work/x.json"
+usage_error "--family excludes --scenario" solve -s "$work/s.json" --family swap
+usage_error "cannot place 30 agents" scenario --family swap -n 30 --density 1000 --out "$work/x.json"
 # Every listed solver shows its options with defaults; --version prints the one version.
 "$cli" solvers >"$work/solvers.txt" || fail "solvers exit"
 for key in "turbo (admm)" "rho=5" "proxqp (centralized)" "eps_abs=1e-08" "qpoases (centralized)" "max_variables=1000" "mosek (centralized"; do

@@ -23,5 +23,6 @@
 #include "turboadmm/problem/status.hpp"
 #include "turboadmm/problem/trajectory.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
+#include "turboadmm/scenarios/families.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 #include "turboadmm/version.hpp"

@@ -1,7 +1,9 @@
 // The crossing benchmark of the paper, with every default in CrossingOptions.
+#include <algorithm>
 #include <cmath>
 #include <random>
 
+#include "scenarios/agent_models.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
 
@@ -9,35 +11,19 @@ namespace turboadmm {
 
 namespace {
 
-// Uniform in [-1, 1) from the portable 64-bit Mersenne Twister (std::uniform_real_distribution
-// is implementation-defined, so we map the raw bits ourselves).
-double symmetric_unit(std::mt19937_64& rng) {
-  const double unit = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  return 2.0 * unit - 1.0;
-}
+using detail::symmetric_unit;
 
-AgentModel double_integrator_2d(const CrossingOptions& o) {
-  AgentModel a;
-  const double dt = o.dt;
-  a.A = Matrix::Identity(4, 4);
-  a.A(0, 2) = dt;
-  a.A(1, 3) = dt;
-  a.B = Matrix::Zero(4, 2);
-  a.B(0, 0) = a.B(1, 1) = 0.5 * dt * dt;
-  a.B(2, 0) = a.B(3, 1) = dt;
-  a.C = Matrix::Zero(2, 4);
-  a.C(0, 0) = a.C(1, 1) = 1.0;
-  Vector q(4);
-  q << o.position_weight, o.position_weight, o.velocity_weight, o.velocity_weight;
-  a.Q = q.asDiagonal();
-  a.Q_T = o.terminal_factor * a.Q;
-  a.R = o.input_weight * Matrix::Identity(2, 2);
-  a.x_max = Vector(4);
-  a.x_max << o.position_bound, o.position_bound, o.velocity_bound, o.velocity_bound;
-  a.x_min = -a.x_max;
-  a.u_max = Vector::Constant(2, o.acceleration_bound);
-  a.u_min = -a.u_max;
-  return a;
+detail::IntegratorLimits limits_of(const CrossingOptions& o) {
+  detail::IntegratorLimits l;
+  l.dt = o.dt;
+  l.position_bound = o.position_bound;
+  l.velocity_bound = o.velocity_bound;
+  l.input_bound = o.acceleration_bound;
+  l.position_weight = o.position_weight;
+  l.velocity_weight = o.velocity_weight;
+  l.terminal_factor = o.terminal_factor;
+  l.input_weight = o.input_weight;
+  return l;
 }
 
 // Grow the circle for large N so that neighbours start at least 3 m apart.
@@ -61,8 +47,12 @@ Problem make_crossing(int num_agents, std::uint64_t seed, const CrossingOptions&
   std::mt19937_64 rng(seed);
   const double radius = radius_for(num_agents, o);
   const double duration = o.horizon * o.dt;
+  // A grown circle must stay inside the workspace, else no trajectory is feasible (the start
+  // is outside the box of x_1). Only N > 20 grows it this far: the paper's sizes are unchanged.
+  detail::IntegratorLimits limits = limits_of(o);
+  limits.position_bound = std::max(o.position_bound, radius + o.perturbation);
   for (int k = 0; k < num_agents; ++k) {
-    AgentModel a = double_integrator_2d(o);
+    AgentModel a = detail::double_integrator(2, limits);
     a.name = "agent" + std::to_string(k);
     const double angle = 2.0 * M_PI * k / num_agents;
     Eigen::Vector2d start(radius * std::cos(angle), radius * std::sin(angle));

@@ -14,7 +14,8 @@ struct CrossingOptions {
   double d_safe = 2.0;             // m
   double circle_radius = 9.0;      // m; grown for large N so neighbours start ≥ 3 m apart
   double perturbation = 0.25;      // m, uniform per coordinate on starts and goals; 0: none
-  double position_bound = 10.0;    // |p| ≤ 10 m per axis: the 20 m × 20 m workspace
+  double position_bound = 10.0;    // |p| ≤ 10 m per axis: the 20 m × 20 m workspace (grown with the
+                                   // circle for N > 20, so that every start is inside it)
   double velocity_bound = 2.0;     // |v| ≤ 2 m/s per axis
   double acceleration_bound = 1.0; // |a| ≤ 1 m/s² per axis
   double position_weight = 1.0;    // Q = diag(w_p, w_p, w_v, w_v)

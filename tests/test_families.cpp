@@ -1,0 +1,77 @@
+// Scenario families: every generator yields valid problems that the rest witness proves
+// feasible, deterministically from the seed, and refuses what it cannot place.
+#include <set>
+
+#include "test_helpers.hpp"
+
+namespace turboadmm {
+namespace {
+
+class EveryFamily : public ::testing::TestWithParam<ScenarioFamily> {};
+
+TEST_P(EveryFamily, YieldsValidFeasibleScenarios) {
+  for (int n : {2, 3, 5, 9, 16, 30})
+    for (std::uint64_t seed : {0u, 1u, 7u}) {
+      const Problem p = make_scenario(GetParam(), n, seed);
+      SCOPED_TRACE(std::string(to_string(GetParam())) + " N=" + std::to_string(n) + " seed=" + std::to_string(seed));
+      ASSERT_EQ(p.num_agents(), n);
+      EXPECT_NO_THROW(validate(p));
+      EXPECT_EQ(rest_witness_failure(p), "");
+      EXPECT_EQ(p.pairs.size(), static_cast<std::size_t>(n * (n - 1) / 2));
+    }
+}
+
+TEST_P(EveryFamily, IsDeterministicInTheSeed) {
+  const Problem a = make_scenario(GetParam(), 6, 3), b = make_scenario(GetParam(), 6, 3);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(a.agents[i].x0, b.agents[i].x0);
+    EXPECT_EQ(a.agents[i].reference, b.agents[i].reference);
+  }
+  // A written scenario reads back to the same problem.
+  const Problem back = read_scenario_json(write_scenario_json(a));
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(back.agents[i].A, a.agents[i].A);
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, EveryFamily,
+                         ::testing::Values(ScenarioFamily::Crossing, ScenarioFamily::Swap, ScenarioFamily::Corridor,
+                                           ScenarioFamily::Grid, ScenarioFamily::Random3d, ScenarioFamily::Hetero),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+TEST(Families, ShapesAreWhatTheyPromise) {
+  EXPECT_EQ(make_scenario(ScenarioFamily::Random3d, 4, 0).position_dim(), 3);
+  const Problem h = make_scenario(ScenarioFamily::Hetero, 30, 0);
+  std::set<int> dims;
+  for (const AgentModel& a : h.agents) dims.insert(a.state_dim());
+  EXPECT_EQ(dims, (std::set<int>{2, 4}));  // single and double integrators
+  // The corridor boxes y: every start inside, and the walls tighter than x.
+  const Problem c = make_scenario(ScenarioFamily::Corridor, 10, 0);
+  EXPECT_LT(c.agents[0].x_max(1), c.agents[0].x_max(0));
+  // Grid goals mirror the starts through the centre.
+  const Problem g = make_scenario(ScenarioFamily::Grid, 9, 0);
+  for (const AgentModel& a : g.agents)
+    EXPECT_TRUE(a.reference.col(g.horizon).head(2).isApprox(-a.x0.head(2)));
+}
+
+TEST(Families, TheWitnessCatchesInfeasibleStarts) {
+  Problem p = make_scenario(ScenarioFamily::Swap, 3, 0);
+  p.agents[1].x0.head(2) = p.agents[0].x0.head(2);
+  p.agents[1].x0(0) += 0.5 * p.d_safe;
+  EXPECT_NE(rest_witness_failure(p).find("agents 0 and 1 start"), std::string::npos) << rest_witness_failure(p);
+  Problem moving = make_scenario(ScenarioFamily::Swap, 3, 0);
+  moving.agents[2].x0(2) = 1.0;  // a velocity: resting is no longer a trajectory
+  EXPECT_NE(rest_witness_failure(moving).find("not at rest"), std::string::npos);
+}
+
+TEST(Families, BadRequestsAreInvalidInput) {
+  test::expect_invalid([] { scenario_family_from_string("spiral"); }, "family", "known: crossing, swap");
+  test::expect_invalid([] { make_scenario(ScenarioFamily::Swap, 1, 0); }, "num_agents", "[2, ");
+  FamilyOptions dense;
+  dense.density = 1e6;
+  test::expect_invalid([&] { make_scenario(ScenarioFamily::Swap, 30, 0, dense); }, "density", "lower the density");
+  FamilyOptions close;
+  close.min_start_spacing = 0.9;
+  test::expect_invalid([&] { make_scenario(ScenarioFamily::Grid, 4, 0, close); }, "min_start_spacing", ">= 1");
+}
+
+}  // namespace
+}  // namespace turboadmm
