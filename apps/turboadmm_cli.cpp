@@ -104,6 +104,7 @@ void write_text(const std::string& path, const std::string& text) {
 struct SpecSugar {
   const char* option;  // as on the command line
   const char* key;     // the spec key (AdmmSettings field)
+  const char* help;
   std::string value;
   CLI::Option* cli = nullptr;
 };
@@ -112,9 +113,13 @@ struct SolveOptions {
   std::string solver = "turbo", json_out, qps_out;
   int max_sqp = SqpSettings{}.max_iterations;
   bool quiet = false, no_trajectories = false, show_history = false;
-  std::vector<SpecSugar> sugar = {{"--threads", "threads", ""},         {"--rho", "rho", ""},
-                                  {"--over-relaxation", "over_relaxation", ""}, {"--admm-eps", "eps_abs", ""},
-                                  {"--admm-max-iterations", "max_iterations", ""}, {"--projection", "projection", ""}};
+  std::vector<SpecSugar> sugar = {
+      {"--threads", "threads", "OpenMP threads over agents and pairs = threads= (default 1; capped at the cores)", ""},
+      {"--rho", "rho", "ADMM penalty = rho= (default 5, ½-scaled cost: the paper's 25 is 12.5 here)", ""},
+      {"--over-relaxation", "over_relaxation", "over-relaxation α in (0, 2) = over_relaxation= (default 1.6)", ""},
+      {"--admm-eps", "eps_abs", "absolute residual tolerance = eps_abs= (default 1e-4)", ""},
+      {"--admm-max-iterations", "max_iterations", "ADMM iterations per QP = max_iterations= (default 10000)", ""},
+      {"--projection", "projection", "pair set: half-space (default) or exact (non-convex) = projection=", ""}};
 
   void add_to(CLI::App& cmd) {
     cmd.add_option("--solver", solver,
@@ -128,13 +133,7 @@ struct SolveOptions {
     cmd.add_flag("--quiet,-q", quiet, "print nothing");
     cmd.add_flag("--history", show_history, "print one line per SQP iteration");
     auto* g = cmd.add_option_group("ADMM", "shorthands for keys of the turbo / hotstart / base specs");
-    const char* help[] = {"OpenMP threads over agents and pairs = threads= (default 1; capped at the cores)",
-                          "ADMM penalty = rho= (default 5, ½-scaled cost: the paper's 25 is 12.5 here)",
-                          "over-relaxation α in (0, 2) = over_relaxation= (default 1.6)",
-                          "absolute residual tolerance = eps_abs= (default 1e-4)",
-                          "ADMM iterations per QP = max_iterations= (default 10000)",
-                          "pair set: half-space (default) or exact (non-convex) = projection="};
-    for (std::size_t k = 0; k < sugar.size(); ++k) sugar[k].cli = g->add_option(sugar[k].option, sugar[k].value, help[k]);
+    for (SpecSugar& s : sugar) s.cli = g->add_option(s.option, s.value, s.help);
   }
 
   // The --solver spec with the shorthands merged in; a shorthand for a solver that has no

@@ -119,9 +119,10 @@ def main() -> int:
     ap.add_argument("--timeout-s", type=float, default=30.0)
     a = ap.parse_args()
     rng = random.Random(a.seed)
-    work = a.work or tempfile.mkdtemp(prefix="fuzz_cli_")
+    cli = os.path.abspath(a.cli)  # the runs start in the work folder
+    work = os.path.abspath(a.work or tempfile.mkdtemp(prefix="fuzz_cli_"))
     os.makedirs(work, exist_ok=True)
-    fuzzer = Fuzzer(a.cli, work, rng)
+    fuzzer = Fuzzer(cli, work, rng)
     codes: Counter[str] = Counter()
     failures = []
     out_json = os.path.join(work, "out.json")
@@ -130,8 +131,9 @@ def main() -> int:
         if os.path.exists(out_json):
             os.remove(out_json)
         try:
-            p = subprocess.run([a.cli] + args, capture_output=True, text=True, timeout=a.timeout_s,
-                               stdin=subprocess.DEVNULL)
+            # In the work folder: a run may write a file named by any argument ("--json --quiet").
+            p = subprocess.run([cli] + args, capture_output=True, text=True, timeout=a.timeout_s,
+                               stdin=subprocess.DEVNULL, cwd=work)
         except subprocess.TimeoutExpired:
             codes["timeout"] += 1
             failures.append((args, f"no answer within {a.timeout_s} s"))

@@ -1,4 +1,4 @@
-// Scenario files: JSON reader and writer (format in include/turboadmm/scenario.hpp).
+// Scenario files: JSON reader and writer (format in include/turboadmm/io/scenario_file.hpp).
 #include <sys/stat.h>
 
 #include <array>

@@ -46,7 +46,6 @@ Problem make_crossing(int num_agents, std::uint64_t seed, const CrossingOptions&
   p.d_safe = o.d_safe;
   std::mt19937_64 rng(seed);
   const double radius = radius_for(num_agents, o);
-  const double duration = o.horizon * o.dt;
   // A grown circle must stay inside the workspace, else no trajectory is feasible (the start
   // is outside the box of x_1). Only N > 20 grows it this far: the paper's sizes are unchanged.
   detail::IntegratorLimits limits = limits_of(o);
@@ -59,14 +58,7 @@ Problem make_crossing(int num_agents, std::uint64_t seed, const CrossingOptions&
     Eigen::Vector2d goal = -start;
     for (int c = 0; c < 2; ++c) start(c) += o.perturbation * symmetric_unit(rng);
     for (int c = 0; c < 2; ++c) goal(c) += o.perturbation * symmetric_unit(rng);
-    const Eigen::Vector2d velocity = (goal - start) / duration;
-    a.x0 = Vector::Zero(4);
-    a.x0.head(2) = start;  // at rest
-    a.reference = Matrix(4, o.horizon + 1);
-    for (int t = 0; t <= o.horizon; ++t) {
-      a.reference.col(t).head(2) = start + velocity * (t * o.dt);
-      a.reference.col(t).tail(2) = velocity;
-    }
+    detail::set_start_and_reference(a, start, goal, o.horizon, o.dt);
     p.agents.push_back(std::move(a));
   }
   p.pairs = all_pairs(num_agents);

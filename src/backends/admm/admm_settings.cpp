@@ -20,12 +20,6 @@ AdmmVariant admm_variant_from_string(const std::string& name) {
   throw InvalidInputError("admm.variant", "unknown variant '" + name + "' (expected base, hotstart or turbo)");
 }
 
-bool is_admm_variant(const std::string& name) {
-  for (AdmmVariant v : {AdmmVariant::Base, AdmmVariant::Hotstart, AdmmVariant::Turbo})
-    if (name == to_string(v)) return true;
-  return false;
-}
-
 void AdmmSettings::validate() const {
   if (!(rho > 0.0) || !std::isfinite(rho)) throw InvalidInputError("admm.rho", "must be finite and > 0");
   if (!(over_relaxation > 0.0 && over_relaxation < 2.0))

@@ -24,7 +24,6 @@ enum class AdmmVariant {
 const char* to_string(AdmmVariant variant);
 // "base" / "hotstart" / "turbo"; throws InvalidInputError otherwise.
 AdmmVariant admm_variant_from_string(const std::string& name);
-bool is_admm_variant(const std::string& name);  // "base", "hotstart" or "turbo"
 
 
 struct AdmmSettings {
