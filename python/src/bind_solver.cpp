@@ -80,6 +80,7 @@ void bind_enums(py::module_& m) {
       .value("MaxIterations", Status::MaxIterations)
       .value("TimeLimit", Status::TimeLimit)
       .value("PrimalInfeasible", Status::PrimalInfeasible)
+      .value("LocallyInfeasible", Status::LocallyInfeasible)
       .value("DualInfeasible", Status::DualInfeasible)
       .value("InvalidInput", Status::InvalidInput)
       .value("NumericalFailure", Status::NumericalFailure)
@@ -113,6 +114,9 @@ void bind_settings(py::module_& m) {
       .def_readwrite("bound_tolerance", &SqpSettings::bound_tolerance)
       .def_readwrite("dynamics_tolerance", &SqpSettings::dynamics_tolerance)
       .def_readwrite("memory_limit_bytes", &SqpSettings::memory_limit_bytes)
+      .def_readwrite("elastic_weight", &SqpSettings::elastic_weight)
+      .def_readwrite("elastic_weight_max", &SqpSettings::elastic_weight_max)
+      .def_readwrite("elastic_growth", &SqpSettings::elastic_growth)
       .def("validate", &SqpSettings::validate, "Raises InvalidInputError on a bad value.");
   py::class_<AgentQpOptions>(m, "AgentQpOptions", "qpOASES options of the per-agent QPs.")
       .def(init_from_keywords<AgentQpOptions>())

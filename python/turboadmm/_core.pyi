@@ -127,6 +127,7 @@ class Status:
     MaxIterations: "Status"
     TimeLimit: "Status"
     PrimalInfeasible: "Status"
+    LocallyInfeasible: "Status"
     DualInfeasible: "Status"
     InvalidInput: "Status"
     NumericalFailure: "Status"
@@ -166,6 +167,9 @@ class SqpSettings:
     bound_tolerance: float
     dynamics_tolerance: float
     memory_limit_bytes: float
+    elastic_weight: float
+    elastic_weight_max: float
+    elastic_growth: float
     def __init__(self, **settings: object) -> None: ...
     def validate(self) -> None: ...
 

@@ -10,6 +10,7 @@ const char* to_string(Status status) {
     case Status::MaxIterations: return "max_iterations";
     case Status::TimeLimit: return "time_limit";
     case Status::PrimalInfeasible: return "primal_infeasible";
+    case Status::LocallyInfeasible: return "locally_infeasible";
     case Status::DualInfeasible: return "dual_infeasible";
     case Status::InvalidInput: return "invalid_input";
     case Status::NumericalFailure: return "numerical_failure";

@@ -71,6 +71,11 @@ void SqpSettings::validate() const {
     throw InvalidInputError("sqp.bound_tolerance", "must be finite and > 0");
   if (!(dynamics_tolerance > 0.0) || !std::isfinite(dynamics_tolerance))
     throw InvalidInputError("sqp.dynamics_tolerance", "must be finite and > 0");
+  if (!(elastic_weight > 0.0)) throw InvalidInputError("sqp.elastic_weight", "must be > 0 (inf: hard pair rows)");
+  if (!(elastic_weight_max >= elastic_weight))
+    throw InvalidInputError("sqp.elastic_weight_max", "must be >= elastic_weight");
+  if (!(elastic_growth > 1.0) || !std::isfinite(elastic_growth))
+    throw InvalidInputError("sqp.elastic_growth", "must be finite and > 1");
   if (!(memory_limit_bytes >= 0.0)) throw InvalidInputError("sqp.memory_limit_bytes", "must be >= 0 (0: no limit)");
 }
 

@@ -2,6 +2,7 @@
 // Convexification of the collision constraints around a trajectory (docs/design.md §2):
 //   n_e,t = (p̄_i,t − p̄_j,t) / ‖p̄_i,t − p̄_j,t‖,   n_e,tᵀ (p_i,t − p_j,t) ≥ d_safe.
 
+#include <limits>
 #include <vector>
 
 #include "turboadmm/problem/trajectory.hpp"
@@ -13,6 +14,12 @@ struct Linearization {
   std::vector<Matrix> normals;
   // How many (pair, step) normals came from the tie-break rule below.
   int tie_breaks = 0;
+  // Elastic pair rows (docs/design.md §2.2): n_e,tᵀ(p_i,t − p_j,t) ≥ d_safe − s_e,t, s_e,t ≥ 0,
+  // with the exact L1 penalty elastic_weight·Σ s_e,t added to the objective. Every such QP is
+  // feasible whatever the normals; when the hard QP is feasible and elastic_weight exceeds its
+  // largest pair multiplier, both have the same solution (slacks zero). +inf: hard rows.
+  double elastic_weight = std::numeric_limits<double>::infinity();
+  bool is_elastic() const { return elastic_weight < std::numeric_limits<double>::infinity(); }
 };
 
 struct LinearizationOptions {

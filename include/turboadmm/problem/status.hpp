@@ -9,7 +9,10 @@ enum class Status {
   Inaccurate,        // solver stopped with a low-accuracy answer: not a success
   MaxIterations,     // iteration limit reached before convergence
   TimeLimit,         // time limit reached before convergence
-  PrimalInfeasible,  // constraints cannot be satisfied
+  PrimalInfeasible,  // constraints cannot be satisfied (said of a convex QP only, never of
+                     // the nonconvex problem: its convexifications can be infeasible when it is not)
+  LocallyInfeasible, // the outer loop converged with collision shortfall left at the largest
+                     // elastic penalty: no collision-free point found near this one
   DualInfeasible,    // objective unbounded below
   InvalidInput,      // problem or settings rejected by validation
   NumericalFailure,  // factorization failure, NaN, or other breakdown

@@ -24,6 +24,15 @@ struct SqpSettings {
   // take the tie-break normal (perpendicular to their relative reference velocity: a
   // consistent passing side). 0 turns this off.
   double reference_tie_break = 1.0;
+  // Elastic pair rows (Linearization::elastic_weight, docs/design.md §2.2): every QP is
+  // feasible. Each solve starts with weight μ = elastic_weight (objective units per metre of
+  // shortfall, per pair and step). When the loop has converged but is not collision-free
+  // (slacks left), μ grows by elastic_growth, up to elastic_weight_max; if it is still not
+  // collision-free there, the status is LocallyInfeasible, naming pairs and steps.
+  // elastic_weight = inf: hard rows (the paper's loop; a first QP can then be infeasible).
+  double elastic_weight = 100.0;
+  double elastic_weight_max = 1e6;
+  double elastic_growth = 10.0;
   // A "solved" trajectory must pass the problem's own checks, recomputed from the problem
   // (else the status is Inaccurate): separation ≥ d_safe − collision_tolerance, every box
   // kept within bound_tolerance·max(1, |bound|), and every dynamics row within
