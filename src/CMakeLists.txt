@@ -23,6 +23,7 @@ add_library(turboadmm SHARED
   backends/admm/agent_qp.cpp
   backends/admm/consensus.cpp
   backends/admm/admm_settings.cpp
+  backends/admm/admm_engine.cpp
   backends/admm/admm_backend.cpp
   sqp/sqp_solver.cpp
   sqp/solution_check.cpp

@@ -13,23 +13,26 @@ const char* to_string(PairProjection projection) {
   return projection == PairProjection::Exact ? "exact" : "half-space";
 }
 
-void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b) {
+void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b,
+                        double max_move) {
   const double gap = n.dot(a - b);
   if (gap >= d) return;
   // The set's normal in (a, b) space is (n, −n), of squared norm 2.
-  const double half = 0.5 * (d - gap);
+  const double half = std::min(0.5 * (d - gap), max_move);
   a += half * n;
   b -= half * n;
 }
 
-void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b) {
+void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b,
+                   double max_move) {
   const double dist = (a - b).norm();
   if (dist >= d) return;
   const Vector mid = 0.5 * (a + b);
   // Coincident copies have no direction of their own: use the linearization's normal.
   const Vector dir = dist > 1e-12 ? Vector((a - b) / dist) : Vector(n);
-  a = mid + 0.5 * d * dir;
-  b = mid - 0.5 * d * dir;
+  const double half = std::min(0.5 * d, 0.5 * dist + max_move);
+  a = mid + half * dir;
+  b = mid - half * dir;
 }
 
 void PairConsensus::resize(int position_dim, int horizon) {
@@ -39,22 +42,28 @@ void PairConsensus::resize(int position_dim, int horizon) {
 namespace {
 
 void project(PairProjection mode, const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a,
-             Eigen::Ref<Vector> b) {
+             Eigen::Ref<Vector> b, double max_move) {
   if (mode == PairProjection::HalfSpace)
-    project_half_space(n, d, a, b);
+    project_half_space(n, d, a, b, max_move);
   else
-    project_exact(n, d, a, b);
+    project_exact(n, d, a, b, max_move);
 }
 
 }  // namespace
 
 void PairConsensus::reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d,
-                          PairProjection mode) {
+                          PairProjection mode, double max_move) {
   a = pos_i;
   b = pos_j;
   ya.setZero();
   yb.setZero();
-  for (int t = 0; t < a.cols(); ++t) project(mode, normals.col(t), d, a.col(t), b.col(t));
+  shortfall = 0.0;
+  for (int t = 0; t < a.cols(); ++t) {
+    project(mode, normals.col(t), d, a.col(t), b.col(t), max_move);
+    const double reached = mode == PairProjection::HalfSpace ? normals.col(t).dot(a.col(t) - b.col(t))
+                                                             : (a.col(t) - b.col(t)).norm();
+    shortfall = std::max(shortfall, d - reached);
+  }
   primal = change = dual = 0.0;
   position = std::max({pos_i.lpNorm<Eigen::Infinity>(), pos_j.lpNorm<Eigen::Infinity>(),
                        a.lpNorm<Eigen::Infinity>(), b.lpNorm<Eigen::Infinity>()});
@@ -69,10 +78,10 @@ constexpr int kMaxPositionDim = 3;
 // 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
 template <int DP>
 void update_columns(int dp_runtime, int T, const double* n, const double* pi, const double* pj, double d, double alpha,
-                    PairProjection mode, bool relative, double* a, double* b, double* ya, double* yb,
-                    PairConsensus& out) {
+                    PairProjection mode, bool relative, double max_move, double* a, double* b, double* ya,
+                    double* yb, PairConsensus& out) {
   const int dp = DP > 0 ? DP : dp_runtime;
-  double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0;
+  double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
   double ha[kMaxPositionDim], hb[kMaxPositionDim], va[kMaxPositionDim], vb[kMaxPositionDim];
   for (int t = 0; t < T; ++t) {
     const int o = t * dp;
@@ -86,12 +95,14 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
     }
     if (mode == PairProjection::HalfSpace) {
       if (gap < d) {
-        const double half = 0.5 * (d - gap);
+        const double half = std::min(0.5 * (d - gap), max_move);
         for (int k = 0; k < dp; ++k) va[k] += half * n[o + k], vb[k] -= half * n[o + k];
+        shortfall = std::max(shortfall, d - gap - 2.0 * half);
       }
     } else {
       Eigen::Map<Vector> mva(va, dp), mvb(vb, dp);
-      project_exact(Eigen::Map<const Vector>(n + o, dp), d, mva, mvb);
+      project_exact(Eigen::Map<const Vector>(n + o, dp), d, mva, mvb, max_move);
+      shortfall = std::max(shortfall, d - (mva - mvb).norm());
     }
     for (int k = 0; k < dp; ++k) {
       ya[o + k] += ha[k] - va[k];
@@ -110,18 +121,19 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
   out.change = change;
   out.position = position;
   out.dual = dual;
+  out.shortfall = shortfall;
 }
 
 }  // namespace
 
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-                           PairProjection mode, bool relative) {
+                           PairProjection mode, bool relative, double max_move) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
   if (dp > kMaxPositionDim)  // PairConsensus is public: never trust that validate() ran
     throw InvalidInputError("pair.position_dim", std::to_string(dp) + " rows, at most 3 supported");
   auto run = [&](auto tag) {
     update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative,
-                                         a.data(), b.data(), ya.data(), yb.data(), *this);
+                                         max_move, a.data(), b.data(), ya.data(), yb.data(), *this);
   };
   if (dp == 2)
     run(std::integral_constant<int, 2>{});

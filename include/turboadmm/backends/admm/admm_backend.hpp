@@ -14,6 +14,9 @@
 #include "turboadmm/backends/qp_backend.hpp"
 
 namespace turboadmm {
+namespace detail {
+class AdmmEngine;
+}
 
 // The ablation variants (docs/design.md §4.3).
 enum class AdmmVariant {
@@ -85,6 +88,7 @@ struct AdmmInfo {
   double dual_residual = 0.0;    // ρ‖w − w_prev‖∞ at exit
   double primal_tolerance = 0.0;
   double dual_tolerance = 0.0;
+  double max_shortfall = 0.0;    // largest elastic slack left at the consensus (m; 0 for hard rows)
   int threads = 1;               // threads that ran (AdmmSettings::threads after setup()'s cap)
   double agent_time_s = 0.0;     // agent QPs (qpOASES and Riccati), wall time
   double pair_time_s = 0.0;      // pair projections and dual updates
@@ -109,10 +113,9 @@ class AdmmBackend final : public QpBackend {
   int threads() const;
 
  private:
-  struct Workspace;
   AdmmSettings settings_;
   AdmmInfo info_;
-  std::unique_ptr<Workspace> work_;
+  std::unique_ptr<detail::AdmmEngine> work_;
 };
 
 }  // namespace turboadmm

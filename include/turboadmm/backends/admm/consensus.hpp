@@ -5,21 +5,31 @@
 //   half-space (inside SQP):  n_e,tᵀ (a − b) ≥ d       or   exact:  ‖a − b‖ ≥ d.
 
 #include <Eigen/Core>
+#include <limits>
 
 #include "turboadmm/problem/problem.hpp"
 
 namespace turboadmm {
+
+// Elastic pair sets (Linearization::elastic_weight μ): the pair step minimizes
+//   (ρ/2)(‖a − v_a‖² + ‖b − v_b‖²) + μ·max(0, d − nᵀ(a − b)),
+// whose solution is the projection's move clipped: each copy moves by
+// τ = min(shortfall/2, μ/ρ) along ±n. `max_move` is μ/ρ (+inf: the hard projection).
+// The exact mode clips its move along the difference direction the same way.
+constexpr double kHardPairSet = std::numeric_limits<double>::infinity();
 
 enum class PairProjection { HalfSpace, Exact };
 const char* to_string(PairProjection projection);  // "half-space" / "exact"
 
 // Euclidean projection of (a, b) onto {n ᵀ(a − b) ≥ d}, n a unit vector: keep the midpoint and
 // move a and b apart along ±n by half the shortfall. In place.
-void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b);
+void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b,
+                        double max_move = kHardPairSet);
 
 // Projection of (a, b) onto the non-convex {‖a − b‖ ≥ d}: keep the midpoint, push a and b apart
 // along their difference (along n when they coincide). In place.
-void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b);
+void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b,
+                   double max_move = kHardPairSet);
 
 // One pair's consensus state; d_p × T matrices, column t−1 for step t.
 struct PairConsensus {
@@ -30,14 +40,16 @@ struct PairConsensus {
   double change = 0.0;    // max |w − w_prev| (ρ times it is the dual residual)
   double position = 0.0;  // max(|C x|, |w|)   (only when update() is asked for `relative`)
   double dual = 0.0;      // max |y|           (likewise)
+  double shortfall = 0.0; // max over steps of d − nᵀ(a − b) at the new copies (> 0: elastic slack)
 
   void resize(int position_dim, int horizon);
   // w = Proj(C x + y) with y = 0: the start of a fresh solve.
-  void reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, PairProjection mode);
+  void reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, PairProjection mode,
+             double max_move = kHardPairSet);
   // One ADMM pair step: x̂ = α C x + (1 − α) w, w ← Proj(x̂ + y), y ← y + x̂ − w; fills the
   // residual pieces (position and dual only if `relative`: they scale eps_rel).
   void update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-              PairProjection mode, bool relative = true);
+              PairProjection mode, bool relative = true, double max_move = kHardPairSet);
 };
 
 }  // namespace turboadmm

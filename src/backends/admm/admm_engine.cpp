@@ -1,0 +1,239 @@
+#include "backends/admm/admm_engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <sstream>
+
+namespace turboadmm::detail {
+
+namespace {
+
+// Whether the LQR solution satisfies the agent's boxes (then it is the QP's optimum).
+bool within_boxes(const AgentModel& a, const RiccatiSolution& s) {
+  constexpr double tol = 1e-9;
+  const auto T = s.inputs.cols();
+  for (Eigen::Index t = 0; t < T; ++t) {
+    if (((s.inputs.col(t) - a.u_max).array() > tol).any() || ((a.u_min - s.inputs.col(t)).array() > tol).any())
+      return false;
+    if (((s.states.col(t + 1) - a.x_max).array() > tol).any() || ((a.x_min - s.states.col(t + 1)).array() > tol).any())
+      return false;
+  }
+  return true;
+}
+
+// H_t = Q_t + ρ·deg·CᵀC for t = 1..T (Q_T at t = T).
+std::vector<Matrix> state_hessians(const AgentModel& a, int T, double rho, int degree) {
+  const Matrix penalty = rho * degree * a.C.transpose() * a.C;
+  std::vector<Matrix> H(T, a.Q + penalty);
+  H.back() = a.Q_T + penalty;
+  return H;
+}
+
+// More threads than cores makes every one of the loop's barriers wait out a scheduler slice
+// (seconds per QP), and more than max(agents, pairs) leaves threads with nothing to do.
+int effective_threads(int requested, const Problem& p) {
+  const int work_items = std::max(p.num_agents(), static_cast<int>(p.pairs.size()));
+  return std::max(1, std::min({requested, omp_get_num_procs(), work_items}));
+}
+
+}  // namespace
+
+AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
+    : problem_(&p), settings_(s), threads_(effective_threads(s.threads, p)) {
+  const int T = p.horizon, N = p.num_agents();
+  std::vector<int> degree(N, 0);
+  for (const AgentPair& e : p.pairs) ++degree[e.i], ++degree[e.j];
+  for (int i = 0; i < N; ++i) {
+    const AgentModel& a = p.agents[i];
+    const std::vector<Matrix> H = state_hessians(a, T, s.rho, degree[i]);
+    riccati_.emplace_back(a.A, a.B, a.R, H);
+    Matrix track(a.state_dim(), T);
+    for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
+    tracking_.push_back(std::move(track));
+    agents_.emplace_back(AgentQp(a, T, H, s.qp));  // qpOASES objects: built in one thread
+    AgentData& d = agents_.back();
+    d.g.setZero(d.qp.num_variables());
+    d.h.setZero(a.state_dim(), T);
+    d.positions.setZero(p.position_dim(), T);
+    d.consensus_sum.setZero(p.position_dim(), T);
+  }
+  pairs_.resize(p.pairs.size());
+  for (size_t e = 0; e < p.pairs.size(); ++e) {
+    pairs_[e].resize(p.position_dim(), T);
+    agents_[p.pairs[e].i].incidences.push_back({static_cast<int>(e), 0});
+    agents_[p.pairs[e].j].incidences.push_back({static_cast<int>(e), 1});
+  }
+}
+
+double AdmmEngine::pair_distance() const { return problem_->d_safe + settings_.margin(problem_->position_dim()); }
+
+double AdmmEngine::max_move(const Linearization& lin) const {
+  return lin.is_elastic() ? lin.elastic_weight / settings_.rho : kHardPairSet;
+}
+
+// g for agent i: h_t = −Q_t r_t + ρ Cᵀ Σ_e (y_e,t − w_e,t) on x_t, zero on the inputs.
+void AdmmEngine::build_gradient(int i) {
+  AgentData& d = agents_[i];
+  const AgentModel& a = problem_->agents[i];
+  const int T = problem_->horizon, n = a.state_dim(), m = a.input_dim();
+  // S = Σ_e (y_e − w_e) over the agent's pair copies, all steps at once (d_p × T, contiguous).
+  d.consensus_sum.setZero();
+  const Eigen::Index size = d.consensus_sum.size();
+  double* sum = d.consensus_sum.data();
+  for (const Incidence& inc : d.incidences) {
+    const PairConsensus& c = pairs_[inc.pair];
+    const double* y = inc.side == 0 ? c.ya.data() : c.yb.data();
+    const double* w = inc.side == 0 ? c.a.data() : c.b.data();
+    for (Eigen::Index k = 0; k < size; ++k) sum[k] += y[k] - w[k];
+  }
+  d.h = tracking_[i];
+  d.h.noalias() += (settings_.rho * a.C.transpose()).lazyProduct(d.consensus_sum);
+  for (int t = 0; t < T; ++t) d.g.segment(t * (n + m) + m, n) = d.h.col(t);  // x_t+1 lives after u_t
+}
+
+// Turbo's exact shortcuts, cheapest first; each returns whether it solved the agent QP.
+bool AdmmEngine::try_working_set(AgentData& d) {
+  if (!settings_.working_set_reuse || !d.qp.has_working_set()) return false;
+  d.outcome = d.qp.solve_by_working_set(d.g);
+  d.by_working_set = d.outcome.status == Status::Solved;
+  if (d.by_working_set) d.qp.unpack(d.states, d.inputs);
+  return d.by_working_set;
+}
+
+bool AdmmEngine::try_riccati(int i) {
+  AgentData& d = agents_[i];
+  const AgentModel& a = problem_->agents[i];
+  riccati_[i].solve(a.x0, d.h, d.lqr);
+  d.lqr_fresh = true;
+  if (!within_boxes(a, d.lqr)) return false;
+  d.by_riccati = true;
+  d.outcome = AgentQpOutcome{Status::Solved, 0, false, 0};
+  d.states = d.lqr.states;
+  d.inputs = d.lqr.inputs;
+  return true;
+}
+
+void AdmmEngine::solve_with_qpoases(int i, bool first_of_fresh_solve) {
+  AgentData& d = agents_[i];
+  const AdmmVariant v = settings_.variant;
+  if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
+    d.outcome = d.qp.solve_cold(d.g);
+  } else if (v == AdmmVariant::Turbo && (first_of_fresh_solve || !d.qp.is_initialized())) {
+    if (!d.lqr_fresh) riccati_[i].solve(problem_->agents[i].x0, d.h, d.lqr);
+    d.outcome = d.qp.solve_warm(d.g, d.lqr);
+  } else {
+    d.outcome = d.qp.solve_hot(d.g);
+  }
+  if (d.outcome.status == Status::Solved) d.qp.unpack(d.states, d.inputs);
+}
+
+void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
+  build_gradient(i);
+  AgentData& d = agents_[i];
+  d.by_riccati = d.by_working_set = d.lqr_fresh = false;
+  const bool turbo = settings_.variant == AdmmVariant::Turbo;
+  const bool solved = turbo && ((!first_of_fresh_solve && try_working_set(d)) ||
+                                (settings_.riccati_shortcut && try_riccati(i)));
+  if (!solved) solve_with_qpoases(i, first_of_fresh_solve);
+  if (d.outcome.status == Status::Solved)
+    d.positions.noalias() = problem_->agents[i].C.lazyProduct(d.states.rightCols(problem_->horizon));
+}
+
+void AdmmEngine::update_pair(int e, const Linearization& lin) {
+  const AgentPair& p = problem_->pairs[e];
+  pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(),
+                   settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin));
+}
+
+void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& point) {
+  const int T = problem_->horizon;
+  for (size_t e = 0; e < pairs_.size(); ++e) {
+    const AgentPair& p = problem_->pairs[e];
+    const Matrix pi = problem_->agents[p.i].C * point.states[p.i].rightCols(T);
+    const Matrix pj = problem_->agents[p.j].C * point.states[p.j].rightCols(T);
+    pairs_[e].reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin));
+  }
+}
+
+AgentTally AdmmEngine::tally_agents() const {
+  AgentTally t;
+  for (int i = 0; i < num_agents(); ++i) {
+    const AgentData& d = agents_[i];
+    t.qp_iterations += d.outcome.iterations;
+    t.hotstart_fallbacks += d.outcome.fell_back ? 1 : 0;
+    t.riccati_solutions += d.by_riccati ? 1 : 0;
+    t.working_set_solutions += d.by_working_set ? 1 : 0;
+    if (d.outcome.status != Status::Solved && t.failed_agent < 0) t.failed_agent = i;
+  }
+  return t;
+}
+
+AdmmConvergence AdmmEngine::reduce_residuals() const {
+  double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
+  for (const PairConsensus& c : pairs_) {  // max is exact: the result is independent of thread count
+    primal = std::max(primal, c.primal);
+    change = std::max(change, c.change);
+    position = std::max(position, c.position);
+    dual = std::max(dual, c.dual);
+    shortfall = std::max(shortfall, c.shortfall);
+  }
+  const AdmmSettings& s = settings_;
+  AdmmConvergence r;
+  r.primal = primal;
+  r.dual = s.rho * change;
+  r.primal_tol = s.eps_abs + s.eps_rel * position;
+  r.dual_tol = s.eps_abs + s.eps_rel * s.rho * dual;
+  r.shortfall = shortfall;
+  return r;
+}
+
+std::string AdmmEngine::agent_failure_message(int agent, int iteration) const {
+  const AgentQpOutcome& o = agents_[agent].outcome;
+  std::ostringstream s;
+  s << "qpOASES failed on agent " << agent << " at ADMM iteration " << iteration << ": " << to_string(o.status)
+    << " (" << qpoases_message(o.qpoases_code) << ")";
+  return s.str();
+}
+
+Trajectory AdmmEngine::agent_trajectory() const {
+  Trajectory t;
+  for (const AgentData& d : agents_) {
+    t.states.push_back(d.states);
+    t.inputs.push_back(d.inputs);
+  }
+  return t;
+}
+
+Eigen::Index AdmmEngine::state_size() const {
+  Eigen::Index size = 0;
+  for (const PairConsensus& c : pairs_) size += 4 * c.a.size();
+  return size;
+}
+
+void AdmmEngine::gather_state(Eigen::Ref<Vector> z) const {
+  Eigen::Index o = 0;
+  for (const PairConsensus& c : pairs_)
+    for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) {
+      z.segment(o, m->size()) = m->reshaped();
+      o += m->size();
+    }
+}
+
+void AdmmEngine::scatter_state(const Eigen::Ref<const Vector>& z) {
+  Eigen::Index o = 0;
+  for (PairConsensus& c : pairs_)
+    for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) {
+      m->reshaped() = z.segment(o, m->size());
+      o += m->size();
+    }
+}
+
+bool AdmmEngine::is_last_solution(const Trajectory& point) const {
+  if (last_solution_.empty() || point.states.size() != last_solution_.states.size()) return false;
+  for (size_t i = 0; i < point.states.size(); ++i)
+    if (point.states[i] != last_solution_.states[i] || point.inputs[i] != last_solution_.inputs[i]) return false;
+  return true;
+}
+
+}  // namespace turboadmm::detail

@@ -1,0 +1,106 @@
+#pragma once
+// The ADMM iteration shared by the two loops that drive it (internal):
+//  - AdmmBackend (backends/admm/admm_backend.hpp): ADMM on one convexified QP, inside the SQP loop;
+//  - NonconvexAdmmSolver (nonconvex_admm/nonconvex_admm.hpp): one ADMM run whose pair normals
+//    are re-linearized from the consensus as it goes.
+// Agent updates write only their AgentData and pair updates only their PairConsensus, so the
+// callers run them in OpenMP loops; everything else here is serial.
+
+#include <string>
+#include <vector>
+
+#include "turboadmm/backends/admm/admm_backend.hpp"
+
+namespace turboadmm::detail {
+
+// (pair, side): side 0 means the agent is the pair's i, side 1 its j.
+struct Incidence {
+  int pair;
+  int side;
+};
+
+// Everything one agent's update writes. Only the thread that updates the agent touches it.
+struct AgentData {
+  explicit AgentData(AgentQp&& q) : qp(std::move(q)) {}
+  AgentQp qp;
+  RiccatiSolution lqr;
+  Vector g;                 // qpOASES gradient, z order
+  Matrix h;                 // its state part, n × T (the Riccati's h_t)
+  Matrix states, inputs;    // last QP solution
+  Matrix positions;         // C x_t, d_p × T (t = 1..T)
+  Matrix consensus_sum;     // Σ over the agent's pair copies of (y − w), d_p × T
+  std::vector<Incidence> incidences;
+  AgentQpOutcome outcome;
+  bool by_riccati = false;       // the last update took the LQR solution
+  bool by_working_set = false;   // … or the solution of qpOASES's last working set
+  bool lqr_fresh = false;        // lqr was computed from this iteration's gradient
+};
+
+// The serial part of one iteration: the pairs' residual pieces reduced, against their tolerances.
+struct AdmmConvergence {
+  double primal = 0.0, dual = 0.0, primal_tol = 0.0, dual_tol = 0.0;
+  double shortfall = 0.0;  // largest elastic slack left at the consensus (0 with hard pair sets)
+  bool converged() const { return primal <= primal_tol && dual <= dual_tol; }
+};
+
+// What the agent updates of one iteration did, summed over agents.
+struct AgentTally {
+  long qp_iterations = 0;
+  int hotstart_fallbacks = 0, riccati_solutions = 0, working_set_solutions = 0;
+  int failed_agent = -1;  // first agent whose QP was not solved, −1 if none
+};
+
+class AdmmEngine {
+ public:
+  AdmmEngine(const Problem& problem, const AdmmSettings& settings);
+
+  const Problem& problem() const { return *problem_; }
+  const AdmmSettings& settings() const { return settings_; }
+  int threads() const { return threads_; }
+  int num_agents() const { return static_cast<int>(agents_.size()); }
+  int num_pairs() const { return static_cast<int>(pairs_.size()); }
+  double pair_distance() const;  // d_safe + the collision margin
+  // μ/ρ: the elastic pair step's largest move (+inf for hard rows).
+  double max_move(const Linearization& lin) const;
+
+  // Parallel parts (one agent / one pair per call).
+  void update_agent(int i, bool first_of_fresh_solve);
+  void update_pair(int e, const Linearization& lin);
+
+  // Serial parts.
+  // A fresh start: consensus at the projected positions of `point`, duals 0.
+  void reset_consensus(const Linearization& lin, const Trajectory& point);
+  AgentTally tally_agents() const;
+  AdmmConvergence reduce_residuals() const;
+  std::string agent_failure_message(int agent, int iteration) const;
+  Status agents_outcome_status(int agent) const { return agents_[agent].outcome.status; }
+  Trajectory agent_trajectory() const;  // the agents' last QP solutions
+  const PairConsensus& pair(int e) const { return pairs_[e]; }
+
+  // The ADMM state z = (a, b, y_a, y_b) of every pair, flattened (for acceleration).
+  Eigen::Index state_size() const;
+  void gather_state(Eigen::Ref<Vector> z) const;
+  void scatter_state(const Eigen::Ref<const Vector>& z);
+
+  // The SQP loop carries consensus and duals over when it linearizes at this engine's last
+  // solution (AdmmSettings::carry_over).
+  bool is_last_solution(const Trajectory& point) const;
+  void set_last_solution(Trajectory solution) { last_solution_ = std::move(solution); }
+
+ private:
+  void build_gradient(int i);
+  bool try_working_set(AgentData& d);
+  bool try_riccati(int i);
+  void solve_with_qpoases(int i, bool first_of_fresh_solve);
+
+  const Problem* problem_;
+  AdmmSettings settings_;
+  int threads_ = 1;
+  std::vector<RiccatiRecursion> riccati_;  // immutable after construction
+  std::vector<Matrix> tracking_;           // −Q_t r_t, n × T: the constant part of h
+  std::vector<AgentData> agents_;
+  std::vector<PairConsensus> pairs_;
+  Trajectory last_solution_;
+};
+
+}  // namespace turboadmm::detail
