@@ -110,7 +110,7 @@ struct SpecSugar {
 };
 
 struct SolveOptions {
-  std::string solver = "turbo", json_out, qps_out;
+  std::string solver = "turbo", json_out, qps_out, outer = "auto";
   int max_sqp = SqpSettings{}.max_iterations;
   bool quiet = false, no_trajectories = false, show_history = false;
   std::vector<SpecSugar> sugar = {
@@ -125,6 +125,10 @@ struct SolveOptions {
     cmd.add_option("--solver", solver,
                    "QP solver of the SQP loop (default turbo), with settings as name:key=value:… "
                    "(e.g. osqp:eps_abs=1e-5; `turboadmm solvers` lists the keys)");
+    cmd.add_option("--outer", outer,
+                   "outer loop: admm (re-linearize inside one ADMM run; the ADMM solvers' default), "
+                   "sqp (the paper's SQP loop; the centralized solvers' only loop), auto")
+        ->check(CLI::IsMember({"auto", "sqp", "admm"}));
     cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
     cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
@@ -160,15 +164,17 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   const std::string spec = o.spec();  // usage errors before any work
   require_writable(o.json_out, "--json");
   require_writable(o.qps_out, "--export-qp");
-  std::unique_ptr<QpBackend> backend = make_backend(spec);
-  const auto* admm = dynamic_cast<const AdmmBackend*>(backend.get());
-  const Problem problem = source.load();
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
-  SqpSolver solver(std::move(backend), settings);
+  settings.outer = outer_loop_from_string(o.outer);
+  const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;
+  if (settings.outer == OuterLoop::Admm && !admm_spec)
+    throw UsageError("--outer admm needs an ADMM solver (turbo, hotstart or base), not " + o.solver);
+  Solver solver(spec, settings);
+  const Problem problem = source.load();
   solver.setup(problem);
-  if (admm && admm->threads() < admm->settings().threads && !o.quiet)
-    std::cerr << "warning: " << admm->settings().threads << " threads requested, running " << admm->threads()
+  if (solver.threads() < solver.requested_threads() && !o.quiet)
+    std::cerr << "warning: " << solver.requested_threads() << " threads requested, running " << solver.threads()
               << " (cores: " << std::thread::hardware_concurrency() << ", agents: " << problem.num_agents() << ")\n";
   const SqpResult result = solver.solve();
   if (!o.quiet)

@@ -26,7 +26,11 @@ add_library(turboadmm SHARED
   backends/admm/admm_engine.cpp
   backends/admm/admm_backend.cpp
   sqp/sqp_solver.cpp
+  solver/solver.cpp
+  nonconvex_admm/anderson.cpp
+  nonconvex_admm/nonconvex_admm.cpp
   sqp/solution_check.cpp
+  sqp/outer_loop_common.cpp
   io/scenario_json.cpp
   io/json_locator.cpp
   io/qps.cpp

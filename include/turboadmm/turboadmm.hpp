@@ -24,5 +24,7 @@
 #include "turboadmm/problem/trajectory.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
 #include "turboadmm/scenarios/families.hpp"
+#include "turboadmm/nonconvex_admm/nonconvex_admm.hpp"
+#include "turboadmm/solver.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 #include "turboadmm/version.hpp"

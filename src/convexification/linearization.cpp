@@ -31,6 +31,10 @@ Vector tie_break_normal(const AgentModel& ai, const AgentModel& aj, int t, int h
 
 }  // namespace
 
+Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t) {
+  return tie_break_normal(problem.agents[pair.i], problem.agents[pair.j], t, problem.horizon);
+}
+
 Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
                               const LinearizationOptions& options) {
   Linearization lin;

@@ -4,63 +4,51 @@
 #include <sstream>
 
 #include "common/stopwatch.hpp"
+#include "sqp/outer_loop_common.hpp"
 #include "sqp/solution_check.hpp"
 #include "turboadmm/backends/registry.hpp"
 #include "turboadmm/errors.hpp"
+#include "turboadmm/solver.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 
 namespace turboadmm {
 
-namespace {
+using detail::check_memory;
+using detail::gate_solved;
+using detail::invalid_result;
+using detail::measure;
+using detail::qp_failure_message;
+using detail::relative_change;
+using detail::trajectory_shape_error;
 
-double relative_change(double f, double f_prev) {
-  if (!std::isfinite(f_prev)) return std::numeric_limits<double>::infinity();  // first iteration
-  return std::abs(f - f_prev) / std::max(std::abs(f_prev), std::numeric_limits<double>::min());
-}
-
-// Quality measures of the returned trajectory, computed from the problem, not the solver.
-void measure(const Problem& problem, SqpResult& r) {
-  if (r.trajectory.empty()) return;
-  r.objective = objective(problem, r.trajectory);
-  r.min_separation = min_separation(problem, r.trajectory);
-  r.mean_terminal_error = mean_terminal_error(problem, r.trajectory);
-  r.dynamics_residual = dynamics_residual(problem, r.trajectory);
-  r.bound_violation = bound_violation(problem, r.trajectory);
-}
-
-std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::string& backend) {
-  std::ostringstream s;
-  s << "QP of SQP iteration " << iteration << " not solved by " << backend << ": " << to_string(qp.status)
-    << " (" << qp.solver_status << ")";
-  return s.str();
-}
-
-SqpResult invalid_result(const std::string& backend, const std::string& message) {
-  SqpResult r;
-  r.backend = backend;
-  r.status = Status::InvalidInput;
-  r.message = message;
-  return r;
-}
-
-// Empty when the trajectory has the problem's agents and shapes.
-std::string trajectory_shape_error(const Problem& p, const Trajectory& traj) {
-  if (traj.states.size() != p.agents.size() || traj.inputs.size() != p.agents.size())
-    return "expected " + std::to_string(p.num_agents()) + " agents";
-  for (int i = 0; i < p.num_agents(); ++i) {
-    const auto& a = p.agents[i];
-    if (traj.states[i].rows() != a.state_dim() || traj.states[i].cols() != p.horizon + 1 ||
-        traj.inputs[i].rows() != a.input_dim() || traj.inputs[i].cols() != p.horizon)
-      return "agent " + std::to_string(i) + " has the wrong state or input shape";
-    if (!traj.states[i].allFinite() || !traj.inputs[i].allFinite())
-      return "agent " + std::to_string(i) + " has NaN or Inf entries";
+const char* to_string(OuterLoop loop) {
+  switch (loop) {
+    case OuterLoop::Auto: return "auto";
+    case OuterLoop::Sqp: return "sqp";
+    case OuterLoop::Admm: return "admm";
   }
-  return "";
+  return "unknown";
 }
 
-}  // namespace
+OuterLoop outer_loop_from_string(const std::string& name) {
+  for (OuterLoop loop : {OuterLoop::Auto, OuterLoop::Sqp, OuterLoop::Admm})
+    if (name == to_string(loop)) return loop;
+  throw InvalidInputError("sqp.outer", "unknown outer loop '" + name + "' (expected auto, sqp or admm)");
+}
+
+void AdmmLoopSettings::validate() const {
+  if (relinearize_every < 1) throw InvalidInputError("sqp.admm_loop.relinearize_every", "must be >= 1");
+  if (anderson_memory < 0 || anderson_memory > 50)
+    throw InvalidInputError("sqp.admm_loop.anderson_memory", "must be in 0..50");
+  if (max_iterations < 1) throw InvalidInputError("sqp.admm_loop.max_iterations", "must be >= 1");
+  if (!(stationarity_tolerance > 0.0) || !std::isfinite(stationarity_tolerance))
+    throw InvalidInputError("sqp.admm_loop.stationarity_tolerance", "must be finite and > 0");
+}
 
 void SqpSettings::validate() const {
+  if (outer != OuterLoop::Auto && outer != OuterLoop::Sqp && outer != OuterLoop::Admm)
+    throw InvalidInputError("sqp.outer", "not an OuterLoop value");
+  admm_loop.validate();
   if (max_iterations < 1) throw InvalidInputError("sqp.max_iterations", "must be >= 1");
   if (!(objective_tolerance > 0.0)) throw InvalidInputError("sqp.objective_tolerance", "must be > 0");
   if (!(collision_tolerance >= 0.0)) throw InvalidInputError("sqp.collision_tolerance", "must be >= 0");
@@ -79,32 +67,6 @@ void SqpSettings::validate() const {
   if (!(memory_limit_bytes >= 0.0)) throw InvalidInputError("sqp.memory_limit_bytes", "must be >= 0 (0: no limit)");
 }
 
-namespace {
-
-void check_memory(const Problem& problem, double limit_bytes) {
-  const double estimate = detail::estimated_solve_bytes(problem);
-  if (limit_bytes > 0.0 && estimate > limit_bytes) {
-    std::ostringstream s;
-    s.precision(3);
-    s << problem.num_agents() << " agents, " << problem.pairs.size() << " pairs, horizon " << problem.horizon
-      << ": the solve would need about " << estimate / (1 << 30) << " GiB, above the limit of "
-      << limit_bytes / (1 << 30) << " GiB (SqpSettings::memory_limit_bytes)";
-    throw InvalidInputError("problem", s.str());
-  }
-}
-
-// A converged loop earns Solved only if the trajectory passes the problem's own checks.
-void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult& r) {
-  if (r.status != Status::Solved) return;
-  const std::string failure = detail::failed_solution_check(
-      problem, r.trajectory,
-      {settings.collision_tolerance, settings.bound_tolerance, settings.dynamics_tolerance});
-  if (failure.empty()) return;
-  r.status = Status::Inaccurate;
-  r.message = "converged, but the trajectory fails the problem's checks: " + failure;
-}
-
-}  // namespace
 
 LinearizationOptions SqpSettings::first_linearization(const Problem& problem) const {
   LinearizationOptions options = linearization;
@@ -208,7 +170,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
 SqpResult solve(const Problem& problem, const std::string& spec, const SqpSettings& settings) {
   const detail::Stopwatch t0;
   try {
-    SqpSolver solver(make_backend(spec), settings);
+    Solver solver(spec, settings);
     solver.setup(problem);
     SqpResult r = solver.solve();
     r.solve_time_s = t0.seconds();

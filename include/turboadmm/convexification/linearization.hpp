@@ -42,4 +42,7 @@ struct LinearizationOptions {
 Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
                               const LinearizationOptions& options = {});
 
+// The tie-break normal above, of pair `pair` at step t = 1..T.
+Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t);
+
 }  // namespace turboadmm

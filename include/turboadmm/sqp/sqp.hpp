@@ -12,7 +12,32 @@
 
 namespace turboadmm {
 
+// Which loop convexifies the nonconvex problem (docs/design.md §5).
+enum class OuterLoop {
+  Auto,  // Admm for the ADMM backends, Sqp for the centralized ones
+  Sqp,   // the paper's: solve each convexified QP to tolerance, re-linearize at its solution
+  Admm,  // one ADMM run re-linearizing as it goes (nonconvex_admm/nonconvex_admm.hpp)
+};
+const char* to_string(OuterLoop loop);  // "auto" / "sqp" / "admm"
+OuterLoop outer_loop_from_string(const std::string& name);  // throws InvalidInputError
+
+// Settings of the ADMM outer loop (OuterLoop::Admm); the ADMM iteration's own settings
+// (ρ, α, eps, threads) are the backend's AdmmSettings.
+struct AdmmLoopSettings {
+  int relinearize_every = 10;   // K: ADMM iterations between re-linearizations (K ≤ 3 is unstable at N ≥ 10)
+  int anderson_memory = 5;      // type-II Anderson memory; 0 turns acceleration off
+  int max_iterations = 20000;   // ADMM iterations in total (AdmmSettings::max_iterations is per QP of the SQP loop)
+  // Stop only where multiplier × normal drift (objective units per metre) is below this.
+  double stationarity_tolerance = 1e-3;
+  // A run from the reference that ends unsolved is retried from rest (every agent at x0) with
+  // hard pair sets, when rest is a feasible point: it finds the "stay apart" local optimum.
+  bool rest_fallback = true;
+  void validate() const;  // throws InvalidInputError
+};
+
 struct SqpSettings {
+  OuterLoop outer = OuterLoop::Auto;
+  AdmmLoopSettings admm_loop;
   int max_iterations = 50;
   double objective_tolerance = 1e-4;   // stop: |f_k − f_k−1| < tol·|f_k−1| and collision-free
   double collision_tolerance = 1e-6;   // collision-free: min separation ≥ d_safe − tol
@@ -50,6 +75,8 @@ struct SqpSettings {
   LinearizationOptions first_linearization(const Problem& problem) const;
 };
 
+// One iteration of the outer loop: an SQP iteration (one QP), or, for the ADMM loop, one
+// re-linearization period (its qp.iterations ADMM iterations, then new normals).
 struct SqpIterationInfo {
   int iteration = 0;               // 1-based
   double objective = 0.0;          // true objective of the QP solution
@@ -59,6 +86,7 @@ struct SqpIterationInfo {
   // max(0, d_safe − min separation), box excess, or dynamics residual.
   double max_violation = 0.0;
   int tie_breaks = 0;              // coincident positions resolved by the tie-break
+  double elastic_weight = 0.0;     // μ of the pair rows in this iteration (inf: hard rows)
   QpSolveInfo qp;
   double qp_wall_time_s = 0.0;     // backend call, assembly included
 };
@@ -98,6 +126,7 @@ class SqpSolver {
 
   const Problem& problem() const { return problem_; }
   const SqpSettings& settings() const { return settings_; }
+  std::string backend_name() const { return backend_->name(); }
 
  private:
   std::unique_ptr<QpBackend> backend_;
@@ -117,8 +146,8 @@ struct SqpTotals {
 };
 SqpTotals iteration_totals(const SqpResult& result);
 
-// One call: build the backend of `spec` (a solver spec, backends/registry.hpp: "turbo",
-// "osqp:eps_abs=1e-5", …), validate, set up, solve. Never throws on bad input or a bad spec:
+// One call: Solver(spec, settings) (turboadmm/solver.hpp, either outer loop), validate, set up,
+// solve. `spec` is a solver spec (backends/registry.hpp: "turbo", "osqp:eps_abs=1e-5", …). Never throws on bad input or a bad spec:
 // the result then has status InvalidInput and the message. A backend that cannot run here
 // (MOSEK without a licence) throws SolverUnavailableError: that is not the input's fault.
 SqpResult solve(const Problem& problem, const std::string& spec, const SqpSettings& settings = {});

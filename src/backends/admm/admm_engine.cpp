@@ -229,6 +229,43 @@ void AdmmEngine::scatter_state(const Eigen::Ref<const Vector>& z) {
     }
 }
 
+int AdmmEngine::relinearize(Linearization& lin) const {
+  constexpr double coincident = 1e-9;  // m, as linearize_pairs' default tie-break distance
+  int tie_breaks = 0;
+  for (int e = 0; e < num_pairs(); ++e) {
+    const PairConsensus& c = pairs_[e];
+    for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
+      const Vector gap = c.a.col(t) - c.b.col(t);
+      const double distance = gap.norm();
+      if (distance > coincident) {
+        lin.normals[e].col(t) = gap / distance;
+      } else {
+        lin.normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], static_cast<int>(t) + 1);
+        ++tie_breaks;
+      }
+    }
+  }
+  lin.tie_breaks = tie_breaks;
+  return tie_breaks;
+}
+
+double AdmmEngine::stationarity_drift(const Linearization& lin) const {
+  double drift = 0.0;
+  for (int e = 0; e < num_pairs(); ++e) {
+    const PairConsensus& c = pairs_[e];
+    for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
+      const double multiplier = 0.5 * settings_.rho * (c.ya.col(t).norm() + c.yb.col(t).norm());
+      if (multiplier == 0.0) continue;
+      const Vector gap = c.a.col(t) - c.b.col(t);
+      const double distance = gap.norm();
+      // Coincident copies carry no normal of their own: any unit normal is as good.
+      if (distance <= 1e-9) continue;
+      drift = std::max(drift, multiplier * (lin.normals[e].col(t) - gap / distance).norm());
+    }
+  }
+  return drift;
+}
+
 bool AdmmEngine::is_last_solution(const Trajectory& point) const {
   if (last_solution_.empty() || point.states.size() != last_solution_.states.size()) return false;
   for (size_t i = 0; i < point.states.size(); ++i)

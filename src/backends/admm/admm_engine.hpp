@@ -76,6 +76,13 @@ class AdmmEngine {
   Status agents_outcome_status(int agent) const { return agents_[agent].outcome.status; }
   Trajectory agent_trajectory() const;  // the agents' last QP solutions
   const PairConsensus& pair(int e) const { return pairs_[e]; }
+  // Normals from the consensus copies a − b (the tie-break normal where they coincide);
+  // returns how many took the tie-break. Keeps lin.elastic_weight.
+  int relinearize(Linearization& lin) const;
+  // KKT gap of the nonconvex problem left by linearizing with `lin` instead of at the consensus:
+  // max over pairs and steps of multiplier × ‖n_used − n(consensus)‖, the multiplier being
+  // ρ‖y‖ of the pair's copies (objective units per metre).
+  double stationarity_drift(const Linearization& lin) const;
 
   // The ADMM state z = (a, b, y_a, y_b) of every pair, flattened (for acceleration).
   Eigen::Index state_size() const;

@@ -1,0 +1,66 @@
+#pragma once
+// One ADMM run for the nonconvex problem (docs/design.md §5): TurboADMM's consensus iteration
+// whose pair half-spaces are re-linearized from the current consensus every K iterations,
+// carrying consensus and duals, with safeguarded type-II Anderson acceleration and elastic
+// pair steps. A peer of SqpSolver: same settings, result, status and history types; the front
+// door (turboadmm/solver.hpp) chooses between them.
+//
+// It stops at a point that is a KKT point of the nonconvex problem to tolerance:
+//  1. ADMM primal and dual residuals below the backend's eps (the convexified QP is solved),
+//  2. the normals in use agree with the normals at the consensus wherever a pair's multiplier
+//     is nonzero (then the QP's KKT conditions are the nonconvex problem's: the linearized
+//     constraint has the true constraint's gradient), measured as the largest
+//     multiplier × normal drift (objective units per metre) against stationarity_tolerance,
+//  3. no elastic slack left, and the agents' trajectory passes the problem's own checks
+//     (collision-free at d_safe, boxes, dynamics).
+// Converged with slack left: the elastic weight grows (SqpSettings::elastic_*); at the cap, the
+// status is LocallyInfeasible. A failed run from the reference is retried from rest with hard
+// pair sets when rest is a feasible point (admm_loop.rest_fallback).
+
+#include <memory>
+
+#include "turboadmm/backends/admm/admm_backend.hpp"
+#include "turboadmm/sqp/sqp.hpp"
+
+namespace turboadmm {
+
+namespace detail {
+class AdmmEngine;
+}
+
+class NonconvexAdmmSolver {
+ public:
+  // `admm`: the ADMM iteration (ρ, α, eps, threads, variant, …); `settings`: the outer loop's
+  // tolerances, elastic weights and settings.admm_loop. Throws InvalidInputError on bad settings.
+  NonconvexAdmmSolver(AdmmSettings admm, SqpSettings settings = {});
+  ~NonconvexAdmmSolver();
+  NonconvexAdmmSolver(const NonconvexAdmmSolver&) = delete;
+  NonconvexAdmmSolver& operator=(const NonconvexAdmmSolver&) = delete;
+
+  std::string name() const;  // the ADMM variant's name
+  // Same contract as SqpSolver::setup: validation, memory estimate, diagnostics, qpOASES setup.
+  void setup(const Problem& problem);
+  SqpResult solve();                                // from the reference
+  SqpResult solve(const Trajectory& initial_guess);
+
+  const Problem& problem() const { return problem_; }
+  const SqpSettings& settings() const { return settings_; }
+  const AdmmSettings& admm_settings() const { return admm_; }
+  // The ADMM info of the last solve, over all its iterations (residual history included).
+  const AdmmInfo& last_info() const { return info_; }
+  int threads() const;
+
+ private:
+  struct Attempt;
+  SqpResult run(const Trajectory& start, bool hard, double elastic_weight);
+
+  AdmmSettings admm_;
+  SqpSettings settings_;
+  Problem problem_;
+  std::unique_ptr<detail::AdmmEngine> engine_;
+  AdmmInfo info_;
+  double setup_time_s_ = 0.0;
+  std::vector<Diagnostic> warnings_;
+};
+
+}  // namespace turboadmm

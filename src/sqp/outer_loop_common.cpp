@@ -1,0 +1,84 @@
+#include "sqp/outer_loop_common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "sqp/solution_check.hpp"
+#include "turboadmm/errors.hpp"
+
+namespace turboadmm::detail {
+
+double relative_change(double f, double f_prev) {
+  if (!std::isfinite(f_prev)) return std::numeric_limits<double>::infinity();  // first iteration
+  return std::abs(f - f_prev) / std::max(std::abs(f_prev), std::numeric_limits<double>::min());
+}
+
+// Quality measures of the returned trajectory, computed from the problem, not the solver.
+void measure(const Problem& problem, SqpResult& r) {
+  if (r.trajectory.empty()) return;
+  r.objective = objective(problem, r.trajectory);
+  r.min_separation = min_separation(problem, r.trajectory);
+  r.mean_terminal_error = mean_terminal_error(problem, r.trajectory);
+  r.dynamics_residual = dynamics_residual(problem, r.trajectory);
+  r.bound_violation = bound_violation(problem, r.trajectory);
+}
+
+std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::string& backend) {
+  std::ostringstream s;
+  s << "QP of SQP iteration " << iteration << " not solved by " << backend << ": " << to_string(qp.status)
+    << " (" << qp.solver_status << ")";
+  return s.str();
+}
+
+SqpResult invalid_result(const std::string& backend, const std::string& message) {
+  SqpResult r;
+  r.backend = backend;
+  r.status = Status::InvalidInput;
+  r.message = message;
+  return r;
+}
+
+// Empty when the trajectory has the problem's agents and shapes.
+std::string trajectory_shape_error(const Problem& p, const Trajectory& traj) {
+  if (traj.states.size() != p.agents.size() || traj.inputs.size() != p.agents.size())
+    return "expected " + std::to_string(p.num_agents()) + " agents";
+  for (int i = 0; i < p.num_agents(); ++i) {
+    const auto& a = p.agents[i];
+    if (traj.states[i].rows() != a.state_dim() || traj.states[i].cols() != p.horizon + 1 ||
+        traj.inputs[i].rows() != a.input_dim() || traj.inputs[i].cols() != p.horizon)
+      return "agent " + std::to_string(i) + " has the wrong state or input shape";
+    if (!traj.states[i].allFinite() || !traj.inputs[i].allFinite())
+      return "agent " + std::to_string(i) + " has NaN or Inf entries";
+  }
+  return "";
+}
+
+void check_memory(const Problem& problem, double limit_bytes) {
+  const double estimate = detail::estimated_solve_bytes(problem);
+  if (limit_bytes > 0.0 && estimate > limit_bytes) {
+    std::ostringstream s;
+    s.precision(3);
+    s << problem.num_agents() << " agents, " << problem.pairs.size() << " pairs, horizon " << problem.horizon
+      << ": the solve would need about " << estimate / (1 << 30) << " GiB, above the limit of "
+      << limit_bytes / (1 << 30) << " GiB (SqpSettings::memory_limit_bytes)";
+    throw InvalidInputError("problem", s.str());
+  }
+}
+
+// A converged loop earns Solved only if the trajectory passes the problem's own checks.
+void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult& r) {
+  if (r.status != Status::Solved) return;
+  const std::string failure = solution_check_failure(problem, settings, r.trajectory);
+  if (failure.empty()) return;
+  r.status = Status::Inaccurate;
+  r.message = "converged, but the trajectory fails the problem's checks: " + failure;
+}
+
+std::string solution_check_failure(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory) {
+  return failed_solution_check(problem, trajectory,
+                               {settings.collision_tolerance, settings.bound_tolerance, settings.dynamics_tolerance});
+}
+
+}  // namespace turboadmm::detail

@@ -1,0 +1,26 @@
+#pragma once
+// What the two outer loops (SqpSolver, NonconvexAdmmSolver) share: argument checks, the
+// memory estimate, the solved gate and the quality measures of a result (internal).
+
+#include <string>
+
+#include "turboadmm/sqp/sqp.hpp"
+
+namespace turboadmm::detail {
+
+// |f − f_prev| / |f_prev|; inf when there is no previous value (f_prev = inf).
+double relative_change(double f, double f_prev);
+// Quality measures of the returned trajectory, computed from the problem, not the solver.
+void measure(const Problem& problem, SqpResult& r);
+std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::string& backend);
+SqpResult invalid_result(const std::string& backend, const std::string& message);
+// Empty when the trajectory has the problem's agents and shapes, finite.
+std::string trajectory_shape_error(const Problem& p, const Trajectory& traj);
+// Throws InvalidInputError when the solve's estimated memory exceeds `limit_bytes` (0: none).
+void check_memory(const Problem& problem, double limit_bytes);
+// A converged loop earns Solved only if the trajectory passes the problem's own checks.
+void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult& r);
+// The problem's own checks at the settings' tolerances: empty when `trajectory` passes.
+std::string solution_check_failure(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory);
+
+}  // namespace turboadmm::detail
