@@ -112,6 +112,7 @@ struct SpecSugar {
 struct SolveOptions {
   std::string solver = "turbo", json_out, qps_out, outer = "auto";
   int max_sqp = SqpSettings{}.max_iterations;
+  AdmmLoopSettings admm_loop;
   bool quiet = false, no_trajectories = false, show_history = false;
   std::vector<SpecSugar> sugar = {
       {"--threads", "threads", "OpenMP threads over agents and pairs = threads= (default 1; capped at the cores)", ""},
@@ -129,6 +130,15 @@ struct SolveOptions {
                    "outer loop: admm (re-linearize inside one ADMM run; the ADMM solvers' default), "
                    "sqp (the paper's SQP loop; the centralized solvers' only loop), auto")
         ->check(CLI::IsMember({"auto", "sqp", "admm"}));
+    cmd.add_option("--relinearize-every", admm_loop.relinearize_every,
+                   "ADMM outer loop: ADMM iterations between re-linearizations (default 10)")
+        ->check(integer_in<int>(1, 1000000));
+    cmd.add_option("--anderson-memory", admm_loop.anderson_memory,
+                   "ADMM outer loop: Anderson acceleration memory, 0 = off (default 5)")
+        ->check(integer_in<int>(0, 50));
+    cmd.add_option("--max-admm-total", admm_loop.max_iterations,
+                   "ADMM outer loop: ADMM iterations in total (default 20000)")
+        ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
     cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
     cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
@@ -167,6 +177,7 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
   settings.outer = outer_loop_from_string(o.outer);
+  settings.admm_loop = o.admm_loop;
   const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;
   if (settings.outer == OuterLoop::Admm && !admm_spec)
     throw UsageError("--outer admm needs an ADMM solver (turbo, hotstart or base), not " + o.solver);

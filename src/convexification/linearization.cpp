@@ -1,5 +1,8 @@
 #include "turboadmm/convexification/linearization.hpp"
 
+#include <algorithm>
+#include <limits>
+
 namespace turboadmm {
 
 namespace {
@@ -12,14 +15,43 @@ Vector relative_reference_velocity(const AgentModel& ai, const AgentModel& aj, i
   return vi - vj;
 }
 
+// The side on which agent i passes agent j, +1 (rotated +90°: a roundabout when many agents
+// meet) or −1. A pair whose references meet in isolation — no third agent within 2·d_safe of
+// their midpoint at their closest approach — passes on the side of its references' offset
+// there, the cheap local optimum (offset references keep their order). Pairs that meet in a
+// crowd all take +1: a consistent rotation, where offset signs would conflict.
+double passing_side(const Problem& problem, int i, int j) {
+  const AgentModel& ai = problem.agents[i];
+  const AgentModel& aj = problem.agents[j];
+  const int horizon = problem.horizon;
+  int closest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int t = 0; t <= horizon; ++t) {
+    const double d = (ai.C * ai.reference.col(t) - aj.C * aj.reference.col(t)).norm();
+    if (d < best) best = d, closest = t;
+  }
+  const Vector pi = ai.C * ai.reference.col(closest), pj = aj.C * aj.reference.col(closest);
+  const Vector mid = 0.5 * (pi + pj);
+  for (int k = 0; k < problem.num_agents(); ++k) {
+    if (k == i || k == j) continue;
+    const AgentModel& ak = problem.agents[k];
+    if ((ak.C * ak.reference.col(closest) - mid).norm() < 2.0 * problem.d_safe) return 1.0;  // a crowd
+  }
+  const Vector v = relative_reference_velocity(ai, aj, std::min(closest, horizon), horizon);
+  if (v.size() < 2) return 1.0;
+  const Vector offset = pi - pj;
+  const double across = -v(1) * offset(0) + v(0) * offset(1);  // offset · (v rotated +90°)
+  return across < -1e-9 * std::max(1.0, v.head(2).norm()) ? -1.0 : 1.0;
+}
+
 // Deterministic normal for coincident positions (see linearization.hpp).
-Vector tie_break_normal(const AgentModel& ai, const AgentModel& aj, int t, int horizon) {
+Vector tie_break_normal(const AgentModel& ai, const AgentModel& aj, int t, int horizon, double side) {
   constexpr double tol = 1e-12;
   const Vector v = relative_reference_velocity(ai, aj, t, horizon);
   if (v.size() >= 2 && v.head(2).norm() > tol) {
     Vector n = Vector::Zero(v.size());
-    n(0) = -v(1);
-    n(1) = v(0);
+    n(0) = -side * v(1);
+    n(1) = side * v(0);
     return n.normalized();
   }
   const Vector start_gap = ai.C * ai.x0 - aj.C * aj.x0;
@@ -32,7 +64,8 @@ Vector tie_break_normal(const AgentModel& ai, const AgentModel& aj, int t, int h
 }  // namespace
 
 Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t) {
-  return tie_break_normal(problem.agents[pair.i], problem.agents[pair.j], t, problem.horizon);
+  return tie_break_normal(problem.agents[pair.i], problem.agents[pair.j], t, problem.horizon,
+                          passing_side(problem, pair.i, pair.j));
 }
 
 Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
@@ -43,6 +76,7 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
   for (const auto& pair : problem.pairs) {
     const auto& ai = problem.agents[pair.i];
     const auto& aj = problem.agents[pair.j];
+    double side = 0.0;  // computed on first use: most pairs never need the tie-break
     Matrix normals(problem.position_dim(), T);
     for (int t = 1; t <= T; ++t) {
       const Vector gap = ai.C * around.states[pair.i].col(t) - aj.C * around.states[pair.j].col(t);
@@ -50,7 +84,8 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
       if (distance > options.tie_break_distance && distance > 0.0) {
         normals.col(t - 1) = gap / distance;
       } else {
-        normals.col(t - 1) = tie_break_normal(ai, aj, t, T);
+        if (side == 0.0) side = passing_side(problem, pair.i, pair.j);
+        normals.col(t - 1) = tie_break_normal(ai, aj, t, T, side);
         ++lin.tie_breaks;
       }
     }

@@ -177,6 +177,7 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
   lin.elastic_weight = hard ? kInf : elastic_weight;
   w.reset_consensus(lin, start);
   SafeguardedAnderson anderson(w.state_size(), loop.anderson_memory);
+
   const int N = w.num_agents(), E = w.num_pairs();
   const int first_iteration = info_.iterations;  // iterations of earlier runs of this solve
 
@@ -273,8 +274,12 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
         anderson.accelerate(w);
         if (k % loop.relinearize_every == 0) {
           close_period(k, conv, conv.converged() ? Status::Solved : Status::Unsolved);
-          tie_breaks = w.relinearize(lin);
-          anderson.reset();
+          // Normals already consistent where multipliers act: keep the QP (and Anderson's
+          // history), so that the tail is ADMM + acceleration on one convex QP.
+          if (w.stationarity_drift(lin) > loop.stationarity_tolerance) {
+            tie_breaks = w.relinearize(lin);
+            anderson.reset();
+          }
         }
       }
     }  // implicit barrier: every thread sees `stop`

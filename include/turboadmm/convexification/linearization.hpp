@@ -34,8 +34,10 @@ struct LinearizationOptions {
 // Tie-break for coincident (closer than tie_break_distance) positions, deterministic and
 // in this order:
 //  1. perpendicular to the pair's relative reference velocity C(r_i,t+1 − r_i,t) −
-//     C(r_j,t+1 − r_j,t) (t < T; the backward difference at t = T): rotated +90° in the
-//     first two position coordinates, so agents pass each other side by side;
+//     C(r_j,t+1 − r_j,t) (t < T; the backward difference at t = T), in the first two
+//     position coordinates, so agents pass each other side by side; on the side of the
+//     references' own offset at their closest approach (rotated +90° when they meet exactly):
+//     references that pass slightly apart keep their order, the cheap local optimum;
 //  2. if that velocity vanishes, the direction between the two initial positions
 //     (never zero: validation keeps starts d_safe apart);
 //  3. failing both (only for a caller-built trajectory), the first coordinate axis.
