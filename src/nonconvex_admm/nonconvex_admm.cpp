@@ -184,6 +184,7 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
   Period period;
   double f_prev = kInf;
   int tie_breaks = lin.tie_breaks;
+  double linearized_at = min_separation(problem_, start).distance;
   Trajectory agents;
   // Closes the current period into a history entry (objective and checks at the agents' trajectory).
   auto close_period = [&](int k, const detail::AdmmConvergence& conv, Status qp_status) {
@@ -197,6 +198,7 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
     it.max_violation = std::max({0.0, problem_.d_safe - it.min_separation, bound_violation(problem_, agents),
                                  dynamics_residual(problem_, agents)});
     it.tie_breaks = tie_breaks;
+    it.linearization_separation = linearized_at;
     it.elastic_weight = lin.elastic_weight;
     it.qp.status = qp_status;
     it.qp.iterations = k - period.start_iteration + 1;
@@ -270,17 +272,20 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
         close_period(k, conv, Status::TimeLimit);
         stop = true;
       }
-      if (!stop) {
-        anderson.accelerate(w);
-        if (k % loop.relinearize_every == 0) {
-          close_period(k, conv, conv.converged() ? Status::Solved : Status::Unsolved);
-          // Normals already consistent where multipliers act: keep the QP (and Anderson's
-          // history), so that the tail is ADMM + acceleration on one convex QP.
-          if (w.stationarity_drift(lin) > loop.stationarity_tolerance) {
-            tie_breaks = w.relinearize(lin);
-            anderson.reset();
-          }
+      if (!stop && k % loop.relinearize_every == 0) {
+        close_period(k, conv, conv.converged() ? Status::Solved : Status::Unsolved);
+        // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
+        // every half-space, so each new half-space contains it. Normals already consistent where
+        // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
+        if (w.stationarity_drift(lin) > loop.stationarity_tolerance) {
+          tie_breaks = w.relinearize(lin);
+          linearized_at = w.consensus_separation();
+          anderson.reset();
+        } else {
+          anderson.accelerate(w);
         }
+      } else if (!stop) {
+        anderson.accelerate(w);
       }
     }  // implicit barrier: every thread sees `stop`
   }
@@ -295,6 +300,7 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
   info_.total_time_s += t0.seconds();
   r.iterations = static_cast<int>(r.history.size());
   r.trajectory = w.agent_trajectory();
+  multipliers_ = w.pair_multipliers(lin);
   r.qp_time_s = t0.seconds();
   return r;
 }

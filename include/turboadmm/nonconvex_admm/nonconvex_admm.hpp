@@ -48,6 +48,9 @@ class NonconvexAdmmSolver {
   const AdmmSettings& admm_settings() const { return admm_; }
   // The ADMM info of the last solve, over all its iterations (residual history included).
   const AdmmInfo& last_info() const { return info_; }
+  // The collision constraints' multipliers at the last solve's point (engine's pair_multipliers:
+  // λ_e,t ≥ 0 for pair e = problem().pairs[e] at step t = 1..T, entry t − 1).
+  const std::vector<Vector>& pair_multipliers() const { return multipliers_; }
   int threads() const;
 
  private:
@@ -59,6 +62,7 @@ class NonconvexAdmmSolver {
   Problem problem_;
   std::unique_ptr<detail::AdmmEngine> engine_;
   AdmmInfo info_;
+  std::vector<Vector> multipliers_;
   double setup_time_s_ = 0.0;
   std::vector<Diagnostic> warnings_;
 };

@@ -87,6 +87,10 @@ struct SqpIterationInfo {
   double max_violation = 0.0;
   int tie_breaks = 0;              // coincident positions resolved by the tie-break
   double elastic_weight = 0.0;     // μ of the pair rows in this iteration (inf: hard rows)
+  // Min pairwise distance at the point the iteration's normals were taken from (the previous
+  // QP solution for the SQP loop, the consensus copies for the ADMM loop): ≥ d_safe means every
+  // half-space contains that point, so the convexified problem is feasible with hard rows.
+  double linearization_separation = 0.0;
   QpSolveInfo qp;
   double qp_wall_time_s = 0.0;     // backend call, assembly included
 };

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
 
 namespace turboadmm::detail {
@@ -264,6 +265,25 @@ double AdmmEngine::stationarity_drift(const Linearization& lin) const {
     }
   }
   return drift;
+}
+
+double AdmmEngine::consensus_separation() const {
+  double separation = std::numeric_limits<double>::infinity();
+  for (const PairConsensus& c : pairs_) separation = std::min(separation, (c.a - c.b).colwise().norm().minCoeff());
+  return separation;
+}
+
+std::vector<Vector> AdmmEngine::pair_multipliers(const Linearization& lin) const {
+  std::vector<Vector> multipliers;
+  multipliers.reserve(pairs_.size());
+  for (int e = 0; e < num_pairs(); ++e) {
+    const PairConsensus& c = pairs_[e];
+    Vector lambda(c.a.cols());
+    for (Eigen::Index t = 0; t < c.a.cols(); ++t)
+      lambda(t) = 0.5 * settings_.rho * lin.normals[e].col(t).dot(c.yb.col(t) - c.ya.col(t));
+    multipliers.push_back(std::move(lambda));
+  }
+  return multipliers;
 }
 
 bool AdmmEngine::is_last_solution(const Trajectory& point) const {

@@ -83,6 +83,12 @@ class AdmmEngine {
   // max over pairs and steps of multiplier × ‖n_used − n(consensus)‖, the multiplier being
   // ρ‖y‖ of the pair's copies (objective units per metre).
   double stationarity_drift(const Linearization& lin) const;
+  // Min over pairs and steps of ‖a − b‖ at the consensus copies.
+  double consensus_separation() const;
+  // λ_e,t ≥ 0 of the pair rows n_e,tᵀ(p_i − p_j) ≥ d from the scaled duals, ρ (y_b − y_a)ᵀn / 2,
+  // one T-vector per pair; at a converged point with consistent normals, the multipliers of
+  // ‖p_i,t − p_j,t‖ ≥ d_safe in the nonconvex problem.
+  std::vector<Vector> pair_multipliers(const Linearization& lin) const;
 
   // The ADMM state z = (a, b, y_a, y_b) of every pair, flattened (for acceleration).
   Eigen::Index state_size() const;
