@@ -15,6 +15,7 @@ set(TURBOADMM_TESTS
   test_hpipm
   test_registry
   test_families
+  test_nonconvex_admm
   test_mosek
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.

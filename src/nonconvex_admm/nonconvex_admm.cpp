@@ -16,6 +16,26 @@ namespace turboadmm {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kClippedPeriodsToGrow = 2;
+
+// Whether a residual stopped falling: the best value of each window of `periods` periods must
+// beat the previous window's best by 10%.
+class ProgressWindow {
+ public:
+  bool no_progress(double residual, int periods = 20) {
+    best_ = std::min(best_, residual);
+    if (++count_ < periods) return false;
+    const bool stalled = best_ > 0.9 * previous_best_;
+    previous_best_ = best_;
+    best_ = kInf;
+    count_ = 0;
+    return stalled;
+  }
+
+ private:
+  double best_ = kInf, previous_best_ = kInf;
+  int count_ = 0;
+};
 
 // The safeguard of type-II Anderson acceleration (Zhang, O'Donoghue & Boyd 2020, simplified):
 // an accelerated point is kept only while the fixed-point residual ‖T z − z‖ keeps falling;
@@ -213,6 +233,9 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
   };
 
   bool stop = false;
+  int clipped_periods = 0;
+  ProgressWindow stuck;
+  bool period_clipped = false;
   detail::AdmmConvergence conv;
 #pragma omp parallel num_threads(w.threads()) if (w.threads() > 1)
   for (int k = 1; !stop; ++k) {
@@ -233,6 +256,7 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
       period.inner_iterations += tally.qp_iterations;
       period.fallbacks += tally.hotstart_fallbacks;
       conv = w.reduce_residuals();
+      period_clipped = period_clipped || conv.shortfall > 0.0;
       if (admm_.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
       if (tally.failed_agent >= 0) {
         r.status = w.agents_outcome_status(tally.failed_agent);
@@ -274,6 +298,27 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
       }
       if (!stop && k % loop.relinearize_every == 0) {
         close_period(k, conv, conv.converged() ? Status::Solved : Status::Unsolved);
+        // A clipped pair step moves copies by μ/ρ (20 m at the defaults): clipping in period
+        // after period is the signature of a convexification with no collision-free point
+        // nearby, where ADMM converges slowly if at all. Raise μ without waiting for convergence.
+        // At the cap, a trajectory that keeps colliding while the primal residual stops falling
+        // is locally infeasible (ADMM on an infeasible QP: the residual tends to a constant).
+        clipped_periods = period_clipped ? clipped_periods + 1 : 0;
+        period_clipped = false;
+        const bool at_cap = lin.elastic_weight >= settings_.elastic_weight_max;
+        if (clipped_periods >= kClippedPeriodsToGrow && !at_cap) {
+          lin.elastic_weight = std::min(lin.elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
+          clipped_periods = 0;
+        }
+        const bool colliding = r.history.back().min_separation < problem_.d_safe - settings_.collision_tolerance;
+        if (at_cap && lin.is_elastic() && colliding && stuck.no_progress(conv.primal)) {
+          r.status = Status::LocallyInfeasible;
+          r.message = "the trajectory keeps colliding at the largest elastic weight (" +
+                      std::to_string(lin.elastic_weight) + "): " + shortfall_report(problem_, w.agent_trajectory());
+          stop = true;
+        }
+      }
+      if (!stop && k % loop.relinearize_every == 0) {
         // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
         // every half-space, so each new half-space contains it. Normals already consistent where
         // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).

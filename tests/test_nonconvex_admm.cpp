@@ -1,0 +1,262 @@
+// The ADMM outer loop (nonconvex_admm.hpp): solves what the SQP loop's first QP cannot, stops at a
+// KKT point of the nonconvex problem, keeps its linearization points collision-free with hard
+// pair sets, and labels what it cannot solve honestly.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <limits>
+
+#include "test_helpers.hpp"
+
+namespace turboadmm {
+namespace {
+
+// Two crossing-2 agents (double integrators, |a| ≤ 1, |v| ≤ 2, T = 20, d_safe = 2) swapping
+// along the x axis from `spacing` m apart, with straight-line references through each other.
+Problem swap_along_line(double spacing, double corridor_half_width = std::numeric_limits<double>::infinity()) {
+  Problem p = make_crossing(2, 0);
+  const int T = p.horizon;
+  for (int i = 0; i < 2; ++i) {
+    AgentModel& a = p.agents[i];
+    const double start = (i == 0 ? -0.5 : 0.5) * spacing;
+    a.x0 << start, 0.0, 0.0, 0.0;
+    for (int t = 0; t <= T; ++t) {
+      const double s = static_cast<double>(t) / T;
+      a.reference.col(t) << (1.0 - s) * start - s * start, 0.0, -2.0 * start / T, 0.0;
+    }
+    a.x_min(1) = -corridor_half_width;
+    a.x_max(1) = corridor_half_width;
+  }
+  return p;
+}
+
+SqpSettings admm_loop() {
+  SqpSettings s;
+  s.outer = OuterLoop::Admm;
+  return s;
+}
+
+SqpResult solve_admm_loop(const Problem& p, SqpSettings settings = admm_loop()) {
+  Solver solver("turbo", settings);
+  EXPECT_EQ(solver.outer_loop(), OuterLoop::Admm);
+  solver.setup(p);
+  return solver.solve();
+}
+
+// The problem's own checks, recomputed here.
+void expect_feasible(const Problem& p, const SqpResult& r) {
+  EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - 1e-6);
+  EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-9);
+  EXPECT_LE(bound_violation(p, r.trajectory), 1e-9);
+}
+
+long admm_iterations(const SqpResult& r) { return iteration_totals(r).qp_iterations; }
+
+TEST(NonconvexAdmm, IsTheDefaultLoopOfTheAdmmSolversOnly) {
+  EXPECT_EQ(Solver("turbo").outer_loop(), OuterLoop::Admm);
+  EXPECT_EQ(Solver("hotstart").outer_loop(), OuterLoop::Admm);
+  EXPECT_EQ(Solver("osqp").outer_loop(), OuterLoop::Sqp);
+  SqpSettings sqp;
+  sqp.outer = OuterLoop::Sqp;
+  EXPECT_EQ(Solver("turbo", sqp).outer_loop(), OuterLoop::Sqp);
+  test::expect_invalid([] { Solver("osqp", admm_loop()); }, "sqp.outer", "ADMM solver");
+  EXPECT_EQ(outer_loop_from_string("admm"), OuterLoop::Admm);
+  test::expect_invalid([] { outer_loop_from_string("newton"); }, "sqp.outer", "unknown outer loop");
+}
+
+TEST(NonconvexAdmm, SolvesTheSwapWhoseFirstQpIsInfeasible) {
+  // 2.2 m apart: the first convexified QP with hard rows is infeasible (the SQP loop's QP says so);
+  // both staying at rest is feasible, so the problem is not.
+  const Problem p = swap_along_line(2.2);
+  ASSERT_EQ(rest_witness_failure(p), "");
+  const SqpResult r = solve_admm_loop(p);
+  ASSERT_EQ(r.status, Status::Solved) << r.message;
+  expect_feasible(p, r);
+  // They pass each other: each ends nearer its goal than its start.
+  for (int i = 0; i < 2; ++i)
+    EXPECT_LT((p.agents[i].x0.head(2) - r.trajectory.states[i].col(p.horizon).head(2)).norm(), 2.2 + 1e-9)
+        << "agent " << i;
+  EXPECT_LT(std::abs(r.trajectory.states[0](0, p.horizon) - 1.1), 0.5);
+}
+
+TEST(NonconvexAdmm, SolvesTheShortHorizonSwapWhoseNormalsFlip) {
+  // 10 m apart, T = 5, d_safe = 1: the reference normals flip sign between consecutive steps.
+  Problem p = swap_along_line(10.0);
+  p.d_safe = 1.0;
+  p.horizon = 5;
+  for (AgentModel& a : p.agents) {
+    const double start = a.x0(0);
+    a.reference.resize(4, 6);
+    for (int t = 0; t <= 5; ++t) a.reference.col(t) << start * (1.0 - 2.0 * t / 5.0), 0.0, -2.0 * start / 5.0, 0.0;
+  }
+  validate(p);
+  const SqpResult r = solve_admm_loop(p);
+  ASSERT_EQ(r.status, Status::Solved) << r.message;
+  expect_feasible(p, r);
+}
+
+TEST(NonconvexAdmm, SolvesEveryFamilyAtSixAgents) {
+  for (const ScenarioFamily f : {ScenarioFamily::Corridor, ScenarioFamily::Swap, ScenarioFamily::Grid,
+                                 ScenarioFamily::Random3d, ScenarioFamily::Hetero}) {
+    const Problem p = make_scenario(f, 6, 1);
+    const SqpResult r = solve_admm_loop(p);
+    EXPECT_EQ(r.status, Status::Solved) << to_string(f) << ": " << r.message;
+    expect_feasible(p, r);
+  }
+}
+
+// The KKT conditions of the nonconvex problem at x*: x* solves the QP convexified at x* itself
+// (normals n* = gap directions of x*, whose half-spaces have the true constraints' gradients),
+// checked with a different solver (OSQP, tight), and our multipliers (from the ADMM duals) are
+// that QP's pair-row multipliers.
+void expect_nonconvex_kkt(const Problem& p) {
+  NonconvexAdmmSolver solver(AdmmSettings{}, admm_loop());
+  solver.setup(p);
+  const SqpResult r = solver.solve();
+  ASSERT_EQ(r.status, Status::Solved) << r.message;
+  EXPECT_EQ(solver.last_info().max_shortfall, 0.0);  // no elastic slack left
+
+  const Linearization at_solution = linearize_pairs(p, r.trajectory);
+  OsqpSettings tight;
+  tight.eps_abs = tight.eps_rel = 1e-9;
+  tight.max_iterations = 200000;
+  tight.collision_margin = AdmmSettings{}.margin(p.position_dim());  // the same QP as ADMM's pair sets
+  OsqpBackend exact(tight);
+  exact.setup(p);
+  const QpSolveResult qp = exact.solve(at_solution, r.trajectory);
+  ASSERT_EQ(qp.info.status, Status::Solved);
+  const double f_qp = objective(p, qp.trajectory), f = objective(p, r.trajectory);
+  EXPECT_NEAR(f, f_qp, 2e-5 * std::abs(f_qp));
+  double distance = 0.0;
+  for (int i = 0; i < p.num_agents(); ++i)
+    distance = std::max(distance, (qp.trajectory.states[i] - r.trajectory.states[i]).lpNorm<Eigen::Infinity>());
+  EXPECT_LT(distance, 5e-3);
+
+  // Stationarity with OUR multipliers (from the ADMM duals), which need not be unique: x*
+  // minimizes the Lagrangian f(x) − Σ λ_e,t (n*ᵀ(p_i,t − p_j,t) − d) over dynamics and boxes. Its
+  // linear term −λ Cᵀn* is a shift of the references, r' = r + λ Q⁻¹Cᵀn*, so that is the
+  // collision-free problem with shifted references, solved by OSQP.
+  Problem lagrangian = p;
+  lagrangian.pairs.clear();
+  const std::vector<Vector>& lambda = solver.pair_multipliers();
+  double largest = 0.0;
+  for (size_t e = 0; e < p.pairs.size(); ++e)
+    for (int t = 1; t <= p.horizon; ++t) {
+      const double l = lambda[e](t - 1);
+      EXPECT_GE(l, -1e-3) << "pair " << e << " t " << t;
+      largest = std::max(largest, l);
+      const Vector n = at_solution.normals[e].col(t - 1);
+      for (const auto& [agent, sign] : {std::pair{p.pairs[e].i, 1.0}, std::pair{p.pairs[e].j, -1.0}}) {
+        const AgentModel& a = p.agents[agent];
+        const Matrix& Q = t == p.horizon ? a.Q_T : a.Q;
+        lagrangian.agents[agent].reference.col(t) += Q.ldlt().solve(sign * l * a.C.transpose() * n);
+      }
+    }
+  EXPECT_GT(largest, 0.5);  // the constraints do act
+  SqpSolver unconstrained(std::make_unique<OsqpBackend>(tight));
+  unconstrained.setup(lagrangian);
+  const SqpResult minimizer = unconstrained.solve();
+  ASSERT_EQ(minimizer.status, Status::Solved) << minimizer.message;
+  double gap = 0.0;
+  for (int i = 0; i < p.num_agents(); ++i)
+    gap = std::max(gap, (minimizer.trajectory.states[i] - r.trajectory.states[i]).lpNorm<Eigen::Infinity>());
+  EXPECT_LT(gap, 3e-3) << "x* is not stationary for the Lagrangian with the ADMM multipliers";
+}
+
+TEST(NonconvexAdmm, StopsAtAKktPointOfTheNonconvexProblem) {
+  expect_nonconvex_kkt(make_crossing(6, 0));
+  expect_nonconvex_kkt(make_crossing(14, 0));
+}
+
+TEST(NonconvexAdmm, HardPairSetsKeepEveryLinearizationPointCollisionFree) {
+  SqpSettings hard = admm_loop();
+  hard.elastic_weight = hard.elastic_weight_max = std::numeric_limits<double>::infinity();
+  for (const int n : {6, 10}) {
+    const Problem p = make_crossing(n, 1);
+    const SqpResult r = solve_admm_loop(p, hard);
+    ASSERT_EQ(r.status, Status::Solved) << r.message;
+    ASSERT_GT(r.history.size(), 3u);
+    // Entry 0 is linearized at the reference (colliding); every re-linearization after it at the
+    // consensus, which lies in every half-space: ‖a − b‖ ≥ nᵀ(a − b) ≥ d_safe + margin.
+    EXPECT_LT(r.history[0].linearization_separation, p.d_safe);
+    for (size_t k = 1; k < r.history.size(); ++k)
+      EXPECT_GE(r.history[k].linearization_separation, p.d_safe) << "crossing-" << n << " period " << k + 1;
+  }
+}
+
+TEST(NonconvexAdmm, ReportsACorridorTooNarrowToPassAsLocallyInfeasible) {
+  // |y| ≤ 0.4: the agents can never be 2 m apart side by side, and at |v| ≤ 0.5 they cannot jump
+  // over each other between two samples (which 2 m/s allows): they cannot swap. Linearized
+  // side by side (the tie-break), the loop stays stuck there at the largest elastic weight:
+  // without the rest fallback that is its honest status, with the pair named. The problem is
+  // feasible (rest), and with the fallback the answer is the stay-apart local optimum.
+  Problem p = swap_along_line(4.0, 0.4);
+  for (AgentModel& a : p.agents) a.x_min(2) = -0.5, a.x_max(2) = 0.5;
+  SqpSettings no_fallback = admm_loop();
+  no_fallback.admm_loop.rest_fallback = false;
+  const SqpResult stuck = solve_admm_loop(p, no_fallback);
+  EXPECT_EQ(stuck.status, Status::LocallyInfeasible) << stuck.message;
+  EXPECT_NE(stuck.message.find("agents 0 and 1 at steps"), std::string::npos) << stuck.message;
+  EXPECT_EQ(stuck.history.back().elastic_weight, no_fallback.elastic_weight_max);
+
+  const SqpResult apart = solve_admm_loop(p);
+  ASSERT_EQ(apart.status, Status::Solved) << apart.message;
+  expect_feasible(p, apart);
+  EXPECT_NE(apart.message.find("from rest"), std::string::npos) << apart.message;
+  EXPECT_LT(apart.trajectory.states[0](0, p.horizon), apart.trajectory.states[1](0, p.horizon));  // kept order
+}
+
+TEST(NonconvexAdmm, ReportsAnUnavoidableCollisionAsLocallyInfeasibleNeverInfeasible) {
+  // Head-on at 2 m/s each, 4 m apart, |a| ≤ 0.2, in the narrow corridor: at t = 1 they are within
+  // 0.2 m of each other whatever they do. Infeasible — but a nonconvex problem is never *shown*
+  // infeasible by a local method: the status says what is known, and names the pair and steps.
+  Problem p = swap_along_line(4.0, 0.4);
+  p.agents[0].x0(2) = 2.0;
+  p.agents[1].x0(2) = -2.0;
+  for (AgentModel& a : p.agents) a.u_min.setConstant(-0.2), a.u_max.setConstant(0.2);
+  ASSERT_NE(rest_witness_failure(p), "");
+  const SqpResult r = solve_admm_loop(p);
+  EXPECT_EQ(r.status, Status::LocallyInfeasible) << r.message;
+  EXPECT_NE(r.message.find("agents 0 and 1 at steps 1-"), std::string::npos) << r.message;
+  EXPECT_EQ(r.history.back().elastic_weight, SqpSettings{}.elastic_weight_max);
+}
+
+TEST(NonconvexAdmm, OffsetReferencesPassOnTheirOwnSide) {
+  // crossing-2 seeds 0 and 2: the references pass offset; IPOPT from the reference finds the
+  // side they are offset to (objectives 1.8632 and 1.6653, vs 3.019 / 3.258 on the other side).
+  const double expected[] = {1.8632, 2.0381, 1.6653};
+  for (int seed = 0; seed < 3; ++seed) {
+    const SqpResult r = solve_admm_loop(make_crossing(2, seed));
+    ASSERT_EQ(r.status, Status::Solved) << r.message;
+    EXPECT_NEAR(r.objective, expected[seed], 0.01 * expected[seed]) << "seed " << seed;
+  }
+}
+
+TEST(NonconvexAdmm, TakesFewerAdmmIterationsThanTheSqpLoop) {
+  // Not a timing test: iteration counts, which are deterministic for one thread.
+  const Problem p = make_crossing(14, 0);
+  SqpSettings sqp;
+  sqp.outer = OuterLoop::Sqp;
+  Solver paper("turbo", sqp);
+  paper.setup(p);
+  const SqpResult by_sqp = paper.solve();
+  const SqpResult by_admm = solve_admm_loop(p);
+  ASSERT_EQ(by_sqp.status, Status::Solved);
+  ASSERT_EQ(by_admm.status, Status::Solved);
+  EXPECT_LT(2 * admm_iterations(by_admm), admm_iterations(by_sqp));
+  EXPECT_NEAR(by_admm.objective, by_sqp.objective, 0.02 * by_sqp.objective);  // local minima differ slightly
+}
+
+TEST(NonconvexAdmm, ValidatesItsSettings) {
+  SqpSettings s = admm_loop();
+  s.admm_loop.relinearize_every = 0;
+  test::expect_invalid([&] { Solver("turbo", s); }, "sqp.admm_loop.relinearize_every", ">= 1");
+  s = admm_loop();
+  s.admm_loop.anderson_memory = -1;
+  test::expect_invalid([&] { Solver("turbo", s); }, "sqp.admm_loop.anderson_memory", "0..50");
+  NonconvexAdmmSolver unset(AdmmSettings{}, admm_loop());
+  EXPECT_EQ(unset.solve().status, Status::InvalidInput);
+}
+
+}  // namespace
+}  // namespace turboadmm
