@@ -60,8 +60,10 @@ bool same_counts(const Run& a, const Run& b) {
          a.qp_iterations == b.qp_iterations && a.fallbacks == b.fallbacks;
 }
 
-Run run_once(const Problem& p, const AdmmSettings& s) {
-  SqpSolver solver(std::make_unique<AdmmBackend>(s));
+Run run_once(const Problem& p, const AdmmSettings& s, OuterLoop outer) {
+  SqpSettings settings;
+  settings.outer = outer;
+  Solver solver(std::make_unique<AdmmBackend>(s), settings);
   solver.setup(p);
   const SqpResult r = solver.solve();
   Run run;
@@ -126,7 +128,11 @@ int main(int argc, char** argv) {
                                  "dynamics as equality rows, so the Riccati costates warm-start their multipliers)")
       ->check(CLI::IsMember({"condensed", "sparse"}));
   app.add_option("--csv", csv_path, "write one row per run");
+  std::string outer_name = "sqp";
+  app.add_option("--outer", outer_name, "outer loop: sqp (the paper's tables, default) or admm (re-linearizing ADMM)")
+      ->check(CLI::IsMember({"sqp", "admm"}));
   CLI11_PARSE(app, argc, argv);
+  const OuterLoop outer = outer_loop_from_string(outer_name);
   if (base_repeats < 0) base_repeats = repeats;
 
   std::vector<Variant> variants;
@@ -182,7 +188,7 @@ int main(int argc, char** argv) {
           s.variant = v.variant;
           s.riccati_shortcut = v.riccati_shortcut;
           s.working_set_reuse = v.working_set_reuse;
-          const Run r = run_once(p, s);
+          const Run r = run_once(p, s, outer);
           row.runs[v.name].push_back(r);
           std::fprintf(stderr, "crossing-%d seed %d rep %d %-11s %-14s sqp %d admm %ld qp %ld fb %ld %.1f ms\n", n,
                        seed, rep, v.name.c_str(), to_string(r.status), r.sqp_iterations, r.admm_iterations,

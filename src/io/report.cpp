@@ -52,7 +52,8 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
   j["num_agents"] = problem.num_agents();
   j["horizon"] = problem.horizon;
   j["d_safe"] = problem.d_safe;
-  j["sqp_iterations"] = r.iterations;
+  j["outer_loop"] = to_string(r.outer);
+  j["sqp_iterations"] = r.iterations;  // outer iterations (ADMM loop: periods)
   j["solve_time_s"] = r.solve_time_s;
   j["setup_time_s"] = r.setup_time_s;
   j["qp_time_s"] = r.qp_time_s;
@@ -100,13 +101,18 @@ std::string result_summary(const Problem& problem, const SqpResult& r) {
                 problem.num_agents(), problem.horizon, problem.d_safe, problem.pairs.size(), r.backend.c_str());
   s << line << "status:           " << to_string(r.status) << " (" << r.message << ")\n";
   for (const Diagnostic& w : r.warnings) s << "warning:          " << w.to_string() << "\n";
+  const bool admm_loop = r.outer == OuterLoop::Admm;
   std::snprintf(line, sizeof line,
-                "SQP iterations:   %d\nsolve time:       %.2f ms (setup %.2f ms, QPs %.2f ms)\n"
-                "objective:        %.8g\n",
-                r.iterations, 1e3 * r.solve_time_s, 1e3 * r.setup_time_s, 1e3 * r.qp_time_s, r.objective);
+                admm_loop ? "outer loop:       admm, %d re-linearization periods\n"
+                            "solve time:       %.2f ms (setup %.2f ms, ADMM %.2f ms)\n"
+                          : "SQP iterations:   %d\nsolve time:       %.2f ms (setup %.2f ms, QPs %.2f ms)\n",
+                r.iterations, 1e3 * r.solve_time_s, 1e3 * r.setup_time_s, 1e3 * r.qp_time_s);
+  s << line;
+  std::snprintf(line, sizeof line, "objective:        %.8g\n", r.objective);
   s << line;
   const SqpTotals totals = iteration_totals(r);
-  std::snprintf(line, sizeof line, "QP iterations:    %ld (all SQP iterations)", totals.qp_iterations);
+  std::snprintf(line, sizeof line, admm_loop ? "ADMM iterations:  %ld" : "QP iterations:    %ld (all SQP iterations)",
+                totals.qp_iterations);
   s << line;
   if (totals.inner_iterations > 0) s << ", qpOASES working-set iterations " << totals.inner_iterations;
   s << "\n";

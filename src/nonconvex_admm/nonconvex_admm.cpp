@@ -1,6 +1,8 @@
 #include "turboadmm/nonconvex_admm/nonconvex_admm.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -17,6 +19,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kClippedPeriodsToGrow = 2;
+constexpr int kStallWindowPeriods = 10;  // periods over which the residual must fall by 10%
+constexpr int kMaxPeriodGrowth = 16;     // periods grow up to 16 K
 
 // Whether a residual stopped falling: the best value of each window of `periods` periods must
 // beat the previous window's best by 10%.
@@ -47,7 +51,7 @@ class SafeguardedAnderson {
   bool enabled() const { return memory_ > 0; }
   void reset() {
     aa_.reset();
-    has_plain_ = false;
+    started_accelerated_ = false;
     previous_residual_ = kInf;
   }
   // Before an iteration: remember where it starts.
@@ -60,15 +64,17 @@ class SafeguardedAnderson {
     if (!enabled()) return false;
     engine.gather_state(tz_);
     const double residual = (tz_ - z_).norm();
-    if (has_plain_ && residual > previous_residual_) {
+    // Only an extrapolated start can be blamed for a residual increase: a step from a plain
+    // point is what ADMM itself does, and redoing it would repeat it exactly.
+    if (started_accelerated_ && residual > previous_residual_) {
       engine.scatter_state(plain_);
       reset();
       return true;
     }
     previous_residual_ = residual;
     plain_ = tz_;
-    has_plain_ = true;
     aa_.propose(z_, tz_, tz_);
+    started_accelerated_ = aa_.columns() > 0;
     engine.scatter_state(tz_);
     return false;
   }
@@ -77,7 +83,7 @@ class SafeguardedAnderson {
   int memory_;
   detail::AndersonAccelerator aa_;
   Vector z_, tz_, plain_;
-  bool has_plain_ = false;
+  bool started_accelerated_ = false;  // the next step starts from an extrapolated point
   double previous_residual_ = kInf;
 };
 
@@ -192,6 +198,7 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
   const detail::Stopwatch t0;
   SqpResult r;
   r.backend = name();
+  r.outer = OuterLoop::Admm;
 
   Linearization lin = linearize_pairs(problem_, start, settings_.first_linearization(problem_));
   lin.elastic_weight = hard ? kInf : elastic_weight;
@@ -233,7 +240,15 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
   };
 
   bool stop = false;
-  int clipped_periods = 0;
+  int clipped_periods = 0, periods_since_relinearization = 0;
+  int period_length = loop.relinearize_every, next_period_end = period_length;
+  ProgressWindow progress;
+  const double ftol = std::getenv("TA_FTOL") ? std::atof(std::getenv("TA_FTOL")) : 0.0;
+  const double driftx = std::getenv("TA_DRIFTX") ? std::atof(std::getenv("TA_DRIFTX")) : 10.0;
+  const double dualx = std::getenv("TA_DUALX") ? std::atof(std::getenv("TA_DUALX")) : 10.0;
+  const int fperiods = std::getenv("TA_FPER") ? std::atoi(std::getenv("TA_FPER")) : 2;
+  const double kappa = std::getenv("TA_KAPPA") ? std::atof(std::getenv("TA_KAPPA")) : 1e9;
+  const int max_periods = std::getenv("TA_MAXP") ? std::atoi(std::getenv("TA_MAXP")) : 1;
   ProgressWindow stuck;
   bool period_clipped = false;
   detail::AdmmConvergence conv;
@@ -296,7 +311,15 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
         close_period(k, conv, Status::TimeLimit);
         stop = true;
       }
-      if (!stop && k % loop.relinearize_every == 0) {
+      const bool period_end = k == next_period_end;
+      if (period_end) {
+        // A loop whose residuals stop falling re-linearizes too often for this problem (large N
+        // oscillates at K = 10): lengthen the periods, towards the SQP loop's behaviour.
+        if (progress.no_progress(std::max(conv.primal, conv.dual), kStallWindowPeriods))
+          period_length = std::min(2 * period_length, kMaxPeriodGrowth * loop.relinearize_every);
+        next_period_end = k + period_length;
+      }
+      if (!stop && period_end) {
         close_period(k, conv, conv.converged() ? Status::Solved : Status::Unsolved);
         // A clipped pair step moves copies by μ/ρ (20 m at the defaults): clipping in period
         // after period is the signature of a convexification with no collision-free point
@@ -318,19 +341,38 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
           stop = true;
         }
       }
-      if (!stop && k % loop.relinearize_every == 0) {
+      if (!stop && period_end) {
         // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
         // every half-space, so each new half-space contains it. Normals already consistent where
         // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
-        if (w.stationarity_drift(lin) > loop.stationarity_tolerance) {
-          tie_breaks = w.relinearize(lin);
-          linearized_at = w.consensus_separation();
-          anderson.reset();
-        } else {
-          anderson.accelerate(w);
+        const double drift = w.stationarity_drift(lin);
+        if (ftol > 0.0 && conv.primal <= conv.primal_tol && conv.shortfall <= 0.0 && drift <= driftx * loop.stationarity_tolerance &&
+            conv.dual <= dualx * conv.dual_tol && r.history.size() >= static_cast<size_t>(fperiods)) {
+          bool stable = true;
+          for (size_t q = r.history.size() - fperiods; q < r.history.size(); ++q)
+            stable = stable && r.history[q].objective_change <= ftol;
+          if (stable && detail::solution_check_failure(problem_, settings_, w.agent_trajectory()).empty()) {
+            r.status = Status::Solved;
+            r.message = "converged: objective stable, primal residual within tolerance, collision-free";
+            stop = true;
+          }
+        }
+        if (!stop) {
+          if (std::getenv("TA_DEBUG")) std::fprintf(stderr, "k %d primal %.2e/%.2e dual %.2e/%.2e drift %.2e\n", k, conv.primal, conv.primal_tol, conv.dual, conv.dual_tol, drift);
+          ++periods_since_relinearization;
+          const bool inner_done = std::max(conv.primal, conv.dual) <= kappa * drift;
+          if (drift > loop.stationarity_tolerance && (inner_done || periods_since_relinearization >= max_periods)) {
+            periods_since_relinearization = 0;
+            tie_breaks = w.relinearize(lin);
+            ++info_.relinearizations;
+            linearized_at = w.consensus_separation();
+            anderson.reset();
+          } else {
+            info_.anderson_rejections += anderson.accelerate(w) ? 1 : 0;
+          }
         }
       } else if (!stop) {
-        anderson.accelerate(w);
+        info_.anderson_rejections += anderson.accelerate(w) ? 1 : 0;
       }
     }  // implicit barrier: every thread sees `stop`
   }

@@ -97,10 +97,11 @@ struct SqpIterationInfo {
 
 struct SqpResult {
   Status status = Status::Unsolved;
+  OuterLoop outer = OuterLoop::Sqp;  // the loop that ran (history entries are its iterations)
   std::string message;             // why it stopped, in words
   std::string backend;
   Trajectory trajectory;           // last QP solution (labelled by status, even on failure)
-  int iterations = 0;
+  int iterations = 0;              // outer iterations: SQP iterations, or ADMM-loop periods
   double objective = 0.0;
   Separation min_separation;
   double mean_terminal_error = 0.0;

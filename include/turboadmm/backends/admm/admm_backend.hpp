@@ -89,6 +89,9 @@ struct AdmmInfo {
   double primal_tolerance = 0.0;
   double dual_tolerance = 0.0;
   double max_shortfall = 0.0;    // largest elastic slack left at the consensus (m; 0 for hard rows)
+  // ADMM outer loop only (NonconvexAdmmSolver):
+  int relinearizations = 0;      // times the pair normals were taken anew from the consensus
+  int anderson_rejections = 0;   // accelerated points rejected by the safeguard
   int threads = 1;               // threads that ran (AdmmSettings::threads after setup()'s cap)
   double agent_time_s = 0.0;     // agent QPs (qpOASES and Riccati), wall time
   double pair_time_s = 0.0;      // pair projections and dual updates
