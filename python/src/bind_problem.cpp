@@ -1,4 +1,4 @@
-// Agents, problems, trajectories, their quality measures and scenarios (files and crossing).
+// Agents, problems, trajectories, their quality measures and scenarios (files, crossing, families).
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl_bind.h>
@@ -9,6 +9,7 @@
 #include "bindings.hpp"
 #include "turboadmm/io/scenario_file.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
+#include "turboadmm/scenarios/families.hpp"
 #include "turboadmm/problem/trajectory.hpp"
 
 namespace py = pybind11;
@@ -209,6 +210,37 @@ void bind_trajectory(py::module_& m) {
   m.def("mean_terminal_error", &mean_terminal_error, "problem"_a, "trajectory"_a);
 }
 
+void bind_families(py::module_& m) {
+  py::enum_<ScenarioFamily>(m, "ScenarioFamily", "Generated scenario families (families.hpp); str() gives the CLI name.")
+      .value("Crossing", ScenarioFamily::Crossing)
+      .value("Swap", ScenarioFamily::Swap)
+      .value("Corridor", ScenarioFamily::Corridor)
+      .value("Grid", ScenarioFamily::Grid)
+      .value("Random3d", ScenarioFamily::Random3d)
+      .value("Hetero", ScenarioFamily::Hetero)
+      .def("__str__", [](ScenarioFamily f) { return std::string(to_string(f)); });
+  py::class_<FamilyOptions>(m, "FamilyOptions", "Settings of the scenario families (keyword arguments).")
+      .def(init_from_keywords<FamilyOptions>())
+      .def_readwrite("horizon", &FamilyOptions::horizon)
+      .def_readwrite("dt", &FamilyOptions::dt)
+      .def_readwrite("d_safe", &FamilyOptions::d_safe)
+      .def_readwrite("density", &FamilyOptions::density)
+      .def_readwrite("min_start_spacing", &FamilyOptions::min_start_spacing)
+      .def("validate", &FamilyOptions::validate, "Raises InvalidInputError naming the field.");
+  m.def("make_scenario", &make_scenario, "family"_a, "num_agents"_a, "seed"_a = 0, "options"_a = FamilyOptions{},
+        "A generated scenario, feasible by construction (all agents at rest is a witness).");
+  m.def("make_scenario",
+        [](const std::string& family, int num_agents, std::uint64_t seed, const FamilyOptions& options) {
+          return make_scenario(scenario_family_from_string(family), num_agents, seed, options);
+        },
+        "family"_a, "num_agents"_a, "seed"_a = 0, "options"_a = FamilyOptions{},
+        "The family by its CLI name (crossing, swap, corridor, grid, random3d, hetero).");
+  m.def("scenario_family_names", &scenario_family_names, "The CLI names of the families.");
+  m.def("rest_trajectory", &rest_trajectory, "problem"_a, "Every agent at x0 with zero input for the whole horizon.");
+  m.def("rest_witness_failure", &rest_witness_failure, "problem"_a,
+        "Empty when the rest trajectory is feasible (a certificate); otherwise what fails.");
+}
+
 void bind_scenarios(py::module_& m) {
   py::class_<CrossingOptions>(m, "CrossingOptions", "Settings of the crossing scenario (keyword arguments).")
       .def(init_from_keywords<CrossingOptions>())
@@ -226,6 +258,7 @@ void bind_scenarios(py::module_& m) {
       .def_readwrite("input_weight", &CrossingOptions::input_weight);
   m.def("make_crossing", &make_crossing, "num_agents"_a, "seed"_a = 0, "options"_a = CrossingOptions{},
         "The crossing benchmark: agents on a circle, goals antipodal (2D double integrators).");
+  bind_families(m);
   m.def("read_scenario_json", &read_scenario_json, "text"_a, "source_name"_a = "");
   m.def("read_scenario_file", &read_scenario_file, "path"_a);
   m.def("write_scenario_json", &write_scenario_json, "problem"_a, "name"_a = "");
