@@ -6,6 +6,9 @@
 #   make install-check  pip install . into a brand-new venv (build isolation, from PyPI), then runs it
 #   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
+#   make sweep  504 generated scenarios × turbo, osqp (+ hpipm, proxqp, piqp at N ≤ 8), checked in numpy,
+#               with the stationarity gap (docs/sweep.csv, docs/sweep.md; ~30 min on 2 workers)
+#   make sweep-quick  the CI version (~1 min): fails on a solved run failing the check, a false infeasible, a crash
 #   make asan   AddressSanitizer + UBSan build (clang, build-asan/) of everything ctest runs, and ctest
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 #   make fuzz   libFuzzer targets of the readers (build-fuzz/), FUZZ_SECONDS each (default 60)
@@ -17,7 +20,7 @@ PYTHON := .venv/bin/python
 
 FUZZ_SECONDS ?= 60
 
-.PHONY: setup configure build python demo demo-python install-check test bench bench-quick asan tsan fuzz fuzz-cli clean
+.PHONY: setup configure build python demo demo-python install-check test bench bench-quick sweep sweep-quick asan tsan fuzz fuzz-cli clean
 
 setup:
 	@scripts/setup.sh
@@ -47,11 +50,19 @@ test: build python
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	TURBOADMM_BUILD_DIR=$(abspath $(BUILD)) $(PYTHON) -m pytest tests/python -q
 
-bench: build
+bench: build python
 	@scripts/bench.sh
 
 bench-quick: build
 	@scripts/bench_quick.sh
+
+# SWEEP_ARGS passes options through, e.g. make sweep SWEEP_ARGS="--outer sqp" (scripts/sweep.py --help).
+SWEEP_WORKERS ?= 2
+sweep: python
+	@$(PYTHON) scripts/sweep.py --workers $(SWEEP_WORKERS) --out docs/sweep $(SWEEP_ARGS)
+
+sweep-quick: python
+	@$(PYTHON) scripts/sweep.py --quick --strict --workers $(SWEEP_WORKERS) --out $(BUILD)/sweep_quick $(SWEEP_ARGS)
 
 asan: setup
 	@scripts/asan.sh

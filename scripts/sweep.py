@@ -298,6 +298,20 @@ def chosen_solvers(args) -> List[SolverSpec]:
     return chosen
 
 
+def check_settings(solvers: List[SolverSpec]) -> None:
+    """Every row of the table builds (e.g. --outer names a field that exists), before any run."""
+    import turboadmm as ta
+
+    for s in solvers:
+        try:
+            settings_object(ta.SqpSettings, s.sqp)
+            if s.admm is not None:
+                settings_object(ta.AdmmSettings, s.admm)
+            ta.Solver(s.spec, ta.SqpSettings(), None)
+        except (AttributeError, ValueError, TypeError) as error:
+            raise SystemExit(f"sweep.py: solver '{s.name}': {error}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--count", type=int, default=None, help="scenarios (default 504; --quick 36)")
@@ -317,6 +331,7 @@ def main() -> int:
     if args.count is None:
         args.count = 36 if args.quick else 504
     solvers = chosen_solvers(args)
+    check_settings(solvers)
     os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the worker: every solver on one core
     began = time.perf_counter()
     rows = run_sweep(args, solvers)
