@@ -59,7 +59,8 @@ IPOPT_WALL_S = 60.0  # per stationarity gap
 # Classes of a run (the CSV's `class`): the first two for solved runs, then every other status.
 SOLVED_OK, SOLVED_BAD, FALSE_INFEASIBLE = "solved_verified", "solved_fails_check", "false_infeasible"
 KILLED, CRASH, EXCEPTION = "killed_timeout", "crash", "exception"
-BUG_CLASSES = (SOLVED_BAD, FALSE_INFEASIBLE, CRASH, EXCEPTION, "witness_fails")
+WITNESS_FAILS = "witness_fails"  # the scenario's own certificate fails: not run (a generator bug)
+BUG_CLASSES = (SOLVED_BAD, FALSE_INFEASIBLE, CRASH, EXCEPTION, WITNESS_FAILS)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -132,7 +133,7 @@ def solve_task(s: Scenario, solver: SolverSpec, cache: dict) -> dict:
     problem = make_problem(s)
     witness = ta.rest_witness_failure(problem) or verify(problem, ta.rest_trajectory(problem)).summary()
     if witness != "ok":  # the generator's promise is broken: a bug, but not the solver's
-        return {"status": "not_run", "class": "witness_fails", "verified": False, "message": witness[:200]}
+        return {"status": "not_run", "class": WITNESS_FAILS, "verified": False, "message": witness[:200]}
     row: dict = {}
     sqp = settings_object(ta.SqpSettings, solver.sqp)
     admm = settings_object(ta.AdmmSettings, solver.admm) if solver.admm is not None else None
@@ -240,7 +241,8 @@ def run_job(args, s: Scenario, solver: SolverSpec, worker: Worker) -> dict:
             "density": s.density, "seed": s.seed, "solver": solver.name}
     kind, payload = worker.run("solve", s, solver, args.run_timeout)
     if kind != "ok":
-        return {**base, "status": kind, "class": kind, "verified": False, "message": payload}
+        wall = args.run_timeout if kind == KILLED else math.nan
+        return {**base, "status": kind, "class": kind, "verified": False, "wall_s": wall, "message": payload}
     row = {**base, **payload}
     if wants_gap(s, solver, row, args.gap):
         gap_kind, gap = worker.run("gap", s, solver, IPOPT_WALL_S + 30)

@@ -1,7 +1,7 @@
 """The Markdown summary of a sweep (scripts/sweep.py): solve rates and every status per solver,
 family and N band; the stationarity gap; per-run cost; machine, date, threads and settings.
 
-    .venv/bin/python scripts/sweep_report.py docs/sweep.csv > docs/sweep.md   # from a CSV alone
+    .venv/bin/python scripts/sweep_report.py docs/sweep.csv --elapsed 1800 > docs/sweep.md   # from a CSV alone
 """
 from __future__ import annotations
 
@@ -37,6 +37,8 @@ def machine_lines() -> List[str]:
 
 
 def rate(rows: List[dict]) -> str:
+    """Solved and verified over the runs on scenarios with a valid witness (the feasible ones)."""
+    rows = [r for r in rows if r["class"] != sweep.WITNESS_FAILS]
     if not rows:
         return "–"
     ok = sum(r["class"] == sweep.SOLVED_OK for r in rows)
@@ -64,7 +66,7 @@ def classes_table(rows: List[dict], solvers: List[str]) -> str:
         mine = [r for r in rows if r["solver"] == s]
         counts = collections.Counter(r["class"] for r in mine)
         lines.append([s, len(mine), rate(mine)] + [counts.get(c, 0) for c in classes])
-    return table(["solver", "runs", "solved & verified"] + classes, lines)
+    return table(["solver", "runs", "solve rate"] + classes, lines)
 
 
 def grouped_rates(rows: List[dict], solvers: List[str], key, groups: List[str], title: str) -> str:
@@ -97,17 +99,26 @@ def gap_table(rows: List[dict]) -> str:
     return table(["N band", "gaps", "IPOPT not converged", "median", "p90", "max", "> 1e-3", "IPOPT s (median)"], lines)
 
 
-def cost_table(rows: List[dict], solvers: List[str], bands: List[str]) -> str:
+def wall(row: dict, run_timeout: float) -> float:
+    """A run's wall time; a killed run counts its timeout."""
+    w = number(row, "wall_s")
+    return run_timeout if math.isnan(w) and row["class"] == sweep.KILLED else w
+
+
+def cost_table(rows: List[dict], solvers: List[str], bands: List[str], run_timeout: float) -> str:
     lines = []
     for s in solvers:
         cells = [s]
         for b in bands:
-            walls = [number(r, "wall_s") for r in rows if r["solver"] == s and band_of(int(r["N"])) == b]
+            walls = [wall(r, run_timeout) for r in rows if r["solver"] == s and band_of(int(r["N"])) == b]
             walls = [w for w in walls if not math.isnan(w)]
             cells.append(f"{statistics.median(walls):.2f} / {sum(walls) / len(walls):.2f}" if walls else "–")
-        total = sum(w for w in (number(r, "wall_s") for r in rows if r["solver"] == s) if not math.isnan(w))
+        total = sum(w for w in (wall(r, run_timeout) for r in rows if r["solver"] == s) if not math.isnan(w))
         cells.append(f"{total:.0f}")
         lines.append(cells)
+    gaps = [number(r, "gap_time_s") for r in rows if r.get("gap_status")]
+    gaps = [g for g in gaps if not math.isnan(g)]
+    lines.append(["IPOPT (gap)"] + [""] * len(bands) + [f"{sum(gaps):.0f}"])
     return table(["solver"] + [f"N {b}: median / mean s" for b in bands] + ["total s"], lines)
 
 
@@ -124,6 +135,7 @@ def markdown(rows: List[dict], solvers, args, elapsed: float) -> str:
     families = [f for f in sweep.FAMILIES if any(r["family"] == f for r in rows)]
     scenarios = {r["run"] for r in rows}
     bugs = [r for r in rows if r["class"] in sweep.BUG_CLASSES]
+    witness = sorted({r["run"] for r in rows if r["class"] == sweep.WITNESS_FAILS}, key=int)
     false_infeasible = [r for r in rows if r["class"] == sweep.FALSE_INFEASIBLE]
     out = [f"# Sweep: {len(scenarios)} generated scenarios × solvers ({len(rows)} runs)\n",
            "Regenerate: `make sweep` (`scripts/sweep.py`; " + ("quick: N 2–6, T 10–20" if args.quick else
@@ -144,7 +156,10 @@ def markdown(rows: List[dict], solvers, args, elapsed: float) -> str:
            "## Solvers and settings\n", settings_table(solvers),
            "\n## Outcome per solver\n",
            f"Bugs (solved but fails the check, false infeasible, crash, exception, witness fails): **{len(bugs)}**; "
-           f"false infeasible: **{len(false_infeasible)}**.\n", classes_table(rows, names),
+           f"false infeasible: **{len(false_infeasible)}**. Solve rate = solved and verified / runs on scenarios "
+           f"whose rest witness holds ({len(witness)} scenario(s) failed it and were not run: a generator bug"
+           + (f", runs {', '.join(str(w) for w in witness[:20])}" if witness else "") + ").\n",
+           classes_table(rows, names),
            "\n## Solve rate per family\n", grouped_rates(rows, names, lambda r: r["family"], families, "solver"),
            "\n## Solve rate per N band\n", grouped_rates(rows, names, lambda r: band_of(int(r["N"])), present_bands, "solver"),
            "\n## Every class per N band\n", statuses_by(rows, names, lambda r: band_of(int(r["N"])), present_bands, "N"),
@@ -152,7 +167,9 @@ def markdown(rows: List[dict], solvers, args, elapsed: float) -> str:
            "\n## Stationarity gap of verified turbo runs\n",
            "IPOPT (casadi) on the exact nonconvex problem from turbo's trajectory (`turboadmm.nlp.stationarity_gap`, "
            "tol 1e-8); gap = (f_turbo − f_ipopt)/|f_turbo|.\n", gap_table(rows),
-           "\n## Cost per run (wall time of the whole solve, setup included)\n", cost_table(rows, names, present_bands)]
+           "\n## Cost per run (wall time of the whole solve, setup included)\n", cost_table(rows, names, present_bands, args.run_timeout),
+           f"\nKilled runs count their {args.run_timeout:g} s limit. Runs of different solvers ran side by side on "
+           f"{getattr(args, 'workers', '?')} worker(s) on a machine shared with other work: times are indicative.\n"]
     if bugs:
         out.append("\n## Bugs\n")
         out.append(table(["run", "family", "N", "T", "d_safe", "seed", "solver", "class", "checks / message"],
@@ -164,16 +181,24 @@ def markdown(rows: List[dict], solvers, args, elapsed: float) -> str:
     return "\n".join(out)
 
 
-class _Args:  # the settings a CSV alone cannot tell
-    quick = False
-    master_seed = 11
-    run_timeout = math.nan
-    outer = ""
-    gap = "?"
+def main() -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="The Markdown of a sweep CSV (settings a CSV cannot tell as options).")
+    parser.add_argument("csv")
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--master-seed", type=int, default=11)
+    parser.add_argument("--run-timeout", type=float, default=30.0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--outer", default="")
+    parser.add_argument("--gap", default="all")
+    parser.add_argument("--elapsed", type=float, default=math.nan, help="the sweep's wall time, s")
+    args = parser.parse_args()
+    with open(args.csv) as f:
+        csv_rows: List[Dict[str, str]] = list(csv.DictReader(f))
+    present = [s for s in sweep.SOLVERS if any(r["solver"] == s.name for r in csv_rows)]
+    sys.stdout.write(markdown(csv_rows, present, args, args.elapsed))
 
 
 if __name__ == "__main__":
-    with open(sys.argv[1]) as f:
-        csv_rows: List[Dict[str, str]] = list(csv.DictReader(f))
-    present = [s for s in sweep.SOLVERS if any(r["solver"] == s.name for r in csv_rows)]
-    sys.stdout.write(markdown(csv_rows, present, _Args(), math.nan))
+    main()
