@@ -71,6 +71,8 @@ from ._core import (
 )
 from . import _core
 from . import models
+from . import nlp, verify  # verify.verify: independent checks; nlp: IPOPT on the exact problem (casadi)
+from .nlp import StationarityGap, stationarity_gap
 
 PathLike = Union[str, "os.PathLike[str]"]
 
