@@ -26,6 +26,7 @@ from ._core import (
     AgentQpForm,
     AgentQpOptions,
     CrossingOptions,
+    FamilyOptions,
     InvalidInputError,
     LinearizationOptions,
     PairProjection,
@@ -35,6 +36,7 @@ from ._core import (
     QpoasesPreset,
     QpSolveInfo,
     Result,
+    ScenarioFamily,
     Separation,
     Solver,
     SqpIterationInfo,
@@ -54,17 +56,23 @@ from ._core import (
     bound_violation,
     dynamics_residual,
     make_crossing,
+    make_scenario,
     mean_terminal_error,
     min_separation,
     objective,
     read_scenario_json,
     reference_trajectory,
+    rest_trajectory,
+    rest_witness_failure,
     rollout,
+    scenario_family_names,
     validate,
     write_scenario_json,
 )
 from . import _core
 from . import models
+from . import nlp, verify  # verify.verify: independent checks; nlp: IPOPT on the exact problem (casadi)
+from .nlp import StationarityGap, stationarity_gap
 
 PathLike = Union[str, "os.PathLike[str]"]
 
