@@ -9,6 +9,7 @@
 #include "turboadmm/backends/admm/admm_backend.hpp"
 #include "turboadmm/backends/registry.hpp"
 #include "turboadmm/io/report.hpp"
+#include "turboadmm/solver.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 
 namespace py = pybind11;
@@ -44,32 +45,41 @@ struct Result : SqpResult {
   Problem problem;
 };
 
-class Solver {
+// The front door (turboadmm::Solver) with, for the SQP loop, a RecordingBackend in between.
+class PySolver {
  public:
   // `admm`, when given, is the starting point of an ADMM spec's settings; with a centralized
   // spec it is an error (make_backend), never silently ignored.
-  Solver(const std::string& backend, const SqpSettings& settings, const std::optional<AdmmSettings>& admm)
-      : log_(std::make_shared<std::vector<AdmmInfo>>()),
-        sqp_(std::make_unique<RecordingBackend>(admm ? make_backend(backend, *admm) : make_backend(backend), log_),
-             settings) {}
+  PySolver(const std::string& backend, SqpSettings settings, const std::optional<AdmmSettings>& admm)
+      : log_(std::make_shared<std::vector<AdmmInfo>>()) {
+    std::unique_ptr<QpBackend> qp = admm ? make_backend(backend, *admm) : make_backend(backend);
+    const bool is_admm = dynamic_cast<const AdmmBackend*>(qp.get()) != nullptr;
+    if (resolve_outer_loop(settings.outer, is_admm) == OuterLoop::Sqp) {
+      settings.outer = OuterLoop::Sqp;  // the recording wrapper is not itself an ADMM backend
+      qp = std::make_unique<RecordingBackend>(std::move(qp), log_);
+    }
+    solver_ = std::make_unique<turboadmm::Solver>(std::move(qp), settings);
+  }
 
-  void setup(const Problem& problem) { sqp_.setup(problem); }
+  void setup(const Problem& problem) { solver_->setup(problem); }
 
   Result solve(const std::optional<Trajectory>& initial_guess) {
     log_->clear();
     Result r;
-    static_cast<SqpResult&>(r) = initial_guess ? sqp_.solve(*initial_guess) : sqp_.solve();
+    static_cast<SqpResult&>(r) = initial_guess ? solver_->solve(*initial_guess) : solver_->solve();
     r.admm = *log_;
-    r.problem = sqp_.problem();
+    if (const AdmmInfo* info = solver_->admm_loop_info()) r.admm = {*info};
+    r.problem = solver_->problem();
     return r;
   }
 
-  const SqpSettings& settings() const { return sqp_.settings(); }
-  const Problem& problem() const { return sqp_.problem(); }
+  const SqpSettings& settings() const { return solver_->settings(); }
+  const Problem& problem() const { return solver_->problem(); }
+  OuterLoop outer_loop() const { return solver_->outer_loop(); }
 
  private:
   std::shared_ptr<std::vector<AdmmInfo>> log_;
-  SqpSolver sqp_;
+  std::unique_ptr<turboadmm::Solver> solver_;
 };
 
 void bind_enums(py::module_& m) {
@@ -90,6 +100,11 @@ void bind_enums(py::module_& m) {
       .value("Hotstart", AdmmVariant::Hotstart)
       .value("Turbo", AdmmVariant::Turbo)
       .def("__str__", [](AdmmVariant v) { return std::string(to_string(v)); });
+  py::enum_<OuterLoop>(m, "OuterLoop", "Which loop convexifies the nonconvex problem.")
+      .value("Auto", OuterLoop::Auto)
+      .value("Sqp", OuterLoop::Sqp)
+      .value("Admm", OuterLoop::Admm)
+      .def("__str__", [](OuterLoop o) { return std::string(to_string(o)); });
   py::enum_<PairProjection>(m, "PairProjection", "Pair set of the consensus step.")
       .value("HalfSpace", PairProjection::HalfSpace)
       .value("Exact", PairProjection::Exact);
@@ -104,8 +119,18 @@ void bind_settings(py::module_& m) {
   py::class_<LinearizationOptions>(m, "LinearizationOptions")
       .def(init_from_keywords<LinearizationOptions>())
       .def_readwrite("tie_break_distance", &LinearizationOptions::tie_break_distance);
-  py::class_<SqpSettings>(m, "SqpSettings", "SQP loop settings (keyword arguments; C++ defaults for the rest).")
+  py::class_<AdmmLoopSettings>(m, "AdmmLoopSettings", "Settings of the re-linearizing ADMM outer loop.")
+      .def(init_from_keywords<AdmmLoopSettings>())
+      .def_readwrite("relinearize_every", &AdmmLoopSettings::relinearize_every)
+      .def_readwrite("anderson_memory", &AdmmLoopSettings::anderson_memory)
+      .def_readwrite("max_iterations", &AdmmLoopSettings::max_iterations)
+      .def_readwrite("stationarity_tolerance", &AdmmLoopSettings::stationarity_tolerance)
+      .def_readwrite("rest_fallback", &AdmmLoopSettings::rest_fallback)
+      .def("validate", &AdmmLoopSettings::validate);
+  py::class_<SqpSettings>(m, "SqpSettings", "Outer-loop settings (keyword arguments; C++ defaults for the rest).")
       .def(init_from_keywords<SqpSettings>())
+      .def_readwrite("outer", &SqpSettings::outer)
+      .def_readwrite("admm_loop", &SqpSettings::admm_loop)
       .def_readwrite("max_iterations", &SqpSettings::max_iterations)
       .def_readwrite("objective_tolerance", &SqpSettings::objective_tolerance)
       .def_readwrite("collision_tolerance", &SqpSettings::collision_tolerance)
@@ -164,6 +189,8 @@ void bind_infos(py::module_& m) {
       .def_readonly("min_separation", &SqpIterationInfo::min_separation)
       .def_readonly("max_violation", &SqpIterationInfo::max_violation)
       .def_readonly("tie_breaks", &SqpIterationInfo::tie_breaks)
+      .def_readonly("elastic_weight", &SqpIterationInfo::elastic_weight)
+      .def_readonly("linearization_separation", &SqpIterationInfo::linearization_separation)
       .def_readonly("qp", &SqpIterationInfo::qp)
       .def_readonly("qp_wall_time_s", &SqpIterationInfo::qp_wall_time_s);
   py::class_<AdmmIterationRecord>(m, "AdmmIterationRecord")
@@ -188,6 +215,9 @@ void bind_infos(py::module_& m) {
       .def_readonly("pair_time_s", &AdmmInfo::pair_time_s)
       .def_readonly("residual_time_s", &AdmmInfo::residual_time_s)
       .def_readonly("total_time_s", &AdmmInfo::total_time_s)
+      .def_readonly("max_shortfall", &AdmmInfo::max_shortfall)
+      .def_readonly("relinearizations", &AdmmInfo::relinearizations)
+      .def_readonly("anderson_rejections", &AdmmInfo::anderson_rejections)
       .def_readonly("history", &AdmmInfo::history, "Residuals per ADMM iteration (when record_history).");
 }
 
@@ -199,6 +229,7 @@ void bind_result(py::module_& m) {
       .def_readonly("backend", &Result::backend)
       .def_readonly("trajectory", &Result::trajectory)
       .def_readonly("iterations", &Result::iterations)
+      .def_readonly("outer", &Result::outer, "The loop that ran.")
       .def_readonly("objective", &Result::objective)
       .def_readonly("min_separation", &Result::min_separation)
       .def_readonly("mean_terminal_error", &Result::mean_terminal_error)
@@ -230,19 +261,21 @@ void bind_result(py::module_& m) {
 }
 
 void bind_solver_class(py::module_& m) {
-  py::class_<Solver>(m, "Solver",
-                     "The SQP loop over a QP backend: a name of backend_names() or a spec 'name:key=value:...' "
-                     "(e.g. 'osqp:eps_abs=1e-5', keys: backend_option_keys(name)). Raises InvalidInputError for "
-                     "an unknown backend, option or bad settings; SolverUnavailableError from setup() when the "
-                     "backend cannot run here (MOSEK without a licence).")
+  py::class_<PySolver>(m, "Solver",
+                     "The solver: a name of backend_names() or a spec 'name:key=value:...' "
+                     "(e.g. 'osqp:eps_abs=1e-5', keys: backend_option_keys(name)); settings.outer picks the outer "
+                     "loop (auto: the re-linearizing ADMM loop for ADMM backends, the SQP loop otherwise). Raises "
+                     "InvalidInputError for an unknown backend, option or bad settings; SolverUnavailableError "
+                     "from setup() when the backend cannot run here (MOSEK without a licence).")
       .def(py::init<const std::string&, const SqpSettings&, const std::optional<AdmmSettings>&>(), "backend"_a = "turbo",
            "settings"_a = SqpSettings{}, "admm"_a = py::none())
-      .def("setup", &Solver::setup, "problem"_a, py::call_guard<py::gil_scoped_release>(),
+      .def("setup", &PySolver::setup, "problem"_a, py::call_guard<py::gil_scoped_release>(),
            "Validates (raises InvalidInputError naming the field) and sets up the backend.")
-      .def("solve", &Solver::solve, "initial_guess"_a = py::none(), py::call_guard<py::gil_scoped_release>(),
+      .def("solve", &PySolver::solve, "initial_guess"_a = py::none(), py::call_guard<py::gil_scoped_release>(),
            "Solves from the reference trajectory, or from initial_guess.")
-      .def_property_readonly("settings", &Solver::settings)
-      .def_property_readonly("problem", &Solver::problem);
+      .def_property_readonly("settings", &PySolver::settings)
+      .def_property_readonly("problem", &PySolver::problem)
+      .def_property_readonly("outer_loop", &PySolver::outer_loop, "The loop that runs (sqp or admm).");
   m.def("backend_names", &backend_names, "Names accepted by Solver(backend=...).");
   m.def("backend_option_keys", &backend_option_keys, "solver"_a,
         "The keys a spec 'solver:key=value' accepts; raises InvalidInputError for an unknown solver.");

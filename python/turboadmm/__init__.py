@@ -19,6 +19,7 @@ from typing import Optional, Union
 from ._core import (
     AdmmInfo,
     AdmmIterationRecord,
+    AdmmLoopSettings,
     AdmmSettings,
     AdmmVariant,
     AgentList,
@@ -29,6 +30,7 @@ from ._core import (
     FamilyOptions,
     InvalidInputError,
     LinearizationOptions,
+    OuterLoop,
     PairProjection,
     ParseError,
     SolverUnavailableError,

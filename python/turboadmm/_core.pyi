@@ -169,6 +169,20 @@ class AdmmVariant:
     Hotstart: "AdmmVariant"
     Turbo: "AdmmVariant"
 
+class OuterLoop:
+    Auto: "OuterLoop"
+    Sqp: "OuterLoop"
+    Admm: "OuterLoop"
+
+class AdmmLoopSettings:
+    relinearize_every: int
+    anderson_memory: int
+    max_iterations: int
+    stationarity_tolerance: float
+    rest_fallback: bool
+    def __init__(self, **settings: object) -> None: ...
+    def validate(self) -> None: ...
+
 class PairProjection:
     HalfSpace: "PairProjection"
     Exact: "PairProjection"
@@ -187,6 +201,8 @@ class LinearizationOptions:
     def __init__(self, **settings: float) -> None: ...
 
 class SqpSettings:
+    outer: OuterLoop
+    admm_loop: AdmmLoopSettings
     max_iterations: int
     objective_tolerance: float
     collision_tolerance: float
@@ -247,6 +263,8 @@ class SqpIterationInfo:
     min_separation: float
     max_violation: float
     tie_breaks: int
+    elastic_weight: float
+    linearization_separation: float
     qp: QpSolveInfo
     qp_wall_time_s: float
 
@@ -273,6 +291,9 @@ class AdmmInfo:
     pair_time_s: float
     residual_time_s: float
     total_time_s: float
+    max_shortfall: float
+    relinearizations: int
+    anderson_rejections: int
     history: List[AdmmIterationRecord]
 
 class Result:
@@ -282,6 +303,7 @@ class Result:
     backend: str
     trajectory: Trajectory
     iterations: int
+    outer: OuterLoop
     objective: float
     min_separation: Separation
     mean_terminal_error: float
@@ -306,6 +328,8 @@ class Solver:
     def settings(self) -> SqpSettings: ...
     @property
     def problem(self) -> Problem: ...
+    @property
+    def outer_loop(self) -> OuterLoop: ...
 
 def backend_names() -> List[str]: ...
 def backend_option_keys(solver: str) -> List[str]: ...

@@ -1,8 +1,6 @@
 #include "turboadmm/nonconvex_admm/nonconvex_admm.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -21,6 +19,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kClippedPeriodsToGrow = 2;
 constexpr int kStallWindowPeriods = 10;  // periods over which the residual must fall by 10%
 constexpr int kMaxPeriodGrowth = 16;     // periods grow up to 16 K
+constexpr double kStallResidual = 10.0;  // … only while the residual is above 10× its tolerance
 
 // Whether a residual stopped falling: the best value of each window of `periods` periods must
 // beat the previous window's best by 10%.
@@ -240,16 +239,10 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
   };
 
   bool stop = false;
-  int clipped_periods = 0, periods_since_relinearization = 0;
   int period_length = loop.relinearize_every, next_period_end = period_length;
-  ProgressWindow progress;
-  const double ftol = std::getenv("TA_FTOL") ? std::atof(std::getenv("TA_FTOL")) : 0.0;
-  const double driftx = std::getenv("TA_DRIFTX") ? std::atof(std::getenv("TA_DRIFTX")) : 10.0;
-  const double dualx = std::getenv("TA_DUALX") ? std::atof(std::getenv("TA_DUALX")) : 10.0;
-  const int fperiods = std::getenv("TA_FPER") ? std::atoi(std::getenv("TA_FPER")) : 2;
-  const double kappa = std::getenv("TA_KAPPA") ? std::atof(std::getenv("TA_KAPPA")) : 1e9;
-  const int max_periods = std::getenv("TA_MAXP") ? std::atoi(std::getenv("TA_MAXP")) : 1;
-  ProgressWindow stuck;
+  ProgressWindow progress;        // residuals falling? (else longer periods)
+  ProgressWindow stuck;           // at the largest elastic weight: primal residual falling?
+  int clipped_periods = 0;        // consecutive periods with a clipped (elastic) pair step
   bool period_clipped = false;
   detail::AdmmConvergence conv;
 #pragma omp parallel num_threads(w.threads()) if (w.threads() > 1)
@@ -313,9 +306,12 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
       }
       const bool period_end = k == next_period_end;
       if (period_end) {
-        // A loop whose residuals stop falling re-linearizes too often for this problem (large N
-        // oscillates at K = 10): lengthen the periods, towards the SQP loop's behaviour.
-        if (progress.no_progress(std::max(conv.primal, conv.dual), kStallWindowPeriods))
+        // A loop whose residuals stop falling far from tolerance re-linearizes too often for this
+        // problem (large N oscillates at K = 10): lengthen the periods, towards the SQP loop's
+        // behaviour. Near tolerance, a slow residual is a slow slide along a shallow valley,
+        // which longer periods only slow down.
+        const double residual = std::max(conv.primal / conv.primal_tol, conv.dual / conv.dual_tol);
+        if (progress.no_progress(residual, kStallWindowPeriods) && residual > kStallResidual)
           period_length = std::min(2 * period_length, kMaxPeriodGrowth * loop.relinearize_every);
         next_period_end = k + period_length;
       }
@@ -345,31 +341,13 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
         // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
         // every half-space, so each new half-space contains it. Normals already consistent where
         // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
-        const double drift = w.stationarity_drift(lin);
-        if (ftol > 0.0 && conv.primal <= conv.primal_tol && conv.shortfall <= 0.0 && drift <= driftx * loop.stationarity_tolerance &&
-            conv.dual <= dualx * conv.dual_tol && r.history.size() >= static_cast<size_t>(fperiods)) {
-          bool stable = true;
-          for (size_t q = r.history.size() - fperiods; q < r.history.size(); ++q)
-            stable = stable && r.history[q].objective_change <= ftol;
-          if (stable && detail::solution_check_failure(problem_, settings_, w.agent_trajectory()).empty()) {
-            r.status = Status::Solved;
-            r.message = "converged: objective stable, primal residual within tolerance, collision-free";
-            stop = true;
-          }
-        }
-        if (!stop) {
-          if (std::getenv("TA_DEBUG")) std::fprintf(stderr, "k %d primal %.2e/%.2e dual %.2e/%.2e drift %.2e\n", k, conv.primal, conv.primal_tol, conv.dual, conv.dual_tol, drift);
-          ++periods_since_relinearization;
-          const bool inner_done = std::max(conv.primal, conv.dual) <= kappa * drift;
-          if (drift > loop.stationarity_tolerance && (inner_done || periods_since_relinearization >= max_periods)) {
-            periods_since_relinearization = 0;
-            tie_breaks = w.relinearize(lin);
-            ++info_.relinearizations;
-            linearized_at = w.consensus_separation();
-            anderson.reset();
-          } else {
-            info_.anderson_rejections += anderson.accelerate(w) ? 1 : 0;
-          }
+        if (w.stationarity_drift(lin) > loop.stationarity_tolerance) {
+          tie_breaks = w.relinearize(lin);
+          ++info_.relinearizations;
+          linearized_at = w.consensus_separation();
+          anderson.reset();
+        } else {
+          info_.anderson_rejections += anderson.accelerate(w) ? 1 : 0;
         }
       } else if (!stop) {
         info_.anderson_rejections += anderson.accelerate(w) ? 1 : 0;

@@ -10,7 +10,10 @@ def test_turbo_solves_collision_free(crossing4):
     assert result.status == turboadmm.Status.Solved and result.solved
     assert result.min_separation.distance >= crossing4.d_safe - 1e-6
     assert result.dynamics_residual < 1e-8 and result.bound_violation < 1e-8
-    assert len(result.history) == result.iterations == len(result.admm)
+    # The ADMM solvers' default loop: one ADMM run, whose periods are the history entries.
+    assert result.outer == turboadmm.OuterLoop.Admm
+    assert len(result.history) == result.iterations and len(result.admm) == 1
+    assert result.admm[0].iterations == sum(it.qp.iterations for it in result.history)
     assert all(len(info.history) == info.iterations for info in result.admm)
     assert result.problem.num_agents == 4
     states = result.trajectory.states
@@ -18,6 +21,15 @@ def test_turbo_solves_collision_free(crossing4):
     np.testing.assert_allclose(states[0][:, 0], crossing4.agents[0].x0)
     assert abs(turboadmm.objective(crossing4, result.trajectory) - result.objective) < 1e-9
     assert "status:           solved" in result.summary()
+
+
+def test_the_sqp_loop_records_one_admm_solve_per_iteration(crossing4):
+    result = turboadmm.solve(crossing4, "turbo", turboadmm.SqpSettings(outer=turboadmm.OuterLoop.Sqp))
+    assert result.solved and result.outer == turboadmm.OuterLoop.Sqp
+    assert len(result.history) == result.iterations == len(result.admm)
+    assert [info.iterations for info in result.admm] == [it.qp.iterations for it in result.history]
+    with pytest.raises(turboadmm.InvalidInputError, match="ADMM solver"):
+        turboadmm.Solver("osqp", turboadmm.SqpSettings(outer=turboadmm.OuterLoop.Admm))
 
 
 def test_turbo_and_osqp_agree(crossing4):
@@ -42,8 +54,12 @@ def test_history_off_and_settings_reach_the_solver(crossing4):
     result = turboadmm.solve(crossing4, "turbo", admm=admm)
     assert result.solved and all(info.history == [] for info in result.admm)
     assert all(info.primal_tolerance == pytest.approx(1e-5) for info in result.admm)
-    capped = turboadmm.solve(crossing4, "turbo", settings=turboadmm.SqpSettings(max_iterations=1))
+    capped = turboadmm.solve(crossing4, "turbo", settings=turboadmm.SqpSettings(
+        outer=turboadmm.OuterLoop.Sqp, max_iterations=1))
     assert capped.status == turboadmm.Status.MaxIterations and capped.iterations == 1 and not capped.solved
+    loop = turboadmm.SqpSettings(admm_loop=turboadmm.AdmmLoopSettings(max_iterations=25, rest_fallback=False))
+    capped = turboadmm.solve(crossing4, "turbo", settings=loop)
+    assert capped.status == turboadmm.Status.MaxIterations and capped.admm[0].iterations == 25
 
 
 def test_solver_object_and_initial_guess(crossing4):
