@@ -161,7 +161,7 @@ SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess) {
   info_.threads = engine_->threads();
   SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight);
   const bool retry = settings_.admm_loop.rest_fallback && !is_solved(r.status) &&
-                     r.status != Status::NumericalFailure && rest_witness_failure(problem_).empty();
+                     r.status != Status::PrimalInfeasible && rest_witness_failure(problem_).empty();
   if (retry) {
     SqpResult from_rest = run(rest_trajectory(problem_), /*hard=*/true, kInf);
     from_rest.history.insert(from_rest.history.begin(), r.history.begin(), r.history.end());
@@ -267,7 +267,7 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
       period_clipped = period_clipped || conv.shortfall > 0.0;
       if (admm_.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
       if (tally.failed_agent >= 0) {
-        r.status = w.agents_outcome_status(tally.failed_agent);
+        r.status = w.agent_failure_status(tally.failed_agent);
         r.message = w.agent_failure_message(tally.failed_agent, k);
         close_period(k, conv, r.status);
         stop = true;
@@ -309,9 +309,11 @@ SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double el
         // A loop whose residuals stop falling far from tolerance re-linearizes too often for this
         // problem (large N oscillates at K = 10): lengthen the periods, towards the SQP loop's
         // behaviour. Near tolerance, a slow residual is a slow slide along a shallow valley,
-        // which longer periods only slow down.
+        // which longer periods only slow down; at the largest elastic weight, it is the
+        // local-infeasibility test's business (below).
         const double residual = std::max(conv.primal / conv.primal_tol, conv.dual / conv.dual_tol);
-        if (progress.no_progress(residual, kStallWindowPeriods) && residual > kStallResidual)
+        const bool elastic_at_cap = lin.is_elastic() && lin.elastic_weight >= settings_.elastic_weight_max;
+        if (progress.no_progress(residual, kStallWindowPeriods) && residual > kStallResidual && !elastic_at_cap)
           period_length = std::min(2 * period_length, kMaxPeriodGrowth * loop.relinearize_every);
         next_period_end = k + period_length;
       }

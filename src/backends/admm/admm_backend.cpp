@@ -66,7 +66,7 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
       conv = w.reduce_residuals();
       if (s.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
       if (failed_agent >= 0) {
-        info_.status = w.agents_outcome_status(failed_agent);
+        info_.status = w.agent_failure_status(failed_agent);
         info_.message = w.agent_failure_message(failed_agent, k);
         stop = true;
       } else if (conv.converged()) {

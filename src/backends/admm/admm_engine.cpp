@@ -137,6 +137,7 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
   const bool solved = turbo && ((!first_of_fresh_solve && try_working_set(d)) ||
                                 (settings_.riccati_shortcut && try_riccati(i)));
   if (!solved) solve_with_qpoases(i, first_of_fresh_solve);
+  d.ever_solved = d.ever_solved || d.outcome.status == Status::Solved;
   if (d.outcome.status == Status::Solved)
     d.positions.noalias() = problem_->agents[i].C.lazyProduct(d.states.rightCols(problem_->horizon));
 }
@@ -189,11 +190,19 @@ AdmmConvergence AdmmEngine::reduce_residuals() const {
   return r;
 }
 
+Status AdmmEngine::agent_failure_status(int agent) const {
+  const AgentData& d = agents_[agent];
+  if (d.outcome.status == Status::PrimalInfeasible && d.ever_solved) return Status::NumericalFailure;
+  return d.outcome.status;
+}
+
 std::string AdmmEngine::agent_failure_message(int agent, int iteration) const {
-  const AgentQpOutcome& o = agents_[agent].outcome;
+  const AgentData& d = agents_[agent];
   std::ostringstream s;
-  s << "qpOASES failed on agent " << agent << " at ADMM iteration " << iteration << ": " << to_string(o.status)
-    << " (" << qpoases_message(o.qpoases_code) << ")";
+  s << "qpOASES failed on agent " << agent << " at ADMM iteration " << iteration << ": " << to_string(d.outcome.status)
+    << " (" << qpoases_message(d.outcome.qpoases_code) << ")";
+  if (agent_failure_status(agent) != d.outcome.status)
+    s << "; the agent's QP was solved before and its feasible set never changes: a numerical failure";
   return s.str();
 }
 

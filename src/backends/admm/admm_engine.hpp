@@ -34,6 +34,7 @@ struct AgentData {
   bool by_riccati = false;       // the last update took the LQR solution
   bool by_working_set = false;   // … or the solution of qpOASES's last working set
   bool lqr_fresh = false;        // lqr was computed from this iteration's gradient
+  bool ever_solved = false;      // some update of this agent succeeded (its feasible set is not empty)
 };
 
 // The serial part of one iteration: the pairs' residual pieces reduced, against their tolerances.
@@ -73,7 +74,9 @@ class AdmmEngine {
   AgentTally tally_agents() const;
   AdmmConvergence reduce_residuals() const;
   std::string agent_failure_message(int agent, int iteration) const;
-  Status agents_outcome_status(int agent) const { return agents_[agent].outcome.status; }
+  // The failed agent QP's status. Its feasible set (dynamics, x0, boxes) never changes, only its
+  // gradient: "infeasible" after a solved iteration is qpOASES's numerical trouble, not a fact.
+  Status agent_failure_status(int agent) const;
   Trajectory agent_trajectory() const;  // the agents' last QP solutions
   const PairConsensus& pair(int e) const { return pairs_[e]; }
   // Normals from the consensus copies a − b (the tie-break normal where they coincide);
