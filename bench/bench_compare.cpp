@@ -17,11 +17,24 @@ using namespace turboadmm;
 
 namespace {
 
-std::unique_ptr<QpBackend> make_solver(const std::string& name, int threads) {
-  if (backend_info(parse_backend_spec(name).solver).kind != BackendKind::Admm) return make_backend(name);
+// A solver of --solvers: a spec, optionally suffixed "@sqp" or "@admm" for the outer loop
+// (default: each solver's own, the ADMM loop for the ADMM solvers; "turbo@sqp" is the paper's).
+struct SolverChoice {
+  std::string spec;
+  OuterLoop outer = OuterLoop::Auto;
+};
+
+SolverChoice parse_solver(const std::string& name) {
+  const auto at = name.rfind('@');
+  if (at == std::string::npos) return {name, OuterLoop::Auto};
+  return {name.substr(0, at), outer_loop_from_string(name.substr(at + 1))};
+}
+
+std::unique_ptr<QpBackend> make_solver(const std::string& spec, int threads) {
+  if (backend_info(parse_backend_spec(spec).solver).kind != BackendKind::Admm) return make_backend(spec);
   AdmmSettings s;
   s.threads = threads;
-  return make_backend(name, s);
+  return make_backend(spec, s);
 }
 
 // Largest violation of the original problem: collision shortfall, boxes, dynamics.
@@ -40,7 +53,10 @@ struct Row {
 };
 
 Row run(const Problem& p, const std::string& scenario, std::uint64_t seed, const std::string& solver, int threads) {
-  SqpSolver sqp(make_solver(solver, threads));
+  const SolverChoice choice = parse_solver(solver);
+  SqpSettings settings;
+  settings.outer = choice.outer;
+  Solver sqp(make_solver(choice.spec, threads), settings);
   sqp.setup(p);
   const SqpResult r = sqp.solve();
   Row row;
@@ -113,7 +129,10 @@ int main(int argc, char** argv) {
   }
   for (const std::string& solver : solvers) {  // reject a bad spec before hours of runs
     try {
-      make_solver(solver, 1);
+      const SolverChoice choice = parse_solver(solver);
+      SqpSettings settings;
+      settings.outer = choice.outer;
+      Solver check(make_solver(choice.spec, 1), settings);  // also refuses admm with a centralized solver
     } catch (const InvalidInputError& e) {
       std::fprintf(stderr, "--solvers: %s\n", e.what());
       return 2;
@@ -121,7 +140,8 @@ int main(int argc, char** argv) {
   }
   std::set<std::string> retired, unavailable, admm_solvers;
   for (const std::string& solver : solvers)
-    if (backend_info(parse_backend_spec(solver).solver).kind == BackendKind::Admm) admm_solvers.insert(solver);
+    if (backend_info(parse_backend_spec(parse_solver(solver).spec).solver).kind == BackendKind::Admm)
+      admm_solvers.insert(solver);
   for (int n : agents) {
     const std::string scenario = "crossing-" + std::to_string(n);
     for (int seed = 0; seed < seeds; ++seed) {

@@ -12,7 +12,7 @@ PY=.venv/bin/python
 # osqp: tight (1e-6, polished); osqp:…: ADMM's tolerance with the same kind of collision margin
 # (docs/osqp_tuning.md). HPIPM in its three relevant modes; mosek runs only with a licence.
 OSQP_LOOSE=osqp:eps_abs=1e-4:eps_rel=0:collision_margin=1e-4
-SOLVERS=${SOLVERS:-turbo,hotstart,osqp,$OSQP_LOOSE,proxqp,piqp,hpipm,hpipm:mode=speed_abs,hpipm:mode=robust,qpoases,mosek}
+SOLVERS=${SOLVERS:-turbo,turbo@sqp,hotstart,osqp,$OSQP_LOOSE,proxqp,piqp,hpipm,hpipm:mode=speed_abs,hpipm:mode=robust,qpoases,mosek}
 {
   scripts/machine_info.sh
   echo "solvers: $SOLVERS"

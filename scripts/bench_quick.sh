@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${BUILD:-build}
-SOLVERS=${SOLVERS:-turbo,hotstart,base,osqp,proxqp,piqp,hpipm,hpipm:mode=speed_abs,hpipm:mode=robust,qpoases,mosek}
+SOLVERS=${SOLVERS:-turbo,turbo@sqp,hotstart,base,osqp,proxqp,piqp,hpipm,hpipm:mode=speed_abs,hpipm:mode=robust,qpoases,mosek}
 "$B/bench/bench_compare" --agents 2,4 --seeds 3 --threads-list 1,2 --solvers "$SOLVERS" \
   --csv "$B/bench-quick.csv" 2> >(grep -v " seed " >&2)
 .venv/bin/python scripts/check_bench.py "$B/bench-quick.csv" --solvers "$SOLVERS"
