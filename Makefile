@@ -7,8 +7,8 @@
 #   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make sweep  504 generated scenarios × turbo, osqp (+ hpipm, proxqp, piqp at N ≤ 8), checked in numpy,
-#               with the stationarity gap (docs/sweep.csv, docs/sweep.md; ~30 min on 2 workers)
-#   make sweep-quick  the CI version (~1 min): fails on a solved run failing the check, a false infeasible, a crash
+#               with the stationarity gap (docs/sweep.csv, docs/sweep.md; ~40 min on 2 workers)
+#   make sweep-quick  the CI version (~2 min): fails on a solved run failing the check, a false infeasible, a crash
 #   make asan   AddressSanitizer + UBSan build (clang, build-asan/) of everything ctest runs, and ctest
 #   make tsan   ThreadSanitizer build (clang + LLVM libomp + Archer) of the ADMM tests, run with 2 threads
 #   make fuzz   libFuzzer targets of the readers (build-fuzz/), FUZZ_SECONDS each (default 60)

@@ -82,8 +82,8 @@ def uniform_int(rng: random.Random, lo: int, hi: int) -> int:
 def scenarios(count: int, quick: bool, master_seed: int) -> Iterator[Scenario]:
     """Families in turn, N bands in turn (so every family meets every band), the rest drawn."""
     rng = random.Random(master_seed)
-    bands = ((2, 6),) if quick else N_BANDS
-    horizons = (10, 20) if quick else (10, 40)
+    bands = ((2, 10),) if quick else N_BANDS
+    horizons = (10, 25) if quick else (10, 40)
     for k in range(count):
         family = FAMILIES[k % len(FAMILIES)]
         lo, hi = bands[(k // len(FAMILIES)) % len(bands)]
@@ -316,8 +316,8 @@ def check_settings(solvers: List[SolverSpec]) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--count", type=int, default=None, help="scenarios (default 504; --quick 36)")
-    parser.add_argument("--quick", action="store_true", help="small scenarios (N 2–6, T 10–20), turbo and osqp")
+    parser.add_argument("--count", type=int, default=None, help="scenarios (default 504; --quick 200)")
+    parser.add_argument("--quick", action="store_true", help="small scenarios (N 2–10, T 10–25), turbo and osqp")
     parser.add_argument("--solvers", default="", help="comma-separated names from the SOLVERS table")
     parser.add_argument("--outer", default="", help="SqpSettings.outer for every solver (e.g. admm | sqp)")
     parser.add_argument("--gap", choices=("all", "half", "none"), default="all",
@@ -331,7 +331,7 @@ def main() -> int:
     parser.add_argument("--progress", action="store_true", help="one line per run on stderr")
     args = parser.parse_args()
     if args.count is None:
-        args.count = 36 if args.quick else 504
+        args.count = 200 if args.quick else 504
     solvers = chosen_solvers(args)
     check_settings(solvers)
     os.environ["OMP_NUM_THREADS"] = "1"  # inherited by the worker: every solver on one core

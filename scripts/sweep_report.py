@@ -138,7 +138,7 @@ def markdown(rows: List[dict], solvers, args, elapsed: float) -> str:
     witness = sorted({r["run"] for r in rows if r["class"] == sweep.WITNESS_FAILS}, key=int)
     false_infeasible = [r for r in rows if r["class"] == sweep.FALSE_INFEASIBLE]
     out = [f"# Sweep: {len(scenarios)} generated scenarios × solvers ({len(rows)} runs)\n",
-           "Regenerate: `make sweep` (`scripts/sweep.py`; " + ("quick: N 2–6, T 10–20" if args.quick else
+           "Regenerate: `make sweep` (`scripts/sweep.py`; " + ("quick: N 2–10, T 10–25" if args.quick else
            "N 2–30, T 10–40") + f", master seed {args.master_seed}). "
            "Every scenario is feasible (all agents at rest, checked in numpy), so `primal_infeasible` is a "
            "false claim. Each result is checked by `turboadmm.verify` from the problem alone: x0, dynamics "
