@@ -21,6 +21,31 @@ TEST_P(EveryFamily, YieldsValidFeasibleScenarios) {
     }
 }
 
+TEST_P(EveryFamily, StaysFeasibleAcrossTheSweepsRanges) {
+  // The sweep's ranges: d_safe 0.5–3, T 10–40, density 0.5–2 (crossing: none). Found by the
+  // sweep: crossing at N ≥ 18 with d_safe ≥ 2.6 started neighbours closer than d_safe.
+  for (int n : {2, 8, 18, 24, 30})
+    for (double d_safe : {0.5, 2.6, 3.0})
+      for (double density : {0.5, 2.0}) {
+        FamilyOptions o;
+        o.d_safe = d_safe;
+        o.density = density;
+        o.horizon = n % 2 ? 10 : 40;
+        for (std::uint64_t seed : {0u, 3u}) {
+          SCOPED_TRACE(std::string(to_string(GetParam())) + " N=" + std::to_string(n) + " d_safe=" +
+                       std::to_string(d_safe) + " density=" + std::to_string(density));
+          Problem p;
+          try {
+            p = make_scenario(GetParam(), n, seed, o);
+          } catch (const InvalidInputError& e) {  // too dense to place: said so, never a bad scenario
+            EXPECT_NE(std::string(e.what()).find("place"), std::string::npos) << e.what();
+            continue;
+          }
+          EXPECT_EQ(rest_witness_failure(p), "");
+        }
+      }
+}
+
 TEST_P(EveryFamily, IsDeterministicInTheSeed) {
   const Problem a = make_scenario(GetParam(), 6, 3), b = make_scenario(GetParam(), 6, 3);
   for (int i = 0; i < 6; ++i) {

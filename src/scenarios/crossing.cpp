@@ -27,9 +27,17 @@ detail::IntegratorLimits limits_of(const CrossingOptions& o) {
 }
 
 // Grow the circle for large N so that neighbours start at least 3 m apart.
+// Neighbours 3 m apart along the circle (the paper's sizes keep their 8.5 m circle), and never
+// closer than 1.05 d_safe after both are perturbed towards each other (chord, not arc): with a
+// large d_safe the circle grows, else the start itself collides (the problem is infeasible).
 double radius_for(int num_agents, const CrossingOptions& o) {
-  const double min_spacing = 3.0;
-  return std::max(o.circle_radius, min_spacing * num_agents / (2.0 * M_PI));
+  const double arc_spacing = 3.0;
+  double radius = std::max(o.circle_radius, arc_spacing * num_agents / (2.0 * M_PI));
+  if (num_agents >= 2) {
+    const double chord = 1.05 * o.d_safe + 2.0 * std::sqrt(2.0) * o.perturbation;
+    radius = std::max(radius, chord / (2.0 * std::sin(M_PI / num_agents)));
+  }
+  return radius;
 }
 
 }  // namespace
