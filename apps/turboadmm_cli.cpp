@@ -112,6 +112,7 @@ struct SpecSugar {
 struct SolveOptions {
   std::string solver = "turbo", json_out, qps_out;
   int max_sqp = SqpSettings{}.max_iterations;
+  double elastic_weight = SqpSettings{}.elastic_weight;
   bool quiet = false, no_trajectories = false, show_history = false;
   std::vector<SpecSugar> sugar = {
       {"--threads", "threads", "OpenMP threads over agents and pairs = threads= (default 1; capped at the cores)", ""},
@@ -127,6 +128,9 @@ struct SolveOptions {
                    "(e.g. osqp:eps_abs=1e-5; `turboadmm solvers` lists the keys)");
     cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
+    cmd.add_option("--elastic-weight", elastic_weight,
+                   "first penalty of the elastic pair rows, raised ×10 up to 1e6 while converged but colliding "
+                   "(default 100; inf: hard rows, the paper's loop)");  // > 0: SqpSettings::validate
     cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
     cmd.add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
     cmd.add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
@@ -165,6 +169,8 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   const Problem problem = source.load();
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
+  settings.elastic_weight = o.elastic_weight;
+  settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
   SqpSolver solver(std::move(backend), settings);
   solver.setup(problem);
   if (admm && admm->threads() < admm->settings().threads && !o.quiet)

@@ -16,6 +16,7 @@ set(TURBOADMM_TESTS
   test_registry
   test_families
   test_mosek
+  test_elastic
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

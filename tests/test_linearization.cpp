@@ -1,5 +1,6 @@
 // Linearization and its tie-break for coincident positions.
 #include <cmath>
+#include <limits>
 
 #include "test_helpers.hpp"
 
@@ -70,10 +71,12 @@ TEST(Linearization, TieBreakDistanceWidensTheRule) {
 
 TEST(Linearization, FirstQpOfPerturbedCrossingIsFeasible) {
   // With the SQP's first-iteration rule the first QP can be solved; with raw gap
-  // directions of colliding references it is infeasible (why the rule exists).
+  // directions of colliding references it is infeasible (why the rule exists). Hard pair
+  // rows: elastic ones make every QP feasible (test_elastic.cpp).
   const Problem p = make_crossing(6, 0);
   SqpSettings settings;
   settings.max_iterations = 1;
+  settings.elastic_weight = settings.elastic_weight_max = std::numeric_limits<double>::infinity();
   SqpSolver solver(make_backend("osqp"), settings);
   solver.setup(p);
   const SqpResult r = solver.solve();
@@ -84,6 +87,14 @@ TEST(Linearization, FirstQpOfPerturbedCrossingIsFeasible) {
   SqpSolver raw(make_backend("osqp"), settings);
   raw.setup(p);
   EXPECT_EQ(raw.solve().status, Status::PrimalInfeasible);
+
+  settings.elastic_weight = 100.0;
+  settings.elastic_weight_max = 1e6;
+  SqpSolver elastic(make_backend("osqp"), settings);
+  elastic.setup(p);
+  const SqpResult r_elastic = elastic.solve();
+  ASSERT_EQ(r_elastic.history.size(), 1u);
+  EXPECT_EQ(r_elastic.history[0].qp.status, Status::Solved) << r_elastic.message;
 }
 
 }  // namespace

@@ -164,6 +164,7 @@ void bind_infos(py::module_& m) {
       .def_readonly("min_separation", &SqpIterationInfo::min_separation)
       .def_readonly("max_violation", &SqpIterationInfo::max_violation)
       .def_readonly("tie_breaks", &SqpIterationInfo::tie_breaks)
+      .def_readonly("elastic_weight", &SqpIterationInfo::elastic_weight)
       .def_readonly("qp", &SqpIterationInfo::qp)
       .def_readonly("qp_wall_time_s", &SqpIterationInfo::qp_wall_time_s);
   py::class_<AdmmIterationRecord>(m, "AdmmIterationRecord")

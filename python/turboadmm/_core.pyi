@@ -219,6 +219,7 @@ class SqpIterationInfo:
     min_separation: float
     max_violation: float
     tie_breaks: int
+    elastic_weight: float
     qp: QpSolveInfo
     qp_wall_time_s: float
 

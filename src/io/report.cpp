@@ -30,6 +30,7 @@ json iteration_json(const SqpIterationInfo& it) {
           {"min_separation", finite_or_null(it.min_separation)},
           {"max_violation", it.max_violation},
           {"tie_breaks", it.tie_breaks},
+          {"elastic_weight", finite_or_null(it.elastic_weight)},  // null: hard pair rows
           {"qp_status", to_string(it.qp.status)},
           {"qp_solver_status", it.qp.solver_status},
           {"qp_iterations", it.qp.iterations},
@@ -81,12 +82,13 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
 std::string history_table(const SqpResult& r) {
   std::ostringstream s;
   char line[256];
-  std::snprintf(line, sizeof line, "%4s %14s %10s %10s %9s %7s %8s %9s  %s\n", "iter", "objective", "rel.change",
-                "min sep", "violation", "qp it", "inner it", "qp ms", "qp status");
+  std::snprintf(line, sizeof line, "%4s %14s %10s %10s %9s %8s %7s %8s %9s  %s\n", "iter", "objective", "rel.change",
+                "min sep", "violation", "elastic", "qp it", "inner it", "qp ms", "qp status");
   s << line;
   for (const auto& it : r.history) {
-    std::snprintf(line, sizeof line, "%4d %14.8g %10.3e %10.6f %9.2e %7ld %8ld %9.2f  %s\n", it.iteration,
-                  it.objective, it.objective_change, it.min_separation, it.max_violation, it.qp.iterations,
+    std::snprintf(line, sizeof line, "%4d %14.8g %10.3e %10.6f %9.2e %8.2g %7ld %8ld %9.2f  %s\n", it.iteration,
+                  it.objective, it.objective_change, it.min_separation, it.max_violation, it.elastic_weight,
+                  it.qp.iterations,
                   it.qp.inner_iterations, 1e3 * it.qp_wall_time_s, it.qp.solver_status.c_str());
     s << line;
   }

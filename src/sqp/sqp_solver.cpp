@@ -58,6 +58,40 @@ std::string trajectory_shape_error(const Problem& p, const Trajectory& traj) {
   return "";
 }
 
+// The pairs that stay closer than d_safe − tolerance, worst first (at most `max_pairs`),
+// each with the first and last offending step and its closest distance, in words.
+std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, double tolerance, int max_pairs) {
+  struct Offender {
+    int i, j, first, last;
+    double closest;
+  };
+  std::vector<Offender> offenders;
+  for (const auto& pair : p.pairs) {
+    Offender o{pair.i, pair.j, -1, -1, std::numeric_limits<double>::infinity()};
+    for (int t = 0; t <= p.horizon; ++t) {
+      const double d = (p.agents[pair.i].C * traj.states[pair.i].col(t) - p.agents[pair.j].C * traj.states[pair.j].col(t)).norm();
+      if (d >= p.d_safe - tolerance) continue;
+      if (o.first < 0) o.first = t;
+      o.last = t;
+      o.closest = std::min(o.closest, d);
+    }
+    if (o.first >= 0) offenders.push_back(o);
+  }
+  std::sort(offenders.begin(), offenders.end(),
+            [](const Offender& a, const Offender& b) { return a.closest < b.closest; });
+  std::ostringstream s;
+  s.precision(3);
+  for (std::size_t k = 0; k < offenders.size() && static_cast<int>(k) < max_pairs; ++k) {
+    const Offender& o = offenders[k];
+    s << (k ? "; " : "") << "agents " << o.i << " and " << o.j << " at steps " << o.first;
+    if (o.last != o.first) s << "-" << o.last;
+    s << " stay " << o.closest << " m apart";
+  }
+  if (static_cast<int>(offenders.size()) > max_pairs) s << "; " << offenders.size() - max_pairs << " more pairs";
+  s << " (d_safe " << p.d_safe << ")";
+  return s.str();
+}
+
 }  // namespace
 
 void SqpSettings::validate() const {
@@ -157,15 +191,18 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   r.backend = backend_->name();
   Trajectory point = initial_guess;
   double f_prev = std::numeric_limits<double>::infinity();
+  double elastic_weight = settings_.elastic_weight;  // μ, raised while converged but colliding
   for (int k = 1; k <= settings_.max_iterations; ++k) {
-    const Linearization lin = linearize_pairs(
+    Linearization lin = linearize_pairs(
         problem_, point, k == 1 ? settings_.first_linearization(problem_) : settings_.linearization);
+    lin.elastic_weight = elastic_weight;
     const detail::Stopwatch t_qp;
     QpSolveResult qp = backend_->solve(lin, point);
     SqpIterationInfo it;
     it.iteration = k;
     it.qp_wall_time_s = t_qp.seconds();
     it.tie_breaks = lin.tie_breaks;
+    it.elastic_weight = elastic_weight;
     it.qp = qp.info;
     r.qp_time_s += it.qp_wall_time_s;
     r.iterations = k;
@@ -184,11 +221,25 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     r.history.push_back(it);
     r.trajectory = std::move(qp.trajectory);
     const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
-    if (it.objective_change < settings_.objective_tolerance && collision_free) {
+    const bool converged = it.objective_change < settings_.objective_tolerance;  // true objective, no penalty
+    if (converged && collision_free) {
       r.status = Status::Solved;
       r.message = "converged: relative objective change " + std::to_string(it.objective_change) +
                   " and collision-free";
       break;
+    }
+    // Converged with slacks left: the penalty is too cheap, or no collision-free point is
+    // near. Raise μ; at the cap, say which pairs stay too close.
+    if (converged && lin.is_elastic()) {
+      if (elastic_weight >= settings_.elastic_weight_max) {
+        r.status = Status::LocallyInfeasible;
+        std::ostringstream m;
+        m << "converged at the largest elastic weight " << elastic_weight << " but not collision-free: "
+          << colliding_pairs_message(problem_, r.trajectory, settings_.collision_tolerance, 3);
+        r.message = m.str();
+        break;
+      }
+      elastic_weight = std::min(elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
     }
     f_prev = it.objective;
     point = r.trajectory;

@@ -59,6 +59,7 @@ struct SqpIterationInfo {
   // max(0, d_safe − min separation), box excess, or dynamics residual.
   double max_violation = 0.0;
   int tie_breaks = 0;              // coincident positions resolved by the tie-break
+  double elastic_weight = 0.0;     // μ of this QP's elastic pair rows (inf: hard rows)
   QpSolveInfo qp;
   double qp_wall_time_s = 0.0;     // backend call, assembly included
 };

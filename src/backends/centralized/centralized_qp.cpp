@@ -37,13 +37,13 @@ int slot_of(const SparseMatrix& M, int row, int col) {
 
 double SparseQP::objective(const Vector& z) const { return 0.5 * z.dot(P * z) + q.dot(z) + constant; }
 
-QpLayout::QpLayout(const Problem& problem) : horizon_(problem.horizon) {
+QpLayout::QpLayout(const Problem& problem, bool elastic) : horizon_(problem.horizon), elastic_(elastic) {
   for (const auto& a : problem.agents) {
-    var_offset_.push_back(num_variables_);
+    var_offset_.push_back(num_agent_variables_);
     row_offset_.push_back(num_dynamics_rows_);
     state_dim_.push_back(a.state_dim());
     input_dim_.push_back(a.input_dim());
-    num_variables_ += horizon_ * (a.state_dim() + a.input_dim());
+    num_agent_variables_ += horizon_ * (a.state_dim() + a.input_dim());
     num_dynamics_rows_ += horizon_ * a.state_dim();
   }
   num_pair_rows_ = static_cast<int>(problem.pairs.size()) * horizon_;
@@ -59,10 +59,20 @@ int QpLayout::dynamics_row(int agent, int t) const { return row_offset_[agent] +
 
 int QpLayout::pair_row(int pair, int t) const { return num_dynamics_rows_ + pair * horizon_ + (t - 1); }
 
+int QpLayout::slack_index(int pair, int t) const { return num_agent_variables_ + pair * horizon_ + (t - 1); }
+
 CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem, double collision_margin)
-    : problem_(problem), layout_(problem) {
+    : problem_(problem), collision_margin_(collision_margin), layout_(problem) {
   if (!(collision_margin >= 0.0) || !std::isfinite(collision_margin))
     throw InvalidInputError("collision_margin", "must be finite and >= 0");
+  build(false);
+}
+
+void CentralizedQpBuilder::build(bool elastic) {
+  const Problem& problem = problem_;
+  layout_ = QpLayout(problem, elastic);
+  qp_ = SparseQP{};
+  pair_entries_.clear();
   const int T = problem.horizon;
   const int nv = layout_.num_variables();
   const int nrows = layout_.num_dynamics_rows() + layout_.num_pair_rows();
@@ -119,10 +129,15 @@ CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem, double collis
       const int row = layout_.pair_row(e, t);
       for (int agent : {pair.i, pair.j})
         for (int c : pos_cols[agent]) A.emplace_back(row, layout_.state_index(agent, t) + c, 1.0);
-      qp_.row_lower(row) = problem.d_safe + collision_margin;
+      qp_.row_lower(row) = problem.d_safe + collision_margin_;
       qp_.row_upper(row) = kInf;
-      qp_.row_names[row] =
-          "pair_" + std::to_string(pair.i) + "_" + std::to_string(pair.j) + "_t" + std::to_string(t);
+      const std::string tag = std::to_string(pair.i) + "_" + std::to_string(pair.j) + "_t" + std::to_string(t);
+      qp_.row_names[row] = "pair_" + tag;
+      if (!elastic) continue;
+      const int slack = layout_.slack_index(e, t);
+      A.emplace_back(row, slack, 1.0);
+      qp_.var_lower(slack) = 0.0;  // q(slack) is the weight, written by update()
+      qp_.var_names[slack] = "slack_" + tag;
     }
   }
 
@@ -147,9 +162,15 @@ CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem, double collis
 }
 
 const SparseQP& CentralizedQpBuilder::update(const Linearization& lin) {
+  if (lin.is_elastic() != layout_.is_elastic()) {
+    build(lin.is_elastic());
+    ++revision_;
+  }
   for (const PairEntry& entry : pair_entries_)
     qp_.A.valuePtr()[entry.slot] =
         entry.sign * lin.normals[entry.pair].col(entry.step - 1).dot(problem_.agents[entry.agent].C.col(entry.column));
+  if (layout_.is_elastic())
+    qp_.q.tail(layout_.num_pair_rows()).setConstant(lin.elastic_weight);
   return qp_;
 }
 
@@ -171,17 +192,22 @@ Trajectory CentralizedQpBuilder::unpack(const Vector& z) const {
 }
 
 Vector CentralizedQpBuilder::pack(const Trajectory& traj) const {
-  Vector z(layout_.num_variables());
+  Vector z = Vector::Zero(layout_.num_variables());
   for (int i = 0; i < problem_.num_agents(); ++i)
     for (int t = 0; t < problem_.horizon; ++t) {
       z.segment(layout_.input_index(i, t), problem_.agents[i].input_dim()) = traj.inputs[i].col(t);
       z.segment(layout_.state_index(i, t + 1), problem_.agents[i].state_dim()) = traj.states[i].col(t + 1);
     }
+  if (layout_.is_elastic()) {  // slacks still zero: A z is the rows' agent part
+    const int dyn = layout_.num_dynamics_rows(), rows = layout_.num_pair_rows();
+    const Vector shortfall = qp_.row_lower.segment(dyn, rows) - (qp_.A * z).segment(dyn, rows);
+    z.tail(rows) = shortfall.cwiseMax(0.0);
+  }
   return z;
 }
 
 SparseQP build_centralized_qp(const Problem& problem, const Linearization& linearization) {
-  CentralizedQpBuilder builder(problem);
+  CentralizedQpBuilder builder(problem);  // update() adds the slacks of an elastic linearization
   return builder.update(linearization);
 }
 

@@ -138,6 +138,8 @@ struct HpipmBackend::Impl {
   const Problem* problem = nullptr;
   std::unique_ptr<CentralizedQpBuilder> builder;
   bool eliminate_x0 = false;
+  bool elastic = false;  // pair rows soft (HPIPM's native slacks), see build()
+  int revision = 0;      // of the builder's structure this was built for
   int T = 0, NX = 0, NU = 0, num_pairs = 0;
   std::vector<int> x_offset, u_offset;  // agent's block in the stacked x_t / u_t
   std::vector<int> nx, nu, nbx, nbu, ng, ns;
@@ -152,12 +154,14 @@ struct HpipmBackend::Impl {
   d_ocp_qp_ipm_ws ws{};
   bool ready = false;
 
-  void build(const Problem& p, const HpipmSettings& s);
+  void build(const Problem& p, const HpipmSettings& s, bool elastic_rows);
+  void set_elastic_weight(double weight);
 };
 
-void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s) {
+void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s, bool elastic_rows) {
   problem = &p;
   eliminate_x0 = s.eliminate_initial_state;
+  elastic = elastic_rows;
   T = p.horizon;
   num_pairs = static_cast<int>(p.pairs.size());
   const int N = p.num_agents();
@@ -206,7 +210,8 @@ void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s) {
   nbu.resize(T + 1);
   ng.assign(T + 1, num_pairs);
   ng[0] = 0;
-  ns.assign(T + 1, 0);
+  ns.assign(T + 1, elastic ? num_pairs : 0);
+  ns[0] = 0;
   for (int t = 0; t <= T; ++t) {
     nbx[t] = xbox[t].size();
     nbu[t] = ubox[t].size();
@@ -275,6 +280,20 @@ void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s) {
     d_ocp_qp_set_lg_mask(t, ptr(lg_mask), &qp);
     d_ocp_qp_set_ug_mask(t, ptr(ug_mask), &qp);
   }
+  // Elastic: every pair row soft, lg − s_l ≤ C x, s_l ≥ 0, cost ½ Zl s_l² + zl s_l with Zl = 0
+  // (exact L1); zl is the elastic weight, written by set_elastic_weight(). The upper slack s_u
+  // belongs to the masked ug side and never binds; it gets the same linear cost so it stays 0.
+  if (elastic)
+    for (int t = 1; t <= T; ++t) {
+      std::vector<int> idxs(num_pairs);
+      for (int e = 0; e < num_pairs; ++e) idxs[e] = nbu[t] + nbx[t] + e;  // index in [u box; x box; g]
+      std::vector<double> zero(num_pairs, 0.0);
+      d_ocp_qp_set_idxs(t, ptr(idxs), &qp);
+      d_ocp_qp_set_Zl(t, ptr(zero), &qp);
+      d_ocp_qp_set_Zu(t, ptr(zero), &qp);
+      d_ocp_qp_set_lls(t, ptr(zero), &qp);
+      d_ocp_qp_set_lus(t, ptr(zero), &qp);
+    }
 
   d_ocp_qp_ipm_arg_create(&dim, &arg, arg_mem.reserve(d_ocp_qp_ipm_arg_memsize(&dim)));
   d_ocp_qp_ipm_arg_set_default(to_hpipm(s.mode), &arg);
@@ -297,6 +316,14 @@ void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s) {
   ready = true;
 }
 
+void HpipmBackend::Impl::set_elastic_weight(double weight) {
+  std::vector<double> z(num_pairs, weight);
+  for (int t = 1; t <= T; ++t) {
+    d_ocp_qp_set_zl(t, ptr(z), &qp);
+    d_ocp_qp_set_zu(t, ptr(z), &qp);
+  }
+}
+
 HpipmBackend::HpipmBackend(HpipmSettings settings) : settings_(settings), impl_(std::make_unique<Impl>()) {
   settings_.validate();
 }
@@ -306,7 +333,8 @@ HpipmBackend::~HpipmBackend() = default;
 void HpipmBackend::setup(const Problem& problem) {
   impl_ = std::make_unique<Impl>();
   impl_->builder = std::make_unique<CentralizedQpBuilder>(problem);
-  impl_->build(problem, settings_);
+  impl_->build(problem, settings_, false);
+  impl_->revision = impl_->builder->revision();
 }
 
 QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Trajectory& linearization_point) {
@@ -315,6 +343,11 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
   const Problem& p = *m.problem;
   const detail::Stopwatch t0;
   m.builder->update(linearization);  // the centralized QP, for the objective and the layout
+  if (m.builder->revision() != m.revision) {  // elastic-ness flipped: new dimensions
+    m.build(p, settings_, linearization.is_elastic());
+    m.revision = m.builder->revision();
+  }
+  if (m.elastic) m.set_elastic_weight(linearization.elastic_weight);
 
   // Pair rows of step t: +n_e,tᵀC_i in agent i's columns, −n_e,tᵀC_j in agent j's.
   for (int t = 1; t <= m.T; ++t) {
@@ -380,7 +413,7 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
   Vector row_duals = Vector::Zero(layout.num_dynamics_rows() + layout.num_pair_rows());
   Vector bound_duals = Vector::Zero(layout.num_variables());
   Vector x(m.NX), u(m.NU), pi(m.NX);
-  Vector lam_lg(m.num_pairs), lam_ug(m.num_pairs);
+  Vector lam_lg(m.num_pairs), lam_ug(m.num_pairs), slack(m.num_pairs), lam_ls(m.num_pairs);
   std::vector<double> lam_l, lam_u;
   for (int t = 0; t <= m.T; ++t) {
     if (t < m.T) {
@@ -418,6 +451,14 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
         d_ocp_qp_sol_get_lam_lg(t, &m.sol, lam_lg.data());
         d_ocp_qp_sol_get_lam_ug(t, &m.sol, lam_ug.data());
         for (int e = 0; e < m.num_pairs; ++e) row_duals(layout.pair_row(e, t)) = lam_ug(e) - lam_lg(e);
+      }
+      if (m.elastic && m.num_pairs > 0) {  // s_l, and its bound's multiplier (negative: lower side)
+        d_ocp_qp_sol_get_sl(t, &m.sol, slack.data());
+        d_ocp_qp_sol_get_lam_ls(t, &m.sol, lam_ls.data());
+        for (int e = 0; e < m.num_pairs; ++e) {
+          z(layout.slack_index(e, t)) = slack(e);
+          bound_duals(layout.slack_index(e, t)) = -lam_ls(e);
+        }
       }
     }
   }

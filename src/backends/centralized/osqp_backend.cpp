@@ -61,6 +61,7 @@ struct OsqpBackend::Impl {
   const Problem* problem = nullptr;
   std::unique_ptr<CentralizedQpBuilder> builder;
   SparseMatrix P_upper;
+  int revision = 0;  // of the builder's structure the solver was set up for
   OSQPSolver* solver = nullptr;
   OSQPSettings osqp_settings{};
 
@@ -96,12 +97,19 @@ void OsqpBackend::setup(const Problem& problem) {
   impl_->builder = std::make_unique<CentralizedQpBuilder>(problem, settings_.collision_margin);
   impl_->P_upper = impl_->builder->qp().P.triangularView<Eigen::Upper>();
   impl_->P_upper.makeCompressed();
+  impl_->revision = impl_->builder->revision();
 }
 
 QpSolveResult OsqpBackend::solve(const Linearization& linearization, const Trajectory& /*linearization_point*/) {
   if (!impl_->builder) throw InvalidInputError("osqp", "solve() called before setup()");
   const detail::Stopwatch t0;
   const SparseQP& qp = impl_->builder->update(linearization);
+  if (impl_->builder->revision() != impl_->revision) {  // slacks added or removed: new sizes
+    impl_->release();
+    impl_->P_upper = qp.P.triangularView<Eigen::Upper>();
+    impl_->P_upper.makeCompressed();
+    impl_->revision = impl_->builder->revision();
+  }
   const auto stacked = detail::stack_variable_bounds(qp, OSQP_INFTY);
   OsqpCsc A(stacked.A);
 
@@ -112,9 +120,11 @@ QpSolveResult OsqpBackend::solve(const Linearization& linearization, const Traje
     error = osqp_setup(&impl_->solver, &P.csc, qp.q.data(), &A.csc, stacked.lower.data(), stacked.upper.data(),
                        stacked.A.rows(), stacked.A.cols(), &impl_->osqp_settings);
   } else {
-    // Same pattern, new pair-row values: OSQP refactors and keeps the previous iterate.
+    // Same pattern, new pair-row values (and elastic weight in q): OSQP refactors and keeps
+    // the previous iterate.
     error = osqp_update_data_mat(impl_->solver, nullptr, nullptr, 0, A.x.data(), nullptr, A.x.size());
-    if (!error) error = osqp_update_data_vec(impl_->solver, nullptr, stacked.lower.data(), stacked.upper.data());
+    if (!error)
+      error = osqp_update_data_vec(impl_->solver, qp.q.data(), stacked.lower.data(), stacked.upper.data());
     if (!error && !settings_.warm_start) osqp_cold_start(impl_->solver);
   }
   result.info.setup_time_s = t0.seconds();

@@ -70,6 +70,7 @@ QpSolveResult PiqpBackend::solve(const Linearization& linearization, const Traje
   if (!impl_->builder) throw InvalidInputError("piqp", "solve() called before setup()");
   const detail::Stopwatch t0;
   const SparseQP& qp = impl_->builder->update(linearization);
+  if (impl_->P_upper.rows() != qp.num_variables()) impl_->P_upper = qp.P.triangularView<Eigen::Upper>();  // slacks
   const SplitRows rows = split_rows(qp);
   QpSolveResult result;
   // Interior point: no warm start to gain, and a new G each SQP iteration. setup() redoes

@@ -68,6 +68,7 @@ struct ProxqpBackend::Impl {
   std::unique_ptr<CentralizedQpBuilder> builder;
   std::unique_ptr<pq::sparse::QP<double, int>> qp;
   SparseMatrix P_upper;
+  int revision = 0;  // of the builder's structure `qp` was made for
 };
 
 ProxqpBackend::ProxqpBackend(ProxqpSettings settings) : settings_(settings), impl_(std::make_unique<Impl>()) {
@@ -80,12 +81,18 @@ void ProxqpBackend::setup(const Problem& problem) {
   impl_->builder = std::make_unique<CentralizedQpBuilder>(problem);
   impl_->qp.reset();
   impl_->P_upper = impl_->builder->qp().P.triangularView<Eigen::Upper>();
+  impl_->revision = impl_->builder->revision();
 }
 
 QpSolveResult ProxqpBackend::solve(const Linearization& linearization, const Trajectory& /*linearization_point*/) {
   if (!impl_->builder) throw InvalidInputError("proxqp", "solve() called before setup()");
   const detail::Stopwatch t0;
   const SparseQP& qp = impl_->builder->update(linearization);
+  if (impl_->builder->revision() != impl_->revision) {  // slacks added or removed: new sizes
+    impl_->qp.reset();
+    impl_->P_upper = qp.P.triangularView<Eigen::Upper>();
+    impl_->revision = impl_->builder->revision();
+  }
   const auto stacked = detail::stack_variable_bounds(qp, kProxInfinity);
   const SplitRows rows = split_rows(stacked);
   const int n = qp.num_variables();
@@ -106,7 +113,7 @@ QpSolveResult ProxqpBackend::solve(const Linearization& linearization, const Tra
     impl_->qp->settings.initial_guess = settings_.warm_start
                                             ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
                                             : pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-    impl_->qp->update(std::nullopt, std::nullopt, std::nullopt, std::nullopt, rows.C_in, rows.l, rows.u);
+    impl_->qp->update(std::nullopt, qp.q, std::nullopt, std::nullopt, rows.C_in, rows.l, rows.u);  // q: the weight
   }
   result.info.setup_time_s = t0.seconds();
 

@@ -37,7 +37,25 @@ struct QpoasesBackend::Impl {
   std::unique_ptr<qpOASES::SQProblem> qp;
   RowMajorMatrix H, A;  // dense copies; qpOASES reads them during each call
   Vector lb, ub, lbA, ubA;
+  int revision = 0;  // of the builder's structure `qp` was made for
+
+  void prepare(const SparseQP& qp);
 };
+
+// Dense data and a fresh SQProblem for the builder's current structure.
+void QpoasesBackend::Impl::prepare(const SparseQP& data) {
+  H = RowMajorMatrix(data.P);
+  lb = clamp_infinite(data.var_lower);
+  ub = clamp_infinite(data.var_upper);
+  lbA = clamp_infinite(data.row_lower);
+  ubA = clamp_infinite(data.row_upper);
+  qp = std::make_unique<qpOASES::SQProblem>(data.num_variables(), data.num_rows());
+  qpOASES::Options options;
+  options.printLevel = qpOASES::PL_NONE;  // qpOASES's global message handler: set once, here
+  options.enableEqualities = qpOASES::BT_TRUE;
+  qp->setOptions(options);
+  revision = builder->revision();
+}
 
 QpoasesBackend::QpoasesBackend(QpoasesSettings settings) : settings_(settings), impl_(std::make_unique<Impl>()) {
   settings_.validate();
@@ -53,23 +71,16 @@ void QpoasesBackend::setup(const Problem& problem) {
                                                          " variables, more than the dense qpOASES limit " +
                                                          std::to_string(settings_.max_variables));
   impl_->builder = std::move(builder);
-  const SparseQP& qp = impl_->builder->qp();
-  impl_->H = RowMajorMatrix(qp.P);
-  impl_->lb = clamp_infinite(qp.var_lower);
-  impl_->ub = clamp_infinite(qp.var_upper);
-  impl_->lbA = clamp_infinite(qp.row_lower);
-  impl_->ubA = clamp_infinite(qp.row_upper);
-  impl_->qp = std::make_unique<qpOASES::SQProblem>(n, qp.num_rows());
-  qpOASES::Options options;
-  options.printLevel = qpOASES::PL_NONE;  // qpOASES's global message handler: set once, here
-  options.enableEqualities = qpOASES::BT_TRUE;
-  impl_->qp->setOptions(options);
+  impl_->prepare(impl_->builder->qp());
 }
 
 QpSolveResult QpoasesBackend::solve(const Linearization& linearization, const Trajectory& /*linearization_point*/) {
   if (!impl_->builder) throw InvalidInputError("qpoases", "solve() called before setup()");
   const detail::Stopwatch t0;
   const SparseQP& qp = impl_->builder->update(linearization);
+  // Slacks added or removed: new sizes. (max_variables bounds the agent variables, checked
+  // at setup; the elastic form adds one slack per pair row on top.)
+  if (impl_->builder->revision() != impl_->revision) impl_->prepare(qp);
   impl_->A = RowMajorMatrix(qp.A);
   QpSolveResult result;
   result.info.setup_time_s = t0.seconds();

@@ -8,6 +8,10 @@
 // (x_0 is fixed by the initial state and is not a variable). Rows: the dynamics of
 // every agent as equalities, then one row per (pair, step t = 1..T):
 //   n_e,tᵀ C_i x_i,t − n_e,tᵀ C_j x_j,t ≥ d_safe.
+// Elastic form (Linearization::is_elastic(), docs/design.md §2.2): after all agent
+// variables, one slack s_e,t ≥ 0 per pair row, the row reads
+//   n_e,tᵀ C_i x_i,t − n_e,tᵀ C_j x_j,t + s_e,t ≥ d_safe,
+// and the objective gains elastic_weight·Σ s_e,t. With hard rows there are no slacks.
 
 #include <Eigen/SparseCore>
 #include <string>
@@ -37,9 +41,12 @@ struct SparseQP {
 // Where each agent's variables and rows live in the centralized QP.
 class QpLayout {
  public:
-  explicit QpLayout(const Problem& problem);
+  // `elastic`: one slack variable per pair row, after every agent variable.
+  explicit QpLayout(const Problem& problem, bool elastic = false);
 
-  int num_variables() const { return num_variables_; }
+  int num_variables() const { return num_agent_variables_ + (elastic_ ? num_pair_rows_ : 0); }
+  int num_agent_variables() const { return num_agent_variables_; }
+  bool is_elastic() const { return elastic_; }
   int num_dynamics_rows() const { return num_dynamics_rows_; }
   int num_pair_rows() const { return num_pair_rows_; }
   int horizon() const { return horizon_; }
@@ -48,10 +55,12 @@ class QpLayout {
   int state_index(int agent, int t) const;   // first entry of x_t, t = 1..T
   int dynamics_row(int agent, int t) const;  // first row of x_t+1 = A x_t + B u_t
   int pair_row(int pair, int t) const;       // row of pair `pair` at step t = 1..T
+  int slack_index(int pair, int t) const;    // elastic only: the slack of pair_row(pair, t)
 
  private:
   std::vector<int> var_offset_, row_offset_, state_dim_, input_dim_;
-  int num_variables_ = 0, num_dynamics_rows_ = 0, num_pair_rows_ = 0, horizon_ = 0;
+  int num_agent_variables_ = 0, num_dynamics_rows_ = 0, num_pair_rows_ = 0, horizon_ = 0;
+  bool elastic_ = false;
 };
 
 // Builds the QP once per problem and refreshes only the pair rows (values of A) for each
@@ -59,6 +68,11 @@ class QpLayout {
 // problem must outlive the builder. `collision_margin` (m, ≥ 0) raises the pair rows' lower
 // bound to d_safe + margin, so that a solver stopping at a loose primal tolerance still
 // returns positions that keep d_safe (the ADMM backend does the same, AdmmSettings).
+//
+// Elastic rows: the builder starts with hard rows (the layout of the paper's counts). An
+// update() whose linearization differs in is_elastic() rebuilds the QP with or without the
+// slacks and bumps revision(): a backend that keeps solver state across calls must then
+// set up again. An elastic weight that changes between calls only rewrites q in place.
 class CentralizedQpBuilder {
  public:
   explicit CentralizedQpBuilder(const Problem& problem, double collision_margin = 0.0);
@@ -66,14 +80,20 @@ class CentralizedQpBuilder {
   const SparseQP& update(const Linearization& linearization);
   const SparseQP& qp() const { return qp_; }
   const QpLayout& layout() const { return layout_; }
+  int revision() const { return revision_; }  // bumped whenever the structure changes
 
-  Trajectory unpack(const Vector& z) const;  // adds x_0 from the problem
+  Trajectory unpack(const Vector& z) const;  // adds x_0 from the problem; slacks dropped
+  // Slacks (elastic) are set to the shortfall of the current pair rows: a feasible point.
   Vector pack(const Trajectory& trajectory) const;
 
  private:
+  void build(bool elastic);
+
   const Problem& problem_;
+  double collision_margin_;
   QpLayout layout_;
   SparseQP qp_;
+  int revision_ = 0;
   // One per nonzero of the pair rows.
   struct PairEntry {
     int slot;       // index into qp_.A.valuePtr()

@@ -11,7 +11,8 @@
 namespace turboadmm {
 
 struct QpoasesSettings {
-  int max_variables = 1000;         // setup() throws InvalidInputError above (crossing-8 has 960)
+  int max_variables = 1000;         // setup() throws InvalidInputError above (crossing-8 has 960;
+                                    // elastic rows add one slack per pair row on top)
   int max_working_set_changes = 0;  // nWSR per solve; 0: 5 × (variables + rows)
   void validate() const;            // throws InvalidInputError
 };
