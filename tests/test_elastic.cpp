@@ -22,12 +22,15 @@ Problem swap_on_line(double distance, CrossingOptions options = {}) {
   return make_crossing(2, 0, options);
 }
 
-// The swap in a corridor so narrow (|y| ≤ 0.25) that the agents cannot pass each other.
-Problem swap_in_narrow_corridor() {
-  Problem p = swap_on_line(6.0);
+// The swap 6 m apart on a line the agents cannot leave (y = 0), and with |v| ≤ 1 they cannot
+// jump past each other between two steps either (that takes a relative move of 2·d_safe = 4 m).
+Problem swap_in_one_dimension() {
+  CrossingOptions slow;
+  slow.velocity_bound = 1.0;
+  Problem p = swap_on_line(6.0, slow);
   for (auto& a : p.agents) {
-    a.x_min(1) = -0.25;
-    a.x_max(1) = 0.25;
+    a.x_min(1) = a.x_max(1) = a.x0(1) = 0.0;  // y = 0 exactly (sin π is not)
+    a.reference.row(1).setZero();
   }
   return p;
 }
@@ -168,18 +171,37 @@ TEST_P(ElasticBackend, TightSwapSolvesThroughTheSqpLoopCollisionFree) {
   EXPECT_LE(max_slack(p, at_solution), 1e-5);
 }
 
+// Dense qpOASES and ProxQP (its active-set LDLᵀ updates over the slack bounds) take 20–50 s
+// per corridor-6 solve here; they get the corridor of 4 (which hard rows solve too) instead.
+bool is_slow_on_corridor6(const std::string& backend) { return backend == "qpoases" || backend == "proxqp"; }
+
 TEST_P(ElasticBackend, FeasibleStartsAreNeverReportedInfeasible) {
+  // Hard rows fail all three at the first QP (primal_infeasible, or max_iterations for ProxQP);
+  // the 10 m swap in T = 5 flips its normals between steps.
   CrossingOptions short_horizon;
   short_horizon.horizon = 5;
   short_horizon.d_safe = 1.0;
-  for (const Problem& p : {swap_on_line(10.0, short_horizon), make_scenario(ScenarioFamily::Corridor, 6, 0),
-                           make_scenario(ScenarioFamily::Corridor, 6, 1)}) {
+  const int corridor = is_slow_on_corridor6(GetParam()) ? 4 : 6;
+  for (const Problem& p : {swap_on_line(10.0, short_horizon), make_scenario(ScenarioFamily::Corridor, corridor, 0),
+                           make_scenario(ScenarioFamily::Corridor, corridor, 1)}) {
     ASSERT_EQ(rest_witness_failure(p), "");  // feasible: resting is a witness
     const SqpResult r = sqp(p, GetParam());
     EXPECT_NE(r.status, Status::PrimalInfeasible) << r.message;
     for (const auto& it : r.history) EXPECT_NE(it.qp.status, Status::PrimalInfeasible);
-    if (r.status == Status::Solved) EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - 1e-6);
+    EXPECT_EQ(r.status, Status::Solved) << p.num_agents() << " agents: " << r.message;
+    if (r.status == Status::Solved) {
+      EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - 1e-6);
+      EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-6);
+    }
   }
+}
+
+TEST(ElasticSqp, HardRowsFailTheCorridorOfSix) {
+  // What the elastic rows fix: the same corridor with hard rows, OSQP at its first QP.
+  SqpSettings hard;
+  hard.elastic_weight = hard.elastic_weight_max = kInf;
+  const SqpResult r = sqp(make_scenario(ScenarioFamily::Corridor, 6, 0), "osqp", hard);
+  EXPECT_EQ(r.status, Status::PrimalInfeasible) << r.message;
 }
 
 INSTANTIATE_TEST_SUITE_P(Centralized, ElasticBackend, ::testing::ValuesIn(kCentralized),
@@ -213,7 +235,7 @@ TEST(ElasticSqp, ElasticAndHardAgreeWhereHardSolves) {
 }
 
 TEST(ElasticSqp, AgentsThatCannotPassEndLocallyInfeasibleNamingThePair) {
-  const Problem p = swap_in_narrow_corridor();
+  const Problem p = swap_in_one_dimension();
   ASSERT_EQ(rest_witness_failure(p), "");  // feasible (stay apart), but not near the references
   SqpSettings settings;
   settings.max_iterations = 100;

@@ -135,8 +135,8 @@ TEST(HpipmQp, SolveBeforeSetupThrows) {
   EXPECT_THROW(backend.solve(Linearization{}, Trajectory{}), InvalidInputError);
 }
 
-SqpResult sqp_with(const Problem& p, std::unique_ptr<QpBackend> backend) {
-  SqpSolver solver(std::move(backend));
+SqpResult sqp_with(const Problem& p, std::unique_ptr<QpBackend> backend, SqpSettings settings = {}) {
+  SqpSolver solver(std::move(backend), settings);
   solver.setup(p);
   return solver.solve();
 }
@@ -172,8 +172,8 @@ TEST(HpipmSqp, WarmStartAndBoxedInitialStateAlsoSolveCrossing2) {
   expect_solved_collision_free(p, sqp_with(p, std::make_unique<HpipmBackend>(boxed)), osqp);
 }
 
-// Full SQP per HPIPM mode on crossing-4/6 (seed 0), default settings otherwise. Measured with
-// the casadi 3.8.2 wheel's HPIPM (GENERIC BLASFEO):
+// Full SQP per HPIPM mode on crossing-4/6 (seed 0), hard pair rows (the paper's loop), default
+// settings otherwise. Measured with the casadi 3.8.2 wheel's HPIPM (GENERIC BLASFEO):
 //   BALANCE, ROBUST: solved, same objective as OSQP;
 //   SPEED: crossing-4 solved; crossing-6 MIN_STEP (step length below alpha_min, res_stat 0.65)
 //          in SQP iteration 2 → numerical_failure. Fragile: with mu0 = 100 crossing-4 fails too
@@ -181,6 +181,9 @@ TEST(HpipmSqp, WarmStartAndBoxedInitialStateAlsoSolveCrossing2) {
 //   SPEED_ABS: HPIPM says SUCCESS on its mean complementarity alone, but res_stat (~2e-6 and
 //          ~4e-7) and the largest complementarity (~8e-7, ~3e-7) miss the 1e-8 tolerances →
 //          inaccurate at iteration 1.
+// With elastic rows (the SQP default) BALANCE and ROBUST solve both too; SPEED then fails
+// crossing-4 as well (MIN_STEP in iteration 5) and SPEED_ABS ends MIN_STEP (test_elastic.cpp
+// runs the default mode only).
 // A failing mode must be reported as a failure: never "solved", never solved with a collision.
 struct ModeCase {
   int agents;
@@ -197,10 +200,12 @@ class HpipmSqpModes : public ::testing::TestWithParam<ModeCase> {};
 TEST_P(HpipmSqpModes, SolvesOrReportsFailure) {
   const ModeCase c = GetParam();
   const Problem p = make_crossing(c.agents, 0);
-  const SqpResult r = sqp_with(p, std::make_unique<HpipmBackend>(with_mode(c.mode)));
+  SqpSettings hard;
+  hard.elastic_weight = hard.elastic_weight_max = std::numeric_limits<double>::infinity();
+  const SqpResult r = sqp_with(p, std::make_unique<HpipmBackend>(with_mode(c.mode)), hard);
   if (r.status == Status::Solved) EXPECT_GE(r.min_separation.distance, p.d_safe - 1e-6) << "solved with a collision";
   if (c.solves) {
-    expect_solved_collision_free(p, r, sqp_with(p, make_backend("osqp")));
+    expect_solved_collision_free(p, r, sqp_with(p, make_backend("osqp"), hard));
   } else {
     EXPECT_NE(r.status, Status::Solved) << "mode " << to_string(c.mode) << " now solves: update the table above";
     EXPECT_NE(r.message.find("not solved by hpipm"), std::string::npos) << r.message;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "turboadmm/errors.hpp"
+#include "turboadmm/turboadmm.hpp"
 
 namespace turboadmm {
 namespace {
@@ -281,6 +282,20 @@ TEST(QpsRoundTrip, RangedRowsKeepBothBounds) {
   qp.var_upper = vec({kInf});
   const SparseQP back = round_trip(qp);
   expect_qps_equal(qp, back);
+}
+
+TEST(QpsRoundTrip, ElasticQpKeepsItsSlacks) {
+  // Elastic pair rows: slack columns with a linear cost, bounded below by 0, in the pair rows.
+  const Problem p = make_crossing(3, 1);
+  Linearization lin = linearize_pairs(p, reference_trajectory(p));
+  lin.elastic_weight = 100.0;
+  const SparseQP qp = build_centralized_qp(p, lin);
+  ASSERT_EQ(qp.num_variables(), QpLayout(p).num_agent_variables() + QpLayout(p).num_pair_rows());
+  std::string text;
+  const SparseQP back = round_trip(qp, &text);
+  expect_qps_equal(qp, back);
+  EXPECT_EQ(qp.var_names, back.var_names);
+  EXPECT_NE(text.find("slack_0_1_t1"), std::string::npos);
 }
 
 TEST(QpsRoundTrip, FileRoundTrip) {

@@ -347,7 +347,16 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
     m.build(p, settings_, linearization.is_elastic());
     m.revision = m.builder->revision();
   }
-  if (m.elastic) m.set_elastic_weight(linearization.elastic_weight);
+  // Complementarity pairs a multiplier with a gap in metres; elastic rows put multipliers up
+  // to μ on the slacks' bounds (μ − λ_pair), so an absolute tol_comp would ask for gaps of
+  // tol_comp/μ, out of reach in double precision at μ = 1e6 (MAX_ITER, measured). Scaled by
+  // max(1, μ) it bounds the gap as tol_comp does with O(1) multipliers.
+  double tol_comp = settings_.tol_comp;
+  if (m.elastic) {
+    m.set_elastic_weight(linearization.elastic_weight);
+    tol_comp *= std::max(1.0, linearization.elastic_weight);
+  }
+  d_ocp_qp_ipm_arg_set_tol_comp(&tol_comp, &m.arg);
 
   // Pair rows of step t: +n_e,tᵀC_i in agent i's columns, −n_e,tᵀC_j in agent j's.
   for (int t = 1; t <= m.T; ++t) {
@@ -393,7 +402,7 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
   // other residuals met their tolerances: check all four exit residuals ourselves (in the
   // relative modes this is HPIPM's own exit test and never fires).
   const bool within = res_stat <= settings_.tol_stat && res_eq <= settings_.tol_eq &&
-                      res_ineq <= settings_.tol_ineq && res_comp <= settings_.tol_comp;
+                      res_ineq <= settings_.tol_ineq && res_comp <= tol_comp;
   if (status == SUCCESS && !within) result.info.status = Status::Inaccurate;
   char text[200];
   std::snprintf(text, sizeof text, "%s%s (mode %s, res_stat %.3g, res_eq %.3g, res_ineq %.3g, res_comp %.3g)",
