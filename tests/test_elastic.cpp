@@ -171,6 +171,21 @@ TEST_P(ElasticBackend, TightSwapSolvesThroughTheSqpLoopCollisionFree) {
   EXPECT_LE(max_slack(p, at_solution), 1e-5);
 }
 
+TEST_P(ElasticBackend, NarrowCorridorSwapSolves) {
+  // |y| ≤ 0.25 leaves no room to pass side by side; the loop escalates μ once and the agents
+  // pass between two steps (|v| ≤ 2: a relative move of 4 m per step). qpOASES needed its full
+  // linear-independence test here (init failed without).
+  Problem p = swap_on_line(6.0);
+  for (auto& a : p.agents) {
+    a.x_min(1) = -0.25;
+    a.x_max(1) = 0.25;
+  }
+  const SqpResult r = sqp(p, GetParam());
+  ASSERT_EQ(r.status, Status::Solved) << r.message;
+  EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - 1e-6);
+  EXPECT_GT(r.history.back().elastic_weight, SqpSettings{}.elastic_weight);
+}
+
 // Dense qpOASES and ProxQP (its active-set LDLᵀ updates over the slack bounds) take 20–50 s
 // per corridor-6 solve here; they get the corridor of 4 (which hard rows solve too) instead.
 bool is_slow_on_corridor6(const std::string& backend) { return backend == "qpoases" || backend == "proxqp"; }

@@ -53,6 +53,10 @@ void QpoasesBackend::Impl::prepare(const SparseQP& data) {
   qpOASES::Options options;
   options.printLevel = qpOASES::PL_NONE;  // qpOASES's global message handler: set once, here
   options.enableEqualities = qpOASES::BT_TRUE;
+  // Elastic rows: a slack and its pair row enter and leave the working set together, and
+  // qpOASES's cheap linear-independence test then misjudges (init failed on a swap in a
+  // narrow corridor, measured); the full test fixes it at little cost.
+  if (builder->layout().is_elastic()) options.enableFullLITests = qpOASES::BT_TRUE;
   qp->setOptions(options);
   revision = builder->revision();
 }
