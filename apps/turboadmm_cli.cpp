@@ -110,9 +110,10 @@ struct SpecSugar {
 };
 
 struct SolveOptions {
-  std::string solver = "turbo", json_out, qps_out;
+  std::string solver = "turbo", json_out, qps_out, outer = "auto";
   int max_sqp = SqpSettings{}.max_iterations;
   double elastic_weight = SqpSettings{}.elastic_weight;
+  AdmmLoopSettings admm_loop;
   bool quiet = false, no_trajectories = false, show_history = false;
   std::vector<SpecSugar> sugar = {
       {"--threads", "threads", "OpenMP threads over agents and pairs = threads= (default 1; capped at the cores)", ""},
@@ -126,6 +127,19 @@ struct SolveOptions {
     cmd.add_option("--solver", solver,
                    "QP solver of the SQP loop (default turbo), with settings as name:key=value:… "
                    "(e.g. osqp:eps_abs=1e-5; `turboadmm solvers` lists the keys)");
+    cmd.add_option("--outer", outer,
+                   "outer loop: admm (re-linearize inside one ADMM run; the ADMM solvers' default), "
+                   "sqp (the paper's SQP loop; the centralized solvers' only loop), auto")
+        ->check(CLI::IsMember({"auto", "sqp", "admm"}));
+    cmd.add_option("--relinearize-every", admm_loop.relinearize_every,
+                   "ADMM outer loop: ADMM iterations between re-linearizations (default 10)")
+        ->check(integer_in<int>(1, 1000000));
+    cmd.add_option("--anderson-memory", admm_loop.anderson_memory,
+                   "ADMM outer loop: Anderson acceleration memory, 0 = off (default 5)")
+        ->check(integer_in<int>(0, 50));
+    cmd.add_option("--max-admm-total", admm_loop.max_iterations,
+                   "ADMM outer loop: ADMM iterations in total (default 20000)")
+        ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
     cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
     cmd.add_option("--elastic-weight", elastic_weight,
@@ -164,17 +178,20 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   const std::string spec = o.spec();  // usage errors before any work
   require_writable(o.json_out, "--json");
   require_writable(o.qps_out, "--export-qp");
-  std::unique_ptr<QpBackend> backend = make_backend(spec);
-  const auto* admm = dynamic_cast<const AdmmBackend*>(backend.get());
-  const Problem problem = source.load();
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
   settings.elastic_weight = o.elastic_weight;
   settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
-  SqpSolver solver(std::move(backend), settings);
+  settings.outer = outer_loop_from_string(o.outer);
+  settings.admm_loop = o.admm_loop;
+  const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;
+  if (settings.outer == OuterLoop::Admm && !admm_spec)
+    throw UsageError("--outer admm needs an ADMM solver (turbo, hotstart or base), not " + o.solver);
+  Solver solver(spec, settings);
+  const Problem problem = source.load();
   solver.setup(problem);
-  if (admm && admm->threads() < admm->settings().threads && !o.quiet)
-    std::cerr << "warning: " << admm->settings().threads << " threads requested, running " << admm->threads()
+  if (solver.threads() < solver.requested_threads() && !o.quiet)
+    std::cerr << "warning: " << solver.requested_threads() << " threads requested, running " << solver.threads()
               << " (cores: " << std::thread::hardware_concurrency() << ", agents: " << problem.num_agents() << ")\n";
   const SqpResult result = solver.solve();
   if (!o.quiet)

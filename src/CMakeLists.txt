@@ -23,9 +23,14 @@ add_library(turboadmm SHARED
   backends/admm/agent_qp.cpp
   backends/admm/consensus.cpp
   backends/admm/admm_settings.cpp
+  backends/admm/admm_engine.cpp
   backends/admm/admm_backend.cpp
   sqp/sqp_solver.cpp
+  solver/solver.cpp
+  nonconvex_admm/anderson.cpp
+  nonconvex_admm/nonconvex_admm.cpp
   sqp/solution_check.cpp
+  sqp/outer_loop_common.cpp
   io/scenario_json.cpp
   io/json_locator.cpp
   io/qps.cpp
