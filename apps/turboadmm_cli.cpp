@@ -181,7 +181,7 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
   settings.elastic_weight = o.elastic_weight;
-  settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
+  if (std::isfinite(o.elastic_weight)) settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
   settings.outer = outer_loop_from_string(o.outer);
   settings.admm_loop = o.admm_loop;
   const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;

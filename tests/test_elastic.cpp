@@ -226,8 +226,7 @@ TEST(ElasticSqp, HardRowsKeepThePapersLoop) {
   // elastic_weight = inf: no slacks, and the tight swap's first QP is infeasible as before.
   const Problem p = swap_on_line(2.2);
   SqpSettings hard;
-  hard.elastic_weight = kInf;
-  hard.elastic_weight_max = kInf;
+  hard.elastic_weight = kInf;  // elastic_weight_max (1e6) is then not read
   const SqpResult r = sqp(p, "osqp", hard);
   EXPECT_EQ(r.status, Status::PrimalInfeasible);
   ASSERT_EQ(r.history.size(), 1u);
@@ -235,6 +234,18 @@ TEST(ElasticSqp, HardRowsKeepThePapersLoop) {
   const SqpResult crossing = sqp(make_crossing(4, 0), "osqp", hard);
   ASSERT_EQ(crossing.status, Status::Solved) << crossing.message;
   for (const auto& it : crossing.history) EXPECT_EQ(it.elastic_weight, kInf);
+}
+
+TEST(ElasticSqp, WeightsAreValidated) {
+  SqpSettings s;
+  s.elastic_weight = 1e3;
+  s.elastic_weight_max = 1e2;
+  test::expect_invalid([&] { s.validate(); }, "sqp.elastic_weight_max", ">= elastic_weight");
+  s.elastic_weight = 0.0;
+  test::expect_invalid([&] { s.validate(); }, "sqp.elastic_weight", "> 0");
+  s.elastic_weight = 1e2;
+  s.elastic_growth = 1.0;
+  test::expect_invalid([&] { s.validate(); }, "sqp.elastic_growth", "> 1");
 }
 
 TEST(ElasticSqp, ElasticAndHardAgreeWhereHardSolves) {

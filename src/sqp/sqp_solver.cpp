@@ -61,7 +61,8 @@ void SqpSettings::validate() const {
   if (!(dynamics_tolerance > 0.0) || !std::isfinite(dynamics_tolerance))
     throw InvalidInputError("sqp.dynamics_tolerance", "must be finite and > 0");
   if (!(elastic_weight > 0.0)) throw InvalidInputError("sqp.elastic_weight", "must be > 0 (inf: hard pair rows)");
-  if (!(elastic_weight_max >= elastic_weight))
+  // Hard rows (inf) never escalate: elastic_weight_max is then not read.
+  if (std::isfinite(elastic_weight) && !(elastic_weight_max >= elastic_weight))
     throw InvalidInputError("sqp.elastic_weight_max", "must be >= elastic_weight");
   if (!(elastic_growth > 1.0) || !std::isfinite(elastic_growth))
     throw InvalidInputError("sqp.elastic_growth", "must be finite and > 1");
