@@ -236,6 +236,20 @@ TEST(ElasticSqp, HardRowsKeepThePapersLoop) {
   for (const auto& it : crossing.history) EXPECT_EQ(it.elastic_weight, kInf);
 }
 
+TEST(ElasticSqp, AShortfallWithinQpAccuracyIsInaccurateNotLocallyInfeasible) {
+  // A loose OSQP leaves collisions of ~3e-7 m, which collision_tolerance = 0 refuses: at the
+  // largest weight that is the QP's accuracy, not a point the penalty cannot move.
+  SqpSettings exact;
+  exact.collision_tolerance = 0.0;
+  exact.elastic_weight = exact.elastic_weight_max = 1e6;
+  const SqpResult r = sqp(make_crossing(4, 0), "osqp:eps_abs=1e-2:eps_rel=0:polish=false", exact);
+  EXPECT_EQ(r.status, Status::Inaccurate) << r.message;
+  EXPECT_NE(r.message.find("less than the QP's accuracy"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("(short by "), std::string::npos) << r.message;
+  EXPECT_LT(r.min_separation.distance, 2.0);
+  EXPECT_GT(r.min_separation.distance, 2.0 - 1e-4);
+}
+
 TEST(ElasticSqp, WeightsAreValidated) {
   SqpSettings s;
   s.elastic_weight = 1e3;

@@ -107,6 +107,7 @@ std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, do
     s << (k ? "; " : "") << "agents " << o.i << " and " << o.j << " at steps " << o.first;
     if (o.last != o.first) s << "-" << o.last;
     s << " stay " << o.closest << " m apart";
+    if (p.d_safe - o.closest < 1e-3) s << " (short by " << p.d_safe - o.closest << " m)";  // "2 m" would hide it
   }
   if (static_cast<int>(offenders.size()) > max_pairs) s << "; " << offenders.size() - max_pairs << " more pairs";
   s << " (d_safe " << p.d_safe << ")";

@@ -163,9 +163,14 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     // near. Raise μ; at the cap, say which pairs stay too close.
     if (converged && lin.is_elastic()) {
       if (elastic_weight >= settings_.elastic_weight_max) {
-        r.status = Status::LocallyInfeasible;
+        // A shortfall within the box tolerance is the QP's accuracy (no multiplier is that
+        // large), not a point the penalty cannot move: inaccurate, not locally infeasible.
+        const double shortfall = problem_.d_safe - it.min_separation;
+        const bool within_accuracy = shortfall <= settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
+        r.status = within_accuracy ? Status::Inaccurate : Status::LocallyInfeasible;
         std::ostringstream m;
-        m << "converged at the largest elastic weight " << elastic_weight << " but not collision-free: "
+        m << "converged at the largest elastic weight " << elastic_weight << " but not collision-free"
+          << (within_accuracy ? " (by less than the QP's accuracy): " : ": ")
           << colliding_pairs_message(problem_, r.trajectory, settings_.collision_tolerance, 3);
         r.message = m.str();
         break;
