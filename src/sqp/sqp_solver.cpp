@@ -159,18 +159,17 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
                   " and collision-free";
       break;
     }
-    // Converged with slacks left: the penalty is too cheap, or no collision-free point is
-    // near. Raise μ; at the cap, say which pairs stay too close.
-    if (converged && lin.is_elastic()) {
+    // Converged with slack left: the penalty is too cheap, or no collision-free point is
+    // near. Raise μ; at the cap, say which pairs stay too close. A shortfall within the box
+    // tolerance is the QP's accuracy (polish failed, ~1e-5 m), which no weight changes: the
+    // loop then goes on as with hard rows.
+    const double shortfall = problem_.d_safe - it.min_separation;
+    const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
+    if (converged && lin.is_elastic() && slack_left) {
       if (elastic_weight >= settings_.elastic_weight_max) {
-        // A shortfall within the box tolerance is the QP's accuracy (no multiplier is that
-        // large), not a point the penalty cannot move: inaccurate, not locally infeasible.
-        const double shortfall = problem_.d_safe - it.min_separation;
-        const bool within_accuracy = shortfall <= settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
-        r.status = within_accuracy ? Status::Inaccurate : Status::LocallyInfeasible;
+        r.status = Status::LocallyInfeasible;
         std::ostringstream m;
-        m << "converged at the largest elastic weight " << elastic_weight << " but not collision-free"
-          << (within_accuracy ? " (by less than the QP's accuracy): " : ": ")
+        m << "converged at the largest elastic weight " << elastic_weight << " but not collision-free: "
           << colliding_pairs_message(problem_, r.trajectory, settings_.collision_tolerance, 3);
         r.message = m.str();
         break;
