@@ -237,18 +237,17 @@ TEST(ElasticSqp, HardRowsKeepThePapersLoop) {
   for (const auto& it : crossing.history) EXPECT_EQ(it.elastic_weight, kInf);
 }
 
-TEST(ElasticSqp, AShortfallWithinQpAccuracyDoesNotEscalate) {
-  // A loose OSQP leaves collisions of ~3e-7 m, which collision_tolerance = 0 refuses. That is
-  // the QP's accuracy, not slack a larger weight would remove: μ stays, the loop goes on as
-  // with hard rows (and never says locally_infeasible).
+TEST(ElasticSqp, AShortfallWithinQpAccuracyIsNeverLocallyInfeasible) {
+  // A loose OSQP leaves collisions of ~3e-7 m, which collision_tolerance = 0 refuses. At the
+  // largest weight that is the QP's accuracy, not slack: the loop goes on as with hard rows.
   SqpSettings exact;
   exact.collision_tolerance = 0.0;
-  exact.max_iterations = 12;
+  exact.max_iterations = 20;
   const SqpResult r = sqp(make_crossing(4, 0), "osqp:eps_abs=1e-2:eps_rel=0:polish=false", exact);
   EXPECT_EQ(r.status, Status::MaxIterations) << r.message;
   EXPECT_LT(r.min_separation.distance, 2.0);
   EXPECT_GT(r.min_separation.distance, 2.0 - 1e-4);
-  for (const auto& it : r.history) EXPECT_EQ(it.elastic_weight, exact.elastic_weight);
+  EXPECT_EQ(r.history.back().elastic_weight, exact.elastic_weight_max);  // it did reach the cap
 }
 
 TEST(ElasticSqp, WeightsAreValidated) {

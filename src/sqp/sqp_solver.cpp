@@ -159,14 +159,17 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
                   " and collision-free";
       break;
     }
-    // Converged with slack left: the penalty is too cheap, or no collision-free point is
-    // near. Raise μ; at the cap, say which pairs stay too close. A shortfall within the box
-    // tolerance is the QP's accuracy (polish failed, ~1e-5 m), which no weight changes: the
-    // loop then goes on as with hard rows.
-    const double shortfall = problem_.d_safe - it.min_separation;
-    const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
-    if (converged && lin.is_elastic() && slack_left) {
-      if (elastic_weight >= settings_.elastic_weight_max) {
+    // Converged but colliding: the penalty is too cheap, or no collision-free point is near.
+    // Raise μ; at the cap, say which pairs stay too close. A shortfall within the box
+    // tolerance is the QP's accuracy (OSQP's polish failed, ~1e-5 m), not slack: at the cap
+    // the loop then goes on as with hard rows. (Raising μ on such shortfalls still helps:
+    // OSQP solved crossing-20 seeds 0-2 that way, and ends max_iterations on them without.)
+    if (converged && lin.is_elastic()) {
+      const double shortfall = problem_.d_safe - it.min_separation;
+      const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
+      if (elastic_weight < settings_.elastic_weight_max) {
+        elastic_weight = std::min(elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
+      } else if (slack_left) {
         r.status = Status::LocallyInfeasible;
         std::ostringstream m;
         m << "converged at the largest elastic weight " << elastic_weight << " but not collision-free: "
@@ -174,7 +177,6 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
         r.message = m.str();
         break;
       }
-      elastic_weight = std::min(elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
     }
     f_prev = it.objective;
     point = r.trajectory;
