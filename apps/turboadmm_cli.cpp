@@ -112,6 +112,7 @@ struct SpecSugar {
 struct SolveOptions {
   std::string solver = "turbo", json_out, qps_out, outer = "auto";
   int max_sqp = SqpSettings{}.max_iterations;
+  double elastic_weight = SqpSettings{}.elastic_weight;
   AdmmLoopSettings admm_loop;
   bool quiet = false, no_trajectories = false, show_history = false;
   std::vector<SpecSugar> sugar = {
@@ -141,6 +142,9 @@ struct SolveOptions {
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
     cmd.add_option("--max-sqp-iterations", max_sqp, "SQP iteration limit")
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
+    cmd.add_option("--elastic-weight", elastic_weight,
+                   "first penalty of the elastic pair rows, raised ×10 up to 1e6 while converged but colliding "
+                   "(default 100; inf: hard rows, the paper's loop)");  // > 0: SqpSettings::validate
     cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
     cmd.add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
     cmd.add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
@@ -176,6 +180,8 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   require_writable(o.qps_out, "--export-qp");
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
+  settings.elastic_weight = o.elastic_weight;
+  if (std::isfinite(o.elastic_weight)) settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
   settings.outer = outer_loop_from_string(o.outer);
   settings.admm_loop = o.admm_loop;
   const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;

@@ -81,4 +81,38 @@ std::string solution_check_failure(const Problem& problem, const SqpSettings& se
                                {settings.collision_tolerance, settings.bound_tolerance, settings.dynamics_tolerance});
 }
 
+std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, double tolerance, int max_pairs) {
+  struct Offender {
+    int i, j, first, last;
+    double closest;
+  };
+  std::vector<Offender> offenders;
+  for (const auto& pair : p.pairs) {
+    Offender o{pair.i, pair.j, -1, -1, std::numeric_limits<double>::infinity()};
+    for (int t = 0; t <= p.horizon; ++t) {
+      const double d = (p.agents[pair.i].C * traj.states[pair.i].col(t) - p.agents[pair.j].C * traj.states[pair.j].col(t)).norm();
+      if (d >= p.d_safe - tolerance) continue;
+      if (o.first < 0) o.first = t;
+      o.last = t;
+      o.closest = std::min(o.closest, d);
+    }
+    if (o.first >= 0) offenders.push_back(o);
+  }
+  std::sort(offenders.begin(), offenders.end(),
+            [](const Offender& a, const Offender& b) { return a.closest < b.closest; });
+  std::ostringstream s;
+  s.precision(3);
+  for (std::size_t k = 0; k < offenders.size() && static_cast<int>(k) < max_pairs; ++k) {
+    const Offender& o = offenders[k];
+    s << (k ? "; " : "") << "agents " << o.i << " and " << o.j << " at steps " << o.first;
+    if (o.last != o.first) s << "-" << o.last;
+    s << " stay " << o.closest << " m apart";
+    if (p.d_safe - o.closest < 1e-3) s << " (short by " << p.d_safe - o.closest << " m)";  // "2 m" would hide it
+  }
+  if (static_cast<int>(offenders.size()) > max_pairs) s << "; " << offenders.size() - max_pairs << " more pairs";
+  s << " (d_safe " << p.d_safe << ")";
+  return s.str();
+}
+
+
 }  // namespace turboadmm::detail

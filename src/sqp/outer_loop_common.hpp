@@ -22,5 +22,9 @@ void check_memory(const Problem& problem, double limit_bytes);
 void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult& r);
 // The problem's own checks at the settings' tolerances: empty when `trajectory` passes.
 std::string solution_check_failure(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory);
+// The pairs closer than d_safe − tolerance, worst first (at most `max_pairs`), each with its
+// first and last offending step and closest distance: "agents 0 and 1 at steps 9-12 stay
+// 0.976 m apart (d_safe 2)". For a locally_infeasible message.
+std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, double tolerance, int max_pairs);
 
 }  // namespace turboadmm::detail

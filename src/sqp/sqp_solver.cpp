@@ -14,6 +14,7 @@
 namespace turboadmm {
 
 using detail::check_memory;
+using detail::colliding_pairs_message;
 using detail::gate_solved;
 using detail::invalid_result;
 using detail::measure;
@@ -60,7 +61,8 @@ void SqpSettings::validate() const {
   if (!(dynamics_tolerance > 0.0) || !std::isfinite(dynamics_tolerance))
     throw InvalidInputError("sqp.dynamics_tolerance", "must be finite and > 0");
   if (!(elastic_weight > 0.0)) throw InvalidInputError("sqp.elastic_weight", "must be > 0 (inf: hard pair rows)");
-  if (!(elastic_weight_max >= elastic_weight))
+  // Hard rows (inf) never escalate: elastic_weight_max is then not read.
+  if (std::isfinite(elastic_weight) && !(elastic_weight_max >= elastic_weight))
     throw InvalidInputError("sqp.elastic_weight_max", "must be >= elastic_weight");
   if (!(elastic_growth > 1.0) || !std::isfinite(elastic_growth))
     throw InvalidInputError("sqp.elastic_growth", "must be finite and > 1");
@@ -119,15 +121,19 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   r.backend = backend_->name();
   Trajectory point = initial_guess;
   double f_prev = std::numeric_limits<double>::infinity();
+  double elastic_weight = settings_.elastic_weight;  // μ, raised while converged but colliding
   for (int k = 1; k <= settings_.max_iterations; ++k) {
-    const Linearization lin = linearize_pairs(
+    Linearization lin = linearize_pairs(
         problem_, point, k == 1 ? settings_.first_linearization(problem_) : settings_.linearization);
+    lin.elastic_weight = elastic_weight;
     const detail::Stopwatch t_qp;
     QpSolveResult qp = backend_->solve(lin, point);
     SqpIterationInfo it;
     it.iteration = k;
     it.qp_wall_time_s = t_qp.seconds();
     it.tie_breaks = lin.tie_breaks;
+    it.elastic_weight = elastic_weight;
+    it.linearization_separation = min_separation(problem_, point).distance;
     it.qp = qp.info;
     r.qp_time_s += it.qp_wall_time_s;
     r.iterations = k;
@@ -146,11 +152,31 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     r.history.push_back(it);
     r.trajectory = std::move(qp.trajectory);
     const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
-    if (it.objective_change < settings_.objective_tolerance && collision_free) {
+    const bool converged = it.objective_change < settings_.objective_tolerance;  // true objective, no penalty
+    if (converged && collision_free) {
       r.status = Status::Solved;
       r.message = "converged: relative objective change " + std::to_string(it.objective_change) +
                   " and collision-free";
       break;
+    }
+    // Converged but colliding: the penalty is too cheap, or no collision-free point is near.
+    // Raise μ; at the cap, say which pairs stay too close. A shortfall within the box
+    // tolerance is the QP's accuracy (OSQP's polish failed, ~1e-5 m), not slack: at the cap
+    // the loop then goes on as with hard rows. (Raising μ on such shortfalls still helps:
+    // OSQP solved crossing-20 seeds 0-2 that way, and ends max_iterations on them without.)
+    if (converged && lin.is_elastic()) {
+      const double shortfall = problem_.d_safe - it.min_separation;
+      const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
+      if (elastic_weight < settings_.elastic_weight_max) {
+        elastic_weight = std::min(elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
+      } else if (slack_left) {
+        r.status = Status::LocallyInfeasible;
+        std::ostringstream m;
+        m << "converged at the largest elastic weight " << elastic_weight << " but not collision-free: "
+          << colliding_pairs_message(problem_, r.trajectory, settings_.collision_tolerance, 3);
+        r.message = m.str();
+        break;
+      }
     }
     f_prev = it.objective;
     point = r.trajectory;
