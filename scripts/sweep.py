@@ -42,7 +42,8 @@ class SolverSpec:
 
 
 SOLVERS: List[SolverSpec] = [
-    SolverSpec("turbo", "turbo:time_limit_s=5", sqp={}, admm={"threads": 1}, max_agents=30),
+    # turbo: the ADMM outer loop (its default); time_limit_s bounds the whole run there
+    SolverSpec("turbo", "turbo:time_limit_s=25", sqp={}, admm={"threads": 1}, max_agents=30),
     SolverSpec("osqp", "osqp:time_limit_s=5", sqp={}, admm=None, max_agents=30),
     SolverSpec("hpipm", "hpipm", sqp={}, admm=None, max_agents=8),
     SolverSpec("proxqp", "proxqp", sqp={}, admm=None, max_agents=8),
