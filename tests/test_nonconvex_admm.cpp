@@ -217,7 +217,7 @@ TEST(NonconvexAdmm, ReportsAnUnavoidableCollisionAsLocallyInfeasibleNeverInfeasi
   ASSERT_NE(rest_witness_failure(p), "");
   const SqpResult r = solve_admm_loop(p);
   EXPECT_EQ(r.status, Status::LocallyInfeasible) << r.message;
-  EXPECT_NE(r.message.find("agents 0 and 1 at steps 1-"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("agents 0 and 1 at steps 1"), std::string::npos) << r.message;
   EXPECT_EQ(r.history.back().elastic_weight, SqpSettings{}.elastic_weight_max);
 }
 

@@ -86,39 +86,6 @@ class SafeguardedAnderson {
   double previous_residual_ = kInf;
 };
 
-// Pairs and steps still short of d_safe at the agents' trajectory, worst first, in words.
-std::string shortfall_report(const Problem& p, const Trajectory& traj, int max_pairs = 3) {
-  struct Short {
-    int pair, first, last;
-    double distance;
-  };
-  std::vector<Short> shorts;
-  for (size_t e = 0; e < p.pairs.size(); ++e) {
-    const AgentPair& pair = p.pairs[e];
-    Short s{static_cast<int>(e), -1, -1, kInf};
-    for (int t = 1; t <= p.horizon; ++t) {
-      const double d = (p.agents[pair.i].C * traj.states[pair.i].col(t) -
-                        p.agents[pair.j].C * traj.states[pair.j].col(t)).norm();
-      if (d >= p.d_safe) continue;
-      if (s.first < 0) s.first = t;
-      s.last = t;
-      s.distance = std::min(s.distance, d);
-    }
-    if (s.first >= 0) shorts.push_back(s);
-  }
-  std::sort(shorts.begin(), shorts.end(), [](const Short& a, const Short& b) { return a.distance < b.distance; });
-  std::ostringstream out;
-  out.precision(3);
-  for (size_t k = 0; k < shorts.size() && static_cast<int>(k) < max_pairs; ++k) {
-    const Short& s = shorts[k];
-    out << (k ? "; " : "") << "agents " << p.pairs[s.pair].i << " and " << p.pairs[s.pair].j << " at steps "
-        << s.first << "-" << s.last << " come " << s.distance << " m close";
-  }
-  if (static_cast<int>(shorts.size()) > max_pairs) out << "; " << shorts.size() - max_pairs << " more pairs";
-  out << " (d_safe " << p.d_safe << " m)";
-  return out.str();
-}
-
 }  // namespace
 
 NonconvexAdmmSolver::NonconvexAdmmSolver(AdmmSettings admm, SqpSettings settings)
@@ -189,186 +156,254 @@ struct Period {
   double start_time = 0.0;
 };
 
+// One run of the loop from one starting trajectory. The OpenMP loop calls the parallel agent
+// and pair updates of the engine, then after_iteration() in one thread: everything in here
+// but those updates is serial.
+class LoopRun {
+ public:
+  LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
+          const Trajectory& start, double elastic_weight)
+      : w_(engine),
+        p_(engine.problem()),
+        settings_(settings),
+        loop_(settings.admm_loop),
+        admm_(admm),
+        info_(info),
+        anderson_(engine.state_size(), settings.admm_loop.anderson_memory),
+        first_iteration_(info.iterations),
+        period_length_(settings.admm_loop.relinearize_every),
+        next_period_end_(period_length_) {
+    lin_ = linearize_pairs(p_, start, settings_.first_linearization(p_));
+    lin_.elastic_weight = elastic_weight;
+    tie_breaks_ = lin_.tie_breaks;
+    linearized_at_ = min_separation(p_, start).distance;
+    w_.reset_consensus(lin_, start);
+  }
+
+  SqpResult run(const std::string& backend) {
+    r_.backend = backend;
+    r_.outer = OuterLoop::Admm;
+    const int N = w_.num_agents(), E = w_.num_pairs();
+    bool stop = false;
+#pragma omp parallel num_threads(w_.threads()) if (w_.threads() > 1)
+    for (int k = 1; !stop; ++k) {
+#pragma omp single
+      anderson_.start(w_);
+#pragma omp for schedule(static)
+      for (int i = 0; i < N; ++i) w_.update_agent(i, k == 1);
+#pragma omp for schedule(static)
+      for (int e = 0; e < E; ++e) w_.update_pair(e, lin_);
+#pragma omp single
+      stop = after_iteration(k);  // implicit barrier: every thread sees `stop`
+    }
+    finish();
+    return std::move(r_);
+  }
+
+  std::vector<Vector> multipliers() const { return w_.pair_multipliers(lin_); }
+
+ private:
+  // The serial part of iteration k; true to stop.
+  bool after_iteration(int k) {
+    const detail::AgentTally tally = w_.tally_agents();
+    count(k, tally);
+    conv_ = w_.reduce_residuals();
+    period_clipped_ = period_clipped_ || conv_.shortfall > 0.0;
+    if (admm_.record_history) info_.history.push_back({conv_.primal, conv_.dual, tally.qp_iterations});
+    if (tally.failed_agent >= 0) return stop_with(k, w_.agent_failure_status(tally.failed_agent),
+                                                   w_.agent_failure_message(tally.failed_agent, k));
+    if (conv_.converged() && w_.stationarity_drift(lin_) <= loop_.stationarity_tolerance && at_kkt_point(k))
+      return true;
+    if (k >= loop_.max_iterations)
+      return stop_with(k, Status::MaxIterations,
+                       "ADMM iteration limit (" + std::to_string(loop_.max_iterations) + ") reached");
+    if (t0_.seconds() > admm_.time_limit_s) return stop_with(k, Status::TimeLimit, "ADMM time limit reached");
+    if (k != next_period_end_) {
+      accelerate();
+      return false;
+    }
+    return end_period(k);
+  }
+
+  void count(int k, const detail::AgentTally& tally) {
+    info_.iterations = first_iteration_ + k;
+    info_.qp_iterations += tally.qp_iterations;
+    info_.hotstart_fallbacks += tally.hotstart_fallbacks;
+    info_.riccati_solutions += tally.riccati_solutions;
+    info_.working_set_solutions += tally.working_set_solutions;
+    period_.inner_iterations += tally.qp_iterations;
+    period_.fallbacks += tally.hotstart_fallbacks;
+  }
+
+  // ADMM converged with consistent normals: a KKT point of the elastic problem, and of the
+  // nonconvex one if no slack is left. True to stop.
+  bool at_kkt_point(int k) {
+    const bool slack_left = conv_.shortfall > 0.0;
+    if (!slack_left) {
+      if (!detail::solution_check_failure(p_, settings_, w_.agent_trajectory()).empty()) return false;
+      return stop_with(k, Status::Solved,
+                       "converged: ADMM residuals within tolerance, normals consistent with the consensus, "
+                       "collision-free");
+    }
+    if (lin_.elastic_weight < settings_.elastic_weight_max) {
+      close_period(k, Status::Solved);
+      grow_elastic_weight();
+      anderson_.reset();
+      return false;
+    }
+    return stop_with(k, Status::LocallyInfeasible,
+                     "converged with collision shortfall at the largest elastic weight (" + weight() +
+                         "): " + colliding_pairs());
+  }
+
+  bool end_period(int k) {
+    lengthen_periods_if_stalled();
+    next_period_end_ = k + period_length_;
+    close_period(k, conv_.converged() ? Status::Solved : Status::Unsolved);
+    if (locally_infeasible())
+      return stop_with_message(Status::LocallyInfeasible,
+                               "the trajectory keeps colliding at the largest elastic weight (" + weight() +
+                                   "): " + colliding_pairs());
+    // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
+    // every half-space, so each new half-space contains it. Normals already consistent where
+    // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
+    if (w_.stationarity_drift(lin_) > loop_.stationarity_tolerance) {
+      tie_breaks_ = w_.relinearize(lin_);
+      ++info_.relinearizations;
+      linearized_at_ = w_.consensus_separation();
+      anderson_.reset();
+    } else {
+      accelerate();
+    }
+    return false;
+  }
+
+  // A loop whose residuals stop falling far from tolerance re-linearizes too often for this
+  // problem (large N oscillates at K = 10): lengthen the periods, towards the SQP loop's
+  // behaviour. Near tolerance, a slow residual is a slow slide along a shallow valley, which
+  // longer periods only slow down; at the largest elastic weight, it is the
+  // local-infeasibility test's business.
+  void lengthen_periods_if_stalled() {
+    const double residual = std::max(conv_.primal / conv_.primal_tol, conv_.dual / conv_.dual_tol);
+    if (progress_.no_progress(residual, kStallWindowPeriods) && residual > kStallResidual && !elastic_at_cap())
+      period_length_ = std::min(2 * period_length_, kMaxPeriodGrowth * loop_.relinearize_every);
+  }
+
+  // A clipped pair step moves copies by μ/ρ (20 m at the defaults): clipping in period after
+  // period is the signature of a convexification with no collision-free point nearby, where
+  // ADMM converges slowly if at all. Raise μ without waiting for convergence. At the cap, a
+  // trajectory that keeps colliding while the primal residual stops falling is locally
+  // infeasible (ADMM on an infeasible QP: the residual tends to a constant).
+  bool locally_infeasible() {
+    clipped_periods_ = period_clipped_ ? clipped_periods_ + 1 : 0;
+    period_clipped_ = false;
+    const bool at_cap = lin_.elastic_weight >= settings_.elastic_weight_max;
+    if (clipped_periods_ >= kClippedPeriodsToGrow && !at_cap) {
+      grow_elastic_weight();
+      clipped_periods_ = 0;
+    }
+    const bool colliding = r_.history.back().min_separation < p_.d_safe - settings_.collision_tolerance;
+    return at_cap && lin_.is_elastic() && colliding && stuck_.no_progress(conv_.primal);
+  }
+
+  bool elastic_at_cap() const { return lin_.is_elastic() && lin_.elastic_weight >= settings_.elastic_weight_max; }
+
+  void grow_elastic_weight() {
+    lin_.elastic_weight = std::min(lin_.elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
+  }
+
+  void accelerate() { info_.anderson_rejections += anderson_.accelerate(w_) ? 1 : 0; }
+
+  std::string weight() const {
+    std::ostringstream s;
+    s << lin_.elastic_weight;
+    return s.str();
+  }
+
+  std::string colliding_pairs() const {
+    return detail::colliding_pairs_message(p_, w_.agent_trajectory(), settings_.collision_tolerance, 3);
+  }
+
+  bool stop_with(int k, Status status, const std::string& message) {
+    close_period(k, status == Status::LocallyInfeasible ? Status::Solved : status);
+    return stop_with_message(status, message);
+  }
+
+  bool stop_with_message(Status status, const std::string& message) {
+    r_.status = status;
+    r_.message = message;
+    return true;
+  }
+
+  // Closes the current period into a history entry (objective and checks at the agents' trajectory).
+  void close_period(int k, Status qp_status) {
+    SqpIterationInfo it;
+    it.iteration = static_cast<int>(r_.history.size()) + 1;
+    const Trajectory agents = w_.agent_trajectory();
+    it.objective = objective(p_, agents);
+    it.objective_change = detail::relative_change(it.objective, f_prev_);
+    f_prev_ = it.objective;
+    it.min_separation = min_separation(p_, agents).distance;
+    it.max_violation = std::max({0.0, p_.d_safe - it.min_separation, bound_violation(p_, agents),
+                                 dynamics_residual(p_, agents)});
+    it.tie_breaks = tie_breaks_;
+    it.linearization_separation = linearized_at_;
+    it.elastic_weight = lin_.elastic_weight;
+    it.qp.status = qp_status;
+    it.qp.iterations = k - period_.start_iteration + 1;
+    it.qp.inner_iterations = period_.inner_iterations;
+    it.qp.hotstart_fallbacks = period_.fallbacks;
+    it.qp.primal_residual = conv_.primal;
+    it.qp.dual_residual = conv_.dual;
+    it.qp.objective = it.objective;
+    it.qp_wall_time_s = t0_.seconds() - period_.start_time;
+    r_.history.push_back(it);
+    period_ = Period{k + 1, 0, 0, t0_.seconds()};
+  }
+
+  void finish() {
+    info_.primal_residual = conv_.primal;
+    info_.dual_residual = conv_.dual;
+    info_.primal_tolerance = conv_.primal_tol;
+    info_.dual_tolerance = conv_.dual_tol;
+    info_.max_shortfall = conv_.shortfall;
+    info_.status = r_.status;
+    info_.message = r_.message;
+    info_.total_time_s += t0_.seconds();
+    r_.iterations = static_cast<int>(r_.history.size());
+    r_.trajectory = w_.agent_trajectory();
+    r_.qp_time_s = t0_.seconds();
+  }
+
+  detail::AdmmEngine& w_;
+  const Problem& p_;
+  const SqpSettings& settings_;
+  const AdmmLoopSettings& loop_;
+  const AdmmSettings& admm_;
+  AdmmInfo& info_;
+  const detail::Stopwatch t0_;
+  SafeguardedAnderson anderson_;
+  const int first_iteration_;  // iterations of earlier runs of this solve
+  Linearization lin_;
+  SqpResult r_;
+  detail::AdmmConvergence conv_;
+  Period period_;
+  double f_prev_ = kInf;
+  int tie_breaks_ = 0;
+  double linearized_at_ = 0.0;   // min separation at the point the normals came from
+  int period_length_, next_period_end_;
+  ProgressWindow progress_;      // residuals falling? (else longer periods)
+  ProgressWindow stuck_;         // at the largest elastic weight: primal residual falling?
+  int clipped_periods_ = 0;      // consecutive periods with a clipped (elastic) pair step
+  bool period_clipped_ = false;
+};
+
 }  // namespace
 
 SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight) {
-  detail::AdmmEngine& w = *engine_;
-  const AdmmLoopSettings& loop = settings_.admm_loop;
-  const detail::Stopwatch t0;
-  SqpResult r;
-  r.backend = name();
-  r.outer = OuterLoop::Admm;
-
-  Linearization lin = linearize_pairs(problem_, start, settings_.first_linearization(problem_));
-  lin.elastic_weight = hard ? kInf : elastic_weight;
-  w.reset_consensus(lin, start);
-  SafeguardedAnderson anderson(w.state_size(), loop.anderson_memory);
-
-  const int N = w.num_agents(), E = w.num_pairs();
-  const int first_iteration = info_.iterations;  // iterations of earlier runs of this solve
-
-  Period period;
-  double f_prev = kInf;
-  int tie_breaks = lin.tie_breaks;
-  double linearized_at = min_separation(problem_, start).distance;
-  Trajectory agents;
-  // Closes the current period into a history entry (objective and checks at the agents' trajectory).
-  auto close_period = [&](int k, const detail::AdmmConvergence& conv, Status qp_status) {
-    SqpIterationInfo it;
-    it.iteration = static_cast<int>(r.history.size()) + 1;
-    agents = w.agent_trajectory();
-    it.objective = objective(problem_, agents);
-    it.objective_change = detail::relative_change(it.objective, f_prev);
-    f_prev = it.objective;
-    it.min_separation = min_separation(problem_, agents).distance;
-    it.max_violation = std::max({0.0, problem_.d_safe - it.min_separation, bound_violation(problem_, agents),
-                                 dynamics_residual(problem_, agents)});
-    it.tie_breaks = tie_breaks;
-    it.linearization_separation = linearized_at;
-    it.elastic_weight = lin.elastic_weight;
-    it.qp.status = qp_status;
-    it.qp.iterations = k - period.start_iteration + 1;
-    it.qp.inner_iterations = period.inner_iterations;
-    it.qp.hotstart_fallbacks = period.fallbacks;
-    it.qp.primal_residual = conv.primal;
-    it.qp.dual_residual = conv.dual;
-    it.qp.objective = it.objective;
-    it.qp_wall_time_s = t0.seconds() - period.start_time;
-    r.history.push_back(it);
-    period = Period{k + 1, 0, 0, t0.seconds()};
-  };
-
-  bool stop = false;
-  int period_length = loop.relinearize_every, next_period_end = period_length;
-  ProgressWindow progress;        // residuals falling? (else longer periods)
-  ProgressWindow stuck;           // at the largest elastic weight: primal residual falling?
-  int clipped_periods = 0;        // consecutive periods with a clipped (elastic) pair step
-  bool period_clipped = false;
-  detail::AdmmConvergence conv;
-#pragma omp parallel num_threads(w.threads()) if (w.threads() > 1)
-  for (int k = 1; !stop; ++k) {
-#pragma omp single
-    anderson.start(w);
-#pragma omp for schedule(static)
-    for (int i = 0; i < N; ++i) w.update_agent(i, k == 1);
-#pragma omp for schedule(static)
-    for (int e = 0; e < E; ++e) w.update_pair(e, lin);
-#pragma omp single
-    {
-      info_.iterations = first_iteration + k;
-      const detail::AgentTally tally = w.tally_agents();
-      info_.qp_iterations += tally.qp_iterations;
-      info_.hotstart_fallbacks += tally.hotstart_fallbacks;
-      info_.riccati_solutions += tally.riccati_solutions;
-      info_.working_set_solutions += tally.working_set_solutions;
-      period.inner_iterations += tally.qp_iterations;
-      period.fallbacks += tally.hotstart_fallbacks;
-      conv = w.reduce_residuals();
-      period_clipped = period_clipped || conv.shortfall > 0.0;
-      if (admm_.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
-      if (tally.failed_agent >= 0) {
-        r.status = w.agent_failure_status(tally.failed_agent);
-        r.message = w.agent_failure_message(tally.failed_agent, k);
-        close_period(k, conv, r.status);
-        stop = true;
-      } else if (conv.converged() && w.stationarity_drift(lin) <= loop.stationarity_tolerance) {
-        // A KKT point of the elastic problem: of the nonconvex one if no slack is left.
-        const Trajectory candidate = w.agent_trajectory();
-        const bool slack_left = conv.shortfall > 0.0;
-        if (!slack_left && detail::solution_check_failure(problem_, settings_, candidate).empty()) {
-          r.status = Status::Solved;
-          r.message = "converged: ADMM residuals within tolerance, normals consistent with the consensus, "
-                      "collision-free";
-          close_period(k, conv, Status::Solved);
-          stop = true;
-        } else if (slack_left && lin.elastic_weight < settings_.elastic_weight_max) {
-          close_period(k, conv, Status::Solved);
-          lin.elastic_weight = std::min(lin.elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
-          anderson.reset();
-        } else if (slack_left) {
-          r.status = Status::LocallyInfeasible;
-          r.message = "converged with collision shortfall at the largest elastic weight (" +
-                      std::to_string(lin.elastic_weight) + "): " + shortfall_report(problem_, candidate);
-          close_period(k, conv, Status::Solved);
-          stop = true;
-        }
-      }
-      if (!stop && k >= loop.max_iterations) {
-        r.status = Status::MaxIterations;
-        r.message = "ADMM iteration limit (" + std::to_string(loop.max_iterations) + ") reached";
-        close_period(k, conv, Status::MaxIterations);
-        stop = true;
-      } else if (!stop && t0.seconds() > admm_.time_limit_s) {
-        r.status = Status::TimeLimit;
-        r.message = "ADMM time limit reached";
-        close_period(k, conv, Status::TimeLimit);
-        stop = true;
-      }
-      const bool period_end = k == next_period_end;
-      if (period_end) {
-        // A loop whose residuals stop falling far from tolerance re-linearizes too often for this
-        // problem (large N oscillates at K = 10): lengthen the periods, towards the SQP loop's
-        // behaviour. Near tolerance, a slow residual is a slow slide along a shallow valley,
-        // which longer periods only slow down; at the largest elastic weight, it is the
-        // local-infeasibility test's business (below).
-        const double residual = std::max(conv.primal / conv.primal_tol, conv.dual / conv.dual_tol);
-        const bool elastic_at_cap = lin.is_elastic() && lin.elastic_weight >= settings_.elastic_weight_max;
-        if (progress.no_progress(residual, kStallWindowPeriods) && residual > kStallResidual && !elastic_at_cap)
-          period_length = std::min(2 * period_length, kMaxPeriodGrowth * loop.relinearize_every);
-        next_period_end = k + period_length;
-      }
-      if (!stop && period_end) {
-        close_period(k, conv, conv.converged() ? Status::Solved : Status::Unsolved);
-        // A clipped pair step moves copies by μ/ρ (20 m at the defaults): clipping in period
-        // after period is the signature of a convexification with no collision-free point
-        // nearby, where ADMM converges slowly if at all. Raise μ without waiting for convergence.
-        // At the cap, a trajectory that keeps colliding while the primal residual stops falling
-        // is locally infeasible (ADMM on an infeasible QP: the residual tends to a constant).
-        clipped_periods = period_clipped ? clipped_periods + 1 : 0;
-        period_clipped = false;
-        const bool at_cap = lin.elastic_weight >= settings_.elastic_weight_max;
-        if (clipped_periods >= kClippedPeriodsToGrow && !at_cap) {
-          lin.elastic_weight = std::min(lin.elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
-          clipped_periods = 0;
-        }
-        const bool colliding = r.history.back().min_separation < problem_.d_safe - settings_.collision_tolerance;
-        if (at_cap && lin.is_elastic() && colliding && stuck.no_progress(conv.primal)) {
-          r.status = Status::LocallyInfeasible;
-          r.message = "the trajectory keeps colliding at the largest elastic weight (" +
-                      std::to_string(lin.elastic_weight) + "): " + shortfall_report(problem_, w.agent_trajectory());
-          stop = true;
-        }
-      }
-      if (!stop && period_end) {
-        // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
-        // every half-space, so each new half-space contains it. Normals already consistent where
-        // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
-        if (w.stationarity_drift(lin) > loop.stationarity_tolerance) {
-          tie_breaks = w.relinearize(lin);
-          ++info_.relinearizations;
-          linearized_at = w.consensus_separation();
-          anderson.reset();
-        } else {
-          info_.anderson_rejections += anderson.accelerate(w) ? 1 : 0;
-        }
-      } else if (!stop) {
-        info_.anderson_rejections += anderson.accelerate(w) ? 1 : 0;
-      }
-    }  // implicit barrier: every thread sees `stop`
-  }
-
-  info_.primal_residual = conv.primal;
-  info_.dual_residual = conv.dual;
-  info_.primal_tolerance = conv.primal_tol;
-  info_.dual_tolerance = conv.dual_tol;
-  info_.max_shortfall = conv.shortfall;
-  info_.status = r.status;
-  info_.message = r.message;
-  info_.total_time_s += t0.seconds();
-  r.iterations = static_cast<int>(r.history.size());
-  r.trajectory = w.agent_trajectory();
-  multipliers_ = w.pair_multipliers(lin);
-  r.qp_time_s = t0.seconds();
+  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight);
+  SqpResult r = loop.run(name());
+  multipliers_ = loop.multipliers();
   return r;
 }
 
