@@ -79,6 +79,18 @@ TEST(NonconvexAdmm, SolvesTheSwapWhoseFirstQpIsInfeasible) {
   EXPECT_LT(std::abs(r.trajectory.states[0](0, p.horizon) - 1.1), 0.5);
 }
 
+TEST(NonconvexAdmm, EveryAdmmVariantSolvesTheCloseSwapAndACorridorOfSix) {
+  for (const char* variant : {"turbo", "hotstart", "base"}) {
+    for (const Problem& p : {swap_along_line(2.2), make_scenario(ScenarioFamily::Corridor, 6, 0)}) {
+      Solver solver(variant, admm_loop());
+      solver.setup(p);
+      const SqpResult r = solver.solve();
+      ASSERT_EQ(r.status, Status::Solved) << variant << " on " << p.num_agents() << " agents: " << r.message;
+      expect_feasible(p, r);
+    }
+  }
+}
+
 TEST(NonconvexAdmm, SolvesTheShortHorizonSwapWhoseNormalsFlip) {
   // 10 m apart, T = 5, d_safe = 1: the reference normals flip sign between consecutive steps.
   Problem p = swap_along_line(10.0);
