@@ -16,4 +16,5 @@ cmake --build "$BUILD" -j 2 --target test_admm
 # also not instrumented) are not reported; every access made by our code is still checked.
 export OMP_TOOL_LIBRARIES="$ARCHER" TSAN_OPTIONS="halt_on_error=1 exitcode=66 ignore_noninstrumented_modules=1"
 "$BUILD/tests/test_admm" --gtest_filter='AdmmThreads.*:AdmmFailures.*:AdmmCarryOver.*'
+"$BUILD/tests/test_nonconvex_admm" --gtest_filter='NonconvexAdmmThreads.*'
 echo "tsan.sh: ThreadSanitizer found no race"

@@ -259,6 +259,23 @@ TEST(NonconvexAdmm, TakesFewerAdmmIterationsThanTheSqpLoop) {
   EXPECT_NEAR(by_admm.objective, by_sqp.objective, 0.02 * by_sqp.objective);  // local minima differ slightly
 }
 
+TEST(NonconvexAdmmThreads, TwoThreadsTakeTheSameIterates) {
+  // Reductions are maxima and every agent / pair update writes only its own data, so the
+  // iterates do not depend on the thread count (also the ThreadSanitizer leg's case).
+  const Problem p = make_crossing(6, 2);
+  SqpResult runs[2];
+  for (int threads = 1; threads <= 2; ++threads) {
+    AdmmSettings admm;
+    admm.threads = threads;
+    Solver solver(std::make_unique<AdmmBackend>(admm), admm_loop());
+    solver.setup(p);
+    runs[threads - 1] = solver.solve();
+    ASSERT_EQ(runs[threads - 1].status, Status::Solved) << runs[threads - 1].message;
+  }
+  EXPECT_EQ(admm_iterations(runs[0]), admm_iterations(runs[1]));
+  for (int i = 0; i < p.num_agents(); ++i) EXPECT_EQ(runs[0].trajectory.states[i], runs[1].trajectory.states[i]);
+}
+
 TEST(NonconvexAdmm, ValidatesItsSettings) {
   SqpSettings s = admm_loop();
   s.admm_loop.relinearize_every = 0;
