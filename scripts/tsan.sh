@@ -10,7 +10,7 @@ ARCHER=$(clang++ -print-resource-dir | sed 's|/lib/clang/.*||')/lib/libarcher.so
 [ -f "$ARCHER" ] || { echo "tsan.sh: libarcher.so not found (Debian package libomp-dev)" >&2; exit 1; }
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DTURBOADMM_SANITIZE=thread \
   -DTURBOADMM_BUILD_APPS=OFF -DTURBOADMM_BUILD_BENCH=OFF $(scripts/deps-prefix.sh) >/dev/null
-cmake --build "$BUILD" -j 2 --target test_admm
+cmake --build "$BUILD" -j 2 --target test_admm test_nonconvex_admm
 # The tests that run 2 threads, and enough of the rest to cover every code path of the loop.
 # ignore_noninstrumented_modules: as Archer asks, so that libomp's own internals (and qpOASES,
 # also not instrumented) are not reported; every access made by our code is still checked.
