@@ -72,6 +72,12 @@ class Fuzzer:
             return r.choice(["half-space", "exact", "round", ""])
         if option == "--admm-max-iterations":
             return r.choice(NUMBERS[:6] + ["50"])
+        if option == "--outer":
+            return r.choice(["admm", "sqp", "auto", "newton", ""])
+        if option in ("--relinearize-every", "--anderson-memory", "--max-admm-total"):
+            return r.choice(NUMBERS[:6] + ["10", "0"])
+        if option == "--elastic-weight":
+            return r.choice(NUMBERS + ["inf", "100"])
         return r.choice(NUMBERS)
 
     def arguments(self) -> list[str]:
@@ -80,6 +86,7 @@ class Fuzzer:
         args = [sub] if sub else []
         options = ["--agents", "-n", "--seed", "--scenario", "--family", "--density", "--solver", "--threads", "--rho", "--over-relaxation",
                    "--admm-eps", "--admm-max-iterations", "--projection", "--max-sqp-iterations", "--json",
+                   "--outer", "--relinearize-every", "--anderson-memory", "--max-admm-total", "--elastic-weight",
                    "--export-qp", "--out", "--history", "--quiet", "--no-trajectories", "--bogus", "--help"]
         for _ in range(r.randint(0, 5)):
             option = r.choice(options)
@@ -90,6 +97,8 @@ class Fuzzer:
             args += ["-n", "3"]  # the default crossing-14 is tested elsewhere; keep runs short
         if sub == "solve" and "--max-sqp-iterations" not in args:
             args += ["--max-sqp-iterations", "8"]  # keeps accidental big valid solves short
+        if sub == "solve" and "--max-admm-total" not in args:
+            args += ["--max-admm-total", "400"]  # … in the ADMM loop too
         return args
 
 
