@@ -227,10 +227,7 @@ class LoopRun {
 
   void count(int k, const detail::AgentTally& tally) {
     info_.iterations = first_iteration_ + k;
-    info_.qp_iterations += tally.qp_iterations;
-    info_.hotstart_fallbacks += tally.hotstart_fallbacks;
-    info_.riccati_solutions += tally.riccati_solutions;
-    info_.working_set_solutions += tally.working_set_solutions;
+    tally.add_to(info_);
     period_.inner_iterations += tally.qp_iterations;
     period_.fallbacks += tally.hotstart_fallbacks;
   }
@@ -297,19 +294,19 @@ class LoopRun {
   bool locally_infeasible() {
     clipped_periods_ = period_clipped_ ? clipped_periods_ + 1 : 0;
     period_clipped_ = false;
-    const bool at_cap = lin_.elastic_weight >= settings_.elastic_weight_max;
-    if (clipped_periods_ >= kClippedPeriodsToGrow && !at_cap) {
+    const bool at_cap = elastic_at_cap();  // before this period's growth
+    if (clipped_periods_ >= kClippedPeriodsToGrow && lin_.elastic_weight < settings_.elastic_weight_max) {
       grow_elastic_weight();
       clipped_periods_ = 0;
     }
     const bool colliding = r_.history.back().min_separation < p_.d_safe - settings_.collision_tolerance;
-    return at_cap && lin_.is_elastic() && colliding && stuck_.no_progress(conv_.primal);
+    return at_cap && colliding && stuck_.no_progress(conv_.primal);
   }
 
   bool elastic_at_cap() const { return lin_.is_elastic() && lin_.elastic_weight >= settings_.elastic_weight_max; }
 
   void grow_elastic_weight() {
-    lin_.elastic_weight = std::min(lin_.elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
+    lin_.elastic_weight = settings_.grown_elastic_weight(lin_.elastic_weight);
   }
 
   void accelerate() { info_.anderson_rejections += anderson_.accelerate(w_) ? 1 : 0; }
@@ -339,13 +336,8 @@ class LoopRun {
   void close_period(int k, Status qp_status) {
     SqpIterationInfo it;
     it.iteration = static_cast<int>(r_.history.size()) + 1;
-    const Trajectory agents = w_.agent_trajectory();
-    it.objective = objective(p_, agents);
-    it.objective_change = detail::relative_change(it.objective, f_prev_);
+    detail::measure_iterate(p_, w_.agent_trajectory(), f_prev_, it);
     f_prev_ = it.objective;
-    it.min_separation = min_separation(p_, agents).distance;
-    it.max_violation = std::max({0.0, p_.d_safe - it.min_separation, bound_violation(p_, agents),
-                                 dynamics_residual(p_, agents)});
     it.tie_breaks = tie_breaks_;
     it.linearization_separation = linearized_at_;
     it.elastic_weight = lin_.elastic_weight;
@@ -362,11 +354,7 @@ class LoopRun {
   }
 
   void finish() {
-    info_.primal_residual = conv_.primal;
-    info_.dual_residual = conv_.dual;
-    info_.primal_tolerance = conv_.primal_tol;
-    info_.dual_tolerance = conv_.dual_tol;
-    info_.max_shortfall = conv_.shortfall;
+    conv_.record_exit(info_);
     info_.status = r_.status;
     info_.message = r_.message;
     info_.total_time_s += t0_.seconds();

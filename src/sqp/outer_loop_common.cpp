@@ -25,6 +25,14 @@ void measure(const Problem& problem, SqpResult& r) {
   r.bound_violation = bound_violation(problem, r.trajectory);
 }
 
+void measure_iterate(const Problem& problem, const Trajectory& trajectory, double f_prev, SqpIterationInfo& it) {
+  it.objective = objective(problem, trajectory);
+  it.objective_change = relative_change(it.objective, f_prev);
+  it.min_separation = min_separation(problem, trajectory).distance;
+  it.max_violation = std::max({0.0, problem.d_safe - it.min_separation, bound_violation(problem, trajectory),
+                               dynamics_residual(problem, trajectory)});
+}
+
 std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::string& backend) {
   std::ostringstream s;
   s << "QP of SQP iteration " << iteration << " not solved by " << backend << ": " << to_string(qp.status)

@@ -12,6 +12,9 @@ namespace turboadmm::detail {
 double relative_change(double f, double f_prev);
 // Quality measures of the returned trajectory, computed from the problem, not the solver.
 void measure(const Problem& problem, SqpResult& r);
+// An outer iteration's measures of `trajectory`: objective, its relative change from f_prev,
+// min separation, and the largest violation (collision shortfall, box excess, dynamics residual).
+void measure_iterate(const Problem& problem, const Trajectory& trajectory, double f_prev, SqpIterationInfo& it);
 std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::string& backend);
 SqpResult invalid_result(const std::string& backend, const std::string& message);
 // Empty when the trajectory has the problem's agents and shapes, finite.

@@ -19,7 +19,6 @@ using detail::gate_solved;
 using detail::invalid_result;
 using detail::measure;
 using detail::qp_failure_message;
-using detail::relative_change;
 using detail::trajectory_shape_error;
 
 const char* to_string(OuterLoop loop) {
@@ -44,6 +43,10 @@ void AdmmLoopSettings::validate() const {
   if (max_iterations < 1) throw InvalidInputError("sqp.admm_loop.max_iterations", "must be >= 1");
   if (!(stationarity_tolerance > 0.0) || !std::isfinite(stationarity_tolerance))
     throw InvalidInputError("sqp.admm_loop.stationarity_tolerance", "must be finite and > 0");
+}
+
+double SqpSettings::grown_elastic_weight(double weight) const {
+  return std::min(weight * elastic_growth, elastic_weight_max);
 }
 
 void SqpSettings::validate() const {
@@ -144,11 +147,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
       r.history.push_back(it);
       break;
     }
-    it.objective = objective(problem_, qp.trajectory);
-    it.objective_change = relative_change(it.objective, f_prev);
-    it.min_separation = min_separation(problem_, qp.trajectory).distance;
-    it.max_violation = std::max({0.0, problem_.d_safe - it.min_separation, bound_violation(problem_, qp.trajectory),
-                                 dynamics_residual(problem_, qp.trajectory)});
+    detail::measure_iterate(problem_, qp.trajectory, f_prev, it);
     r.history.push_back(it);
     r.trajectory = std::move(qp.trajectory);
     const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
@@ -168,7 +167,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
       const double shortfall = problem_.d_safe - it.min_separation;
       const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
       if (elastic_weight < settings_.elastic_weight_max) {
-        elastic_weight = std::min(elastic_weight * settings_.elastic_growth, settings_.elastic_weight_max);
+        elastic_weight = settings_.grown_elastic_weight(elastic_weight);
       } else if (slack_left) {
         r.status = Status::LocallyInfeasible;
         std::ostringstream m;

@@ -58,6 +58,8 @@ struct SqpSettings {
   double elastic_weight = 100.0;
   double elastic_weight_max = 1e6;
   double elastic_growth = 10.0;
+  // The next weight of the escalation: μ·elastic_growth, at most elastic_weight_max.
+  double grown_elastic_weight(double weight) const;
   // A "solved" trajectory must pass the problem's own checks, recomputed from the problem
   // (else the status is Inaccurate): separation ≥ d_safe − collision_tolerance, every box
   // kept within bound_tolerance·max(1, |bound|), and every dynamics row within

@@ -58,10 +58,7 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
       t_pairs_done = t_total.seconds();
       info_.iterations = k;
       const detail::AgentTally tally = w.tally_agents();
-      info_.qp_iterations += tally.qp_iterations;
-      info_.hotstart_fallbacks += tally.hotstart_fallbacks;
-      info_.riccati_solutions += tally.riccati_solutions;
-      info_.working_set_solutions += tally.working_set_solutions;
+      tally.add_to(info_);
       failed_agent = tally.failed_agent;
       conv = w.reduce_residuals();
       if (s.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
@@ -89,11 +86,7 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
     }  // implicit barrier: every thread sees `stop`
   }
 
-  info_.primal_residual = conv.primal;
-  info_.dual_residual = conv.dual;
-  info_.primal_tolerance = conv.primal_tol;
-  info_.dual_tolerance = conv.dual_tol;
-  info_.max_shortfall = conv.shortfall;
+  conv.record_exit(info_);
   if (info_.status == Status::Solved) info_.message = "converged";
 
   result.info.status = info_.status;

@@ -158,6 +158,21 @@ void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& poi
   }
 }
 
+void AdmmConvergence::record_exit(AdmmInfo& info) const {
+  info.primal_residual = primal;
+  info.dual_residual = dual;
+  info.primal_tolerance = primal_tol;
+  info.dual_tolerance = dual_tol;
+  info.max_shortfall = shortfall;
+}
+
+void AgentTally::add_to(AdmmInfo& info) const {
+  info.qp_iterations += qp_iterations;
+  info.hotstart_fallbacks += hotstart_fallbacks;
+  info.riccati_solutions += riccati_solutions;
+  info.working_set_solutions += working_set_solutions;
+}
+
 AgentTally AdmmEngine::tally_agents() const {
   AgentTally t;
   for (int i = 0; i < num_agents(); ++i) {

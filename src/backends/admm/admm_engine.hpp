@@ -42,6 +42,7 @@ struct AdmmConvergence {
   double primal = 0.0, dual = 0.0, primal_tol = 0.0, dual_tol = 0.0;
   double shortfall = 0.0;  // largest elastic slack left at the consensus (0 with hard pair sets)
   bool converged() const { return primal <= primal_tol && dual <= dual_tol; }
+  void record_exit(AdmmInfo& info) const;  // residuals, tolerances and slack at exit
 };
 
 // What the agent updates of one iteration did, summed over agents.
@@ -49,6 +50,7 @@ struct AgentTally {
   long qp_iterations = 0;
   int hotstart_fallbacks = 0, riccati_solutions = 0, working_set_solutions = 0;
   int failed_agent = -1;  // first agent whose QP was not solved, −1 if none
+  void add_to(AdmmInfo& info) const;  // the counts into the solve's totals
 };
 
 class AdmmEngine {
