@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "backends/admm/admm_engine.hpp"
 #include "common/stopwatch.hpp"
@@ -53,9 +54,11 @@ class SafeguardedAnderson {
     started_accelerated_ = false;
     previous_residual_ = kInf;
   }
-  // Before an iteration: remember where it starts.
+  // Before an iteration: remember where it starts (already known when the last accelerate()
+  // set the state: nothing changes the state in between).
   void start(const detail::AdmmEngine& engine) {
-    if (enabled()) engine.gather_state(z_);
+    if (enabled() && !z_is_state_) engine.gather_state(z_);
+    z_is_state_ = false;  // the step is about to change it
   }
   // After the iteration's plain step: replace the engine's state by the accelerated point.
   // Returns whether the step was rejected (state set back to the last plain step).
@@ -67,6 +70,8 @@ class SafeguardedAnderson {
     // point is what ADMM itself does, and redoing it would repeat it exactly.
     if (started_accelerated_ && residual > previous_residual_) {
       engine.scatter_state(plain_);
+      z_ = plain_;
+      z_is_state_ = true;
       reset();
       return true;
     }
@@ -75,6 +80,8 @@ class SafeguardedAnderson {
     aa_.propose(z_, tz_, tz_);
     started_accelerated_ = aa_.columns() > 0;
     engine.scatter_state(tz_);
+    std::swap(z_, tz_);  // the next step starts from the proposal
+    z_is_state_ = true;
     return false;
   }
 
@@ -83,6 +90,7 @@ class SafeguardedAnderson {
   detail::AndersonAccelerator aa_;
   Vector z_, tz_, plain_;
   bool started_accelerated_ = false;  // the next step starts from an extrapolated point
+  bool z_is_state_ = false;           // z_ holds the engine's state (set by accelerate())
   double previous_residual_ = kInf;
 };
 

@@ -10,6 +10,10 @@ namespace turboadmm::detail {
 
 namespace {
 
+// A position difference without a heap allocation (positions are at most 3-D, validate()):
+// the re-linearization and the stationarity test visit every pair and step.
+using PositionVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+
 // Whether the LQR solution satisfies the agent's boxes (then it is the QP's optimum).
 bool within_boxes(const AgentModel& a, const RiccatiSolution& s) {
   constexpr double tol = 1e-9;
@@ -260,7 +264,7 @@ int AdmmEngine::relinearize(Linearization& lin) const {
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
     for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
-      const Vector gap = c.a.col(t) - c.b.col(t);
+      const PositionVector gap = c.a.col(t) - c.b.col(t);
       const double distance = gap.norm();
       if (distance > coincident) {
         lin.normals[e].col(t) = gap / distance;
@@ -281,7 +285,7 @@ double AdmmEngine::stationarity_drift(const Linearization& lin) const {
     for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
       const double multiplier = 0.5 * settings_.rho * (c.ya.col(t).norm() + c.yb.col(t).norm());
       if (multiplier == 0.0) continue;
-      const Vector gap = c.a.col(t) - c.b.col(t);
+      const PositionVector gap = c.a.col(t) - c.b.col(t);
       const double distance = gap.norm();
       // Coincident copies carry no normal of their own: any unit normal is as good.
       if (distance <= 1e-9) continue;
