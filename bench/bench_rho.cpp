@@ -15,7 +15,7 @@ using namespace turboadmm;
 int main(int argc, char** argv) {
   CLI::App app{"ADMM iterations over a grid of rho and alpha (TurboADMM, full SQP solve)"};
   std::vector<int> agents = {6, 10, 14};
-  std::vector<double> rhos = {1, 2, 3, 5, 8, 12.5, 20}, alphas = {1.0, 1.6};
+  std::vector<double> rhos = {1, 2, 3, 5, 8, 12.5, 20}, alphas = {1.0, 1.6, 1.8};
   std::uint64_t seed = 0;
   std::string csv_path;
   app.add_option("--agents", agents, "crossing sizes")->delimiter(',');
