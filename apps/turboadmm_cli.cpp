@@ -116,7 +116,9 @@ struct SolveOptions {
   AdmmLoopSettings admm_loop;
   bool quiet = false, no_trajectories = false, show_history = false;
   std::vector<SpecSugar> sugar = {
-      {"--threads", "threads", "OpenMP threads over agents and pairs = threads= (default 1; capped at the cores)", ""},
+      {"--threads", "threads",
+       "OpenMP threads over agents and pairs = threads= (default 0: as many as cores are free at setup; "
+       "capped at the cores)", ""},
       {"--rho", "rho", "ADMM penalty = rho= (default 5, ½-scaled cost: the paper's 25 is 12.5 here)", ""},
       {"--over-relaxation", "over_relaxation", "over-relaxation α in (0, 2) = over_relaxation= (default 1.8)", ""},
       {"--admm-eps", "eps_abs", "absolute residual tolerance = eps_abs= (default 1e-4)", ""},
@@ -170,6 +172,11 @@ struct SolveOptions {
         throw UsageError(std::string(s.option) + " " + s.value + " conflicts with " + s.key + "=" + same->second +
                          " in --solver " + solver);
     }
+    // The command line's default is every free core (the library's is 1: reproducible timing).
+    const auto has_threads = [&] {
+      return std::any_of(spec.options.begin(), spec.options.end(), [](const auto& kv) { return kv.first == "threads"; });
+    };
+    if (info.kind == BackendKind::Admm && !has_threads()) spec.options.emplace_back("threads", "0");
     return to_string(spec);
   }
 };
@@ -198,6 +205,9 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
     for (const Diagnostic& w : result.warnings) std::cerr << "warning: " << w.to_string() << '\n';
   if (!o.quiet && o.show_history) std::cout << history_table(result);
   if (!o.quiet) std::cout << result_summary(problem, result);
+  if (!o.quiet && admm_spec)
+    std::cout << "threads:          " << solver.threads()
+              << (solver.requested_threads() == 0 ? " (threads=0: the cores free at setup)\n" : "\n");
   if (!o.json_out.empty()) write_text(o.json_out, result_to_json(problem, result, !o.no_trajectories));
   if (!o.qps_out.empty()) {
     // The QP convexified around the returned trajectory (around the reference if none).

@@ -33,6 +33,15 @@ foreach(name ${TURBOADMM_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 
+target_link_libraries(test_nonconvex_admm PRIVATE OpenMP::OpenMP_CXX)  # omp_get_num_procs
+
+# The thread team is internal (src/common): its test compiles the header directly.
+add_executable(test_iteration_team test_iteration_team.cpp)
+target_include_directories(test_iteration_team PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_iteration_team PRIVATE GTest::gtest_main OpenMP::OpenMP_CXX)
+target_compile_options(test_iteration_team PRIVATE -Wall -Wextra -Wpedantic)
+gtest_discover_tests(test_iteration_team DISCOVERY_TIMEOUT 60)
+
 if(TARGET turboadmm_cli)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:turboadmm_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 endif()

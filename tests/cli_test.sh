@@ -70,6 +70,9 @@ usage_error "argument 2 is empty" solve '' -n 2   # CLI11 alone loops for ever o
 "$cli" solve -n 2 --solver turbo:threads=2 --threads 2 -q || fail "agreeing --threads refused"
 "$cli" solve -n 2 --threads 1000 >"$work/out.txt" 2>"$work/err.txt" || fail "--threads 1000 exit $?"
 grep -q "^warning: 1000 threads requested, running" "$work/err.txt" || fail "no thread warning: $(cat "$work/err.txt")"
+# The command line's default is threads=0 (the cores free at setup), and the summary says what ran.
+"$cli" solve -n 2 >"$work/out.txt" || fail "default threads exit $?"
+grep -q "^threads: *[1-9][0-9]* (threads=0" "$work/out.txt" || fail "default is not threads=0: $(cat "$work/out.txt")"
 # Scenario families: each writes a valid file that reads back; bad family or density is a usage error.
 for family in crossing swap corridor grid random3d hetero; do
   "$cli" scenario --family $family -n 5 --seed 3 --out "$work/$family.json" || fail "scenario --family $family"

@@ -2,6 +2,7 @@
 // KKT point of the nonconvex problem, keeps its linearization points collision-free with hard
 // pair sets, and labels what it cannot solve honestly.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <Eigen/Cholesky>
 #include <limits>
@@ -261,19 +262,25 @@ TEST(NonconvexAdmm, TakesFewerAdmmIterationsThanTheSqpLoop) {
 
 TEST(NonconvexAdmmThreads, TwoThreadsTakeTheSameIterates) {
   // Reductions are maxima and every agent / pair update writes only its own data, so the
-  // iterates do not depend on the thread count (also the ThreadSanitizer leg's case).
+  // iterates do not depend on the thread count (also the ThreadSanitizer leg's case); 0 is
+  // "the cores free at setup", at least one.
   const Problem p = make_crossing(6, 2);
-  SqpResult runs[2];
-  for (int threads = 1; threads <= 2; ++threads) {
+  const int thread_counts[] = {1, 2, 0};
+  SqpResult runs[3];
+  for (int r = 0; r < 3; ++r) {
     AdmmSettings admm;
-    admm.threads = threads;
+    admm.threads = thread_counts[r];
     Solver solver(std::make_unique<AdmmBackend>(admm), admm_loop());
     solver.setup(p);
-    runs[threads - 1] = solver.solve();
-    ASSERT_EQ(runs[threads - 1].status, Status::Solved) << runs[threads - 1].message;
+    EXPECT_GE(solver.threads(), 1);
+    if (thread_counts[r] > 0) EXPECT_EQ(solver.threads(), std::min(thread_counts[r], omp_get_num_procs()));
+    runs[r] = solver.solve();
+    ASSERT_EQ(runs[r].status, Status::Solved) << runs[r].message;
   }
-  EXPECT_EQ(admm_iterations(runs[0]), admm_iterations(runs[1]));
-  for (int i = 0; i < p.num_agents(); ++i) EXPECT_EQ(runs[0].trajectory.states[i], runs[1].trajectory.states[i]);
+  for (int r = 1; r < 3; ++r) {
+    EXPECT_EQ(admm_iterations(runs[0]), admm_iterations(runs[r]));
+    for (int i = 0; i < p.num_agents(); ++i) EXPECT_EQ(runs[0].trajectory.states[i], runs[r].trajectory.states[i]);
+  }
 }
 
 TEST(NonconvexAdmm, ValidatesItsSettings) {

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "backends/admm/admm_engine.hpp"
+#include "common/iteration_team.hpp"
 #include "common/stopwatch.hpp"
 #include "nonconvex_admm/anderson.hpp"
 #include "sqp/outer_loop_common.hpp"
@@ -164,9 +165,9 @@ struct Period {
   double start_time = 0.0;
 };
 
-// One run of the loop from one starting trajectory. The OpenMP loop calls the parallel agent
-// and pair updates of the engine, then after_iteration() in one thread: everything in here
-// but those updates is serial.
+// One run of the loop from one starting trajectory. The thread team (run_iterations) calls the
+// parallel agent and pair updates of the engine, then after_iteration() in one thread:
+// everything in here but those updates is serial.
 class LoopRun {
  public:
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
@@ -192,18 +193,10 @@ class LoopRun {
     r_.backend = backend;
     r_.outer = OuterLoop::Admm;
     const int N = w_.num_agents(), E = w_.num_pairs();
-    bool stop = false;
-#pragma omp parallel num_threads(w_.threads()) if (w_.threads() > 1)
-    for (int k = 1; !stop; ++k) {
-#pragma omp single
-      anderson_.start(w_);
-#pragma omp for schedule(static)
-      for (int i = 0; i < N; ++i) w_.update_agent(i, k == 1);
-#pragma omp for schedule(static)
-      for (int e = 0; e < E; ++e) w_.update_pair(e, lin_);
-#pragma omp single
-      stop = after_iteration(k);  // implicit barrier: every thread sees `stop`
-    }
+    detail::run_iterations(
+        w_.threads(), N, E, [&](int) { anderson_.start(w_); },
+        [&](int i, int k) { w_.update_agent(i, k == 1); }, [] {}, [&](int e, int) { w_.update_pair(e, lin_); },
+        [&](int k) { return after_iteration(k); });
     finish();
     return std::move(r_);
   }

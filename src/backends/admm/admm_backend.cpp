@@ -1,11 +1,10 @@
 #include "turboadmm/backends/admm/admm_backend.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <sstream>
 
 #include "backends/admm/admm_engine.hpp"
+#include "common/iteration_team.hpp"
 #include "common/stopwatch.hpp"
 #include "turboadmm/errors.hpp"
 
@@ -41,50 +40,42 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
   const bool fresh = !info_.carried_over;
   info_.threads = w.threads();
 
-  bool stop = false;
   int failed_agent = -1;
   double t_agents_done = 0.0, t_pairs_done = 0.0, t_iteration_start = 0.0;
   detail::AdmmConvergence conv;
-#pragma omp parallel num_threads(w.threads()) if (w.threads() > 1)
-  for (int k = 1; !stop; ++k) {
-#pragma omp for schedule(static)
-    for (int i = 0; i < N; ++i) w.update_agent(i, fresh && k == 1);
-#pragma omp master
-    t_agents_done = t_total.seconds();
-#pragma omp for schedule(static)
-    for (int e = 0; e < E; ++e) w.update_pair(e, lin);
-#pragma omp single
-    {
-      t_pairs_done = t_total.seconds();
-      info_.iterations = k;
-      const detail::AgentTally tally = w.tally_agents();
-      tally.add_to(info_);
-      failed_agent = tally.failed_agent;
-      conv = w.reduce_residuals();
-      if (s.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
-      if (failed_agent >= 0) {
-        info_.status = w.agent_failure_status(failed_agent);
-        info_.message = w.agent_failure_message(failed_agent, k);
-        stop = true;
-      } else if (conv.converged()) {
-        info_.status = Status::Solved;
-        stop = true;
-      } else if (k >= s.max_iterations) {
-        info_.status = Status::MaxIterations;
-        info_.message = "ADMM iteration limit (" + std::to_string(s.max_iterations) + ") reached";
-        stop = true;
-      } else if (t_total.seconds() > s.time_limit_s) {
-        info_.status = Status::TimeLimit;
-        info_.message = "ADMM time limit reached";
-        stop = true;
-      }
-      const double now = t_total.seconds();
-      info_.agent_time_s += t_agents_done - t_iteration_start;
-      info_.pair_time_s += t_pairs_done - t_agents_done;
-      info_.residual_time_s += now - t_pairs_done;
-      t_iteration_start = now;
-    }  // implicit barrier: every thread sees `stop`
-  }
+  const auto after = [&](int k) {
+    t_pairs_done = t_total.seconds();
+    info_.iterations = k;
+    const detail::AgentTally tally = w.tally_agents();
+    tally.add_to(info_);
+    failed_agent = tally.failed_agent;
+    conv = w.reduce_residuals();
+    if (s.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
+    bool stop = true;
+    if (failed_agent >= 0) {
+      info_.status = w.agent_failure_status(failed_agent);
+      info_.message = w.agent_failure_message(failed_agent, k);
+    } else if (conv.converged()) {
+      info_.status = Status::Solved;
+    } else if (k >= s.max_iterations) {
+      info_.status = Status::MaxIterations;
+      info_.message = "ADMM iteration limit (" + std::to_string(s.max_iterations) + ") reached";
+    } else if (t_total.seconds() > s.time_limit_s) {
+      info_.status = Status::TimeLimit;
+      info_.message = "ADMM time limit reached";
+    } else {
+      stop = false;
+    }
+    const double now = t_total.seconds();
+    info_.agent_time_s += t_agents_done - t_iteration_start;
+    info_.pair_time_s += t_pairs_done - t_agents_done;
+    info_.residual_time_s += now - t_pairs_done;
+    t_iteration_start = now;
+    return stop;
+  };
+  detail::run_iterations(
+      w.threads(), N, E, [](int) {}, [&](int i, int k) { w.update_agent(i, fresh && k == 1); },
+      [&] { t_agents_done = t_total.seconds(); }, [&](int e, int) { w.update_pair(e, lin); }, after);
 
   conv.record_exit(info_);
   if (info_.status == Status::Solved) info_.message = "converged";

@@ -3,8 +3,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
 
 namespace turboadmm::detail {
 
@@ -35,10 +37,28 @@ std::vector<Matrix> state_hessians(const AgentModel& a, int T, double rho, int d
   return H;
 }
 
-// More threads than cores makes every one of the loop's barriers wait out a scheduler slice
-// (seconds per QP), and more than max(agents, pairs) leaves threads with nothing to do.
+// Cores that no other task is running on right now: procs_running of /proc/stat counts the
+// runnable tasks of the machine, this thread included. All cores where it cannot be read.
+int free_cores() {
+  const int cores = omp_get_num_procs();
+  std::ifstream stat("/proc/stat");
+  std::string key;
+  while (stat >> key) {
+    if (key == "procs_running") {
+      long running = 0;
+      if (!(stat >> running)) break;
+      return static_cast<int>(std::clamp<long>(cores - (running - 1), 1, cores));
+    }
+    stat.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  }
+  return cores;
+}
+
+// More threads than cores makes the loop's barriers wait for descheduled threads, and more
+// than max(agents, pairs) leaves threads with nothing to do.
 int effective_threads(int requested, const Problem& p) {
   const int work_items = std::max(p.num_agents(), static_cast<int>(p.pairs.size()));
+  if (requested == 0) requested = free_cores();
   return std::max(1, std::min({requested, omp_get_num_procs(), work_items}));
 }
 

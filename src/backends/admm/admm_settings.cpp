@@ -29,7 +29,7 @@ void AdmmSettings::validate() const {
   if (eps_abs == 0.0 && eps_rel == 0.0) throw InvalidInputError("admm.eps_abs", "eps_abs and eps_rel are both 0");
   if (max_iterations < 1) throw InvalidInputError("admm.max_iterations", "must be >= 1");
   if (!(time_limit_s > 0.0)) throw InvalidInputError("admm.time_limit_s", "must be > 0");
-  if (threads < 1) throw InvalidInputError("admm.threads", "must be >= 1");
+  if (threads < 0) throw InvalidInputError("admm.threads", "must be >= 0 (0: as many as cores are free)");
   if (std::isnan(collision_margin) || std::isinf(collision_margin))
     throw InvalidInputError("admm.collision_margin", "must be finite (negative: automatic)");
   if (qp.init_max_iterations < 1) throw InvalidInputError("admm.qp.init_max_iterations", "must be >= 1");

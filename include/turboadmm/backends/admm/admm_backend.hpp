@@ -46,6 +46,9 @@ struct AdmmSettings {
   double time_limit_s = std::numeric_limits<double>::infinity();  // per QP
   // OpenMP threads over agents and pairs, at most: setup() caps them at the cores
   // (omp_get_num_procs) and at max(agents, pairs); AdmmInfo::threads says what ran.
+  // 0: as many as cores are free when setup() runs (cores minus the other runnable tasks,
+  // /proc/stat procs_running; all cores where that is not available), at least 1.
+  // Results are bitwise identical for any thread count.
   int threads = 1;
   PairProjection projection = PairProjection::HalfSpace;
   // ADMM meets the pair constraints only to its primal tolerance: the pair sets use

@@ -1,0 +1,92 @@
+#pragma once
+// The threads of an ADMM loop (docs/design.md §4): one OpenMP team for the whole solve, agents
+// and pairs split statically, and our own barrier between the phases of an iteration.
+//
+// Why not OpenMP's barriers: on a machine where another process keeps a core busy, libgomp's
+// waiting thread spins through its whole scheduler slice while the thread it waits for sits
+// off the core, so every barrier costs a slice (milliseconds; crossing-14 on 2 threads took
+// 9–43 s instead of 0.8 s). SpinYieldBarrier spins for a few microseconds, the wait of a quiet
+// machine, then yields the core to whoever is runnable, which is the thread it waits for.
+//
+// One iteration: thread 0 runs before(k); every thread runs its share of agent(i, k); barrier;
+// thread 0 runs agents_done(); every thread runs its share of pair(e, k); barrier; thread 0 runs
+// after(k), which returns true to stop; barrier. Three barriers, and the partition never
+// depends on timing, so results are bitwise identical for any thread count.
+
+#include <omp.h>
+
+#include <atomic>
+#include <thread>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+namespace turboadmm::detail {
+
+class SpinYieldBarrier {
+ public:
+  void reset(int members) { members_ = members; }
+  void wait() {
+    if (members_ <= 1) return;
+    const unsigned generation = generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == members_) {
+      arrived_.store(0, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);  // publishes the reset and the phase's writes
+      return;
+    }
+    for (int spin = 0; generation_.load(std::memory_order_acquire) == generation; ++spin) {
+      if (spin < kSpins) {
+        relax();
+      } else {
+        std::this_thread::yield();
+      }
+    }
+  }
+
+ private:
+  static constexpr int kSpins = 2000;  // pause instructions: ~5-20 µs, longer than a quiet phase skew
+  static void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#endif
+  }
+  int members_ = 1;
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<unsigned> generation_{0};
+};
+
+// [begin, end) of `count` items for thread `tid` of `team`: contiguous blocks, as schedule(static).
+inline void static_share(int count, int tid, int team, int& begin, int& end) {
+  begin = static_cast<int>(static_cast<long>(count) * tid / team);
+  end = static_cast<int>(static_cast<long>(count) * (tid + 1) / team);
+}
+
+template <class Before, class Agent, class AgentsDone, class Pair, class After>
+void run_iterations(int threads, int num_agents, int num_pairs, Before before, Agent agent, AgentsDone agents_done,
+                    Pair pair, After after) {
+  SpinYieldBarrier barrier;
+  bool stop = false;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+#pragma omp single
+    barrier.reset(omp_get_num_threads());  // what OpenMP gave, never more than asked
+    // (implicit barrier of single: every thread sees the reset)
+    const int tid = omp_get_thread_num(), team = omp_get_num_threads();
+    int a0, a1, e0, e1;
+    static_share(num_agents, tid, team, a0, a1);
+    static_share(num_pairs, tid, team, e0, e1);
+    for (int k = 1; !stop; ++k) {
+      if (tid == 0) before(k);
+      for (int i = a0; i < a1; ++i) agent(i, k);
+      barrier.wait();
+      if (tid == 0) agents_done();
+      for (int e = e0; e < e1; ++e) pair(e, k);
+      barrier.wait();
+      if (tid == 0) stop = after(k);
+      barrier.wait();  // every thread sees `stop` and what after() changed
+    }
+  }
+}
+
+}  // namespace turboadmm::detail
