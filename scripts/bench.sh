@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # make bench: every figure of docs/benchmarks.md and docs/ablation.md, from a built tree.
-# About 25–30 min on the 2-core reference machine. ProxQP stops at 14 agents: one SQP solve
+# About 45 min on the 2-core reference machine (bench_compare ~30, ablation ~3, bench_outer ~12, bench_busy ~3). ProxQP stops at 14 agents: one SQP solve
 # of crossing-20 ran for more than 4 minutes (the time budget only retires a solver after a
 # run ends); dense qpOASES at 4 (one crossing-6 solve takes 15 s, 500× TurboADMM); the extra
 # HPIPM modes at 14. Machine, date, commit and compiler go
@@ -27,5 +27,6 @@ cat docs/benchmarks_machine.txt
 $PY scripts/bench_report.py docs/benchmarks.csv --out docs --ablation docs/ablation.csv
 $PY scripts/plot_trajectories.py docs/crossing14.json docs/crossing14_turbo.json docs/crossing14_trajectories.png
 scripts/bench_outer.sh  # crossing-N 2..30, both outer loops, ~12 min
+scripts/bench_busy.sh   # threads on a quiet and a busy machine, ~3 min
 $PY scripts/bench_gap.py --agents 2,6,14 --seeds 5 --out docs/stationarity_gap.md  # IPOPT from turbo's point, ~1 min
 echo "bench.sh: tables in docs/benchmarks_tables.md, figures docs/*.png, gap in docs/stationarity_gap.md"

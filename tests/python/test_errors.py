@@ -154,7 +154,7 @@ def test_bad_scenario_files_match_the_cli(cli, tmp_path):
     (lambda: turboadmm.Solver("turbo", admm=turboadmm.AdmmSettings(rho=-1.0)), "admm.rho: must be finite and > 0"),
     (lambda: turboadmm.Solver("base", admm=turboadmm.AdmmSettings(over_relaxation=2.5)),
      "admm.over_relaxation: must be in (0, 2)"),
-    (lambda: turboadmm.Solver("turbo", admm=turboadmm.AdmmSettings(threads=-1)), "admm.threads: must be >= 0"),
+    (lambda: turboadmm.Solver("turbo", admm=turboadmm.AdmmSettings(threads=-1)), "admm.threads: must be >= 0 (0: as many as cores are free)"),
     (lambda: turboadmm.Solver("turbo", admm=turboadmm.AdmmSettings(eps_abs=0.0)),
      "admm.eps_abs: eps_abs and eps_rel are both 0"),
     (lambda: turboadmm.Solver("osqp", turboadmm.SqpSettings(max_iterations=0)).setup(turboadmm.make_crossing(2)),
