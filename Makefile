@@ -4,7 +4,7 @@
 #   make python installs the Python package into .venv (pip install --no-build-isolation .)
 #   make demo-python  make python, then the same demo from Python (python -m turboadmm)
 #   make install-check  pip install . into a brand-new venv (build isolation, from PyPI), then runs it
-#   make bench  every benchmark figure (docs/benchmarks*.md, docs/*.png; about 21 min here)
+#   make bench  every benchmark figure (docs/benchmarks*.md, outer_loop.md, threads_busy.md, docs/*.png; ~45 min here)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make sweep  504 generated scenarios × turbo, osqp (+ hpipm, proxqp, piqp at N ≤ 8), checked in numpy,
 #               with the stationarity gap (docs/sweep.csv, docs/sweep.md; ~40 min on 2 workers)
