@@ -120,7 +120,7 @@ struct SolveOptions {
        "OpenMP threads over agents and pairs = threads= (default 0: as many as cores are free at setup; "
        "capped at the cores)", ""},
       {"--rho", "rho", "ADMM penalty = rho= (default 5, ½-scaled cost: the paper's 25 is 12.5 here)", ""},
-      {"--over-relaxation", "over_relaxation", "over-relaxation α in (0, 2) = over_relaxation= (default 1.6)", ""},
+      {"--over-relaxation", "over_relaxation", "over-relaxation α in (0, 2) = over_relaxation= (default 1.8)", ""},
       {"--admm-eps", "eps_abs", "absolute residual tolerance = eps_abs= (default 1e-4)", ""},
       {"--admm-max-iterations", "max_iterations", "ADMM iterations per QP = max_iterations= (default 10000)", ""},
       {"--projection", "projection", "pair set: half-space (default) or exact (non-convex) = projection=", ""}};

@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv_path, "write one row per run");
   CLI11_PARSE(app, argc, argv);
 
-  AdmmSettings defaults;  // variant turbo, riccati_shortcut, rho 5, alpha 1.6
+  AdmmSettings defaults;  // variant turbo, riccati_shortcut, rho 5, alpha 1.8
   if (paper_rho) {
     defaults.rho = 12.5;
     defaults.over_relaxation = 1.0;

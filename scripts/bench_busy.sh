@@ -31,7 +31,7 @@ kill $busy
   echo '```'
   scripts/machine_info.sh
   echo "load average (1/5/15 min) at the quiet runs' start: $quiet_load; at the busy runs' start: $busy_load"
-  echo "settings: turbo defaults (rho 5, alpha 1.6, eps_abs 1e-4, K = 10, Anderson memory 5)"
+  echo "settings: turbo defaults (rho 5, alpha 1.8, eps_abs 1e-4, K = 10, Anderson memory 5)"
   echo '```'
   echo
   echo "## Quiet"

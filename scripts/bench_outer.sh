@@ -26,7 +26,7 @@ load_after=$(cut -d' ' -f1-3 /proc/loadavg)
   echo '```'
   scripts/machine_info.sh
   echo "load average (1/5/15 min) before: $load_before, after: $load_after"
-  echo "settings: turbo defaults (rho 5, alpha 1.6, eps_abs 1e-4, K = 10, Anderson memory 5, elastic mu 100);"
+  echo "settings: turbo defaults (rho 5, alpha 1.8, eps_abs 1e-4, K = 10, Anderson memory 5, elastic mu 100);"
   echo "          outer = admm (the ADMM loop, turbo's default) or sqp (the paper's loop, elastic rows)"
   echo '```'
   echo

@@ -40,7 +40,7 @@ def test_problem_from_python_agents_and_pairs():
 
 def test_settings_take_keywords_and_keep_cpp_defaults():
     admm = turboadmm.AdmmSettings(rho=2.5, threads=1, projection=turboadmm.PairProjection.Exact)
-    assert admm.rho == 2.5 and admm.over_relaxation == 1.6 and admm.eps_abs == 1e-4
+    assert admm.rho == 2.5 and admm.over_relaxation == 1.8 and admm.eps_abs == 1e-4
     assert admm.variant == turboadmm.AdmmVariant.Turbo and admm.record_history
     assert turboadmm.SqpSettings(max_iterations=7).max_iterations == 7
     assert turboadmm.SqpSettings().objective_tolerance == 1e-4

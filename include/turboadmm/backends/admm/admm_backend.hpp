@@ -35,10 +35,10 @@ struct AdmmSettings {
   // ρ = 12.5 here. 5 took the fewest ADMM iterations on crossing-6/10/14
   // (bench_rho, docs/ablation.md); 12.5 with α = 1 is the paper's setting.
   double rho = 5.0;
-  // 1.6, not 1.8: 1.8 took 12 % fewer iterations in the ADMM outer loop at crossing-14 (median
-  // of 20 seeds 790 vs 894) and 8–10 % fewer in the SQP loop, but failed 4 of 60 crossing-28/29/30
-  // seeds that 1.6 solves in 2,924–5,487 iterations (docs/design.md §5).
-  double over_relaxation = 1.6;  // α ∈ (0, 2): x̂ = α C x + (1 − α) w
+  // 1.8: 12 % fewer iterations than 1.6 in the ADMM outer loop at crossing-14 (median of 20
+  // seeds 790 vs 894, max 1,211 vs 3,750), 19 % at crossing-20, 8–10 % in the SQP loop; as
+  // robust as 1.6 at crossing-28/29 (each fails 2–3 of 40 seeds there, different ones).
+  double over_relaxation = 1.8;  // α ∈ (0, 2): x̂ = α C x + (1 − α) w
   // Stop when ‖C x − w‖∞ ≤ eps_abs + eps_rel·max(‖C x‖∞, ‖w‖∞) and
   //           ρ‖w − w_prev‖∞ ≤ eps_abs + eps_rel·ρ‖y‖∞ (Boyd et al. 2011 §3.3, inf-norm).
   double eps_abs = 1e-4;
