@@ -94,6 +94,13 @@ int main(int argc, char** argv) {
                 << r.objective << ',' << r.min_separation << ',' << r.time_s << '\n';
         }
     }
+  // The settings every run used, from the library (the docs' scripts copy this line, so it
+  // cannot go stale when a default changes).
+  const AdmmSettings admm = dynamic_cast<const AdmmBackend&>(*make_backend(solver)).settings();
+  const SqpSettings sqp;
+  std::printf("settings: %s: rho %g, alpha %g, eps_abs %g; ADMM loop K = %d, Anderson memory %d, elastic mu %g\n\n",
+              solver.c_str(), admm.rho, admm.over_relaxation, admm.eps_abs, sqp.admm_loop.relinearize_every,
+              sqp.admm_loop.anderson_memory, sqp.elastic_weight);
   std::printf("| N | outer | threads | solved | ADMM iterations median (max) | time ms median | objective median |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const auto& [key, list] : runs) {

@@ -18,6 +18,7 @@ busy=$!
 trap 'kill $busy 2>/dev/null || true' EXIT
 sleep 2
 busy_load=$(cut -d' ' -f1-3 /proc/loadavg)
+busy_running=$(awk '/^procs_running/ {print $2}' /proc/stat)  # the load average lags; this does not
 run busy > "$OUT/threads_busy.tmp"
 kill $busy
 {
@@ -30,17 +31,17 @@ kill $busy
   echo
   echo '```'
   scripts/machine_info.sh
-  echo "load average (1/5/15 min) at the quiet runs' start: $quiet_load; at the busy runs' start: $busy_load"
-  echo "settings: turbo defaults (rho 5, alpha 1.8, eps_abs 1e-4, K = 10, Anderson memory 5)"
+  echo "load average (1/5/15 min) at the quiet runs' start: $quiet_load; at the busy runs' start: $busy_load (runnable tasks then: $busy_running)"
+  head -n 1 "$OUT/threads_quiet.tmp"  # bench_outer's own settings line
   echo '```'
   echo
   echo "## Quiet"
   echo
-  cat "$OUT/threads_quiet.tmp"
+  tail -n +3 "$OUT/threads_quiet.tmp"
   echo
   echo "## One core busy"
   echo
-  cat "$OUT/threads_busy.tmp"
+  tail -n +3 "$OUT/threads_busy.tmp"
 } > "$OUT/threads_busy.md"
 rm -f "$OUT"/threads_*.tmp
 echo "bench_busy.sh: $OUT/threads_busy.md"

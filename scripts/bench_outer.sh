@@ -26,21 +26,21 @@ load_after=$(cut -d' ' -f1-3 /proc/loadavg)
   echo '```'
   scripts/machine_info.sh
   echo "load average (1/5/15 min) before: $load_before, after: $load_after"
-  echo "settings: turbo defaults (rho 5, alpha 1.8, eps_abs 1e-4, K = 10, Anderson memory 5, elastic mu 100);"
-  echo "          outer = admm (the ADMM loop, turbo's default) or sqp (the paper's loop, elastic rows)"
+  head -n 1 "$OUT/outer_loop_admm1.tmp"  # bench_outer's own settings line
+  echo "outer = admm (the ADMM loop, turbo's default) or sqp (the paper's loop, elastic rows)"
   echo '```'
   echo
   echo "## ADMM loop, one thread, every N"
   echo
-  cat "$OUT/outer_loop_admm1.tmp"
+  tail -n +3 "$OUT/outer_loop_admm1.tmp"
   echo
   echo "## ADMM loop, two threads"
   echo
-  cat "$OUT/outer_loop_admm2.tmp"
+  tail -n +3 "$OUT/outer_loop_admm2.tmp"
   echo
   echo "## The paper's SQP loop over the same ADMM backend, one thread"
   echo
-  cat "$OUT/outer_loop_sqp.tmp"
+  tail -n +3 "$OUT/outer_loop_sqp.tmp"
 } > "$OUT/outer_loop.md"
 rm -f "$OUT"/outer_loop_*.tmp
 echo "bench_outer.sh: $OUT/outer_loop.md"

@@ -5,13 +5,16 @@
 // Why not OpenMP's barriers: on a machine where another process keeps a core busy, libgomp's
 // waiting thread spins through its whole scheduler slice while the thread it waits for sits
 // off the core, so every barrier costs a slice (milliseconds; crossing-14 on 2 threads took
-// 9–43 s instead of 0.8 s). SpinYieldBarrier spins for a few microseconds, the wait of a quiet
+// 9–49 s instead of 0.3 s, docs/design.md §4.2). SpinYieldBarrier spins for a few microseconds, the wait of a quiet
 // machine, then yields the core to whoever is runnable, which is the thread it waits for.
 //
 // One iteration: thread 0 runs before(k); every thread runs its share of agent(i, k); barrier;
 // thread 0 runs agents_done(); every thread runs its share of pair(e, k); barrier; thread 0 runs
 // after(k), which returns true to stop; barrier. Three barriers, and the partition never
-// depends on timing, so results are bitwise identical for any thread count.
+// depends on timing, so results are bitwise identical for any thread count. before(k) has no
+// barrier of its own: the other threads start their agents meanwhile, so it may only read
+// what the agent updates read (the ADMM loop's Anderson start() gathers the pair state).
+// agents_done() likewise runs beside the other threads' pair updates.
 
 #include <omp.h>
 
