@@ -5,8 +5,9 @@
 // Why not OpenMP's barriers: on a machine where another process keeps a core busy, libgomp's
 // waiting thread spins through its whole scheduler slice while the thread it waits for sits
 // off the core, so every barrier costs a slice (milliseconds; crossing-14 on 2 threads took
-// 9–49 s instead of 0.3 s, docs/design.md §4.2). SpinYieldBarrier spins for a few microseconds, the wait of a quiet
-// machine, then yields the core to whoever is runnable, which is the thread it waits for.
+// 9–49 s instead of 0.3 s, docs/design.md §4.2). SpinYieldBarrier spins for a few
+// microseconds, the wait of a quiet machine, then yields the core to whoever is runnable,
+// which is the thread it waits for.
 //
 // One iteration: thread 0 runs before(k); every thread runs its share of agent(i, k); barrier;
 // thread 0 runs agents_done(); every thread runs its share of pair(e, k); barrier; thread 0 runs
