@@ -199,24 +199,50 @@ TEST(NonconvexAdmm, HardPairSetsKeepEveryLinearizationPointCollisionFree) {
 
 TEST(NonconvexAdmm, ReportsACorridorTooNarrowToPassAsLocallyInfeasible) {
   // |y| ≤ 0.4: the agents can never be 2 m apart side by side, and at |v| ≤ 0.5 they cannot jump
-  // over each other between two samples (which 2 m/s allows): they cannot swap. Linearized
-  // side by side (the tie-break), the loop stays stuck there at the largest elastic weight:
-  // without the rest fallback that is its honest status, with the pair named. The problem is
-  // feasible (rest), and with the fallback the answer is the stay-apart local optimum.
+  // over each other between two samples (which 2 m/s allows): they cannot swap. The problem is
+  // feasible (rest); its honest answer is the stay-apart local optimum.
   Problem p = swap_along_line(4.0, 0.4);
   for (AgentModel& a : p.agents) a.x_min(2) = -0.5, a.x_max(2) = 0.5;
   SqpSettings no_fallback = admm_loop();
   no_fallback.admm_loop.rest_fallback = false;
+  const auto expect_apart = [&](const SqpResult& r) {
+    ASSERT_EQ(r.status, Status::Solved) << r.message;
+    expect_feasible(p, r);
+    EXPECT_LT(r.trajectory.states[0](0, p.horizon), r.trajectory.states[1](0, p.horizon));  // kept order
+  };
+  // At the defaults the run from the reference, linearized side by side (the tie-break),
+  // escalates μ to its cap and slides to the stay-apart optimum itself: the normal drift it
+  // stops at is relative to multipliers of ~1e6.
+  const SqpResult apart = solve_admm_loop(p, no_fallback);
+  expect_apart(apart);
+  EXPECT_EQ(apart.history.back().elastic_weight, no_fallback.elastic_weight_max);
+
+  // With an absolute stationarity test only, that run stays stuck at the largest elastic weight:
+  // without the rest fallback, its honest status, with the pair named ...
+  no_fallback.admm_loop.stationarity_tolerance_rel = 0.0;
   const SqpResult stuck = solve_admm_loop(p, no_fallback);
   EXPECT_EQ(stuck.status, Status::LocallyInfeasible) << stuck.message;
   EXPECT_NE(stuck.message.find("agents 0 and 1 at steps"), std::string::npos) << stuck.message;
   EXPECT_EQ(stuck.history.back().elastic_weight, no_fallback.elastic_weight_max);
+  // ... and with the fallback, the stay-apart optimum from rest.
+  SqpSettings absolute = admm_loop();
+  absolute.admm_loop.stationarity_tolerance_rel = 0.0;
+  const SqpResult from_rest = solve_admm_loop(p, absolute);
+  expect_apart(from_rest);
+  EXPECT_NE(from_rest.message.find("from rest"), std::string::npos) << from_rest.message;
+}
 
-  const SqpResult apart = solve_admm_loop(p);
-  ASSERT_EQ(apart.status, Status::Solved) << apart.message;
-  expect_feasible(p, apart);
-  EXPECT_NE(apart.message.find("from rest"), std::string::npos) << apart.message;
-  EXPECT_LT(apart.trajectory.states[0](0, p.horizon), apart.trajectory.states[1](0, p.horizon));  // kept order
+TEST(NonconvexAdmm, BreaksANearToleranceCycleInACrowd) {
+  // crossing-28 seed 13: with K = 10 the residuals stop 3–9× above tolerance and cycle (each
+  // re-linearization undoes the last period's progress) until the 20,000-iteration limit; the
+  // drift test must also be relative (multipliers ~1e3 there). Solved from the reference itself,
+  // never by the fallback from rest (whose "stay apart" optimum costs 50 % more).
+  const Problem p = make_crossing(28, 13);
+  const SqpResult r = solve_admm_loop(p);
+  ASSERT_EQ(r.status, Status::Solved) << r.message;
+  expect_feasible(p, r);
+  EXPECT_EQ(r.message.find("from rest"), std::string::npos) << r.message;
+  EXPECT_LT(admm_iterations(r), 20000);
 }
 
 TEST(NonconvexAdmm, ReportsAnUnavoidableCollisionAsLocallyInfeasibleNeverInfeasible) {
@@ -290,6 +316,11 @@ TEST(NonconvexAdmm, ValidatesItsSettings) {
   s = admm_loop();
   s.admm_loop.anderson_memory = -1;
   test::expect_invalid([&] { Solver("turbo", s); }, "sqp.admm_loop.anderson_memory", "0..50");
+  for (const double bad : {-1e-4, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    s = admm_loop();
+    s.admm_loop.stationarity_tolerance_rel = bad;
+    test::expect_invalid([&] { Solver("turbo", s); }, "sqp.admm_loop.stationarity_tolerance_rel", ">= 0");
+  }
   NonconvexAdmmSolver unset(AdmmSettings{}, admm_loop());
   EXPECT_EQ(unset.solve().status, Status::InvalidInput);
 }

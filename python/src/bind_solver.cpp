@@ -125,6 +125,7 @@ void bind_settings(py::module_& m) {
       .def_readwrite("anderson_memory", &AdmmLoopSettings::anderson_memory)
       .def_readwrite("max_iterations", &AdmmLoopSettings::max_iterations)
       .def_readwrite("stationarity_tolerance", &AdmmLoopSettings::stationarity_tolerance)
+      .def_readwrite("stationarity_tolerance_rel", &AdmmLoopSettings::stationarity_tolerance_rel)
       .def_readwrite("rest_fallback", &AdmmLoopSettings::rest_fallback)
       .def("validate", &AdmmLoopSettings::validate);
   py::class_<SqpSettings>(m, "SqpSettings", "Outer-loop settings (keyword arguments; C++ defaults for the rest).")

@@ -179,6 +179,7 @@ class AdmmLoopSettings:
     anderson_memory: int
     max_iterations: int
     stationarity_tolerance: float
+    stationarity_tolerance_rel: float
     rest_fallback: bool
     def __init__(self, **settings: object) -> None: ...
     def validate(self) -> None: ...

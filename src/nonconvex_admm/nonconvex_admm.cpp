@@ -213,17 +213,20 @@ class LoopRun {
     if (admm_.record_history) info_.history.push_back({conv_.primal, conv_.dual, tally.qp_iterations});
     if (tally.failed_agent >= 0) return stop_with(k, w_.agent_failure_status(tally.failed_agent),
                                                    w_.agent_failure_message(tally.failed_agent, k));
-    if (conv_.converged() && w_.stationarity_drift(lin_) <= loop_.stationarity_tolerance && at_kkt_point(k))
-      return true;
+    if (conv_.converged() && normals_consistent() && at_kkt_point(k)) return true;
     if (k >= loop_.max_iterations)
       return stop_with(k, Status::MaxIterations,
                        "ADMM iteration limit (" + std::to_string(loop_.max_iterations) + ") reached");
     if (t0_.seconds() > admm_.time_limit_s) return stop_with(k, Status::TimeLimit, "ADMM time limit reached");
-    if (k != next_period_end_) {
-      accelerate();
-      return false;
-    }
-    return end_period(k);
+    if (qp_by_qp_ ? conv_.converged() : k == next_period_end_) return end_period(k);
+    accelerate();
+    return false;
+  }
+
+  // Where multipliers act, the normals in use are the consensus' own to tolerance.
+  bool normals_consistent() const {
+    const detail::NormalDrift d = w_.stationarity_drift(lin_);
+    return d.drift <= loop_.stationarity_tolerance + loop_.stationarity_tolerance_rel * d.largest_multiplier;
   }
 
   void count(int k, const detail::AgentTally& tally) {
@@ -265,7 +268,7 @@ class LoopRun {
     // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
     // every half-space, so each new half-space contains it. Normals already consistent where
     // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
-    if (w_.stationarity_drift(lin_) > loop_.stationarity_tolerance) {
+    if (!normals_consistent()) {
       tie_breaks_ = w_.relinearize(lin_);
       ++info_.relinearizations;
       linearized_at_ = w_.consensus_separation();
@@ -278,13 +281,17 @@ class LoopRun {
 
   // A loop whose residuals stop falling far from tolerance re-linearizes too often for this
   // problem (large N oscillates at K = 10): lengthen the periods, towards the SQP loop's
-  // behaviour. Near tolerance, a slow residual is a slow slide along a shallow valley, which
-  // longer periods only slow down; at the largest elastic weight, it is the
-  // local-infeasibility test's business.
+  // behaviour. Stuck near tolerance (a few × eps: crowds at N ≥ 28, where each re-linearization
+  // undoes the last period's progress), re-linearize only once the convexified QP is solved:
+  // the SQP loop's rhythm, consensus, duals and Anderson carried. At the largest elastic
+  // weight, a stall is the local-infeasibility test's business.
   void lengthen_periods_if_stalled() {
     const double residual = std::max(conv_.primal / conv_.primal_tol, conv_.dual / conv_.dual_tol);
-    if (progress_.no_progress(residual, kStallWindowPeriods) && residual > kStallResidual && !elastic_at_cap())
+    if (!progress_.no_progress(residual, kStallWindowPeriods) || elastic_at_cap()) return;
+    if (residual > kStallResidual)
       period_length_ = std::min(2 * period_length_, kMaxPeriodGrowth * loop_.relinearize_every);
+    else
+      qp_by_qp_ = true;
   }
 
   // A clipped pair step moves copies by μ/ρ (20 m at the defaults): clipping in period after
@@ -384,6 +391,7 @@ class LoopRun {
   ProgressWindow progress_;      // residuals falling? (else longer periods)
   ProgressWindow stuck_;         // at the largest elastic weight: primal residual falling?
   int clipped_periods_ = 0;      // consecutive periods with a clipped (elastic) pair step
+  bool qp_by_qp_ = false;        // periods end when the convexified QP is solved (after a stall)
   bool period_clipped_ = false;
 };
 

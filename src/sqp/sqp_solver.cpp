@@ -43,6 +43,8 @@ void AdmmLoopSettings::validate() const {
   if (max_iterations < 1) throw InvalidInputError("sqp.admm_loop.max_iterations", "must be >= 1");
   if (!(stationarity_tolerance > 0.0) || !std::isfinite(stationarity_tolerance))
     throw InvalidInputError("sqp.admm_loop.stationarity_tolerance", "must be finite and > 0");
+  if (!(stationarity_tolerance_rel >= 0.0) || !std::isfinite(stationarity_tolerance_rel))
+    throw InvalidInputError("sqp.admm_loop.stationarity_tolerance_rel", "must be finite and >= 0");
 }
 
 double SqpSettings::grown_elastic_weight(double weight) const {

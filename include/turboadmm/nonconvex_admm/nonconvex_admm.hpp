@@ -10,7 +10,8 @@
 //  2. the normals in use agree with the normals at the consensus wherever a pair's multiplier
 //     is nonzero (then the QP's KKT conditions are the nonconvex problem's: the linearized
 //     constraint has the true constraint's gradient), measured as the largest
-//     multiplier × normal drift (objective units per metre) against stationarity_tolerance,
+//     multiplier × normal drift (objective units per metre) against stationarity_tolerance
+//     + stationarity_tolerance_rel × the largest multiplier,
 //  3. no elastic slack left, and the agents' trajectory passes the problem's own checks
 //     (collision-free at d_safe, boxes, dynamics).
 // Converged with slack left: the elastic weight grows (SqpSettings::elastic_*); at the cap, the

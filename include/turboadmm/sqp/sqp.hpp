@@ -27,8 +27,13 @@ struct AdmmLoopSettings {
   int relinearize_every = 10;   // K: ADMM iterations between re-linearizations (K ≤ 3 is unstable at N ≥ 10)
   int anderson_memory = 5;      // type-II Anderson memory; 0 turns acceleration off
   int max_iterations = 20000;   // ADMM iterations in total (AdmmSettings::max_iterations is per QP of the SQP loop)
-  // Stop only where multiplier × normal drift (objective units per metre) is below this.
+  // Stop only where multiplier × normal drift (objective units per metre) is below
+  // stationarity_tolerance + stationarity_tolerance_rel × the largest multiplier. The relative
+  // part is the floor an ADMM solution at eps_abs can reach: its consensus, eps_abs off, tilts
+  // each normal by ~eps_abs/d_safe, so an absolute test alone fails wherever multipliers are
+  // large (crowds: λ ~ 100–1000 at N ≥ 28) and the loop cycles to its iteration limit.
   double stationarity_tolerance = 1e-3;
+  double stationarity_tolerance_rel = 3e-4;
   // A run from the reference that ends unsolved is retried from rest (every agent at x0) with
   // hard pair sets, when rest is a feasible point: it finds the "stay apart" local optimum.
   bool rest_fallback = true;

@@ -298,21 +298,22 @@ int AdmmEngine::relinearize(Linearization& lin) const {
   return tie_breaks;
 }
 
-double AdmmEngine::stationarity_drift(const Linearization& lin) const {
-  double drift = 0.0;
+NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
+  NormalDrift d;
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
     for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
       const double multiplier = 0.5 * settings_.rho * (c.ya.col(t).norm() + c.yb.col(t).norm());
       if (multiplier == 0.0) continue;
+      d.largest_multiplier = std::max(d.largest_multiplier, multiplier);
       const PositionVector gap = c.a.col(t) - c.b.col(t);
       const double distance = gap.norm();
       // Coincident copies carry no normal of their own: any unit normal is as good.
       if (distance <= 1e-9) continue;
-      drift = std::max(drift, multiplier * (lin.normals[e].col(t) - gap / distance).norm());
+      d.drift = std::max(d.drift, multiplier * (lin.normals[e].col(t) - gap / distance).norm());
     }
   }
-  return drift;
+  return d;
 }
 
 double AdmmEngine::consensus_separation() const {

@@ -45,6 +45,12 @@ struct AdmmConvergence {
   void record_exit(AdmmInfo& info) const;  // residuals, tolerances and slack at exit
 };
 
+// How far the normals in use are from the consensus' own, where multipliers act.
+struct NormalDrift {
+  double drift = 0.0;               // max of λ·‖n_used − n(consensus)‖
+  double largest_multiplier = 0.0;  // max of λ
+};
+
 // What the agent updates of one iteration did, summed over agents.
 struct AgentTally {
   long qp_iterations = 0;
@@ -86,8 +92,8 @@ class AdmmEngine {
   int relinearize(Linearization& lin) const;
   // KKT gap of the nonconvex problem left by linearizing with `lin` instead of at the consensus:
   // max over pairs and steps of multiplier × ‖n_used − n(consensus)‖, the multiplier being
-  // ρ‖y‖ of the pair's copies (objective units per metre).
-  double stationarity_drift(const Linearization& lin) const;
+  // ρ‖y‖ of the pair's copies (objective units per metre), and the largest multiplier.
+  NormalDrift stationarity_drift(const Linearization& lin) const;
   // Min over pairs and steps of ‖a − b‖ at the consensus copies.
   double consensus_separation() const;
   // λ_e,t ≥ 0 of the pair rows n_e,tᵀ(p_i − p_j) ≥ d from the scaled duals, ρ (y_b − y_a)ᵀn / 2,
