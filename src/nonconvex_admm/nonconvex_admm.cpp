@@ -265,6 +265,10 @@ class LoopRun {
       return stop_with_message(Status::LocallyInfeasible,
                                "the trajectory keeps colliding at the largest elastic weight (" + weight() +
                                    "): " + colliding_pairs());
+    if (qp_by_qp_ && conv_.converged() && sqp_rule_met())
+      return stop_with_message(Status::Solved,
+                               "converged: QP by QP after a stall, objective change below " +
+                                   number(settings_.objective_tolerance) + " (relative), collision-free");
     // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
     // every half-space, so each new half-space contains it. Normals already consistent where
     // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
@@ -288,10 +292,23 @@ class LoopRun {
   void lengthen_periods_if_stalled() {
     const double residual = std::max(conv_.primal / conv_.primal_tol, conv_.dual / conv_.dual_tol);
     if (!progress_.no_progress(residual, kStallWindowPeriods) || elastic_at_cap()) return;
-    if (residual > kStallResidual)
-      period_length_ = std::min(2 * period_length_, kMaxPeriodGrowth * loop_.relinearize_every);
+    const int longest = kMaxPeriodGrowth * loop_.relinearize_every;
+    if (residual > kStallResidual && period_length_ < longest)
+      period_length_ = std::min(2 * period_length_, longest);
     else
       qp_by_qp_ = true;
+  }
+
+  // QP by QP, the SQP loop's own stopping rule: the objective moved by less than
+  // objective_tolerance (relative) since the last solved QP, no elastic slack is left, and the
+  // agents' trajectory passes the problem's checks. A slow slide of the normals (each QP's
+  // solution rotating them a little, crowds with long horizons) otherwise never meets the drift
+  // test although nothing changes that a user could see.
+  bool sqp_rule_met() {
+    const double f = r_.history.back().objective, f_last = last_qp_objective_;
+    last_qp_objective_ = f;
+    return std::abs(f - f_last) < settings_.objective_tolerance * std::abs(f_last) && conv_.shortfall == 0.0 &&
+           detail::solution_check_failure(p_, settings_, w_.agent_trajectory()).empty();
   }
 
   // A clipped pair step moves copies by μ/ρ (20 m at the defaults): clipping in period after
@@ -319,11 +336,12 @@ class LoopRun {
 
   void accelerate() { info_.anderson_rejections += anderson_.accelerate(w_) ? 1 : 0; }
 
-  std::string weight() const {
+  static std::string number(double x) {
     std::ostringstream s;
-    s << lin_.elastic_weight;
+    s << x;
     return s.str();
   }
+  std::string weight() const { return number(lin_.elastic_weight); }
 
   std::string colliding_pairs() const {
     return detail::colliding_pairs_message(p_, w_.agent_trajectory(), settings_.collision_tolerance, 3);
@@ -392,6 +410,7 @@ class LoopRun {
   ProgressWindow stuck_;         // at the largest elastic weight: primal residual falling?
   int clipped_periods_ = 0;      // consecutive periods with a clipped (elastic) pair step
   bool qp_by_qp_ = false;        // periods end when the convexified QP is solved (after a stall)
+  double last_qp_objective_ = kInf;  // objective at the last solved QP of those periods
   bool period_clipped_ = false;
 };
 
