@@ -258,7 +258,7 @@ class LoopRun {
   }
 
   bool end_period(int k) {
-    lengthen_periods_if_stalled();
+    react_to_stall();
     next_period_end_ = k + period_length_;
     close_period(k, conv_.converged() ? Status::Solved : Status::Unsolved);
     if (locally_infeasible())
@@ -289,7 +289,7 @@ class LoopRun {
   // undoes the last period's progress), re-linearize only once the convexified QP is solved:
   // the SQP loop's rhythm, consensus, duals and Anderson carried. At the largest elastic
   // weight, a stall is the local-infeasibility test's business.
-  void lengthen_periods_if_stalled() {
+  void react_to_stall() {
     const double residual = std::max(conv_.primal / conv_.primal_tol, conv_.dual / conv_.dual_tol);
     if (!progress_.no_progress(residual, kStallWindowPeriods) || elastic_at_cap()) return;
     const int longest = kMaxPeriodGrowth * loop_.relinearize_every;

@@ -14,6 +14,9 @@
 //     + stationarity_tolerance_rel × the largest multiplier,
 //  3. no elastic slack left, and the agents' trajectory passes the problem's own checks
 //     (collision-free at d_safe, boxes, dynamics).
+// After a stall (residuals no longer falling), periods end when the convexified QP is solved,
+// and the run may also stop by the SQP loop's rule: the objective changed by less than
+// settings.objective_tolerance between solved QPs, with 3. (the message says which rule).
 // Converged with slack left: the elastic weight grows (SqpSettings::elastic_*); at the cap, the
 // status is LocallyInfeasible. A failed run from the reference is retried from rest with hard
 // pair sets when rest is a feasible point (admm_loop.rest_fallback).
