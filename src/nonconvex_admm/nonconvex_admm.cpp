@@ -307,7 +307,7 @@ class LoopRun {
   bool sqp_rule_met() {
     const double f = r_.history.back().objective, f_last = last_qp_objective_;
     last_qp_objective_ = f;
-    return std::abs(f - f_last) < settings_.objective_tolerance * std::abs(f_last) && conv_.shortfall == 0.0 &&
+    return detail::relative_change(f, f_last) < settings_.objective_tolerance && conv_.shortfall == 0.0 &&
            detail::solution_check_failure(p_, settings_, w_.agent_trajectory()).empty();
   }
 
