@@ -260,7 +260,9 @@ class LoopRun {
   bool end_period(int k) {
     react_to_stall();
     next_period_end_ = k + period_length_;
-    close_period(k, conv_.converged() ? Status::Solved : Status::Unsolved);
+    // at_kkt_point() closes the period itself when it raises μ; an entry of 0 iterations would
+    // follow when this iteration also ends the period (always so QP by QP).
+    if (period_.start_iteration <= k) close_period(k, conv_.converged() ? Status::Solved : Status::Unsolved);
     if (locally_infeasible())
       return stop_with_message(Status::LocallyInfeasible,
                                "the trajectory keeps colliding at the largest elastic weight (" + weight() +
