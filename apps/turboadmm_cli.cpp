@@ -139,6 +139,12 @@ struct SolveOptions {
     cmd.add_option("--anderson-memory", admm_loop.anderson_memory,
                    "ADMM outer loop: Anderson acceleration memory, 0 = off (default 5)")
         ->check(integer_in<int>(0, 50));
+    cmd.add_option("--pair-join", admm_loop.pair_join_distance,
+                   "ADMM outer loop: a pair's copy rejoins the consensus within d_safe + margin + this × d_safe "
+                   "(default 0.5)");
+    cmd.add_option("--pair-leave", admm_loop.pair_leave_distance,
+                   "ADMM outer loop: a pair's copy leaves the consensus beyond d_safe + margin + this × d_safe "
+                   "(default 2; inf: every copy always, the paper's consensus)");
     cmd.add_option("--max-admm-total", admm_loop.max_iterations,
                    "ADMM outer loop: ADMM iterations in total (default 20000)")
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));

@@ -126,6 +126,8 @@ void bind_settings(py::module_& m) {
       .def_readwrite("max_iterations", &AdmmLoopSettings::max_iterations)
       .def_readwrite("stationarity_tolerance", &AdmmLoopSettings::stationarity_tolerance)
       .def_readwrite("stationarity_tolerance_rel", &AdmmLoopSettings::stationarity_tolerance_rel)
+      .def_readwrite("pair_join_distance", &AdmmLoopSettings::pair_join_distance)
+      .def_readwrite("pair_leave_distance", &AdmmLoopSettings::pair_leave_distance)
       .def_readwrite("rest_fallback", &AdmmLoopSettings::rest_fallback)
       .def("validate", &AdmmLoopSettings::validate);
   py::class_<SqpSettings>(m, "SqpSettings", "Outer-loop settings (keyword arguments; C++ defaults for the rest).")
@@ -219,6 +221,8 @@ void bind_infos(py::module_& m) {
       .def_readonly("max_shortfall", &AdmmInfo::max_shortfall)
       .def_readonly("relinearizations", &AdmmInfo::relinearizations)
       .def_readonly("anderson_rejections", &AdmmInfo::anderson_rejections)
+      .def_readonly("copy_changes", &AdmmInfo::copy_changes)
+      .def_readonly("active_copies", &AdmmInfo::active_copies)
       .def_readonly("history", &AdmmInfo::history, "Residuals per ADMM iteration (when record_history).");
 }
 

@@ -180,6 +180,8 @@ class AdmmLoopSettings:
     max_iterations: int
     stationarity_tolerance: float
     stationarity_tolerance_rel: float
+    pair_join_distance: float
+    pair_leave_distance: float
     rest_fallback: bool
     def __init__(self, **settings: object) -> None: ...
     def validate(self) -> None: ...
@@ -295,6 +297,8 @@ class AdmmInfo:
     max_shortfall: float
     relinearizations: int
     anderson_rejections: int
+    copy_changes: int
+    active_copies: int
     history: List[AdmmIterationRecord]
 
 class Result:

@@ -55,38 +55,48 @@ class SafeguardedAnderson {
     started_accelerated_ = false;
     previous_residual_ = kInf;
   }
+  // … after the active copies changed: the state is now `size` long.
+  void reset(Eigen::Index size) {
+    reset();
+    aa_.reset(size);
+  }
   // Before an iteration: remember where it starts (already known when the last accelerate()
   // set the state: nothing changes the state in between).
   void start(const detail::AdmmEngine& engine) {
-    if (enabled() && !z_is_state_) engine.gather_state(z_);
+    if (enabled() && !z_is_state_) engine.gather_state(z());
     z_is_state_ = false;  // the step is about to change it
   }
   // After the iteration's plain step: replace the engine's state by the accelerated point.
   // Returns whether the step was rejected (state set back to the last plain step).
   bool accelerate(detail::AdmmEngine& engine) {
     if (!enabled()) return false;
-    engine.gather_state(tz_);
-    const double residual = (tz_ - z_).norm();
+    engine.gather_state(tz());
+    const double residual = (tz() - z()).norm();
     // Only an extrapolated start can be blamed for a residual increase: a step from a plain
     // point is what ADMM itself does, and redoing it would repeat it exactly.
     if (started_accelerated_ && residual > previous_residual_) {
-      engine.scatter_state(plain_);
-      z_ = plain_;
+      engine.scatter_state(plain());
+      z() = plain();
       z_is_state_ = true;
       reset();
       return true;
     }
     previous_residual_ = residual;
-    plain_ = tz_;
-    aa_.propose(z_, tz_, tz_);
+    plain() = tz();
+    aa_.propose(z(), tz(), tz());
     started_accelerated_ = aa_.columns() > 0;
-    engine.scatter_state(tz_);
+    engine.scatter_state(tz());
     std::swap(z_, tz_);  // the next step starts from the proposal
     z_is_state_ = true;
     return false;
   }
 
  private:
+  // The first aa_.size() entries are the state (the active copies'); storage fits every copy.
+  Eigen::VectorBlock<Vector> z() { return z_.head(aa_.size()); }
+  Eigen::VectorBlock<Vector> tz() { return tz_.head(aa_.size()); }
+  Eigen::VectorBlock<Vector> plain() { return plain_.head(aa_.size()); }
+
   int memory_;
   detail::AndersonAccelerator aa_;
   Vector z_, tz_, plain_;
@@ -178,15 +188,18 @@ class LoopRun {
         loop_(settings.admm_loop),
         admm_(admm),
         info_(info),
-        anderson_(engine.state_size(), settings.admm_loop.anderson_memory),
+        anderson_(engine.state_capacity(), settings.admm_loop.anderson_memory),
         first_iteration_(info.iterations),
         period_length_(settings.admm_loop.relinearize_every),
         next_period_end_(period_length_) {
     lin_ = linearize_pairs(p_, start, settings_.first_linearization(p_));
     lin_.elastic_weight = elastic_weight;
+    initial_elastic_weight_ = elastic_weight;
     tie_breaks_ = lin_.tie_breaks;
     linearized_at_ = min_separation(p_, start).distance;
+    w_.activate_all_copies();
     w_.reset_consensus(lin_, start);
+    anderson_.reset(w_.state_size());
   }
 
   SqpResult run(const std::string& backend) {
@@ -274,11 +287,12 @@ class LoopRun {
     // New normals from the plain (projected) step's consensus: with hard pair sets it lies in
     // every half-space, so each new half-space contains it. Normals already consistent where
     // multipliers act: keep the QP and Anderson's history (the tail is one convex QP).
-    if (!normals_consistent()) {
+    const bool copies_changed = update_active_copies();
+    if (copies_changed || !normals_consistent()) {
       tie_breaks_ = w_.relinearize(lin_);
       ++info_.relinearizations;
       linearized_at_ = w_.consensus_separation();
-      anderson_.reset();
+      anderson_.reset(w_.state_size());
     } else {
       accelerate();
     }
@@ -328,6 +342,19 @@ class LoopRun {
     }
     const bool colliding = r_.history.back().min_separation < p_.d_safe - settings_.collision_tolerance;
     return at_cap && colliding && stuck_.no_progress(conv_.primal);
+  }
+
+  // Far copies out of the consensus, near ones back in (the engine rebuilds the agents whose
+  // Hessians change): the fixed-point map changes, so the caller re-linearizes and resets Anderson.
+  bool update_active_copies() {
+    const double leave = loop_.pair_leave_distance;
+    if (!std::isfinite(leave)) return false;
+    const double d_safe = p_.d_safe;
+    const bool escalated = lin_.elastic_weight > initial_elastic_weight_;
+    const int changed = w_.update_active_copies(loop_.pair_join_distance * d_safe,
+                                                escalated ? kInf : leave * d_safe);
+    info_.copy_changes += changed;
+    return changed > 0;
   }
 
   bool elastic_at_cap() const { return lin_.is_elastic() && lin_.elastic_weight >= settings_.elastic_weight_max; }
@@ -383,6 +410,7 @@ class LoopRun {
 
   void finish() {
     conv_.record_exit(info_);
+    info_.active_copies = w_.state_size() / (4 * p_.position_dim());
     info_.status = r_.status;
     info_.message = r_.message;
     info_.total_time_s += t0_.seconds();
@@ -413,6 +441,7 @@ class LoopRun {
   int clipped_periods_ = 0;      // consecutive periods with a clipped (elastic) pair step
   bool qp_by_qp_ = false;        // periods end when the convexified QP is solved (after a stall)
   double last_qp_objective_ = kInf;  // objective at the last solved QP of those periods
+  double initial_elastic_weight_ = kInf;
   bool period_clipped_ = false;
 };
 

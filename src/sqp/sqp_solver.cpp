@@ -45,6 +45,11 @@ void AdmmLoopSettings::validate() const {
     throw InvalidInputError("sqp.admm_loop.stationarity_tolerance", "must be finite and > 0");
   if (!(stationarity_tolerance_rel >= 0.0) || !std::isfinite(stationarity_tolerance_rel))
     throw InvalidInputError("sqp.admm_loop.stationarity_tolerance_rel", "must be finite and >= 0");
+  if (!(pair_join_distance > 0.0) || !std::isfinite(pair_join_distance))
+    throw InvalidInputError("sqp.admm_loop.pair_join_distance", "must be finite and > 0 (units of d_safe)");
+  if (!(pair_leave_distance >= pair_join_distance))
+    throw InvalidInputError("sqp.admm_loop.pair_leave_distance",
+                            "must be >= pair_join_distance (units of d_safe; inf: every copy always)");
 }
 
 double SqpSettings::grown_elastic_weight(double weight) const {

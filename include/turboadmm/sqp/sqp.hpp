@@ -3,6 +3,7 @@
 // trajectory, solve the convex QP with a backend, repeat until the relative objective
 // change is below tolerance and the trajectory is collision-free.
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +38,14 @@ struct AdmmLoopSettings {
   // A run from the reference that ends unsolved is retried from rest (every agent at x0) with
   // hard pair sets, when rest is a feasible point: it finds the "stay apart" local optimum.
   bool rest_fallback = true;
+  // Active pair copies (docs/design.md §2.3). A pair's copy at a step leaves the consensus
+  // while its two agents are more than d_safe + margin + pair_leave_distance·d_safe apart at
+  // their last QP solutions, and rejoins it once they are within d_safe + margin +
+  // pair_join_distance·d_safe; checked at every re-linearization. A far copy cannot act: it
+  // only pulls both agents towards their previous positions with weight ρ, and N − 1 such
+  // pulls damp every agent. pair_leave_distance = inf: every copy always (the paper's consensus).
+  double pair_join_distance = 0.5;
+  double pair_leave_distance = 2.0;
   void validate() const;  // throws InvalidInputError
 };
 

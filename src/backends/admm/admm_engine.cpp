@@ -29,11 +29,13 @@ bool within_boxes(const AgentModel& a, const RiccatiSolution& s) {
   return true;
 }
 
-// H_t = Q_t + ρ·deg·CᵀC for t = 1..T (Q_T at t = T).
-std::vector<Matrix> state_hessians(const AgentModel& a, int T, double rho, int degree) {
-  const Matrix penalty = rho * degree * a.C.transpose() * a.C;
-  std::vector<Matrix> H(T, a.Q + penalty);
-  H.back() = a.Q_T + penalty;
+// H_t = Q_t + ρ·deg_t·CᵀC for t = 1..T (Q_T at t = T), deg_t the agent's copies at step t.
+std::vector<Matrix> state_hessians(const AgentModel& a, double rho, const Eigen::VectorXi& degree) {
+  const Eigen::Index T = degree.size();
+  const Matrix CtC = a.C.transpose() * a.C;
+  std::vector<Matrix> H;
+  H.reserve(T);
+  for (Eigen::Index t = 0; t < T; ++t) H.push_back((t + 1 == T ? a.Q_T : a.Q) + rho * degree(t) * CtC);
   return H;
 }
 
@@ -71,7 +73,8 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   for (const AgentPair& e : p.pairs) ++degree[e.i], ++degree[e.j];
   for (int i = 0; i < N; ++i) {
     const AgentModel& a = p.agents[i];
-    const std::vector<Matrix> H = state_hessians(a, T, s.rho, degree[i]);
+    built_degree_.push_back(Eigen::VectorXi::Constant(T, degree[i]));
+    const std::vector<Matrix> H = state_hessians(a, s.rho, built_degree_.back());
     riccati_.emplace_back(a.A, a.B, a.R, H);
     Matrix track(a.state_dim(), T);
     for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
@@ -84,6 +87,8 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     d.consensus_sum.setZero(p.position_dim(), T);
   }
   pairs_.resize(p.pairs.size());
+  active_.assign(p.pairs.size(), std::vector<unsigned char>(T, 1));
+  active_copies_ = static_cast<Eigen::Index>(p.pairs.size()) * T;
   for (size_t e = 0; e < p.pairs.size(); ++e) {
     pairs_[e].resize(p.position_dim(), T);
     agents_[p.pairs[e].i].incidences.push_back({static_cast<int>(e), 0});
@@ -142,7 +147,9 @@ bool AdmmEngine::try_riccati(int i) {
 void AdmmEngine::solve_with_qpoases(int i, bool first_of_fresh_solve) {
   AgentData& d = agents_[i];
   const AdmmVariant v = settings_.variant;
-  if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
+  if (v != AdmmVariant::Base && !first_of_fresh_solve && d.qp.has_kept_working_set()) {
+    d.outcome = d.qp.solve_from_kept_working_set(d.g);  // the Hessian changed (active copies)
+  } else if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
     d.outcome = d.qp.solve_cold(d.g);
   } else if (v == AdmmVariant::Turbo && (first_of_fresh_solve || !d.qp.is_initialized())) {
     if (!d.lqr_fresh) riccati_[i].solve(problem_->agents[i].x0, d.h, d.lqr);
@@ -169,7 +176,75 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
 void AdmmEngine::update_pair(int e, const Linearization& lin) {
   const AgentPair& p = problem_->pairs[e];
   pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(),
-                   settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin));
+                   settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin),
+                   active_[e].data());
+}
+
+void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
+  const AgentModel& a = problem_->agents[i];
+  const std::vector<Matrix> H = state_hessians(a, settings_.rho, degree);
+  riccati_[i] = RiccatiRecursion(a.A, a.B, a.R, H);
+  agents_[i].qp.change_state_hessians(a, H);
+  built_degree_[i] = degree;
+}
+
+int AdmmEngine::update_active_copies(double join, double leave) {
+  constexpr double kNegligibleMultiplier = 1e-8;  // objective units per metre
+  const int T = problem_->horizon;
+  const double d = pair_distance();
+  int changed = 0;
+  for (int e = 0; e < num_pairs(); ++e) {
+    const Matrix& pi = agents_[problem_->pairs[e].i].positions;
+    const Matrix& pj = agents_[problem_->pairs[e].j].positions;
+    PairConsensus& c = pairs_[e];
+    for (int t = 0; t < T; ++t) {
+      const double distance = (pi.col(t) - pj.col(t)).norm();
+      unsigned char& on = active_[e][t];
+      // Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents
+      // can have copies in contact, early on or at a large elastic weight, and dropping such a
+      // copy's force makes the agents jump.
+      const double multiplier = settings_.rho * std::max(c.ya.col(t).lpNorm<Eigen::Infinity>(),
+                                                         c.yb.col(t).lpNorm<Eigen::Infinity>());
+      if (on && distance > d + leave && multiplier <= kNegligibleMultiplier) {
+        for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
+        on = 0;
+        ++changed;
+      } else if (!on && distance < d + join) {
+        c.a.col(t) = pi.col(t);
+        c.b.col(t) = pj.col(t);
+        c.ya.col(t).setZero();
+        c.yb.col(t).setZero();
+        on = 1;
+        ++changed;
+      }
+    }
+  }
+  if (changed == 0) return 0;
+  active_copies_ = num_pairs() * static_cast<Eigen::Index>(T) - inactive_copies();
+  std::vector<Eigen::VectorXi> degree(num_agents(), Eigen::VectorXi::Zero(T));
+  for (int e = 0; e < num_pairs(); ++e)
+    for (int t = 0; t < T; ++t)
+      if (active_[e][t]) ++degree[problem_->pairs[e].i](t), ++degree[problem_->pairs[e].j](t);
+  for (int i = 0; i < num_agents(); ++i)
+    if (degree[i] != built_degree_[i]) build_agent_hessians(i, degree[i]);
+  return changed;
+}
+
+void AdmmEngine::activate_all_copies() {
+  for (std::vector<unsigned char>& flags : active_) std::fill(flags.begin(), flags.end(), 1);
+  active_copies_ = state_capacity() / (4 * problem_->position_dim());
+  std::vector<int> degree(num_agents(), 0);
+  for (const AgentPair& e : problem_->pairs) ++degree[e.i], ++degree[e.j];
+  for (int i = 0; i < num_agents(); ++i) {
+    const Eigen::VectorXi full = Eigen::VectorXi::Constant(problem_->horizon, degree[i]);
+    if (full != built_degree_[i]) build_agent_hessians(i, full);
+  }
+}
+
+int AdmmEngine::inactive_copies() const {
+  int inactive = 0;
+  for (const std::vector<unsigned char>& flags : active_) inactive += static_cast<int>(std::count(flags.begin(), flags.end(), 0));
+  return inactive;
 }
 
 void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& point) {
@@ -254,28 +329,32 @@ Trajectory AdmmEngine::agent_trajectory() const {
   return t;
 }
 
-Eigen::Index AdmmEngine::state_size() const {
-  Eigen::Index size = 0;
-  for (const PairConsensus& c : pairs_) size += 4 * c.a.size();
-  return size;
+Eigen::Index AdmmEngine::state_size() const { return 4 * problem_->position_dim() * active_copies_; }
+
+Eigen::Index AdmmEngine::state_capacity() const {
+  return 4 * problem_->position_dim() * static_cast<Eigen::Index>(pairs_.size()) * problem_->horizon;
 }
 
 void AdmmEngine::gather_state(Eigen::Ref<Vector> z) const {
+  const Eigen::Index dp = problem_->position_dim();
   Eigen::Index o = 0;
-  for (const PairConsensus& c : pairs_)
-    for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) {
-      z.segment(o, m->size()) = m->reshaped();
-      o += m->size();
-    }
+  for (int e = 0; e < num_pairs(); ++e) {
+    const PairConsensus& c = pairs_[e];
+    for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
+      for (Eigen::Index t = 0; t < m->cols(); ++t)
+        if (active_[e][t]) z.segment(o, dp) = m->col(t), o += dp;
+  }
 }
 
 void AdmmEngine::scatter_state(const Eigen::Ref<const Vector>& z) {
+  const Eigen::Index dp = problem_->position_dim();
   Eigen::Index o = 0;
-  for (PairConsensus& c : pairs_)
-    for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) {
-      m->reshaped() = z.segment(o, m->size());
-      o += m->size();
-    }
+  for (int e = 0; e < num_pairs(); ++e) {
+    PairConsensus& c = pairs_[e];
+    for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
+      for (Eigen::Index t = 0; t < m->cols(); ++t)
+        if (active_[e][t]) m->col(t) = z.segment(o, dp), o += dp;
+  }
 }
 
 int AdmmEngine::relinearize(Linearization& lin) const {
@@ -283,8 +362,13 @@ int AdmmEngine::relinearize(Linearization& lin) const {
   int tie_breaks = 0;
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
+    const Matrix& pi = agents_[problem_->pairs[e].i].positions;
+    const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
-      const PositionVector gap = c.a.col(t) - c.b.col(t);
+      // A copy out of the consensus is all zeros: its normal (used when it rejoins) comes from
+      // the agents, which are far apart there.
+      const PositionVector gap = active_[e][t] ? PositionVector(c.a.col(t) - c.b.col(t))
+                                               : PositionVector(pi.col(t) - pj.col(t));
       const double distance = gap.norm();
       if (distance > coincident) {
         lin.normals[e].col(t) = gap / distance;
@@ -318,7 +402,11 @@ NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
 
 double AdmmEngine::consensus_separation() const {
   double separation = std::numeric_limits<double>::infinity();
-  for (const PairConsensus& c : pairs_) separation = std::min(separation, (c.a - c.b).colwise().norm().minCoeff());
+  for (int e = 0; e < num_pairs(); ++e) {
+    const PairConsensus& c = pairs_[e];
+    for (Eigen::Index t = 0; t < c.a.cols(); ++t)
+      if (active_[e][t]) separation = std::min(separation, (c.a.col(t) - c.b.col(t)).norm());
+  }
   return separation;
 }
 

@@ -94,15 +94,31 @@ class AdmmEngine {
   // max over pairs and steps of multiplier × ‖n_used − n(consensus)‖, the multiplier being
   // ρ‖y‖ of the pair's copies (objective units per metre), and the largest multiplier.
   NormalDrift stationarity_drift(const Linearization& lin) const;
-  // Min over pairs and steps of ‖a − b‖ at the consensus copies.
+  // Min over pairs and steps of ‖a − b‖ at the consensus copies (the active ones: the others
+  // are farther apart than d + join).
   double consensus_separation() const;
   // λ_e,t ≥ 0 of the pair rows n_e,tᵀ(p_i − p_j) ≥ d from the scaled duals, ρ (y_b − y_a)ᵀn / 2,
   // one T-vector per pair; at a converged point with consistent normals, the multipliers of
   // ‖p_i,t − p_j,t‖ ≥ d_safe in the nonconvex problem.
   std::vector<Vector> pair_multipliers(const Linearization& lin) const;
 
-  // The ADMM state z = (a, b, y_a, y_b) of every pair, flattened (for acceleration).
+  // The nonconvex loop's active copies (AdmmLoopSettings::pair_activation_distance): a copy
+  // (pair, step) takes part in the consensus only while its two agents are near each other.
+  // Far apart, its constraint cannot act, and the copy would only pull the agents towards
+  // their previous positions with weight ρ each (N − 1 such pulls damp every agent). At the
+  // agents' last QP solutions, active copies more than d + `leave` apart leave the consensus
+  // (w = y = 0, and ρCᵀC leaves the agents' Hessians at that step); inactive ones closer than
+  // d + `join` rejoin it (w = C x, y = 0), d = pair_distance(). Agents whose copy count changed
+  // at some step get a new Riccati recursion and qpOASES QP (serial). Returns the copies that
+  // changed. Every copy is active after construction and after activate_all_copies().
+  int update_active_copies(double join, double leave);
+  void activate_all_copies();
+  int inactive_copies() const;
+
+  // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration);
+  // its size with every copy active is the capacity.
   Eigen::Index state_size() const;
+  Eigen::Index state_capacity() const;
   void gather_state(Eigen::Ref<Vector> z) const;
   void scatter_state(const Eigen::Ref<const Vector>& z);
 
@@ -116,14 +132,19 @@ class AdmmEngine {
   bool try_working_set(AgentData& d);
   bool try_riccati(int i);
   void solve_with_qpoases(int i, bool first_of_fresh_solve);
+  // Riccati recursion and agent QP for H_t = Q_t + ρ·degree_t·CᵀC.
+  void build_agent_hessians(int i, const Eigen::VectorXi& degree);
 
   const Problem* problem_;
   AdmmSettings settings_;
   int threads_ = 1;
-  std::vector<RiccatiRecursion> riccati_;  // immutable after construction
+  std::vector<RiccatiRecursion> riccati_;  // changed only by update_active_copies() (serial)
   std::vector<Matrix> tracking_;           // −Q_t r_t, n × T: the constant part of h
   std::vector<AgentData> agents_;
   std::vector<PairConsensus> pairs_;
+  std::vector<std::vector<unsigned char>> active_;  // per pair, per step: copy in the consensus
+  Eigen::Index active_copies_ = 0;
+  std::vector<Eigen::VectorXi> built_degree_;       // per agent, per step: copies its Hessian counts
   Trajectory last_solution_;
 };
 

@@ -73,6 +73,11 @@ struct AgentQp::Impl {
   qpOASES::Bounds guessed_bounds;
   qpOASES::Constraints guessed_rows;
   Vector warm_primal, warm_dual;
+  // change_state_hessians(): the last solution's working set and primal, the next init's guess.
+  bool kept = false;
+  qpOASES::Bounds kept_bounds;
+  qpOASES::Constraints kept_rows;
+  Vector kept_primal;
   // The last qpOASES working set (condensed form) and, for it, w(g) = w0 + M (g − g0) and the
   // active constraints' multipliers λ = L (Hc w + g). Read from qpOASES only when a reuse is
   // tried (`pending`), so the variants that never reuse pay nothing for it.
@@ -328,12 +333,47 @@ struct AgentQp::Impl {
   }
 
   AgentQpOutcome init_prepared(const double* x_guess, const double* y_guess) {
-    qpOASES::int_t nwsr = options.init_max_iterations;  // in/out: reset before every call
     const bool guessed = x_guess != nullptr;
-    const qpOASES::returnValue rv =
-        qp.init(H_qp.get(), g.data(), E_qp.get(), lb.data(), ub.data(), lbA.data(), ubA.data(), nwsr, nullptr,
-                x_guess, y_guess, guessed ? &guessed_bounds : nullptr, guessed ? &guessed_rows : nullptr);
+    return init_guessed(x_guess, y_guess, guessed ? &guessed_bounds : nullptr, guessed ? &guessed_rows : nullptr);
+  }
+
+  AgentQpOutcome init_guessed(const double* x_guess, const double* y_guess, const qpOASES::Bounds* bounds,
+                              const qpOASES::Constraints* rows) {
+    qpOASES::int_t nwsr = options.init_max_iterations;  // in/out: reset before every call
+    kept = false;  // any init replaces the working set a Hessian change kept
+    const qpOASES::returnValue rv = qp.init(H_qp.get(), g.data(), E_qp.get(), lb.data(), ub.data(), lbA.data(),
+                                            ubA.data(), nwsr, nullptr, x_guess, y_guess, bounds, rows);
     return finish(rv, static_cast<int>(nwsr));
+  }
+
+  void change_state_hessians(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
+    if (static_cast<int>(state_hessians.size()) != T)
+      throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
+    if (qp.isSolved() == qpOASES::BT_TRUE) {
+      kept_bounds = qpOASES::Bounds(nV);
+      kept_rows = qpOASES::Constraints(nC);
+      qp.getBounds(kept_bounds);
+      qp.getConstraints(kept_rows);
+      kept_primal = w;
+      kept = true;
+    }
+    if (options.form == AgentQpForm::Sparse)
+      build_sparse(a, state_hessians);
+    else
+      build_condensed(a, state_hessians);
+    ws = WorkingSet{};  // its maps came from the old Hessian
+  }
+
+  AgentQpOutcome from_kept_working_set(const Vector& g_z) {
+    set_gradient(g_z);
+    AgentQpOutcome out = init_guessed(kept_primal.data(), nullptr, &kept_bounds, &kept_rows);
+    if (out.status == Status::Solved) return out;
+    // qpOASES cannot always start from a guessed working set (it can be infeasible for the
+    // auxiliary QP): start afresh, and say so.
+    AgentQpOutcome fresh = init_prepared(nullptr, nullptr);
+    fresh.iterations += out.iterations;
+    fresh.fell_back = true;
+    return fresh;
   }
 
   AgentQpOutcome hotstart(const Vector& g_z) {
@@ -389,6 +429,12 @@ AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess
 
 AgentQpOutcome AgentQp::solve_by_working_set(const Vector& g) { return impl_->by_working_set(g); }
 bool AgentQp::has_working_set() const { return impl_->ws.pending || impl_->ws.valid; }
+
+void AgentQp::change_state_hessians(const AgentModel& agent, const std::vector<Matrix>& state_hessians) {
+  impl_->change_state_hessians(agent, state_hessians);
+}
+bool AgentQp::has_kept_working_set() const { return impl_->kept; }
+AgentQpOutcome AgentQp::solve_from_kept_working_set(const Vector& g) { return impl_->from_kept_working_set(g); }
 
 const Vector& AgentQp::primal() const { return impl_->z; }
 

@@ -78,12 +78,13 @@ constexpr int kMaxPositionDim = 3;
 // 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
 template <int DP>
 void update_columns(int dp_runtime, int T, const double* n, const double* pi, const double* pj, double d, double alpha,
-                    PairProjection mode, bool relative, double max_move, double* a, double* b, double* ya,
-                    double* yb, PairConsensus& out) {
+                    PairProjection mode, bool relative, double max_move, const unsigned char* active, double* a,
+                    double* b, double* ya, double* yb, PairConsensus& out) {
   const int dp = DP > 0 ? DP : dp_runtime;
   double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
   double ha[kMaxPositionDim], hb[kMaxPositionDim], va[kMaxPositionDim], vb[kMaxPositionDim];
   for (int t = 0; t < T; ++t) {
+    if (active != nullptr && active[t] == 0) continue;  // a copy out of the consensus: stays 0
     const int o = t * dp;
     double gap = 0.0;
     for (int k = 0; k < dp; ++k) {
@@ -127,13 +128,13 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
 }  // namespace
 
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-                           PairProjection mode, bool relative, double max_move) {
+                           PairProjection mode, bool relative, double max_move, const unsigned char* active) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
   if (dp > kMaxPositionDim)  // PairConsensus is public: never trust that validate() ran
     throw InvalidInputError("pair.position_dim", std::to_string(dp) + " rows, at most 3 supported");
   auto run = [&](auto tag) {
     update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative,
-                                         max_move, a.data(), b.data(), ya.data(), yb.data(), *this);
+                                         max_move, active, a.data(), b.data(), ya.data(), yb.data(), *this);
   };
   if (dp == 2)
     run(std::integral_constant<int, 2>{});

@@ -98,6 +98,8 @@ struct AdmmInfo {
   // ADMM outer loop only (NonconvexAdmmSolver):
   int relinearizations = 0;      // times the pair normals were taken anew from the consensus
   int anderson_rejections = 0;   // accelerated points rejected by the safeguard
+  long copy_changes = 0;         // pair copies that left or rejoined the consensus (active copies)
+  long active_copies = 0;        // pair copies (pair, step) in the consensus at exit
   int threads = 1;               // threads that ran (AdmmSettings::threads after setup()'s cap)
   double agent_time_s = 0.0;     // agent QPs (qpOASES and Riccati), wall time
   double pair_time_s = 0.0;      // pair projections and dual updates

@@ -78,6 +78,14 @@ class AgentQp {
   AgentQpOutcome solve_by_working_set(const Vector& g);
   bool has_working_set() const;
 
+  // New state Hessians (same shapes; the rest of the QP unchanged). The working set of the
+  // last solution, if there is one, is kept as the guess of the next solve, which
+  // solve_from_kept_working_set() starts from: a small change of H rarely changes it. Where
+  // qpOASES cannot start from it, a fresh init() follows (fell_back).
+  void change_state_hessians(const AgentModel& agent, const std::vector<Matrix>& state_hessians);
+  bool has_kept_working_set() const;
+  AgentQpOutcome solve_from_kept_working_set(const Vector& g);
+
   // The last solution, in z order, and qpOASES's multipliers [bounds (nV); rows (nC)] of the
   // form it solved, with qpOASES's sign convention H z + g = y_bounds + Eᵀ y_rows (sparse form:
   // the rows are the dynamics; condensed: the state boxes).

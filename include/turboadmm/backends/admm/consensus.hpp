@@ -47,9 +47,11 @@ struct PairConsensus {
   void reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, PairProjection mode,
              double max_move = kHardPairSet);
   // One ADMM pair step: x̂ = α C x + (1 − α) w, w ← Proj(x̂ + y), y ← y + x̂ − w; fills the
-  // residual pieces (position and dual only if `relative`: they scale eps_rel).
+  // residual pieces (position and dual only if `relative`: they scale eps_rel). `active`, if
+  // given, has one flag per step: steps flagged 0 are out of the consensus and left untouched.
   void update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-              PairProjection mode, bool relative = true, double max_move = kHardPairSet);
+              PairProjection mode, bool relative = true, double max_move = kHardPairSet,
+              const unsigned char* active = nullptr);
 };
 
 }  // namespace turboadmm
