@@ -205,3 +205,56 @@ TEST(AgentQp, WorkingSetReuseIsExactOrDeclines) {
 
 }  // namespace
 }  // namespace turboadmm
+
+namespace turboadmm {
+namespace {
+
+// The active pair copies change an agent's Hessian (ρCᵀC per copy at a step): the QP with the
+// new Hessian, started from the old working set, is the QP built anew and solved cold.
+TEST(AgentQp, ChangedHessiansGiveTheFreshQpsSolution) {
+  const AgentCase c = make_case(false, 10);
+  const Vector g = gradient(c);
+  std::vector<Matrix> H2 = c.H;
+  const Matrix CtC = c.agent.C.transpose() * c.agent.C;
+  for (int t = 3; t < 9; ++t) H2[t] -= 10.0 * CtC;  // two of three copies leave at steps 4..9
+  H2[15] += 5.0 * CtC;                               // one joins at step 16
+  for (AgentQpForm form : {AgentQpForm::Sparse, AgentQpForm::Condensed}) {
+    SCOPED_TRACE(to_string(form));
+    AgentQpOptions o;
+    o.form = form;
+    AgentQp changed(c.agent, c.T, c.H, o), fresh(c.agent, c.T, H2, o);
+    EXPECT_FALSE(changed.has_kept_working_set());
+    ASSERT_EQ(changed.solve_cold(g).status, Status::Solved);
+    const Vector before = changed.primal();
+    changed.change_state_hessians(c.agent, H2);
+    ASSERT_TRUE(changed.has_kept_working_set());
+    EXPECT_FALSE(changed.has_working_set());  // the reuse maps belonged to the old Hessian
+    const Vector g2 = 1.02 * g;
+    const AgentQpOutcome kept = changed.solve_from_kept_working_set(g2);
+    ASSERT_EQ(kept.status, Status::Solved);
+    EXPECT_FALSE(kept.fell_back);
+    EXPECT_FALSE(changed.has_kept_working_set());  // used once
+    const AgentQpOutcome cold = fresh.solve_cold(g2);
+    ASSERT_EQ(cold.status, Status::Solved);
+    // The two Hessians agree up to rounding (updated in place / built anew): relative 1e-9.
+    const double scale = std::max(1.0, fresh.primal().lpNorm<Eigen::Infinity>());
+    EXPECT_LE((changed.primal() - fresh.primal()).lpNorm<Eigen::Infinity>(), 1e-9 * scale);
+    EXPECT_GT((changed.primal() - before).lpNorm<Eigen::Infinity>(), 1e-3);  // the change mattered
+    EXPECT_LT(kept.iterations, cold.iterations);  // the kept working set was a head start
+    // And the next hotstart continues from there.
+    ASSERT_EQ(changed.solve_hot(g).status, Status::Solved);
+    ASSERT_EQ(fresh.solve_cold(g).status, Status::Solved);
+    EXPECT_LE((changed.primal() - fresh.primal()).lpNorm<Eigen::Infinity>(), 1e-9 * scale);
+  }
+}
+
+TEST(AgentQp, ChangedHessiansOfTheWrongCountAreRefused) {
+  const AgentCase c = make_case(false, 11);
+  AgentQp qp(c.agent, c.T, c.H);
+  std::vector<Matrix> short_by_one(c.H.begin(), c.H.end() - 1);
+  test::expect_invalid([&] { qp.change_state_hessians(c.agent, short_by_one); }, "agent_qp.state_hessians",
+                       "one per step");
+}
+
+}  // namespace
+}  // namespace turboadmm

@@ -226,7 +226,7 @@ class LoopRun {
     if (admm_.record_history) info_.history.push_back({conv_.primal, conv_.dual, tally.qp_iterations});
     if (tally.failed_agent >= 0) return stop_with(k, w_.agent_failure_status(tally.failed_agent),
                                                    w_.agent_failure_message(tally.failed_agent, k));
-    if (conv_.converged() && normals_consistent() && at_kkt_point(k)) return true;
+    if (conv_.converged() && normals_consistent() && copies_settled() && at_kkt_point(k)) return true;
     if (k >= loop_.max_iterations)
       return stop_with(k, Status::MaxIterations,
                        "ADMM iteration limit (" + std::to_string(loop_.max_iterations) + ") reached");
@@ -342,6 +342,12 @@ class LoopRun {
     }
     const bool colliding = r_.history.back().min_separation < p_.d_safe - settings_.collision_tolerance;
     return at_cap && colliding && stuck_.no_progress(conv_.primal);
+  }
+
+  // No copy out of the consensus is near enough to rejoin: the consensus' pair sets are all
+  // that can act (else the next period end takes the copy back, and the stop waits for that).
+  bool copies_settled() const {
+    return !std::isfinite(loop_.pair_leave_distance) || !w_.copy_would_rejoin(loop_.pair_join_distance * p_.d_safe);
   }
 
   // Far copies out of the consensus, near ones back in (the engine rebuilds the agents whose

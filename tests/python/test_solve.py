@@ -62,6 +62,20 @@ def test_history_off_and_settings_reach_the_solver(crossing4):
     assert capped.status == turboadmm.Status.MaxIterations and capped.admm[0].iterations == 25
 
 
+def test_far_pair_copies_leave_the_consensus_unless_told_not_to():
+    problem = turboadmm.make_crossing(10, seed=0)
+    copies = len(problem.pairs) * problem.horizon
+    default = turboadmm.solve(problem, "turbo")
+    assert default.solved and default.min_separation.distance >= problem.d_safe - 1e-6
+    assert default.admm[0].copy_changes > 0 and default.admm[0].active_copies < copies
+    every = turboadmm.solve(problem, "turbo", settings=turboadmm.SqpSettings(
+        admm_loop=turboadmm.AdmmLoopSettings(pair_leave_distance=float("inf"))))
+    assert every.solved and every.admm[0].copy_changes == 0 and every.admm[0].active_copies == copies
+    with pytest.raises(turboadmm.InvalidInputError, match="pair_leave_distance"):
+        turboadmm.Solver("turbo", turboadmm.SqpSettings(
+            admm_loop=turboadmm.AdmmLoopSettings(pair_join_distance=1.0, pair_leave_distance=0.5)))
+
+
 def test_solver_object_and_initial_guess(crossing4):
     solver = turboadmm.Solver("osqp")
     solver.setup(crossing4)

@@ -241,6 +241,17 @@ void AdmmEngine::activate_all_copies() {
   }
 }
 
+bool AdmmEngine::copy_would_rejoin(double join) const {
+  const double d = pair_distance();
+  for (int e = 0; e < num_pairs(); ++e) {
+    const Matrix& pi = agents_[problem_->pairs[e].i].positions;
+    const Matrix& pj = agents_[problem_->pairs[e].j].positions;
+    for (int t = 0; t < problem_->horizon; ++t)
+      if (!active_[e][t] && (pi.col(t) - pj.col(t)).norm() < d + join) return true;
+  }
+  return false;
+}
+
 int AdmmEngine::inactive_copies() const {
   int inactive = 0;
   for (const std::vector<unsigned char>& flags : active_) inactive += static_cast<int>(std::count(flags.begin(), flags.end(), 0));

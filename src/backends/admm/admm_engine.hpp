@@ -114,6 +114,8 @@ class AdmmEngine {
   int update_active_copies(double join, double leave);
   void activate_all_copies();
   int inactive_copies() const;
+  // Whether some copy out of the consensus has its agents within d + `join` (it would rejoin).
+  bool copy_would_rejoin(double join) const;
 
   // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration);
   // its size with every copy active is the capacity.

@@ -60,6 +60,7 @@ struct AgentQp::Impl {
   RowMajorMatrix Hc, Gamma;  // condensed form: Hessian on u, and x = φ + Γ u (nT × mT)
   CscMatrix Gamma_sparse;    // Γ for qpOASES: block lower triangular, zeros of B kept out
   Matrix Hinv;               // Hc⁻¹, for the working-set maps
+  std::vector<Matrix> Hx;    // the state Hessians H_t the QP was built with
   std::unique_ptr<qpOASES::SymmetricMatrix> H_qp;
   std::unique_ptr<qpOASES::Matrix> E_qp;
   Vector lb, ub, lbA, ubA;  // qpOASES bounds and row bounds
@@ -95,13 +96,14 @@ struct AgentQp::Impl {
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
       : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
         nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o), x0(a.x0),
-        qp(nV, nC), guessed_bounds(nV), guessed_rows(nC) {
+        qp(nV, nC), guessed_bounds(nV), guessed_rows(nC), kept_bounds(nV), kept_rows(nC) {
     if (static_cast<int>(state_hessians.size()) != T)
       throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
     if (o.form == AgentQpForm::Sparse)
       build_sparse(a, state_hessians);
     else
       build_condensed(a, state_hessians);
+    Hx = state_hessians;
     qp.setOptions(quiet_options(o.preset));  // sets qpOASES's global print level: call outside parallel regions
     guessed_bounds.setupAllFree();
     if (o.form == AgentQpForm::Sparse)
@@ -198,6 +200,23 @@ struct AgentQp::Impl {
     Gamma_sparse.makeCompressed();
     E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Gamma_sparse.innerIndexPtr(), Gamma_sparse.outerIndexPtr(),
                                                    Gamma_sparse.valuePtr());
+  }
+
+  // Condensed: Hc = R̄ + Σ_t Γ_tᵀ H_t Γ_t changes by Γ_tᵀ ΔH_t Γ_t for each changed step (Γ_t,
+  // the rows of x_t, is nonzero in its first t·m columns only), in place: qpOASES keeps a
+  // pointer to Hc. A rebuild costs O(T³) (Γᵀ H̄ Γ); this, O(t²) per changed step.
+  void update_condensed(const std::vector<Matrix>& state_hessians) {
+    for (int t = 0; t < T; ++t) {
+      const Matrix dH = state_hessians[t] - Hx[t];
+      if (dH.isZero(0.0)) continue;
+      const int k = (t + 1) * m;
+      const auto G = Gamma.block(t * n, 0, n, k);
+      Hc.topLeftCorner(k, k).noalias() += G.transpose() * dH * G;
+      Hphi.segment(t * n, n).noalias() += dH * phi.segment(t * n, n);
+    }
+    Hc = 0.5 * (Hc + Hc.transpose()).eval();
+    Hinv.setIdentity();
+    Hc.llt().solveInPlace(Hinv);
   }
 
   // qpOASES's gradient from a gradient in z order.
@@ -350,8 +369,6 @@ struct AgentQp::Impl {
     if (static_cast<int>(state_hessians.size()) != T)
       throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
     if (qp.isSolved() == qpOASES::BT_TRUE) {
-      kept_bounds = qpOASES::Bounds(nV);
-      kept_rows = qpOASES::Constraints(nC);
       qp.getBounds(kept_bounds);
       qp.getConstraints(kept_rows);
       kept_primal = w;
@@ -360,7 +377,8 @@ struct AgentQp::Impl {
     if (options.form == AgentQpForm::Sparse)
       build_sparse(a, state_hessians);
     else
-      build_condensed(a, state_hessians);
+      update_condensed(state_hessians);
+    Hx = state_hessians;
     ws = WorkingSet{};  // its maps came from the old Hessian
   }
 
