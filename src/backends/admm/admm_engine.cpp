@@ -189,6 +189,7 @@ void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
 }
 
 int AdmmEngine::update_active_copies(double join, double leave) {
+  constexpr unsigned char kInactive = 0, kActive = 1;
   constexpr double kNegligibleMultiplier = 1e-8;  // objective units per metre
   const int T = problem_->horizon;
   const double d = pair_distance();
@@ -207,14 +208,14 @@ int AdmmEngine::update_active_copies(double join, double leave) {
                                                          c.yb.col(t).lpNorm<Eigen::Infinity>());
       if (on && distance > d + leave && multiplier <= kNegligibleMultiplier) {
         for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
-        on = 0;
+        on = kInactive;
         ++changed;
       } else if (!on && distance < d + join) {
         c.a.col(t) = pi.col(t);
         c.b.col(t) = pj.col(t);
         c.ya.col(t).setZero();
         c.yb.col(t).setZero();
-        on = 1;
+        on = kActive;
         ++changed;
       }
     }
