@@ -29,11 +29,12 @@ struct Run {
   double objective = 0.0, min_separation = 0.0, time_s = 0.0;
 };
 
-Run run_once(const Problem& p, OuterLoop outer, int threads, const std::string& solver) {
+Run run_once(const Problem& p, OuterLoop outer, int threads, const std::string& solver, double pair_leave) {
   AdmmSettings admm = dynamic_cast<const AdmmBackend&>(*make_backend(solver)).settings();
   admm.threads = threads;
   SqpSettings settings;
   settings.outer = outer;
+  settings.admm_loop.pair_leave_distance = pair_leave;
   Solver s(std::make_unique<AdmmBackend>(admm), settings);
   s.setup(p);
   const SqpResult r = s.solve();
@@ -64,7 +65,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> loops{"admm", "sqp"};
   std::string solver = "turbo", csv_path;
   int seeds = 20;
+  double pair_leave = SqpSettings{}.admm_loop.pair_leave_distance;
   app.add_option("--agents", agents, "crossing-N sizes")->delimiter(',');
+  app.add_option("--pair-leave", pair_leave,
+                 "ADMM loop: pair copies leave the consensus beyond d + this × d_safe (inf: every copy always)");
   app.add_option("--seeds", seeds, "runs k = 0..seeds-1 (seed = k)");
   app.add_option("--threads-list", threads_list, "ADMM thread counts")->delimiter(',');
   app.add_option("--loops", loops, "outer loops: admm,sqp")->delimiter(',');
@@ -85,7 +89,7 @@ int main(int argc, char** argv) {
       const Problem p = make_crossing(n, static_cast<std::uint64_t>(seed));
       for (const std::string& loop : loops)
         for (int threads : threads_list) {
-          const Run r = run_once(p, outer_loop_from_string(loop), threads, solver);
+          const Run r = run_once(p, outer_loop_from_string(loop), threads, solver, pair_leave);
           runs[{n, loop, threads}].push_back(r);
           if (csv.is_open())
             csv << "crossing-" << n << ',' << seed << ',' << loop << ',' << threads << ',' << solver << ','
@@ -98,9 +102,10 @@ int main(int argc, char** argv) {
   // cannot go stale when a default changes).
   const AdmmSettings admm = dynamic_cast<const AdmmBackend&>(*make_backend(solver)).settings();
   const SqpSettings sqp;
-  std::printf("settings: %s: rho %g, alpha %g, eps_abs %g; ADMM loop K = %d, Anderson memory %d, elastic mu %g\n\n",
+  std::printf("settings: %s: rho %g, alpha %g, eps_abs %g; ADMM loop K = %d, Anderson memory %d, elastic mu %g, "
+              "pair copies leave beyond d + %g d_safe and rejoin within d + %g d_safe\n\n",
               solver.c_str(), admm.rho, admm.over_relaxation, admm.eps_abs, sqp.admm_loop.relinearize_every,
-              sqp.admm_loop.anderson_memory, sqp.elastic_weight);
+              sqp.admm_loop.anderson_memory, sqp.elastic_weight, pair_leave, sqp.admm_loop.pair_join_distance);
   std::printf("| N | outer | threads | solved | ADMM iterations median (max) | time ms median | objective median |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const auto& [key, list] : runs) {

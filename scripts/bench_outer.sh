@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # docs/outer_loop.md: turbo's two outer loops on crossing-N, 20 seeds each (bench/bench_outer.cpp):
 # the ADMM loop at every N from 2 to 30 on one thread, at N = 14/20/30 on two, and the paper's SQP
-# loop at N = 14/20. About 12 min on the 2-core reference machine. Run by scripts/bench.sh.
+# loop at N = 14/20, and the ADMM loop with every pair copy always at N = 14/20/30. About 15 min on the 2-core reference machine. Run by scripts/bench.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${BUILD:-build}
@@ -14,6 +14,8 @@ load_before=$(cut -d' ' -f1-3 /proc/loadavg)
   --csv "$OUT/outer_loop_threads2.csv" > "$OUT/outer_loop_admm2.tmp"
 "$B/bench/bench_outer" --agents 14,20 --seeds "$SEEDS" --threads-list 1 --loops sqp \
   --csv "$OUT/outer_loop_sqp.csv" > "$OUT/outer_loop_sqp.tmp"
+"$B/bench/bench_outer" --agents 14,20,30 --seeds "$SEEDS" --threads-list 1,2 --loops admm --pair-leave inf \
+  --csv "$OUT/outer_loop_every_copy.csv" > "$OUT/outer_loop_every_copy.tmp"
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 {
   echo "# The two outer loops of turbo on crossing-N"
@@ -41,6 +43,12 @@ load_after=$(cut -d' ' -f1-3 /proc/loadavg)
   echo "## The paper's SQP loop over the same ADMM backend, one thread"
   echo
   tail -n +3 "$OUT/outer_loop_sqp.tmp"
+  echo
+  echo "## The ADMM loop with every pair copy always in the consensus (before the active copies)"
+  echo
+  echo "\`--pair-leave inf\` (AdmmLoopSettings::pair_leave_distance = inf; docs/design.md §2.3)."
+  echo
+  tail -n +3 "$OUT/outer_loop_every_copy.tmp"
 } > "$OUT/outer_loop.md"
 rm -f "$OUT"/outer_loop_*.tmp
 echo "bench_outer.sh: $OUT/outer_loop.md"

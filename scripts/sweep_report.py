@@ -128,6 +128,15 @@ def settings_table(solvers) -> str:
     return table(["solver", "spec", "SqpSettings", "AdmmSettings", "runs on N ≤"], lines)
 
 
+def regenerate_command(args) -> str:
+    """`make sweep` for the default run, else the command line that made this report."""
+    default = (getattr(args, "out", "docs/sweep") == "docs/sweep" and not getattr(args, "solvers", "")
+               and not getattr(args, "outer", "") and not getattr(args, "quick", False))
+    if default or not sys.argv[0].endswith("sweep.py"):
+        return "make sweep"
+    return "scripts/sweep.py " + " ".join(sys.argv[1:])
+
+
 def markdown(rows: List[dict], solvers, args, elapsed: float) -> str:
     names = [s.name for s in solvers]
     bands = [band_of(lo) for lo, _ in sweep.N_BANDS]
@@ -138,7 +147,7 @@ def markdown(rows: List[dict], solvers, args, elapsed: float) -> str:
     witness = sorted({r["run"] for r in rows if r["class"] == sweep.WITNESS_FAILS}, key=int)
     false_infeasible = [r for r in rows if r["class"] == sweep.FALSE_INFEASIBLE]
     out = [f"# Sweep: {len(scenarios)} generated scenarios × solvers ({len(rows)} runs)\n",
-           "Regenerate: `make sweep` (`scripts/sweep.py`; " + ("quick: N 2–10, T 10–25" if args.quick else
+           "Regenerate: `" + regenerate_command(args) + "` (`scripts/sweep.py`; " + ("quick: N 2–10, T 10–25" if args.quick else
            "N 2–30, T 10–40") + f", master seed {args.master_seed}). "
            "Every scenario is feasible (all agents at rest, checked in numpy), so `primal_infeasible` is a "
            "false claim. Each result is checked by `turboadmm.verify` from the problem alone: x0, dynamics "
