@@ -206,10 +206,22 @@ class LoopRun {
     r_.backend = backend;
     r_.outer = OuterLoop::Admm;
     const int N = w_.num_agents(), E = w_.num_pairs();
+    // Phase times (AdmmInfo): agents up to the barrier after them (Anderson's gather included),
+    // pairs up to the next, then the serial part.
+    double iteration_start = t0_.seconds(), agents_done = 0.0;
     detail::run_iterations(
-        w_.threads(), N, E, [&](int) { anderson_.start(w_); },
-        [&](int i, int k) { w_.update_agent(i, k == 1); }, [] {}, [&](int e, int) { w_.update_pair(e, lin_); },
-        [&](int k) { return after_iteration(k); });
+        w_.threads(), N, E, [&](int) { anderson_.start(w_); }, [&](int i, int k) { w_.update_agent(i, k == 1); },
+        [&] { agents_done = t0_.seconds(); }, [&](int e, int) { w_.update_pair(e, lin_); },
+        [&](int k) {
+          const double pairs_done = t0_.seconds();
+          const bool stop = after_iteration(k);
+          const double now = t0_.seconds();
+          info_.agent_time_s += agents_done - iteration_start;
+          info_.pair_time_s += pairs_done - agents_done;
+          info_.residual_time_s += now - pairs_done;
+          iteration_start = now;
+          return stop;
+        });
     finish();
     return std::move(r_);
   }

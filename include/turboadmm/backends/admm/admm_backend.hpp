@@ -103,7 +103,8 @@ struct AdmmInfo {
   int threads = 1;               // threads that ran (AdmmSettings::threads after setup()'s cap)
   double agent_time_s = 0.0;     // agent QPs (qpOASES and Riccati), wall time
   double pair_time_s = 0.0;      // pair projections and dual updates
-  double residual_time_s = 0.0;  // reduction and convergence test
+  double residual_time_s = 0.0;  // reduction and convergence test (ADMM loop: the whole serial part,
+                                 // Anderson, period ends and the changes of the active copies too)
   double total_time_s = 0.0;     // the whole solve() call
   std::vector<AdmmIterationRecord> history;
 };
