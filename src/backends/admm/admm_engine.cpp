@@ -89,6 +89,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   pairs_.resize(p.pairs.size());
   active_.assign(p.pairs.size(), std::vector<unsigned char>(T, 1));
   active_copies_ = static_cast<Eigen::Index>(p.pairs.size()) * T;
+  index_active_runs();
   for (size_t e = 0; e < p.pairs.size(); ++e) {
     pairs_[e].resize(p.position_dim(), T);
     agents_[p.pairs[e].i].incidences.push_back({static_cast<int>(e), 0});
@@ -222,6 +223,7 @@ int AdmmEngine::update_active_copies(double join, double leave) {
   }
   if (changed == 0) return 0;
   active_copies_ = num_pairs() * static_cast<Eigen::Index>(T) - inactive_copies();
+  index_active_runs();
   std::vector<Eigen::VectorXi> degree(num_agents(), Eigen::VectorXi::Zero(T));
   for (int e = 0; e < num_pairs(); ++e)
     for (int t = 0; t < T; ++t)
@@ -234,6 +236,7 @@ int AdmmEngine::update_active_copies(double join, double leave) {
 void AdmmEngine::activate_all_copies() {
   for (std::vector<unsigned char>& flags : active_) std::fill(flags.begin(), flags.end(), 1);
   active_copies_ = state_capacity() / (4 * problem_->position_dim());
+  index_active_runs();
   std::vector<int> degree(num_agents(), 0);
   for (const AgentPair& e : problem_->pairs) ++degree[e.i], ++degree[e.j];
   for (int i = 0; i < num_agents(); ++i) {
@@ -347,25 +350,43 @@ Eigen::Index AdmmEngine::state_capacity() const {
   return 4 * problem_->position_dim() * static_cast<Eigen::Index>(pairs_.size()) * problem_->horizon;
 }
 
+void AdmmEngine::index_active_runs() {
+  active_runs_.assign(pairs_.size(), {});
+  for (int e = 0; e < num_pairs(); ++e) {
+    const std::vector<unsigned char>& on = active_[e];
+    for (int t = 0; t < static_cast<int>(on.size()); ++t) {
+      if (!on[t]) continue;
+      if (!active_runs_[e].empty() && active_runs_[e].back().first + active_runs_[e].back().count == t)
+        ++active_runs_[e].back().count;
+      else
+        active_runs_[e].push_back({t, 1});
+    }
+  }
+}
+
 void AdmmEngine::gather_state(Eigen::Ref<Vector> z) const {
-  const Eigen::Index dp = problem_->position_dim();
   Eigen::Index o = 0;
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
     for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
-      for (Eigen::Index t = 0; t < m->cols(); ++t)
-        if (active_[e][t]) z.segment(o, dp) = m->col(t), o += dp;
+      for (const StepRun& r : active_runs_[e]) {
+        const Eigen::Index size = m->rows() * r.count;
+        z.segment(o, size) = m->middleCols(r.first, r.count).reshaped();
+        o += size;
+      }
   }
 }
 
 void AdmmEngine::scatter_state(const Eigen::Ref<const Vector>& z) {
-  const Eigen::Index dp = problem_->position_dim();
   Eigen::Index o = 0;
   for (int e = 0; e < num_pairs(); ++e) {
     PairConsensus& c = pairs_[e];
     for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
-      for (Eigen::Index t = 0; t < m->cols(); ++t)
-        if (active_[e][t]) m->col(t) = z.segment(o, dp), o += dp;
+      for (const StepRun& r : active_runs_[e]) {
+        const Eigen::Index size = m->rows() * r.count;
+        m->middleCols(r.first, r.count).reshaped() = z.segment(o, size);
+        o += size;
+      }
   }
 }
 

@@ -145,6 +145,13 @@ class AdmmEngine {
   std::vector<AgentData> agents_;
   std::vector<PairConsensus> pairs_;
   std::vector<std::vector<unsigned char>> active_;  // per pair, per step: copy in the consensus
+  // Per pair, the runs [first, first + count) of consecutive active steps: gather/scatter copy
+  // whole column blocks (column-major storage) instead of testing every column.
+  struct StepRun {
+    int first, count;
+  };
+  std::vector<std::vector<StepRun>> active_runs_;
+  void index_active_runs();
   Eigen::Index active_copies_ = 0;
   std::vector<Eigen::VectorXi> built_degree_;       // per agent, per step: copies its Hessian counts
   Trajectory last_solution_;
