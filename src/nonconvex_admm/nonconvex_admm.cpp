@@ -206,20 +206,14 @@ class LoopRun {
     r_.backend = backend;
     r_.outer = OuterLoop::Admm;
     const int N = w_.num_agents(), E = w_.num_pairs();
-    // Phase times (AdmmInfo): agents up to the barrier after them (Anderson's gather included),
-    // pairs up to the next, then the serial part.
-    double iteration_start = t0_.seconds(), agents_done = 0.0;
+    detail::PhaseClock phases(t0_);  // the agents' phase includes Anderson's gather
     detail::run_iterations(
         w_.threads(), N, E, [&](int) { anderson_.start(w_); }, [&](int i, int k) { w_.update_agent(i, k == 1); },
-        [&] { agents_done = t0_.seconds(); }, [&](int e, int) { w_.update_pair(e, lin_); },
+        [&] { phases.agents_done(); }, [&](int e, int) { w_.update_pair(e, lin_); },
         [&](int k) {
-          const double pairs_done = t0_.seconds();
+          phases.pairs_done();
           const bool stop = after_iteration(k);
-          const double now = t0_.seconds();
-          info_.agent_time_s += agents_done - iteration_start;
-          info_.pair_time_s += pairs_done - agents_done;
-          info_.residual_time_s += now - pairs_done;
-          iteration_start = now;
+          phases.iteration_done(info_);
           return stop;
         });
     finish();
@@ -428,7 +422,7 @@ class LoopRun {
 
   void finish() {
     conv_.record_exit(info_);
-    info_.active_copies = w_.state_size() / (4 * p_.position_dim());
+    info_.active_copies = w_.active_copies();
     info_.status = r_.status;
     info_.message = r_.message;
     info_.total_time_s += t0_.seconds();

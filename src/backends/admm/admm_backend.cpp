@@ -41,10 +41,10 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
   info_.threads = w.threads();
 
   int failed_agent = -1;
-  double t_agents_done = 0.0, t_pairs_done = 0.0, t_iteration_start = 0.0;
+  detail::PhaseClock phases(t_total);
   detail::AdmmConvergence conv;
   const auto after = [&](int k) {
-    t_pairs_done = t_total.seconds();
+    phases.pairs_done();
     info_.iterations = k;
     const detail::AgentTally tally = w.tally_agents();
     tally.add_to(info_);
@@ -66,16 +66,12 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
     } else {
       stop = false;
     }
-    const double now = t_total.seconds();
-    info_.agent_time_s += t_agents_done - t_iteration_start;
-    info_.pair_time_s += t_pairs_done - t_agents_done;
-    info_.residual_time_s += now - t_pairs_done;
-    t_iteration_start = now;
+    phases.iteration_done(info_);
     return stop;
   };
   detail::run_iterations(
       w.threads(), N, E, [](int) {}, [&](int i, int k) { w.update_agent(i, fresh && k == 1); },
-      [&] { t_agents_done = t_total.seconds(); }, [&](int e, int) { w.update_pair(e, lin); }, after);
+      [&] { phases.agents_done(); }, [&](int e, int) { w.update_pair(e, lin); }, after);
 
   conv.record_exit(info_);
   if (info_.status == Status::Solved) info_.message = "converged";

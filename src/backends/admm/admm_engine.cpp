@@ -69,12 +69,12 @@ int effective_threads(int requested, const Problem& p) {
 AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     : problem_(&p), settings_(s), threads_(effective_threads(s.threads, p)) {
   const int T = p.horizon, N = p.num_agents();
-  std::vector<int> degree(N, 0);
-  for (const AgentPair& e : p.pairs) ++degree[e.i], ++degree[e.j];
+  active_.assign(p.pairs.size(), std::vector<unsigned char>(T, 1));
+  index_active_runs();
+  built_degree_ = copy_degrees();
   for (int i = 0; i < N; ++i) {
     const AgentModel& a = p.agents[i];
-    built_degree_.push_back(Eigen::VectorXi::Constant(T, degree[i]));
-    const std::vector<Matrix> H = state_hessians(a, s.rho, built_degree_.back());
+    const std::vector<Matrix> H = state_hessians(a, s.rho, built_degree_[i]);
     riccati_.emplace_back(a.A, a.B, a.R, H);
     Matrix track(a.state_dim(), T);
     for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
@@ -87,9 +87,6 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     d.consensus_sum.setZero(p.position_dim(), T);
   }
   pairs_.resize(p.pairs.size());
-  active_.assign(p.pairs.size(), std::vector<unsigned char>(T, 1));
-  active_copies_ = static_cast<Eigen::Index>(p.pairs.size()) * T;
-  index_active_runs();
   for (size_t e = 0; e < p.pairs.size(); ++e) {
     pairs_[e].resize(p.position_dim(), T);
     agents_[p.pairs[e].i].incidences.push_back({static_cast<int>(e), 0});
@@ -221,28 +218,28 @@ int AdmmEngine::update_active_copies(double join, double leave) {
       }
     }
   }
-  if (changed == 0) return 0;
-  active_copies_ = num_pairs() * static_cast<Eigen::Index>(T) - inactive_copies();
-  index_active_runs();
-  std::vector<Eigen::VectorXi> degree(num_agents(), Eigen::VectorXi::Zero(T));
-  for (int e = 0; e < num_pairs(); ++e)
-    for (int t = 0; t < T; ++t)
-      if (active_[e][t]) ++degree[problem_->pairs[e].i](t), ++degree[problem_->pairs[e].j](t);
-  for (int i = 0; i < num_agents(); ++i)
-    if (degree[i] != built_degree_[i]) build_agent_hessians(i, degree[i]);
+  if (changed > 0) follow_active_copies();
   return changed;
 }
 
 void AdmmEngine::activate_all_copies() {
   for (std::vector<unsigned char>& flags : active_) std::fill(flags.begin(), flags.end(), 1);
-  active_copies_ = state_capacity() / (4 * problem_->position_dim());
+  follow_active_copies();
+}
+
+void AdmmEngine::follow_active_copies() {
   index_active_runs();
-  std::vector<int> degree(num_agents(), 0);
-  for (const AgentPair& e : problem_->pairs) ++degree[e.i], ++degree[e.j];
-  for (int i = 0; i < num_agents(); ++i) {
-    const Eigen::VectorXi full = Eigen::VectorXi::Constant(problem_->horizon, degree[i]);
-    if (full != built_degree_[i]) build_agent_hessians(i, full);
-  }
+  const std::vector<Eigen::VectorXi> degree = copy_degrees();
+  for (int i = 0; i < num_agents(); ++i)
+    if (degree[i] != built_degree_[i]) build_agent_hessians(i, degree[i]);
+}
+
+std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
+  std::vector<Eigen::VectorXi> degree(problem_->num_agents(), Eigen::VectorXi::Zero(problem_->horizon));
+  for (size_t e = 0; e < active_.size(); ++e)
+    for (int t = 0; t < problem_->horizon; ++t)
+      if (active_[e][t]) ++degree[problem_->pairs[e].i](t), ++degree[problem_->pairs[e].j](t);
+  return degree;
 }
 
 bool AdmmEngine::copy_would_rejoin(double join) const {
@@ -254,12 +251,6 @@ bool AdmmEngine::copy_would_rejoin(double join) const {
       if (!active_[e][t] && (pi.col(t) - pj.col(t)).norm() < d + join) return true;
   }
   return false;
-}
-
-int AdmmEngine::inactive_copies() const {
-  int inactive = 0;
-  for (const std::vector<unsigned char>& flags : active_) inactive += static_cast<int>(std::count(flags.begin(), flags.end(), 0));
-  return inactive;
 }
 
 void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& point) {
@@ -351,8 +342,9 @@ Eigen::Index AdmmEngine::state_capacity() const {
 }
 
 void AdmmEngine::index_active_runs() {
-  active_runs_.assign(pairs_.size(), {});
-  for (int e = 0; e < num_pairs(); ++e) {
+  active_runs_.assign(active_.size(), {});
+  active_copies_ = 0;
+  for (size_t e = 0; e < active_.size(); ++e) {
     const std::vector<unsigned char>& on = active_[e];
     for (int t = 0; t < static_cast<int>(on.size()); ++t) {
       if (!on[t]) continue;
@@ -360,6 +352,7 @@ void AdmmEngine::index_active_runs() {
         ++active_runs_[e].back().count;
       else
         active_runs_[e].push_back({t, 1});
+      ++active_copies_;
     }
   }
 }

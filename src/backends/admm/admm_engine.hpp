@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/stopwatch.hpp"
 #include "turboadmm/backends/admm/admm_backend.hpp"
 
 namespace turboadmm::detail {
@@ -59,6 +60,26 @@ struct AgentTally {
   void add_to(AdmmInfo& info) const;  // the counts into the solve's totals
 };
 
+// The wall time of an iteration's phases, added into AdmmInfo: the agents up to the barrier
+// after them, the pairs up to the next, then the serial part (both loops of the header comment).
+class PhaseClock {
+ public:
+  explicit PhaseClock(const Stopwatch& clock) : clock_(&clock), iteration_start_(clock.seconds()) {}
+  void agents_done() { agents_done_ = clock_->seconds(); }
+  void pairs_done() { pairs_done_ = clock_->seconds(); }
+  void iteration_done(AdmmInfo& info) {
+    const double now = clock_->seconds();
+    info.agent_time_s += agents_done_ - iteration_start_;
+    info.pair_time_s += pairs_done_ - agents_done_;
+    info.residual_time_s += now - pairs_done_;
+    iteration_start_ = now;
+  }
+
+ private:
+  const Stopwatch* clock_;
+  double iteration_start_, agents_done_ = 0.0, pairs_done_ = 0.0;
+};
+
 class AdmmEngine {
  public:
   AdmmEngine(const Problem& problem, const AdmmSettings& settings);
@@ -102,18 +123,19 @@ class AdmmEngine {
   // ‖p_i,t − p_j,t‖ ≥ d_safe in the nonconvex problem.
   std::vector<Vector> pair_multipliers(const Linearization& lin) const;
 
-  // The nonconvex loop's active copies (AdmmLoopSettings::pair_activation_distance): a copy
+  // The nonconvex loop's active copies (AdmmLoopSettings::pair_join_distance, _leave_distance): a copy
   // (pair, step) takes part in the consensus only while its two agents are near each other.
   // Far apart, its constraint cannot act, and the copy would only pull the agents towards
   // their previous positions with weight ρ each (N − 1 such pulls damp every agent). At the
   // agents' last QP solutions, active copies more than d + `leave` apart leave the consensus
   // (w = y = 0, and ρCᵀC leaves the agents' Hessians at that step); inactive ones closer than
   // d + `join` rejoin it (w = C x, y = 0), d = pair_distance(). Agents whose copy count changed
-  // at some step get a new Riccati recursion and qpOASES QP (serial). Returns the copies that
-  // changed. Every copy is active after construction and after activate_all_copies().
+  // at some step get a new Riccati recursion and their QP's Hessian changed (serial). Returns
+  // the copies that changed. Every copy is active after construction and after
+  // activate_all_copies().
   int update_active_copies(double join, double leave);
   void activate_all_copies();
-  int inactive_copies() const;
+  Eigen::Index active_copies() const { return active_copies_; }
   // Whether some copy out of the consensus has its agents within d + `join` (it would rejoin).
   bool copy_would_rejoin(double join) const;
 
@@ -136,6 +158,9 @@ class AdmmEngine {
   void solve_with_qpoases(int i, bool first_of_fresh_solve);
   // Riccati recursion and agent QP for H_t = Q_t + ρ·degree_t·CᵀC.
   void build_agent_hessians(int i, const Eigen::VectorXi& degree);
+  // After active_ changed: the runs, the count, and the agents whose degrees changed.
+  void follow_active_copies();
+  std::vector<Eigen::VectorXi> copy_degrees() const;  // per agent, per step: its active copies
 
   const Problem* problem_;
   AdmmSettings settings_;
@@ -151,8 +176,8 @@ class AdmmEngine {
     int first, count;
   };
   std::vector<std::vector<StepRun>> active_runs_;
+  Eigen::Index active_copies_ = 0;  // their total, set with them
   void index_active_runs();
-  Eigen::Index active_copies_ = 0;
   std::vector<Eigen::VectorXi> built_degree_;       // per agent, per step: copies its Hessian counts
   Trajectory last_solution_;
 };
