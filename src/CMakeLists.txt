@@ -21,6 +21,7 @@ add_library(turboadmm SHARED
   backends/centralized/mosek_backend.cpp
   backends/admm/riccati.cpp
   backends/admm/agent_qp.cpp
+  backends/admm/working_set_maps.cpp
   backends/admm/consensus.cpp
   backends/admm/admm_settings.cpp
   backends/admm/admm_engine.cpp

@@ -1,6 +1,7 @@
 // Riccati (affine LQR) against qpOASES on the same agent QP, and against its own KKT
 // conditions; the two qpOASES forms (sparse, condensed) against each other.
 #include <random>
+#include <set>
 
 #include "test_helpers.hpp"
 
@@ -181,16 +182,20 @@ namespace {
 TEST(AgentQp, WorkingSetReuseIsExactOrDeclines) {
   const AgentCase c = make_case(false, 9);
   AgentQp qp(c.agent, c.T, c.H), reference(c.agent, c.T, c.H);
+  const int n = c.agent.state_dim();
+  // The gradient's model: h_t = 0 + I s_t, so s is the state gradient itself.
+  qp.set_gradient_model(Matrix::Zero(n, c.T), Matrix::Identity(n, n));
   const Vector g = gradient(c);
   EXPECT_FALSE(qp.has_working_set());
-  EXPECT_EQ(qp.solve_by_working_set(g).status, Status::Unsolved);  // nothing to reuse yet
+  EXPECT_EQ(qp.solve_by_working_set(c.h.reshaped()).status, Status::Unsolved);  // nothing to reuse yet
   ASSERT_EQ(qp.solve_cold(g).status, Status::Solved);
   ASSERT_TRUE(qp.has_working_set());
   int reused = 0, declined = 0;
   for (double scale : {1.0001, 1.001, 1.01, 1.1, 2.0, -1.0}) {
     const Vector g2 = scale * g;
     ASSERT_EQ(reference.solve_cold(g2).status, Status::Solved);
-    const AgentQpOutcome o = qp.solve_by_working_set(g2);
+    const Matrix h2 = scale * c.h;
+    const AgentQpOutcome o = qp.solve_by_working_set(h2.reshaped());
     if (o.status == Status::Solved) {
       ++reused;
       EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-8) << scale;
@@ -254,6 +259,75 @@ TEST(AgentQp, ChangedHessiansOfTheWrongCountAreRefused) {
   std::vector<Matrix> short_by_one(c.H.begin(), c.H.end() - 1);
   test::expect_invalid([&] { qp.change_state_hessians(c.agent, short_by_one); }, "agent_qp.state_hessians",
                        "one per step");
+}
+
+}  // namespace
+}  // namespace turboadmm
+
+namespace turboadmm {
+namespace {
+
+// The working-set maps against qpOASES, as the ADMM engine drives them: a parameter path s_k
+// (the consensus sum) that sweeps the agent's input and velocity bounds in and out. At every
+// step the maps either decline or answer with qpOASES's own solution of the same QP solved cold
+// (relative 1e-9); where they decline, a qpOASES hotstart solves and its working set joins the
+// maps. The path must make both happen, over several working sets.
+TEST(AgentQp, WorkingSetMapsEqualQpoasesAcrossWorkingSetChanges) {
+  const AgentCase c = make_case(false, 12);
+  const int n = c.agent.state_dim(), d = static_cast<int>(c.agent.C.rows());
+  const double rho = 5.0;
+  const Matrix P = rho * c.agent.C.transpose();
+  const Matrix h0 = 0.2 * c.h;
+  AgentQp qp(c.agent, c.T, c.H), reference(c.agent, c.T, c.H);
+  qp.set_gradient_model(h0, P);
+  const auto z_gradient = [&](const Vector& s) {
+    Matrix h = h0;
+    for (int t = 0; t < c.T; ++t) h.col(t) += P * s.segment(t * d, d);
+    AgentCase k = c;
+    k.h = h;
+    return gradient(k);
+  };
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Vector direction = Vector::NullaryExpr(d * c.T, [&] { return noise(rng); });
+  int by_map = 0, by_qpoases = 0;
+  std::set<std::vector<int>> working_sets;
+  for (int k = 0; k < 120; ++k) {
+    // A slow swing (the bounds come and go) plus small steps (the maps keep answering).
+    const Vector s = 4.0 * std::sin(0.11 * k) * direction + 0.05 * std::cos(0.7 * k) * direction.reverse();
+    const Vector g = z_gradient(s);
+    ASSERT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
+    const double scale = std::max(1.0, reference.primal().lpNorm<Eigen::Infinity>());
+    const AgentQpOutcome mapped = qp.solve_by_working_set(s);
+    if (mapped.status == Status::Solved) {
+      ++by_map;
+      EXPECT_EQ(mapped.iterations, 0);
+    } else {
+      ASSERT_EQ(mapped.status, Status::Unsolved) << k;
+      ASSERT_EQ(qp.solve_hot(g).status, Status::Solved) << k;
+      ++by_qpoases;
+    }
+    EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << k;
+    // The reference's active bounds (inputs at ±u_max, states at their boxes).
+    std::vector<int> active;
+    const Vector& z = reference.primal();
+    for (int t = 0; t < c.T; ++t) {
+      for (int j = 0; j < c.agent.input_dim(); ++j) {
+        const double u = z[t * (n + c.agent.input_dim()) + j];
+        if (std::abs(std::abs(u) - c.agent.u_max[j]) < 1e-7) active.push_back(t * 100 + j);
+      }
+      for (int j = 0; j < n; ++j) {
+        const double x = z[t * (n + c.agent.input_dim()) + c.agent.input_dim() + j];
+        if (std::abs(x - c.agent.x_max[j]) < 1e-7 || std::abs(x - c.agent.x_min[j]) < 1e-7)
+          active.push_back(t * 100 + 10 + j);
+      }
+    }
+    working_sets.insert(active);
+  }
+  EXPECT_GE(by_map, 30);
+  EXPECT_GE(by_qpoases, 5);
+  EXPECT_GE(working_sets.size(), 5u);
+  EXPECT_GE(qp.working_set_maps(), 2);
 }
 
 }  // namespace

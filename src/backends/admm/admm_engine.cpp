@@ -81,6 +81,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     tracking_.push_back(std::move(track));
     agents_.emplace_back(AgentQp(a, T, H, s.qp));  // qpOASES objects: built in one thread
     AgentData& d = agents_.back();
+    d.qp.set_gradient_model(tracking_[i], s.rho * a.C.transpose());  // h = −Q r + ρ Cᵀ Σ(y − w)
     d.g.setZero(d.qp.num_variables());
     d.h.setZero(a.state_dim(), T);
     d.positions.setZero(p.position_dim(), T);
@@ -100,12 +101,9 @@ double AdmmEngine::max_move(const Linearization& lin) const {
   return lin.is_elastic() ? lin.elastic_weight / settings_.rho : kHardPairSet;
 }
 
-// g for agent i: h_t = −Q_t r_t + ρ Cᵀ Σ_e (y_e,t − w_e,t) on x_t, zero on the inputs.
-void AdmmEngine::build_gradient(int i) {
+// S = Σ_e (y_e − w_e) over the agent's pair copies, all steps at once (d_p × T, contiguous).
+void AdmmEngine::sum_consensus(int i) {
   AgentData& d = agents_[i];
-  const AgentModel& a = problem_->agents[i];
-  const int T = problem_->horizon, n = a.state_dim(), m = a.input_dim();
-  // S = Σ_e (y_e − w_e) over the agent's pair copies, all steps at once (d_p × T, contiguous).
   d.consensus_sum.setZero();
   const Eigen::Index size = d.consensus_sum.size();
   double* sum = d.consensus_sum.data();
@@ -115,6 +113,13 @@ void AdmmEngine::build_gradient(int i) {
     const double* w = inc.side == 0 ? c.a.data() : c.b.data();
     for (Eigen::Index k = 0; k < size; ++k) sum[k] += y[k] - w[k];
   }
+}
+
+// g for agent i from its consensus sum: h_t = −Q_t r_t + ρ Cᵀ S_t on x_t, zero on the inputs.
+void AdmmEngine::build_gradient(int i) {
+  AgentData& d = agents_[i];
+  const AgentModel& a = problem_->agents[i];
+  const int T = problem_->horizon, n = a.state_dim(), m = a.input_dim();
   d.h = tracking_[i];
   d.h.noalias() += (settings_.rho * a.C.transpose()).lazyProduct(d.consensus_sum);
   for (int t = 0; t < T; ++t) d.g.segment(t * (n + m) + m, n) = d.h.col(t);  // x_t+1 lives after u_t
@@ -123,7 +128,7 @@ void AdmmEngine::build_gradient(int i) {
 // Turbo's exact shortcuts, cheapest first; each returns whether it solved the agent QP.
 bool AdmmEngine::try_working_set(AgentData& d) {
   if (!settings_.working_set_reuse || !d.qp.has_working_set()) return false;
-  d.outcome = d.qp.solve_by_working_set(d.g);
+  d.outcome = d.qp.solve_by_working_set(d.consensus_sum.reshaped());
   d.by_working_set = d.outcome.status == Status::Solved;
   if (d.by_working_set) d.qp.unpack(d.states, d.inputs);
   return d.by_working_set;
@@ -159,12 +164,16 @@ void AdmmEngine::solve_with_qpoases(int i, bool first_of_fresh_solve) {
 }
 
 void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
-  build_gradient(i);
+  sum_consensus(i);
   AgentData& d = agents_[i];
   d.by_riccati = d.by_working_set = d.lqr_fresh = false;
   const bool turbo = settings_.variant == AdmmVariant::Turbo;
-  const bool solved = turbo && ((!first_of_fresh_solve && try_working_set(d)) ||
-                                (settings_.riccati_shortcut && try_riccati(i)));
+  // The maps read the consensus sum itself; the gradient is built only for the paths after them.
+  bool solved = turbo && !first_of_fresh_solve && try_working_set(d);
+  if (!solved) {
+    build_gradient(i);
+    solved = turbo && settings_.riccati_shortcut && try_riccati(i);
+  }
   if (!solved) solve_with_qpoases(i, first_of_fresh_solve);
   d.ever_solved = d.ever_solved || d.outcome.status == Status::Solved;
   if (d.outcome.status == Status::Solved)

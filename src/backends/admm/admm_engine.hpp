@@ -152,6 +152,7 @@ class AdmmEngine {
   void set_last_solution(Trajectory solution) { last_solution_ = std::move(solution); }
 
  private:
+  void sum_consensus(int i);
   void build_gradient(int i);
   bool try_working_set(AgentData& d);
   bool try_riccati(int i);

@@ -34,6 +34,7 @@ void AdmmSettings::validate() const {
     throw InvalidInputError("admm.collision_margin", "must be finite (negative: automatic)");
   if (qp.init_max_iterations < 1) throw InvalidInputError("admm.qp.init_max_iterations", "must be >= 1");
   if (qp.hotstart_max_iterations < 0) throw InvalidInputError("admm.qp.hotstart_max_iterations", "must be >= 0");
+  if (qp.working_set_maps < 1) throw InvalidInputError("admm.qp.working_set_maps", "must be >= 1");
 }
 
 double AdmmSettings::margin(int position_dim) const {

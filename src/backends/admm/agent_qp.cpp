@@ -5,13 +5,15 @@
 #include <cmath>
 #include <qpOASES.hpp>
 
+#include "backends/admm/working_set_maps.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
 
 namespace {
 
-using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using detail::RowMajorMatrix;
+using detail::WorkingSetKey;
 using CscMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 // qpOASES reads |bound| ≥ INFTY as "no bound".
@@ -79,24 +81,30 @@ struct AgentQp::Impl {
   qpOASES::Bounds kept_bounds;
   qpOASES::Constraints kept_rows;
   Vector kept_primal;
-  // The last qpOASES working set (condensed form) and, for it, w(g) = w0 + M (g − g0) and the
-  // active constraints' multipliers λ = L (Hc w + g). Read from qpOASES only when a reuse is
-  // tried (`pending`), so the variants that never reuse pay nothing for it.
-  struct WorkingSet {
-    bool pending = false;  // w0, g0 are qpOASES's current solution; its working set not read yet
-    bool valid = false;
-    Eigen::VectorXi bounds, rows;  // qpOASES getWorkingSet*: −1 lower, +1 upper, 0 inactive
-    Eigen::VectorXi sign;          // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
-    Matrix M, L;
-    Vector w0, g0;
-  } ws;
-  Vector ws_w, ws_rows, ws_grad, ws_lambda;  // scratch of solve_by_working_set
-  Vector ws_bounds_raw, ws_rows_raw;
+  // Working-set maps (condensed form, docs/design.md §4.3): the gradient's model g(s) = g_c + G s
+  // (set_gradient_model), and the explicit solution maps of the last working sets.
+  AgentModel agent;  // dynamics and boxes the maps' answers are checked against
+  bool has_model = false;
+  Matrix model_h0, model_P;  // state gradient h_t = h0_t + P s_t
+  Matrix G;                  // Γᵀ (I ⊗ P): ∂g/∂s
+  Vector g_c;                // Γᵀ (vec h0 + H̄ φ)
+  detail::WorkingSetMaps maps;
+  bool map_pending = false;  // the last qpOASES solution's working set is not in the maps yet
+  // The working set of the last solution, by qpOASES or by a map (the guess after a Hessian change).
+  WorkingSetKey last_key;
+  bool has_last_key = false;
+  // The parameter of the last map attempt, and whether qpOASES's last solution was at that
+  // parameter's gradient (then the map of its working set is anchored there).
+  Vector last_s, anchor_s, anchor_u, anchor_y, anchor_g;
+  bool has_last_s = false, anchored = false;
+  Vector key_scratch_b, key_scratch_r;
+  Matrix map_states, map_inputs;  // the last map answer
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
       : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
         nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o), x0(a.x0),
-        qp(nV, nC), guessed_bounds(nV), guessed_rows(nC), kept_bounds(nV), kept_rows(nC) {
+        qp(nV, nC), guessed_bounds(nV), guessed_rows(nC), kept_bounds(nV), kept_rows(nC), agent(a),
+        maps(o.working_set_maps) {
     if (static_cast<int>(state_hessians.size()) != T)
       throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
     if (o.form == AgentQpForm::Sparse)
@@ -217,6 +225,60 @@ struct AgentQp::Impl {
     Hc = 0.5 * (Hc + Hc.transpose()).eval();
     Hinv.setIdentity();
     Hc.llt().solveInPlace(Hinv);
+    reset_maps();
+  }
+
+  void set_gradient_model(const Matrix& h0, const Matrix& P) {
+    if (h0.rows() != n || h0.cols() != T || P.rows() != n)
+      throw InvalidInputError("agent_qp.gradient_model", "h0 must be n x T and P have n rows");
+    model_h0 = h0;
+    model_P = P;
+    has_model = options.form == AgentQpForm::Condensed;
+    reset_maps();
+  }
+
+  // G and g_c from the model, and the maps emptied (their H⁻¹ or model changed). The last
+  // solution's working set goes back in first at the next map solve: after a small change of
+  // H it is usually still optimal.
+  void reset_maps() {
+    if (!has_model) return;
+    const Eigen::Index d = model_P.cols();
+    G.resize(nV, d * T);
+    for (int t = 0; t < T; ++t) G.middleCols(t * d, d).noalias() = Gamma.middleRows(t * n, n).transpose() * model_P;
+    Vector gx_c = model_h0.reshaped();
+    gx_c += Hphi;
+    g_c.noalias() = Gamma.transpose() * gx_c;
+    maps.reset(detail::CondensedQpView{&Hinv, &Gamma, &lb, &ub, &lbA, &ubA}, G, g_c);
+    map_pending = has_last_key;
+    anchored = has_last_s = false;  // solutions of the old Hessian
+  }
+
+  // qpOASES solved at g(last_s) (the engine's qpOASES calls follow a failed map attempt at the
+  // same parameter): its solution and multipliers anchor the map of its working set.
+  void capture_anchor() {
+    anchored = false;
+    if (!has_model || !has_last_s) return;
+    anchor_g = g_c;
+    anchor_g.noalias() += G * last_s;
+    const double scale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
+    if ((anchor_g - g).lpNorm<Eigen::Infinity>() > 1e-12 * scale) return;
+    anchor_s = last_s;
+    anchor_u = w;
+    anchor_y.resize(nV + nC);
+    qp.getDualSolution(anchor_y.data());
+    anchored = true;
+  }
+
+  // The working set of qpOASES's current solution.
+  void read_qpoases_key() {
+    key_scratch_b.resize(nV);
+    key_scratch_r.resize(nC);
+    qp.getWorkingSetBounds(key_scratch_b.data());
+    qp.getWorkingSetConstraints(key_scratch_r.data());
+    last_key.resize(nV + nC);
+    for (int i = 0; i < nV; ++i) last_key[i] = static_cast<signed char>(std::lround(key_scratch_b[i]));
+    for (int r = 0; r < nC; ++r) last_key[nV + r] = static_cast<signed char>(std::lround(key_scratch_r[r]));
+    has_last_key = true;
   }
 
   // qpOASES's gradient from a gradient in z order.
@@ -236,9 +298,9 @@ struct AgentQp::Impl {
   void store_solution() {
     qp.getPrimalSolution(w.data());
     if (options.form == AgentQpForm::Condensed) {
-      ws.w0 = w;
-      ws.g0 = g;
-      ws.pending = true;
+      read_qpoases_key();
+      map_pending = has_model;
+      capture_anchor();
     }
     unpack_w();
   }
@@ -262,74 +324,29 @@ struct AgentQp::Impl {
     }
   }
 
-  void refresh_working_set() {
-    ws_bounds_raw.resize(nV);
-    ws_rows_raw.resize(nC);
-    qp.getWorkingSetBounds(ws_bounds_raw.data());
-    qp.getWorkingSetConstraints(ws_rows_raw.data());
-    const Eigen::VectorXi b = ws_bounds_raw.array().round().cast<int>(), r = ws_rows_raw.array().round().cast<int>();
-    if (!ws.valid || b != ws.bounds || r != ws.rows) factor_working_set(b, r);
-    ws.pending = false;
-  }
-
-  void factor_working_set(const Eigen::VectorXi& b, const Eigen::VectorXi& r) {
-    ws.bounds = b;
-    ws.rows = r;
-    ws.valid = false;
-    const int nw = static_cast<int>((b.array() != 0).count() + (r.array() != 0).count());
-    Matrix Aw(nw, nV);
-    ws.sign.resize(nw);
-    int k = 0;
-    for (int i = 0; i < nV; ++i) {
-      if (b[i] == 0) continue;
-      Aw.row(k).setZero();
-      Aw(k, i) = 1.0;
-      ws.sign[k++] = lb[i] == ub[i] ? 0 : (b[i] < 0 ? 1 : -1);
-    }
-    for (int i = 0; i < nC; ++i) {
-      if (r[i] == 0) continue;
-      Aw.row(k) = Gamma.row(i);
-      ws.sign[k++] = lbA[i] == ubA[i] ? 0 : (r[i] < 0 ? 1 : -1);
-    }
-    // M = −(H⁻¹ − X S⁻¹ Xᵀ) with X = H⁻¹Awᵀ, S = Aw X: the null-space projected inverse,
-    // O(nV² nw) from the H⁻¹ cached at build time.
-    if (nw == 0) {
-      ws.M = -Hinv;
-      ws.L.resize(0, nV);
-    } else {
-      const Matrix X = Hinv * Aw.transpose();
-      const Eigen::LLT<Matrix> schur(Aw * X);
-      if (schur.info() != Eigen::Success) return;  // dependent rows: qpOASES should never give them
-      ws.M = -Hinv;
-      ws.M.noalias() += X * schur.solve(X.transpose());
-      const Eigen::LLT<Matrix> gram(Aw * Aw.transpose());
-      if (gram.info() != Eigen::Success) return;
-      ws.L = gram.solve(Aw);
-    }
-    ws.valid = true;
-  }
-
-  AgentQpOutcome by_working_set(const Vector& g_z) {
+  // The working-set maps at parameter s; Solved (0 iterations) only with a proven optimum.
+  AgentQpOutcome by_working_set(const Eigen::Ref<const Vector>& s_param) {
     AgentQpOutcome out;  // Unsolved unless proven optimal
-    if (ws.pending) refresh_working_set();
-    if (!ws.valid) return out;
-    set_gradient(g_z);
-    constexpr double tol = 1e-9;
-    ws_w = ws.w0;
-    ws_w.noalias() += ws.M * (g - ws.g0);
-    for (int i = 0; i < nV; ++i)
-      if (ws.bounds[i] == 0 && (ws_w[i] < lb[i] - tol || ws_w[i] > ub[i] + tol)) return out;
-    ws_rows.noalias() = Gamma_sparse * ws_w;
-    for (int i = 0; i < nC; ++i)
-      if (ws.rows[i] == 0 && (ws_rows[i] < lbA[i] - tol || ws_rows[i] > ubA[i] + tol)) return out;
-    ws_grad = g;
-    ws_grad.noalias() += Hc * ws_w;
-    ws_lambda.noalias() = ws.L * ws_grad;
-    for (int k = 0; k < ws_lambda.size(); ++k)
-      if (ws.sign[k] * ws_lambda[k] < -tol) return out;
-    w = ws_w;
-    gx = ws_rows;  // Γ w, already computed for the row check
-    fill_z_from_states();
+    if (!has_model) return out;
+    if (s_param.size() != G.cols())
+      throw InvalidInputError("agent_qp.parameter", "size must match the gradient model (d x T)");
+    if (map_pending) {
+      detail::WorkingSetMaps::Anchor anchor;
+      if (anchored) anchor = {&anchor_s, &anchor_u, &anchor_y};
+      maps.insert(last_key, anchor);
+      map_pending = anchored = false;
+    }
+    last_s = s_param;
+    has_last_s = true;
+    const WorkingSetKey* key =
+        maps.solve(s_param, detail::AgentBoxes{&agent, T}, w, map_states, map_inputs);
+    if (key == nullptr) return out;
+    last_key = *key;
+    has_last_key = true;
+    for (int t = 0; t < T; ++t) {
+      z.segment(u_index(t), m) = map_inputs.col(t);
+      z.segment(x_index(t + 1), n) = map_states.col(t + 1);
+    }
     out.status = Status::Solved;
     return out;
   }
@@ -339,10 +356,7 @@ struct AgentQp::Impl {
     out.qpoases_code = static_cast<int>(rv);
     out.iterations = iterations;
     out.status = to_status(rv, qp);
-    if (out.status == Status::Solved)
-      store_solution();
-    else
-      ws.pending = false;  // qpOASES's working set no longer belongs to w0, g0
+    if (out.status == Status::Solved) store_solution();
     return out;
   }
 
@@ -368,7 +382,10 @@ struct AgentQp::Impl {
   void change_state_hessians(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
     if (static_cast<int>(state_hessians.size()) != T)
       throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
-    if (qp.isSolved() == qpOASES::BT_TRUE) {
+    if (options.form == AgentQpForm::Condensed && has_last_key) {
+      // The last solution, qpOASES's or a map's: its working set as qpOASES's guess.
+      keep_last_key();
+    } else if (qp.isSolved() == qpOASES::BT_TRUE) {
       qp.getBounds(kept_bounds);
       qp.getConstraints(kept_rows);
       kept_primal = w;
@@ -377,9 +394,22 @@ struct AgentQp::Impl {
     if (options.form == AgentQpForm::Sparse)
       build_sparse(a, state_hessians);
     else
-      update_condensed(state_hessians);
+      update_condensed(state_hessians);  // empties the maps (they came from the old Hessian)
     Hx = state_hessians;
-    ws = WorkingSet{};  // its maps came from the old Hessian
+  }
+
+  // The last solution's working set and primal as the guess of the next init.
+  void keep_last_key() {
+    kept_bounds.init(nV);
+    kept_rows.init(nC);
+    for (int i = 0; i < nV; ++i) kept_bounds.setupBound(i, to_subject_to(last_key[i]));
+    for (int r = 0; r < nC; ++r) kept_rows.setupConstraint(r, to_subject_to(last_key[nV + r]));
+    kept_primal = w;
+    kept = true;
+  }
+
+  static qpOASES::SubjectToStatus to_subject_to(signed char k) {
+    return k < 0 ? qpOASES::ST_LOWER : (k > 0 ? qpOASES::ST_UPPER : qpOASES::ST_INACTIVE);
   }
 
   AgentQpOutcome from_kept_working_set(const Vector& g_z) {
@@ -445,8 +475,10 @@ AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
 
 AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) { return impl_->warm(g, guess); }
 
-AgentQpOutcome AgentQp::solve_by_working_set(const Vector& g) { return impl_->by_working_set(g); }
-bool AgentQp::has_working_set() const { return impl_->ws.pending || impl_->ws.valid; }
+void AgentQp::set_gradient_model(const Matrix& h0, const Matrix& P) { impl_->set_gradient_model(h0, P); }
+AgentQpOutcome AgentQp::solve_by_working_set(const Eigen::Ref<const Vector>& s) { return impl_->by_working_set(s); }
+bool AgentQp::has_working_set() const { return impl_->map_pending || !impl_->maps.empty(); }
+int AgentQp::working_set_maps() const { return impl_->maps.size(); }
 
 void AgentQp::change_state_hessians(const AgentModel& agent, const std::vector<Matrix>& state_hessians) {
   impl_->change_state_hessians(agent, state_hessians);

@@ -37,6 +37,9 @@ struct AgentQpOptions {
   QpoasesPreset preset = QpoasesPreset::Mpc;
   int init_max_iterations = 1000;     // nWSR for init(): working-set changes allowed
   int hotstart_max_iterations = 200;  // nWSR for hotstart(); reaching it counts as a failed hotstart
+  // Explicit solution maps kept per agent (condensed form, solve_by_working_set): the last
+  // working sets qpOASES or a map ended in. ADMM's iterates move among a few of them.
+  int working_set_maps = 4;
 };
 
 // What one solve did. qpOASES counts an iteration for every working-set change and one for
@@ -70,13 +73,19 @@ class AgentQp {
   // dynamics multipliers, bound multipliers 0, working set = the dynamics equalities). The
   // condensed form has no dynamics rows: it starts at the Riccati inputs, all rows inactive.
   AgentQpOutcome solve_warm(const Vector& g, const RiccatiSolution& guess);
-  // Working-set reuse (condensed form): while qpOASES's last working set stays optimal, the
-  // solution is affine in g, w(g) = w0 + M (g − g0), with M from that working set's null
-  // space. Returns Solved (0 iterations) when w(g) is primal feasible and the active
-  // constraints' multipliers have the right signs — then it is the exact optimum —, and
-  // Unsolved otherwise (the caller then runs qpOASES). Never changes qpOASES's state.
-  AgentQpOutcome solve_by_working_set(const Vector& g);
+  // Working-set maps (condensed form; docs/design.md §4.3). The gradient is modelled as affine
+  // in a parameter s (d × T, flattened by columns): zero on the inputs, h_t = h0_t + P s_t on
+  // x_t (ADMM: h0 = −Q r, P = ρCᵀ, s the consensus sum Σ(y − w)). For a fixed working set the
+  // solution and multipliers are affine in s; the maps of the last `working_set_maps` working
+  // sets are kept. solve_by_working_set(s) returns Solved (0 iterations, the solution in
+  // primal()/unpack()) when some map's answer is primal feasible with correctly signed
+  // multipliers — then it is the exact optimum —, and Unsolved otherwise (the caller then runs
+  // qpOASES, whose new working set joins the maps). Never changes qpOASES's state. Without a
+  // model (or in the sparse form) it always declines.
+  void set_gradient_model(const Matrix& h0, const Matrix& P);
+  AgentQpOutcome solve_by_working_set(const Eigen::Ref<const Vector>& s);
   bool has_working_set() const;
+  int working_set_maps() const;  // maps held now
 
   // New state Hessians (same shapes; the rest of the QP unchanged). The working set of the
   // last solution, if there is one, is kept as the guess of the next solve, which

@@ -1,0 +1,142 @@
+#include "backends/admm/working_set_maps.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+
+namespace turboadmm::detail {
+
+namespace {
+constexpr double kTolerance = 1e-9;  // primal feasibility and multiplier signs, absolute
+}
+
+void WorkingSetMaps::reset(const CondensedQpView& qp, const Matrix& G, const Vector& g_c) {
+  qp_ = qp;
+  G_ = G;
+  g_c_ = g_c;
+  HinvG_.noalias() = *qp.Hinv * G;
+  Hinv_gc_.noalias() = *qp.Hinv * g_c;
+  maps_.clear();
+}
+
+bool WorkingSetMaps::contains(const WorkingSetKey& key) const {
+  return std::any_of(maps_.begin(), maps_.end(), [&](const Map& m) { return m.key == key; });
+}
+
+void WorkingSetMaps::anchor_map(Map& map, const Anchor& anchor) {
+  if (anchor.s0 == nullptr) return;
+  const Eigen::Index nV = anchor.u0->size();
+  map.s0 = *anchor.s0;
+  map.v0.head(nV) = *anchor.u0;
+  for (size_t k = 0; k < map.active.size(); ++k) map.v0[nV + static_cast<Eigen::Index>(k)] = (*anchor.y0)[map.active[k]];
+}
+
+bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
+  const auto found = std::find_if(maps_.begin(), maps_.end(), [&](const Map& m) { return m.key == key; });
+  if (found != maps_.end()) {
+    std::rotate(maps_.begin(), found, found + 1);
+    anchor_map(maps_.front(), anchor);
+    return true;
+  }
+  const Matrix& Hinv = *qp_.Hinv;
+  const RowMajorMatrix& Gamma = *qp_.Gamma;
+  const int nV = static_cast<int>(Hinv.rows()), nC = static_cast<int>(Gamma.rows());
+  Map map;
+  map.key = key;
+  std::vector<int> bounds, rows;  // the active ones
+  for (int i = 0; i < nV; ++i)
+    if (key[i] != 0) bounds.push_back(i);
+  for (int r = 0; r < nC; ++r)
+    if (key[nV + r] != 0) rows.push_back(r);
+  const int nw = static_cast<int>(bounds.size() + rows.size());
+  // X = H⁻¹ Awᵀ: columns of H⁻¹ for bounds, H⁻¹ Γ_rᵀ for rows; bw the active bounds' values.
+  Matrix X(nV, nw);
+  Vector bw(nw);
+  int k = 0;
+  for (int i : bounds) map.active.push_back(i);
+  for (int r : rows) map.active.push_back(nV + r);
+  for (int i : bounds) {
+    X.col(k) = Hinv.col(i);
+    bw[k] = key[i] < 0 ? (*qp_.lb)[i] : (*qp_.ub)[i];
+    map.sign.push_back((*qp_.lb)[i] == (*qp_.ub)[i] ? 0 : (key[i] < 0 ? 1 : -1));
+    ++k;
+  }
+  for (int r : rows) {
+    X.col(k).noalias() = Hinv * Gamma.row(r).transpose();
+    bw[k] = key[nV + r] < 0 ? (*qp_.lbA)[r] : (*qp_.ubA)[r];
+    map.sign.push_back((*qp_.lbA)[r] == (*qp_.ubA)[r] ? 0 : (key[nV + r] < 0 ? 1 : -1));
+    ++k;
+  }
+  const Eigen::Index dim = G_.cols();
+  map.F.resize(nV + nw, dim);
+  map.v0.resize(nV + nw);
+  map.s0.setZero(dim);
+  // u = X λ − H⁻¹ g, λ = S⁻¹(bw + Xᵀ g): with g = g_c + G s,
+  //   ∂λ/∂s = S⁻¹ XᵀG, λ(0) = S⁻¹(bw + Xᵀ g_c), ∂u/∂s = X ∂λ/∂s − H⁻¹G, u(0) = X λ(0) − H⁻¹ g_c.
+  if (nw > 0) {
+    Matrix S(nw, nw);  // Aw X: rows of X (bounds) or Γ_r X (rows)
+    k = 0;
+    for (int i : bounds) S.row(k++) = X.row(i);
+    for (int r : rows) S.row(k++).noalias() = Gamma.row(r) * X;
+    const Eigen::LLT<Matrix> schur(0.5 * (S + S.transpose()));
+    if (schur.info() != Eigen::Success) return false;  // dependent constraints
+    auto dlam = map.F.bottomRows(nw);
+    auto lam0 = map.v0.tail(nw);
+    dlam.noalias() = X.transpose() * G_;
+    schur.solveInPlace(dlam);
+    lam0 = bw;
+    lam0.noalias() += X.transpose() * g_c_;
+    schur.solveInPlace(lam0);
+    map.F.topRows(nV).noalias() = X * dlam;
+    map.v0.head(nV).noalias() = X * lam0;
+    map.F.topRows(nV) -= HinvG_;
+    map.v0.head(nV) -= Hinv_gc_;
+  } else {
+    map.F = -HinvG_;
+    map.v0 = -Hinv_gc_;
+  }
+  anchor_map(map, anchor);
+  maps_.insert(maps_.begin(), std::move(map));
+  if (size() > capacity_) maps_.pop_back();
+  return true;
+}
+
+bool WorkingSetMaps::answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
+  const Eigen::Index nV = qp_.Hinv->rows();
+  ds_ = s - map.s0;
+  v_ = map.v0;
+  v_.noalias() += map.F * ds_;
+  for (size_t k = 0; k < map.sign.size(); ++k)
+    if (map.sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) return false;
+  const Vector &lb = *qp_.lb, &ub = *qp_.ub;
+  for (Eigen::Index i = 0; i < nV; ++i)
+    if (v_[i] < lb[i] - kTolerance || v_[i] > ub[i] + kTolerance) return false;
+  const AgentModel& a = *boxes.agent;
+  const int T = boxes.horizon, m = a.input_dim();
+  x_.resize(a.state_dim(), T + 1);
+  x_.col(0) = a.x0;
+  for (int t = 0; t < T; ++t) {
+    x_.col(t + 1).noalias() = a.A * x_.col(t);
+    x_.col(t + 1).noalias() += a.B * v_.segment(t * m, m);
+    if (((x_.col(t + 1) - a.x_max).array() > kTolerance).any() ||
+        ((a.x_min - x_.col(t + 1)).array() > kTolerance).any())
+      return false;
+  }
+  return true;
+}
+
+const WorkingSetKey* WorkingSetMaps::solve(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, Vector& u,
+                                           Matrix& states, Matrix& inputs) {
+  for (size_t k = 0; k < maps_.size(); ++k) {
+    if (!answer(maps_[k], s, boxes)) continue;
+    const Eigen::Index nV = qp_.Hinv->rows();
+    const int m = boxes.agent->input_dim();
+    u = v_.head(nV);
+    states = x_;
+    inputs = u.reshaped(m, boxes.horizon);
+    std::rotate(maps_.begin(), maps_.begin() + static_cast<long>(k), maps_.begin() + static_cast<long>(k) + 1);
+    return &maps_.front().key;
+  }
+  return nullptr;
+}
+
+}  // namespace turboadmm::detail

@@ -1,0 +1,94 @@
+#pragma once
+// Explicit solution maps of the condensed agent QP, one per working set (internal; docs/design.md §4.3):
+//
+//   minimize ½ uᵀ H u + g(s)ᵀ u   subject to  lb ≤ u ≤ ub,  lbA ≤ Γ u ≤ ubA,   g(s) = g_c + G s
+//
+// where the gradient is affine in a parameter s (the agent's consensus sum in ADMM). With the
+// working set W (active bounds and rows, as equalities Aw u = bw) fixed, the KKT system is
+// linear, so the solution and the active constraints' multipliers are affine in s:
+//
+//   λ(s) = S⁻¹ (bw + Xᵀ g(s)),  u(s) = X λ(s) − H⁻¹ g(s),  X = H⁻¹ Awᵀ, S = Aw X,
+//
+// stacked as one map [u; λ] = f + F s. A map's answer is the QP's exact optimum when it is
+// primal feasible and its multipliers have the right signs (the QP is strictly convex, so a KKT
+// point is the optimum), whatever working set qpOASES holds. The maps of the last few working
+// sets are kept, newest first: ADMM's iterates move between a handful of them.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "turboadmm/problem/problem.hpp"
+
+namespace turboadmm::detail {
+
+// Per bound (u) then per row (Γu): −1 at the lower bound, +1 at the upper, 0 inactive
+// (qpOASES's getWorkingSetBounds / getWorkingSetConstraints convention).
+using WorkingSetKey = std::vector<signed char>;
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The constant parts of the condensed QP that the maps are built from (owned by the AgentQp).
+struct CondensedQpView {
+  const Matrix* Hinv = nullptr;           // H⁻¹, nV × nV
+  const RowMajorMatrix* Gamma = nullptr;  // Γ, nC × nV
+  const Vector *lb = nullptr, *ub = nullptr, *lbA = nullptr, *ubA = nullptr;  // qpOASES bounds
+};
+
+// What the maps check an answer against: the agent's own dynamics and boxes, in states and
+// inputs (rolled out from u, not read from Γu: the engine needs the states anyway).
+struct AgentBoxes {
+  const AgentModel* agent = nullptr;
+  int horizon = 0;
+};
+
+class WorkingSetMaps {
+ public:
+  explicit WorkingSetMaps(int capacity = 8) : capacity_(capacity) {}
+
+  int capacity() const { return capacity_; }
+  int size() const { return static_cast<int>(maps_.size()); }
+  bool empty() const { return maps_.empty(); }
+
+  // A new Hessian or gradient model: forget every map. HinvG = H⁻¹G, Hinv_gc = H⁻¹g_c.
+  void reset(const CondensedQpView& qp, const Matrix& G, const Vector& g_c);
+  // A solution known at one parameter s0 (qpOASES's, with its multipliers y in qpOASES's
+  // layout [bounds; rows]): the map is then evaluated as v(s0) + F (s − s0), whose rounding
+  // scales with |s − s0| instead of |s| (large gradients at a high elastic weight).
+  struct Anchor {
+    const Vector* s0 = nullptr;
+    const Vector* u0 = nullptr;
+    const Vector* y0 = nullptr;
+  };
+  // Adds the map of `key` in front (moves it there if present, re-anchored if an anchor is
+  // given); drops the oldest beyond the capacity. False (nothing added) when the working set's
+  // constraints are linearly dependent.
+  bool insert(const WorkingSetKey& key, const Anchor& anchor);
+  bool contains(const WorkingSetKey& key) const;
+
+  // The first map, newest first, whose answer at s is the optimum: writes u, the states
+  // (n × (T+1), column 0 = x0) and inputs (m × T), moves the map to the front and returns its
+  // key. nullptr when none is (the outputs are then unchanged).
+  const WorkingSetKey* solve(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, Vector& u, Matrix& states,
+                             Matrix& inputs);
+
+ private:
+  struct Map {
+    WorkingSetKey key;
+    Matrix F;                // [∂u/∂s; ∂λ/∂s], (nV + nw) × dim s
+    Vector s0, v0;           // v(s) = v0 + F (s − s0); v0 = [u(s0); λ(s0)]
+    std::vector<int> active; // the active constraints' indices in [bounds; rows]
+    std::vector<int> sign;   // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
+  };
+  static void anchor_map(Map& map, const Anchor& anchor);
+  bool answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);
+
+  int capacity_;
+  CondensedQpView qp_;
+  Matrix G_, HinvG_;
+  Vector g_c_, Hinv_gc_;
+  std::vector<Map> maps_;  // newest first
+  Vector v_, ds_;          // scratch: [u; λ], s − s0
+  Matrix x_;               // scratch: rolled-out states
+};
+
+}  // namespace turboadmm::detail
