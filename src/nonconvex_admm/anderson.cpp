@@ -1,9 +1,39 @@
 #include "nonconvex_admm/anderson.hpp"
 
-#include <Eigen/Cholesky>
+#include <cmath>
 #include <stdexcept>
 
 namespace turboadmm::detail {
+
+namespace {
+
+// A ← its Cholesky factor L (lower), then b ← A⁻¹ b; false when A is not positive definite.
+template <class Block, class Rhs>
+bool cholesky_solve_in_place(Block& A, Rhs& b) {
+  const Eigen::Index m = A.rows();
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double d = A(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+    if (!(d > 0.0)) return false;
+    A(j, j) = std::sqrt(d);
+    for (Eigen::Index i = j + 1; i < m; ++i) {
+      double v = A(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) v -= A(i, k) * A(j, k);
+      A(i, j) = v / A(j, j);
+    }
+  }
+  for (Eigen::Index i = 0; i < m; ++i) {  // L y = b
+    for (Eigen::Index k = 0; k < i; ++k) b[i] -= A(i, k) * b[k];
+    b[i] /= A(i, i);
+  }
+  for (Eigen::Index i = m - 1; i >= 0; --i) {  // Lᵀ x = y
+    for (Eigen::Index k = i + 1; k < m; ++k) b[i] -= A(k, i) * b[k];
+    b[i] /= A(i, i);
+  }
+  return true;
+}
+
+}  // namespace
 
 AndersonAccelerator::AndersonAccelerator(Eigen::Index size, int memory, double regularization)
     : memory_(memory),
@@ -58,7 +88,10 @@ void AndersonAccelerator::propose(const Eigen::Ref<const Vector>& z, const Eigen
   A = gram_.topLeftCorner(m, m);
   A.diagonal().array() += regularization_ * A.trace() + 1e-300;
   rhs_.head(m).noalias() = dG.leftCols(m).transpose() * g;
-  gamma_.head(m) = A.ldlt().solve(rhs_.head(m));
+  // γ by an in-place Cholesky of the small system: Eigen's ldlt() would allocate.
+  auto gamma = gamma_.head(m);
+  gamma = rhs_.head(m);
+  if (!cholesky_solve_in_place(A, gamma)) gamma.setZero();  // degenerate history: the plain step
   if (out.data() != tz.data()) out = tz;
   out.noalias() -= dF.leftCols(m) * gamma_.head(m);
 }

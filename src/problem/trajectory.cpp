@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace turboadmm {
 
@@ -30,17 +31,22 @@ Trajectory rollout(const Problem& problem, const std::vector<Matrix>& inputs) {
   return traj;
 }
 
+// The loops below run at every period of the ADMM loop: products go into scratch vectors
+// sized once per agent, not into temporaries per step.
 double objective(const Problem& problem, const Trajectory& traj) {
   double f = 0.0;
   const int T = problem.horizon;
   for (int i = 0; i < problem.num_agents(); ++i) {
     const auto& a = problem.agents[i];
-    for (int t = 0; t < T; ++t) {
-      const Vector dx = traj.states[i].col(t) - a.reference.col(t);
-      f += 0.5 * dx.dot(a.Q * dx) + 0.5 * traj.inputs[i].col(t).dot(a.R * traj.inputs[i].col(t));
+    Vector dx(a.state_dim()), Wdx(a.state_dim()), Ru(a.input_dim());
+    for (int t = 0; t <= T; ++t) {
+      dx = traj.states[i].col(t) - a.reference.col(t);
+      Wdx.noalias() = (t == T ? a.Q_T : a.Q) * dx;
+      f += 0.5 * dx.dot(Wdx);
+      if (t == T) break;
+      Ru.noalias() = a.R * traj.inputs[i].col(t);
+      f += 0.5 * traj.inputs[i].col(t).dot(Ru);
     }
-    const Vector dxT = traj.states[i].col(T) - a.reference.col(T);
-    f += 0.5 * dxT.dot(a.Q_T * dxT);
   }
   return f;
 }
@@ -51,8 +57,12 @@ double dynamics_residual(const Problem& problem, const Trajectory& traj) {
     const auto& a = problem.agents[i];
     const Matrix& x = traj.states[i];
     r = std::max(r, (x.col(0) - a.x0).cwiseAbs().maxCoeff());
-    for (int t = 0; t < problem.horizon; ++t)
-      r = std::max(r, (x.col(t + 1) - a.A * x.col(t) - a.B * traj.inputs[i].col(t)).cwiseAbs().maxCoeff());
+    Vector next(a.state_dim());
+    for (int t = 0; t < problem.horizon; ++t) {
+      next.noalias() = a.A * x.col(t);
+      next.noalias() += a.B * traj.inputs[i].col(t);
+      r = std::max(r, (x.col(t + 1) - next).cwiseAbs().maxCoeff());
+    }
   }
   return r;
 }
@@ -80,11 +90,12 @@ double bound_violation(const Problem& problem, const Trajectory& traj) {
 Separation min_separation(const Problem& problem, const Trajectory& traj) {
   Separation best;
   best.distance = std::numeric_limits<double>::infinity();
+  std::vector<Matrix> positions(problem.agents.size());  // C x_t, t = 0..T, once per agent
+  for (size_t i = 0; i < positions.size(); ++i) positions[i].noalias() = problem.agents[i].C * traj.states[i];
   for (const auto& pair : problem.pairs) {
-    const auto& ai = problem.agents[pair.i];
-    const auto& aj = problem.agents[pair.j];
+    const Matrix &pi = positions[pair.i], &pj = positions[pair.j];
     for (int t = 0; t <= problem.horizon; ++t) {
-      const double d = (ai.C * traj.states[pair.i].col(t) - aj.C * traj.states[pair.j].col(t)).norm();
+      const double d = (pi.col(t) - pj.col(t)).norm();
       if (d < best.distance) best = {d, pair.i, pair.j, t};
     }
   }

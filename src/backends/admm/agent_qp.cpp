@@ -97,6 +97,7 @@ struct AgentQp::Impl {
   // parameter's gradient (then the map of its working set is anchored there).
   Vector last_s, anchor_s, anchor_u, anchor_y, anchor_g;
   bool has_last_s = false, anchored = false;
+  bool maps_dirty = false;  // G, g_c and the maps belong to an old Hessian or model
   Vector key_scratch_b, key_scratch_r;
   Matrix map_states, map_inputs;  // the last map answer
 
@@ -225,7 +226,7 @@ struct AgentQp::Impl {
     Hc = 0.5 * (Hc + Hc.transpose()).eval();
     Hinv.setIdentity();
     Hc.llt().solveInPlace(Hinv);
-    reset_maps();
+    invalidate_maps();
   }
 
   void set_gradient_model(const Matrix& h0, const Matrix& P) {
@@ -234,14 +235,22 @@ struct AgentQp::Impl {
     model_h0 = h0;
     model_P = P;
     has_model = options.form == AgentQpForm::Condensed;
-    reset_maps();
+    invalidate_maps();
+  }
+
+  // The maps (and G, g_c) are rebuilt at the next map solve, in the caller's parallel agent
+  // update rather than where the Hessian changes (serial in the ADMM loop).
+  void invalidate_maps() {
+    maps_dirty = has_model;
+    map_pending = has_model && has_last_key;
+    anchored = has_last_s = false;  // solutions of the old Hessian
   }
 
   // G and g_c from the model, and the maps emptied (their H⁻¹ or model changed). The last
-  // solution's working set goes back in first at the next map solve: after a small change of
-  // H it is usually still optimal.
+  // solution's working set goes back in first (map_pending): after a small change of H it is
+  // usually still optimal.
   void reset_maps() {
-    if (!has_model) return;
+    maps_dirty = false;
     const Eigen::Index d = model_P.cols();
     G.resize(nV, d * T);
     for (int t = 0; t < T; ++t) G.middleCols(t * d, d).noalias() = Gamma.middleRows(t * n, n).transpose() * model_P;
@@ -249,15 +258,13 @@ struct AgentQp::Impl {
     gx_c += Hphi;
     g_c.noalias() = Gamma.transpose() * gx_c;
     maps.reset(detail::CondensedQpView{&Hinv, &Gamma, &lb, &ub, &lbA, &ubA}, G, g_c);
-    map_pending = has_last_key;
-    anchored = has_last_s = false;  // solutions of the old Hessian
   }
 
   // qpOASES solved at g(last_s) (the engine's qpOASES calls follow a failed map attempt at the
   // same parameter): its solution and multipliers anchor the map of its working set.
   void capture_anchor() {
     anchored = false;
-    if (!has_model || !has_last_s) return;
+    if (!has_model || !has_last_s || maps_dirty) return;
     anchor_g = g_c;
     anchor_g.noalias() += G * last_s;
     const double scale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
@@ -328,6 +335,7 @@ struct AgentQp::Impl {
   AgentQpOutcome by_working_set(const Eigen::Ref<const Vector>& s_param) {
     AgentQpOutcome out;  // Unsolved unless proven optimal
     if (!has_model) return out;
+    if (maps_dirty) reset_maps();
     if (s_param.size() != G.cols())
       throw InvalidInputError("agent_qp.parameter", "size must match the gradient model (d x T)");
     if (map_pending) {
