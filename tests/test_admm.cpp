@@ -213,6 +213,9 @@ TEST(AdmmSettingsValidation, RejectsBadValues) {
   test::expect_invalid(bad([](AdmmSettings& s) { s.over_relaxation = 2.0; }), "admm.over_relaxation", "(0, 2)");
   test::expect_invalid(bad([](AdmmSettings& s) { s.threads = -1; }), "admm.threads", ">= 0");
   test::expect_invalid(bad([](AdmmSettings& s) { s.eps_abs = 0, s.eps_rel = 0; }), "admm.eps_abs", "both 0");
+  test::expect_invalid(bad([](AdmmSettings& s) { s.qp.working_set_maps = 0; }), "admm.qp.working_set_maps", ">= 1");
+  test::expect_invalid(bad([](AdmmSettings& s) { s.qp.predicted_working_sets = -1; }), "admm.qp.predicted_working_sets",
+                       ">= 0");
   test::expect_invalid(bad([](AdmmSettings& s) { s.max_iterations = 0; }), "admm.max_iterations", ">= 1");
   test::expect_invalid(bad([](AdmmSettings& s) { s.collision_margin = INFINITY; }), "admm.collision_margin",
                        "finite");

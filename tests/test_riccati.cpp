@@ -272,62 +272,78 @@ namespace {
 // step the maps either decline or answer with qpOASES's own solution of the same QP solved cold
 // (relative 1e-9); where they decline, a qpOASES hotstart solves and its working set joins the
 // maps. The path must make both happen, over several working sets.
-TEST(AgentQp, WorkingSetMapsEqualQpoasesAcrossWorkingSetChanges) {
+// Run with and without the active-set steps on the maps (AgentQpOptions::predicted_working_sets):
+// the steps may only replace qpOASES calls, never change an answer.
+struct MapPathCounts {
+  int by_map = 0, by_qpoases = 0, working_sets = 0, maps = 0;
+};
+
+MapPathCounts follow_map_path(int predicted_steps) {
   const AgentCase c = make_case(false, 12);
   const int n = c.agent.state_dim(), d = static_cast<int>(c.agent.C.rows());
   const double rho = 5.0;
   const Matrix P = rho * c.agent.C.transpose();
   const Matrix h0 = 0.2 * c.h;
-  AgentQp qp(c.agent, c.T, c.H), reference(c.agent, c.T, c.H);
+  AgentQpOptions o;
+  o.predicted_working_sets = predicted_steps;
+  AgentQp qp(c.agent, c.T, c.H, o), reference(c.agent, c.T, c.H);
   qp.set_gradient_model(h0, P);
   const auto z_gradient = [&](const Vector& s) {
-    Matrix h = h0;
-    for (int t = 0; t < c.T; ++t) h.col(t) += P * s.segment(t * d, d);
     AgentCase k = c;
-    k.h = h;
+    k.h = h0;
+    for (int t = 0; t < c.T; ++t) k.h.col(t) += P * s.segment(t * d, d);
     return gradient(k);
   };
   std::mt19937_64 rng(12);
   std::normal_distribution<double> noise(0.0, 1.0);
   const Vector direction = Vector::NullaryExpr(d * c.T, [&] { return noise(rng); });
-  int by_map = 0, by_qpoases = 0;
+  MapPathCounts counts;
   std::set<std::vector<int>> working_sets;
   for (int k = 0; k < 120; ++k) {
     // A slow swing (the bounds come and go) plus small steps (the maps keep answering).
     const Vector s = 4.0 * std::sin(0.11 * k) * direction + 0.05 * std::cos(0.7 * k) * direction.reverse();
     const Vector g = z_gradient(s);
-    ASSERT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
+    EXPECT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
     const double scale = std::max(1.0, reference.primal().lpNorm<Eigen::Infinity>());
     const AgentQpOutcome mapped = qp.solve_by_working_set(s);
     if (mapped.status == Status::Solved) {
-      ++by_map;
+      ++counts.by_map;
       EXPECT_EQ(mapped.iterations, 0);
     } else {
-      ASSERT_EQ(mapped.status, Status::Unsolved) << k;
-      ASSERT_EQ(qp.solve_hot(g).status, Status::Solved) << k;
-      ++by_qpoases;
+      EXPECT_EQ(mapped.status, Status::Unsolved) << k;
+      EXPECT_EQ(qp.solve_hot(g).status, Status::Solved) << k;
+      ++counts.by_qpoases;
     }
     EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << k;
     // The reference's active bounds (inputs at ±u_max, states at their boxes).
     std::vector<int> active;
     const Vector& z = reference.primal();
+    const int m = c.agent.input_dim();
     for (int t = 0; t < c.T; ++t) {
-      for (int j = 0; j < c.agent.input_dim(); ++j) {
-        const double u = z[t * (n + c.agent.input_dim()) + j];
-        if (std::abs(std::abs(u) - c.agent.u_max[j]) < 1e-7) active.push_back(t * 100 + j);
-      }
+      for (int j = 0; j < m; ++j)
+        if (std::abs(std::abs(z[t * (n + m) + j]) - c.agent.u_max[j]) < 1e-7) active.push_back(t * 100 + j);
       for (int j = 0; j < n; ++j) {
-        const double x = z[t * (n + c.agent.input_dim()) + c.agent.input_dim() + j];
+        const double x = z[t * (n + m) + m + j];
         if (std::abs(x - c.agent.x_max[j]) < 1e-7 || std::abs(x - c.agent.x_min[j]) < 1e-7)
           active.push_back(t * 100 + 10 + j);
       }
     }
     working_sets.insert(active);
   }
-  EXPECT_GE(by_map, 30);
-  EXPECT_GE(by_qpoases, 5);
-  EXPECT_GE(working_sets.size(), 5u);
-  EXPECT_GE(qp.working_set_maps(), 2);
+  counts.working_sets = static_cast<int>(working_sets.size());
+  counts.maps = qp.working_set_maps();
+  return counts;
+}
+
+TEST(AgentQp, WorkingSetMapsEqualQpoasesAcrossWorkingSetChanges) {
+  const MapPathCounts plain = follow_map_path(0), predicted = follow_map_path(8);
+  for (const MapPathCounts& c : {plain, predicted}) {
+    EXPECT_GE(c.by_map, 30);
+    EXPECT_GE(c.working_sets, 5);  // the path does change the working set
+    EXPECT_GE(c.maps, 2);
+  }
+  EXPECT_GE(plain.by_qpoases, 5);
+  EXPECT_LT(predicted.by_qpoases, plain.by_qpoases);  // the active-set steps replaced qpOASES calls
 }
 
 }  // namespace

@@ -151,7 +151,9 @@ void bind_settings(py::module_& m) {
       .def_readwrite("form", &AgentQpOptions::form)
       .def_readwrite("preset", &AgentQpOptions::preset)
       .def_readwrite("init_max_iterations", &AgentQpOptions::init_max_iterations)
-      .def_readwrite("hotstart_max_iterations", &AgentQpOptions::hotstart_max_iterations);
+      .def_readwrite("hotstart_max_iterations", &AgentQpOptions::hotstart_max_iterations)
+      .def_readwrite("working_set_maps", &AgentQpOptions::working_set_maps)
+      .def_readwrite("predicted_working_sets", &AgentQpOptions::predicted_working_sets);
   py::class_<AdmmSettings>(m, "AdmmSettings", "TurboADMM settings (keyword arguments; C++ defaults for the rest).")
       .def(init_from_keywords<AdmmSettings>())
       .def_readwrite("variant", &AdmmSettings::variant)

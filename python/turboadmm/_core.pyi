@@ -225,6 +225,8 @@ class AgentQpOptions:
     preset: QpoasesPreset
     init_max_iterations: int
     hotstart_max_iterations: int
+    working_set_maps: int
+    predicted_working_sets: int
     def __init__(self, **settings: object) -> None: ...
 
 class AdmmSettings:

@@ -143,7 +143,7 @@ OptionTable<AdmmSettings> admm_options() {
       number<S>("collision_margin", field(&S::collision_margin),
                 "pair sets keep d_safe + margin, m (negative: automatic, 2·√d_p·eps_abs)"),
       flag<S>("carry_over", field(&S::carry_over), "start each SQP iteration from the last consensus and duals"),
-      flag<S>("working_set_reuse", field(&S::working_set_reuse), "turbo: try the last working set's solution first"),
+      flag<S>("working_set_reuse", field(&S::working_set_reuse), "turbo: try the working-set maps first"),
       flag<S>("riccati_shortcut", field(&S::riccati_shortcut), "turbo: try the LQR solution first"),
       flag<S>("record_history", field(&S::record_history), "keep the residuals of every ADMM iteration"),
       choice<S>("qp.form", qp(&AgentQpOptions::form), std::vector{AgentQpForm::Condensed, AgentQpForm::Sparse},
@@ -153,6 +153,10 @@ OptionTable<AdmmSettings> admm_options() {
       integer<S>("qp.init_max_iterations", qp(&AgentQpOptions::init_max_iterations), "qpOASES nWSR of init()"),
       integer<S>("qp.hotstart_max_iterations", qp(&AgentQpOptions::hotstart_max_iterations),
                  "qpOASES nWSR of hotstart(); reaching it falls back to init()"),
+      integer<S>("qp.working_set_maps", qp(&AgentQpOptions::working_set_maps),
+                 "turbo: explicit solution maps kept per agent (the last working sets)"),
+      integer<S>("qp.predicted_working_sets", qp(&AgentQpOptions::predicted_working_sets),
+                 "turbo: active-set steps on the maps before qpOASES runs (0: none)"),
   };
 }
 

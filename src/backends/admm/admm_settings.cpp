@@ -35,6 +35,7 @@ void AdmmSettings::validate() const {
   if (qp.init_max_iterations < 1) throw InvalidInputError("admm.qp.init_max_iterations", "must be >= 1");
   if (qp.hotstart_max_iterations < 0) throw InvalidInputError("admm.qp.hotstart_max_iterations", "must be >= 0");
   if (qp.working_set_maps < 1) throw InvalidInputError("admm.qp.working_set_maps", "must be >= 1");
+  if (qp.predicted_working_sets < 0) throw InvalidInputError("admm.qp.predicted_working_sets", "must be >= 0");
 }
 
 double AdmmSettings::margin(int position_dim) const {

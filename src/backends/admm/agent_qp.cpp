@@ -257,7 +257,7 @@ struct AgentQp::Impl {
     Vector gx_c = model_h0.reshaped();
     gx_c += Hphi;
     g_c.noalias() = Gamma.transpose() * gx_c;
-    maps.reset(detail::CondensedQpView{&Hinv, &Gamma, &lb, &ub, &lbA, &ubA}, G, g_c);
+    maps.reset(detail::CondensedQpView{&Hinv, &Gamma, &lb, &ub, &lbA, &ubA, n, m}, G, g_c);
   }
 
   // qpOASES solved at g(last_s) (the engine's qpOASES calls follow a failed map attempt at the
@@ -346,8 +346,10 @@ struct AgentQp::Impl {
     }
     last_s = s_param;
     has_last_s = true;
-    const WorkingSetKey* key =
-        maps.solve(s_param, detail::AgentBoxes{&agent, T}, w, map_states, map_inputs);
+    const detail::AgentBoxes boxes{&agent, T};
+    const WorkingSetKey* key = maps.solve(s_param, boxes, w, map_states, map_inputs);
+    const int steps = options.predicted_working_sets;
+    if (key == nullptr && steps > 0) key = maps.predict(s_param, boxes, steps, w, map_states, map_inputs);
     if (key == nullptr) return out;
     last_key = *key;
     has_last_key = true;

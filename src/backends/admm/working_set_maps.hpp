@@ -32,6 +32,7 @@ struct CondensedQpView {
   const Matrix* Hinv = nullptr;           // H⁻¹, nV × nV
   const RowMajorMatrix* Gamma = nullptr;  // Γ, nC × nV
   const Vector *lb = nullptr, *ub = nullptr, *lbA = nullptr, *ubA = nullptr;  // qpOASES bounds
+  int state_dim = 0, input_dim = 0;  // n, m: u is m·T long, row r of Γ belongs to x_{r/n + 1}
 };
 
 // What the maps check an answer against: the agent's own dynamics and boxes, in states and
@@ -70,6 +71,13 @@ class WorkingSetMaps {
   // key. nullptr when none is (the outputs are then unchanged).
   const WorkingSetKey* solve(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, Vector& u, Matrix& states,
                              Matrix& inputs);
+  // When no map answers: up to `steps` primal-dual active-set steps from the newest map's
+  // answer at s (Hintermüller, Ito & Kunisch 2002): constraints violated there join the working
+  // set, active ones with wrongly signed multipliers leave it; the new working set's map is
+  // added and tried. Same certificate as solve() (an answer is the exact optimum), so a step
+  // can only save a qpOASES call, never change a result; nullptr when none answered.
+  const WorkingSetKey* predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps, Vector& u,
+                               Matrix& states, Matrix& inputs);
 
  private:
   struct Map {
@@ -80,6 +88,8 @@ class WorkingSetMaps {
     std::vector<int> sign;   // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
   };
   static void anchor_map(Map& map, const Anchor& anchor);
+  void evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);  // v_, x_
+  void write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const;
   bool answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);
 
   int capacity_;
@@ -89,6 +99,7 @@ class WorkingSetMaps {
   std::vector<Map> maps_;  // newest first
   Vector v_, ds_;          // scratch: [u; λ], s − s0
   Matrix x_;               // scratch: rolled-out states
+  WorkingSetKey next_key_;  // scratch of predict()
 };
 
 }  // namespace turboadmm::detail

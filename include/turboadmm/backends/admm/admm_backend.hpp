@@ -62,8 +62,9 @@ struct AdmmSettings {
   bool carry_over = true;
   // Turbo's exact shortcuts, tried in this order before qpOASES (both off = the paper's
   // TurboADMM, where Riccati only warm-starts the first qpOASES solve):
-  //  - working_set_reuse (condensed form): the solution for qpOASES's last working set
-  //    (AgentQp::solve_by_working_set, an affine map in the gradient), kept when it is primal
+  //  - working_set_reuse (condensed form): the explicit solution maps of the last working sets
+  //    (AgentQp::solve_by_working_set, affine in the consensus sum), then active-set steps on
+  //    them (AgentQpOptions::predicted_working_sets); an answer is kept when it is primal
   //    feasible with correctly signed multipliers — then it is the exact optimum;
   //  - riccati_shortcut: the LQR solution, kept when it satisfies the boxes (the optimum with
   //    no active bound).

@@ -40,6 +40,13 @@ struct AgentQpOptions {
   // Explicit solution maps kept per agent (condensed form, solve_by_working_set): the last
   // working sets qpOASES or a map ended in. ADMM's iterates move among a few of them.
   int working_set_maps = 4;
+  // When no kept map answers: up to this many primal-dual active-set steps on the maps
+  // (violated constraints join the working set, wrongly signed multipliers leave it, the new
+  // working set's map is built and tried) before qpOASES runs. An answer carries the maps'
+  // certificate, so this only saves qpOASES calls. 0: qpOASES at once. crossing-14, 3 seeds:
+  // 8 steps cut qpOASES's working-set iterations 2,145 → 550 and the agents' time 126 → 80 µs
+  // per ADMM iteration (12 steps: 479, no faster).
+  int predicted_working_sets = 8;
 };
 
 // What one solve did. qpOASES counts an iteration for every working-set change and one for
@@ -80,8 +87,9 @@ class AgentQp {
   // sets are kept. solve_by_working_set(s) returns Solved (0 iterations, the solution in
   // primal()/unpack()) when some map's answer is primal feasible with correctly signed
   // multipliers — then it is the exact optimum —, and Unsolved otherwise (the caller then runs
-  // qpOASES, whose new working set joins the maps). Never changes qpOASES's state. Without a
-  // model (or in the sparse form) it always declines.
+  // qpOASES, whose new working set joins the maps). Where no kept map answers, it first tries
+  // AgentQpOptions::predicted_working_sets active-set steps on the maps. Never changes qpOASES's
+  // state. Without a model (or in the sparse form) it always declines.
   void set_gradient_model(const Matrix& h0, const Matrix& P);
   AgentQpOutcome solve_by_working_set(const Eigen::Ref<const Vector>& s);
   bool has_working_set() const;
