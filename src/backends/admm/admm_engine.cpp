@@ -164,8 +164,12 @@ void AdmmEngine::solve_with_qpoases(int i, bool first_of_fresh_solve) {
 }
 
 void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
-  sum_consensus(i);
   AgentData& d = agents_[i];
+  if (d.hessian_pending) {
+    build_agent_hessians(i, d.pending_degree);
+    d.hessian_pending = false;
+  }
+  sum_consensus(i);
   d.by_riccati = d.by_working_set = d.lqr_fresh = false;
   const bool turbo = settings_.variant == AdmmVariant::Turbo;
   // The maps read the consensus sum itself; the gradient is built only for the paths after them.
@@ -192,7 +196,6 @@ void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
   const std::vector<Matrix> H = state_hessians(a, settings_.rho, degree);
   riccati_[i] = RiccatiRecursion(a.A, a.B, a.R, H);
   agents_[i].qp.change_state_hessians(a, H);
-  built_degree_[i] = degree;
 }
 
 int AdmmEngine::update_active_copies(double join, double leave) {
@@ -239,8 +242,12 @@ void AdmmEngine::activate_all_copies() {
 void AdmmEngine::follow_active_copies() {
   index_active_runs();
   const std::vector<Eigen::VectorXi> degree = copy_degrees();
-  for (int i = 0; i < num_agents(); ++i)
-    if (degree[i] != built_degree_[i]) build_agent_hessians(i, degree[i]);
+  for (int i = 0; i < num_agents(); ++i) {
+    if (degree[i] == built_degree_[i]) continue;
+    built_degree_[i] = degree[i];
+    agents_[i].pending_degree = degree[i];
+    agents_[i].hessian_pending = true;
+  }
 }
 
 std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {

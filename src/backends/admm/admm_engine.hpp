@@ -36,6 +36,10 @@ struct AgentData {
   bool by_working_set = false;   // … or the solution of qpOASES's last working set
   bool lqr_fresh = false;        // lqr was computed from this iteration's gradient
   bool ever_solved = false;      // some update of this agent succeeded (its feasible set is not empty)
+  // Copies changed at some step of this agent: its Riccati recursion and QP Hessian are rebuilt
+  // for these per-step copy counts at its next update (in the parallel phase, not the serial one).
+  bool hessian_pending = false;
+  Eigen::VectorXi pending_degree;
 };
 
 // The serial part of one iteration: the pairs' residual pieces reduced, against their tolerances.
@@ -166,7 +170,7 @@ class AdmmEngine {
   const Problem* problem_;
   AdmmSettings settings_;
   int threads_ = 1;
-  std::vector<RiccatiRecursion> riccati_;  // changed only by update_active_copies() (serial)
+  std::vector<RiccatiRecursion> riccati_;  // riccati_[i]: rebuilt only by update_agent(i) (hessian_pending)
   std::vector<Matrix> tracking_;           // −Q_t r_t, n × T: the constant part of h
   std::vector<AgentData> agents_;
   std::vector<PairConsensus> pairs_;
@@ -179,7 +183,7 @@ class AdmmEngine {
   std::vector<std::vector<StepRun>> active_runs_;
   Eigen::Index active_copies_ = 0;  // their total, set with them
   void index_active_runs();
-  std::vector<Eigen::VectorXi> built_degree_;       // per agent, per step: copies its Hessian counts
+  std::vector<Eigen::VectorXi> built_degree_;  // per agent, per step: copies its Hessian counts (or will, when pending)
   Trajectory last_solution_;
 };
 
