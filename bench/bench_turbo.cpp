@@ -1,173 +1,147 @@
-// End-to-end speed of the default TurboADMM backend on crossing-N over many seeds
-// (docs/design.md §7): thread counts interleaved per seed, every run recorded, failures
-// counted, never timed.
-//   bench_turbo --agents 14 --seeds 20 --threads-list 1,2 --csv docs/turbo_speed.csv
+// The cost of one ADMM iteration of turbo's default outer loop (the ADMM loop, docs/design.md
+// §5) on crossing-N, split by phase, and the end-to-end times (issue "an ADMM iteration at the
+// machine's limit"). Thread counts interleaved within each seed; every run recorded; a run
+// counts as solved only if its trajectory passes the problem's checks recomputed here
+// (separation, dynamics, boxes); failures are never timed.
+//   bench_turbo --agents 6,10,14,20,30 --seeds 20 --threads-list 1,2 --csv docs/turbo_iteration.csv
+// Phases (AdmmInfo): agents = the agent updates up to the barrier after them (working-set maps,
+// qpOASES, Hessian rebuilds after copy changes); pairs = the pair steps up to the next barrier;
+// serial = the rest of the iteration on thread 0 (residuals, Anderson, period ends).
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <memory>
-#include <numeric>
+#include <utility>
 #include <vector>
 
 #include "bench_stats.hpp"
 #include "turboadmm/turboadmm.hpp"
 
 using namespace turboadmm;
-using bench::mean;
 using bench::median;
-using bench::stddev;
 
 namespace {
 
-// Forwards to an AdmmBackend and adds up its per-QP AdmmInfo (last_info() holds only the
-// latest QP): the split of ADMM time into agent QPs, pair projections and residuals.
-class Accumulating final : public QpBackend {
- public:
-  explicit Accumulating(const AdmmSettings& s) : inner_(s) {}
-  std::string name() const override { return inner_.name(); }
-  void setup(const Problem& p) override { inner_.setup(p); }
-  QpSolveResult solve(const Linearization& lin, const Trajectory& point) override {
-    QpSolveResult r = inner_.solve(lin, point);
-    const AdmmInfo& i = inner_.last_info();
-    agent_s += i.agent_time_s;
-    pair_s += i.pair_time_s;
-    residual_s += i.residual_time_s;
-    riccati += i.riccati_solutions;
-    working_set += i.working_set_solutions;
-    return r;
-  }
-  double agent_s = 0.0, pair_s = 0.0, residual_s = 0.0;
-  long riccati = 0, working_set = 0;
-
- private:
-  AdmmBackend inner_;
+struct Run {
+  Status status = Status::Unsolved;
+  bool verified = false;
+  long iterations = 0, qp_iterations = 0, map_answers = 0, agent_updates = 0;
+  double time_ms = 0.0, us_agents = 0.0, us_pairs = 0.0, us_serial = 0.0, us_total = 0.0;
 };
+
+Run run_once(const Problem& p, int threads) {
+  AdmmSettings admm;  // the defaults: turbo, rho 5, alpha 1.8, maps and their active-set steps
+  admm.threads = threads;
+  Solver s("turbo", admm, SqpSettings{});
+  s.setup(p);
+  const SqpResult r = s.solve();
+  Run run;
+  run.status = r.status;
+  run.verified = is_solved(r.status) && min_separation(p, r.trajectory).distance >= p.d_safe - 1e-6 &&
+                 dynamics_residual(p, r.trajectory) <= 1e-6 && bound_violation(p, r.trajectory) <= 1e-6;
+  run.time_ms = 1e3 * r.solve_time_s;
+  if (const AdmmInfo* info = s.admm_loop_info(); info != nullptr && info->iterations > 0) {
+    const double k = info->iterations;
+    run.iterations = info->iterations;
+    run.qp_iterations = info->qp_iterations;
+    run.map_answers = info->working_set_solutions;
+    run.agent_updates = static_cast<long>(info->iterations) * p.num_agents();
+    run.us_agents = 1e6 * info->agent_time_s / k;
+    run.us_pairs = 1e6 * info->pair_time_s / k;
+    run.us_serial = 1e6 * info->residual_time_s / k;
+    run.us_total = 1e6 * info->total_time_s / k;
+  }
+  return run;
+}
+
+const char* build_flags() {
+#if defined(__AVX512F__)
+  return "AVX-512";
+#elif defined(__AVX2__) && defined(__FMA__)
+  return "AVX2+FMA";
+#elif defined(__AVX__)
+  return "AVX";
+#else
+  return "portable x86-64 (SSE2, no FMA)";
+#endif
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"End-to-end SQP time of the default TurboADMM backend, 1 vs more threads"};
-  int agents = 14, seeds = 20;
-  std::vector<int> threads_list{1, 2};
-  bool paper_rho = false;
+  CLI::App app{"Cost per ADMM iteration of turbo's ADMM loop by phase, and end-to-end times, on crossing-N"};
+  std::vector<int> agents{6, 10, 14, 20, 30}, threads_list{1, 2};
+  int seeds = 20;
   std::string csv_path;
-  app.add_option("--agents", agents, "crossing-N size");
-  app.add_option("--seeds", seeds, "runs k = 0..seeds-1 (seed = k)");
-  app.add_option("--threads-list", threads_list, "ADMM thread counts, interleaved per seed")->delimiter(',');
-  app.add_flag("--paper-rho", paper_rho, "rho = 12.5, over_relaxation = 1.0");
-  app.add_option("--csv", csv_path, "write one row per run");
+  app.add_option("--agents", agents, "crossing-N sizes")->delimiter(',');
+  app.add_option("--seeds", seeds, "seeds 0..seeds-1 per size");
+  app.add_option("--threads-list", threads_list, "thread counts, interleaved per seed")->delimiter(',');
+  app.add_option("--csv", csv_path, "one row per run");
   CLI11_PARSE(app, argc, argv);
 
-  AdmmSettings defaults;  // variant turbo, riccati_shortcut, rho 5, alpha 1.8
-  if (paper_rho) {
-    defaults.rho = 12.5;
-    defaults.over_relaxation = 1.0;
-  }
-  std::printf("# crossing-%d, seeds 0..%d, variant %s (riccati_shortcut %d, working_set_reuse %d), rho %g, alpha %g, "
-              "eps_abs %g\n",
-              agents, seeds - 1, to_string(defaults.variant), defaults.riccati_shortcut ? 1 : 0,
-              defaults.working_set_reuse ? 1 : 0, defaults.rho,
-              defaults.over_relaxation, defaults.eps_abs);
-
+  std::printf("# turbo, ADMM loop, default settings; bench program built with %s; library flags in the machine "
+              "lines; seeds 0..%d\n",
+              build_flags(), seeds - 1);
   std::ofstream csv;
   if (!csv_path.empty()) {
     csv.open(csv_path);
-    csv << "scenario,seed,variant,threads,rho,alpha,status,sqp_iterations,admm_iterations,qp_iterations,"
-           "hotstart_fallbacks,solve_time_ms,setup_time_ms,qp_time_ms,us_per_admm_iteration,us_agent_qps,"
-           "us_pairs,us_residuals,riccati_share,working_set_share,objective,"
-           "min_separation,mean_terminal_error\n";
+    csv << "scenario,seed,threads,status,verified,admm_iterations,qp_iterations,map_answer_share,solve_time_ms,"
+           "us_agents,us_pairs,us_serial,us_per_iteration\n";
   }
-
-  struct Stats {
-    std::vector<double> time_ms, setup_ms, qp_ms, us_per_it, us_agent, us_pair, us_residual, riccati_share,
-        working_set_share, sqp_its, admm_its, qp_its;
-    int runs = 0, failed = 0;
-  };
-  std::map<int, Stats> stats;
-
-  for (int seed = 0; seed < seeds; ++seed) {
-    const Problem p = make_crossing(agents, seed);
-    for (int threads : threads_list) {  // interleaved: drift hits every thread count alike
-      AdmmSettings s = defaults;
-      s.threads = threads;
-      auto backend = std::make_unique<Accumulating>(s);
-      const Accumulating& acc = *backend;
-      SqpSolver solver(std::move(backend));
-      solver.setup(p);
-      const SqpResult r = solver.solve();
-      const SqpTotals totals = iteration_totals(r);
-      const long admm_its = totals.qp_iterations, qp_its = totals.inner_iterations,
-                 fallbacks = totals.hotstart_fallbacks;
-      const double qp_wall = totals.qp_wall_time_s;
-      const double its = admm_its > 0 ? static_cast<double>(admm_its) : NAN;
-      const double us_per_it = 1e6 * qp_wall / its;
-      const double us_agent = 1e6 * acc.agent_s / its, us_pair = 1e6 * acc.pair_s / its,
-                   us_residual = 1e6 * acc.residual_s / its;
-      // Shares of the agent QPs answered without qpOASES.
-      const double riccati_share = acc.riccati / (its * agents);
-      const double working_set_share = acc.working_set / (its * agents);
-      const bool ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
-      Stats& st = stats[threads];
-      ++st.runs;
-      if (ok) {
-        st.time_ms.push_back(1e3 * r.solve_time_s);
-        st.setup_ms.push_back(1e3 * r.setup_time_s);
-        st.qp_ms.push_back(1e3 * qp_wall);
-        st.us_per_it.push_back(us_per_it);
-        st.us_agent.push_back(us_agent);
-        st.us_pair.push_back(us_pair);
-        st.us_residual.push_back(us_residual);
-        st.riccati_share.push_back(riccati_share);
-        st.working_set_share.push_back(working_set_share);
-        st.sqp_its.push_back(r.iterations);
-        st.admm_its.push_back(static_cast<double>(admm_its));
-        st.qp_its.push_back(static_cast<double>(qp_its));
-      } else {
-        ++st.failed;
-      }
-      std::fprintf(stderr, "seed %2d threads %d %-14s sqp %3d admm %6ld qp %7ld fb %ld %9.1f ms %6.2f us/it\n", seed,
-                   threads, to_string(r.status), r.iterations, admm_its, qp_its, fallbacks, 1e3 * r.solve_time_s,
-                   us_per_it);
-      if (csv) {
-        csv << "crossing-" << agents << ',' << seed << ',' << to_string(s.variant) << ',' << threads << ',' << s.rho
-            << ',' << s.over_relaxation << ',' << to_string(r.status) << ',' << r.iterations << ',' << admm_its << ','
-            << qp_its << ',' << fallbacks << ',' << 1e3 * r.solve_time_s << ',' << 1e3 * r.setup_time_s << ','
-            << 1e3 * qp_wall << ',' << us_per_it << ',' << us_agent << ',' << us_pair << ',' << us_residual << ','
-            << riccati_share << ',' << working_set_share << ',' << r.objective << ','
-            << r.min_separation.distance << ',' << r.mean_terminal_error << '\n';
-        csv.flush();
+  std::map<std::pair<int, int>, std::vector<Run>> runs;
+  for (int n : agents)
+    for (int seed = 0; seed < seeds; ++seed) {
+      const Problem p = make_crossing(n, seed);
+      for (int threads : threads_list) {
+        const Run r = run_once(p, threads);
+        runs[{n, threads}].push_back(r);
+        std::fprintf(stderr, "crossing-%d seed %2d threads %d %-14s %s its %6ld qp its %6ld %8.1f ms %7.1f us/it\n", n,
+                     seed, threads, to_string(r.status), r.verified ? "ok " : "BAD", r.iterations, r.qp_iterations,
+                     r.time_ms, r.us_total);
+        if (csv)
+          csv << "crossing-" << n << ',' << seed << ',' << threads << ',' << to_string(r.status) << ','
+              << (r.verified ? 1 : 0) << ',' << r.iterations << ',' << r.qp_iterations << ','
+              << (r.agent_updates > 0 ? static_cast<double>(r.map_answers) / r.agent_updates : NAN) << ','
+              << r.time_ms << ',' << r.us_agents << ',' << r.us_pairs << ',' << r.us_serial << ',' << r.us_total
+              << '\n';
       }
     }
-  }
 
-  std::printf("\n| threads | runs | failed | median ms | mean ± std ms | median setup ms | median QP ms | "
-              "median SQP its | median ADMM its | median qpOASES its | median µs / ADMM it |\n");
+  std::printf("\n| N | threads | solved | median ADMM its | median ms | µs/it agents | µs/it pairs | µs/it serial | "
+              "µs/it total | qpOASES its / it | agent QPs by the maps |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  for (int threads : threads_list) {
-    const Stats& st = stats[threads];
-    std::printf("| %d | %d | %d | %.1f | %.1f ± %.1f | %.2f | %.1f | %.0f | %.0f | %.0f | %.2f |\n", threads, st.runs,
-                st.failed, median(st.time_ms), mean(st.time_ms), stddev(st.time_ms), median(st.setup_ms),
-                median(st.qp_ms), median(st.sqp_its), median(st.admm_its), median(st.qp_its), median(st.us_per_it));
+  std::map<int, double> median_ms;  // threads_list.front(), per N
+  for (int n : agents)
+    for (int threads : threads_list) {
+      std::vector<double> its, ms, ag, pa, se, to, qp, maps;
+      int solved = 0;
+      const std::vector<Run>& rs = runs[{n, threads}];
+      for (const Run& r : rs) {
+        if (!r.verified) continue;  // failures are counted, never timed
+        ++solved;
+        its.push_back(static_cast<double>(r.iterations));
+        ms.push_back(r.time_ms);
+        ag.push_back(r.us_agents);
+        pa.push_back(r.us_pairs);
+        se.push_back(r.us_serial);
+        to.push_back(r.us_total);
+        qp.push_back(static_cast<double>(r.qp_iterations) / static_cast<double>(r.iterations));
+        maps.push_back(static_cast<double>(r.map_answers) / static_cast<double>(r.agent_updates));
+      }
+      if (threads == threads_list.front()) median_ms[n] = median(ms);
+      std::printf("| %d | %d | %d/%zu | %.0f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f %% |\n", n, threads,
+                  solved, rs.size(), median(its), median(ms), median(ag), median(pa), median(se), median(to),
+                  median(qp), 100.0 * median(maps));
+    }
+  std::printf("\nMedians over the solved runs. µs/it: wall time of the phase over the run's ADMM iterations "
+              "(agents: maps, qpOASES and Hessian rebuilds; pairs: pair steps; serial: residuals, Anderson, "
+              "period ends).\n");
+  if (agents.size() >= 2) {
+    const int lo = agents.front(), hi = agents.back();
+    std::printf("Cost growth %d -> %d agents (%d thread%s, median ms): N^%.2f\n", lo, hi, threads_list.front(),
+                threads_list.front() == 1 ? "" : "s",
+                std::log(median_ms[hi] / median_ms[lo]) / std::log(static_cast<double>(hi) / lo));
   }
-  std::printf("\nPer ADMM iteration (median over converged runs; agent QPs + pairs + residuals = ADMM solve "
-              "time, the rest of µs / ADMM it is SQP-side assembly inside the backend call):\n");
-  std::printf("| threads | µs agent QPs | µs pairs + duals | µs residuals | agent QPs by Riccati | "
-              "by last working set |\n");
-  std::printf("|---:|---:|---:|---:|---:|---:|\n");
-  for (int threads : threads_list) {
-    const Stats& st = stats[threads];
-    std::printf("| %d | %.2f | %.2f | %.2f | %.1f %% | %.1f %% |\n", threads, median(st.us_agent), median(st.us_pair),
-                median(st.us_residual), 100.0 * median(st.riccati_share), 100.0 * median(st.working_set_share));
-  }
-  if (threads_list.size() > 1) {
-    const double t0 = median(stats[threads_list.front()].time_ms);
-    for (std::size_t i = 1; i < threads_list.size(); ++i)
-      std::printf("median speed-up %d -> %d threads: %.2fx\n", threads_list.front(), threads_list[i],
-                  t0 / median(stats[threads_list[i]].time_ms));
-  }
-  std::printf("Failed runs (not converged or not collision-free) are excluded from every timing column.\n");
   return 0;
 }

@@ -28,5 +28,6 @@ $PY scripts/bench_report.py docs/benchmarks.csv --out docs --ablation docs/ablat
 $PY scripts/plot_trajectories.py docs/crossing14.json docs/crossing14_turbo.json docs/crossing14_trajectories.png
 scripts/bench_outer.sh  # crossing-N 2..30, both outer loops, ~12 min
 scripts/bench_busy.sh   # threads on a quiet and a busy machine, ~3 min
+scripts/bench_turbo.sh  # one ADMM iteration by phase, crossing-6..30, quiet and busy, ~10 min
 $PY scripts/bench_gap.py --agents 2,6,14 --seeds 5 --out docs/stationarity_gap.md  # IPOPT from turbo's point, ~1 min
 echo "bench.sh: tables in docs/benchmarks_tables.md, figures docs/*.png, gap in docs/stationarity_gap.md"
