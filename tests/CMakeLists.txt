@@ -18,6 +18,7 @@ set(TURBOADMM_TESTS
   test_nonconvex_admm
   test_mosek
   test_elastic
+  test_allocation
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

@@ -201,7 +201,8 @@ void bind_infos(py::module_& m) {
   py::class_<AdmmIterationRecord>(m, "AdmmIterationRecord")
       .def_readonly("primal_residual", &AdmmIterationRecord::primal_residual)
       .def_readonly("dual_residual", &AdmmIterationRecord::dual_residual)
-      .def_readonly("qp_iterations", &AdmmIterationRecord::qp_iterations);
+      .def_readonly("qp_iterations", &AdmmIterationRecord::qp_iterations)
+      .def_readonly("maps_built", &AdmmIterationRecord::maps_built);
   py::class_<AdmmInfo>(m, "AdmmInfo", "What the ADMM backend did in one SQP iteration.")
       .def_readonly("status", &AdmmInfo::status)
       .def_readonly("message", &AdmmInfo::message)

@@ -277,6 +277,7 @@ class AdmmIterationRecord:
     primal_residual: float
     dual_residual: float
     qp_iterations: int
+    maps_built: int
 
 class AdmmInfo:
     status: Status

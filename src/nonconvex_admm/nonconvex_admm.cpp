@@ -181,8 +181,9 @@ struct Period {
 class LoopRun {
  public:
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
-          const Trajectory& start, double elastic_weight)
-      : w_(engine),
+          const Trajectory& start, double elastic_weight, const std::function<void(int)>& probe)
+      : probe_(probe),
+        w_(engine),
         p_(engine.problem()),
         settings_(settings),
         loop_(settings.admm_loop),
@@ -200,6 +201,8 @@ class LoopRun {
     w_.activate_all_copies();
     w_.reset_consensus(lin_, start);
     anderson_.reset(w_.state_size());
+    // The residual history grows by one record per iteration: no reallocation inside the loop.
+    if (admm_.record_history) info_.history.reserve(info_.history.size() + loop_.max_iterations);
   }
 
   SqpResult run(const std::string& backend) {
@@ -214,6 +217,7 @@ class LoopRun {
           phases.pairs_done();
           const bool stop = after_iteration(k);
           phases.iteration_done(info_);
+          if (probe_) probe_(k);
           return stop;
         });
     finish();
@@ -229,7 +233,8 @@ class LoopRun {
     count(k, tally);
     conv_ = w_.reduce_residuals();
     period_clipped_ = period_clipped_ || conv_.shortfall > 0.0;
-    if (admm_.record_history) info_.history.push_back({conv_.primal, conv_.dual, tally.qp_iterations});
+    if (admm_.record_history)
+      info_.history.push_back({conv_.primal, conv_.dual, tally.qp_iterations, tally.maps_built});
     if (tally.failed_agent >= 0) return stop_with(k, w_.agent_failure_status(tally.failed_agent),
                                                    w_.agent_failure_message(tally.failed_agent, k));
     if (conv_.converged() && normals_consistent() && copies_settled() && at_kkt_point(k)) return true;
@@ -431,6 +436,7 @@ class LoopRun {
     r_.qp_time_s = t0_.seconds();
   }
 
+  const std::function<void(int)>& probe_;
   detail::AdmmEngine& w_;
   const Problem& p_;
   const SqpSettings& settings_;
@@ -460,7 +466,7 @@ class LoopRun {
 }  // namespace
 
 SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight) {
-  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight);
+  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, probe_);
   SqpResult r = loop.run(name());
   multipliers_ = loop.multipliers();
   return r;

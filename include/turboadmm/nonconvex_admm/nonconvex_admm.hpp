@@ -21,6 +21,7 @@
 // status is LocallyInfeasible. A failed run from the reference is retried from rest with hard
 // pair sets when rest is a feasible point (admm_loop.rest_fallback).
 
+#include <functional>
 #include <memory>
 
 #include "turboadmm/backends/admm/admm_backend.hpp"
@@ -56,6 +57,10 @@ class NonconvexAdmmSolver {
   // λ_e,t ≥ 0 for pair e = problem().pairs[e] at step t = 1..T, entry t − 1).
   const std::vector<Vector>& pair_multipliers() const { return multipliers_; }
   int threads() const;
+  // Diagnostics: called with the iteration number after each ADMM iteration's serial part (one
+  // thread, between iterations). The allocation test counts heap allocations per iteration
+  // with it; it must not touch the solver. Empty: none.
+  void set_iteration_probe(std::function<void(int)> probe) { probe_ = std::move(probe); }
 
  private:
   struct Attempt;
@@ -69,6 +74,7 @@ class NonconvexAdmmSolver {
   std::vector<Vector> multipliers_;
   double setup_time_s_ = 0.0;
   std::vector<Diagnostic> warnings_;
+  std::function<void(int)> probe_;
 };
 
 }  // namespace turboadmm

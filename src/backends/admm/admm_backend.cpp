@@ -50,7 +50,7 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
     tally.add_to(info_);
     failed_agent = tally.failed_agent;
     conv = w.reduce_residuals();
-    if (s.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations});
+    if (s.record_history) info_.history.push_back({conv.primal, conv.dual, tally.qp_iterations, tally.maps_built});
     bool stop = true;
     if (failed_agent >= 0) {
       info_.status = w.agent_failure_status(failed_agent);

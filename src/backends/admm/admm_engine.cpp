@@ -129,6 +129,7 @@ void AdmmEngine::build_gradient(int i) {
 bool AdmmEngine::try_working_set(AgentData& d) {
   if (!settings_.working_set_reuse || !d.qp.has_working_set()) return false;
   d.outcome = d.qp.solve_by_working_set(d.consensus_sum.reshaped());
+  d.maps_built = d.outcome.maps_built;
   d.by_working_set = d.outcome.status == Status::Solved;
   if (d.by_working_set) d.qp.unpack(d.states, d.inputs);
   return d.by_working_set;
@@ -171,6 +172,7 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
   }
   sum_consensus(i);
   d.by_riccati = d.by_working_set = d.lqr_fresh = false;
+  d.maps_built = 0;
   const bool turbo = settings_.variant == AdmmVariant::Turbo;
   // The maps read the consensus sum itself; the gradient is built only for the paths after them.
   bool solved = turbo && !first_of_fresh_solve && try_working_set(d);
@@ -302,6 +304,7 @@ AgentTally AdmmEngine::tally_agents() const {
     t.hotstart_fallbacks += d.outcome.fell_back ? 1 : 0;
     t.riccati_solutions += d.by_riccati ? 1 : 0;
     t.working_set_solutions += d.by_working_set ? 1 : 0;
+    t.maps_built += d.maps_built;
     if (d.outcome.status != Status::Solved && t.failed_agent < 0) t.failed_agent = i;
   }
   return t;

@@ -32,6 +32,7 @@ struct AgentData {
   Matrix consensus_sum;     // Σ over the agent's pair copies of (y − w), d_p × T
   std::vector<Incidence> incidences;
   AgentQpOutcome outcome;
+  int maps_built = 0;  // by this iteration's update (the map attempt's count: outcome may be qpOASES's)
   bool by_riccati = false;       // the last update took the LQR solution
   bool by_working_set = false;   // … or the solution of qpOASES's last working set
   bool lqr_fresh = false;        // lqr was computed from this iteration's gradient
@@ -60,6 +61,7 @@ struct NormalDrift {
 struct AgentTally {
   long qp_iterations = 0;
   int hotstart_fallbacks = 0, riccati_solutions = 0, working_set_solutions = 0;
+  long maps_built = 0;
   int failed_agent = -1;  // first agent whose QP was not solved, −1 if none
   void add_to(AdmmInfo& info) const;  // the counts into the solve's totals
 };

@@ -335,6 +335,7 @@ struct AgentQp::Impl {
   AgentQpOutcome by_working_set(const Eigen::Ref<const Vector>& s_param) {
     AgentQpOutcome out;  // Unsolved unless proven optimal
     if (!has_model) return out;
+    const long built_before = maps.built();
     if (maps_dirty) reset_maps();
     if (s_param.size() != G.cols())
       throw InvalidInputError("agent_qp.parameter", "size must match the gradient model (d x T)");
@@ -350,6 +351,7 @@ struct AgentQp::Impl {
     const WorkingSetKey* key = maps.solve(s_param, boxes, w, map_states, map_inputs);
     const int steps = options.predicted_working_sets;
     if (key == nullptr && steps > 0) key = maps.predict(s_param, boxes, steps, w, map_states, map_inputs);
+    out.maps_built = static_cast<int>(maps.built() - built_before);
     if (key == nullptr) return out;
     last_key = *key;
     has_last_key = true;

@@ -107,6 +107,7 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
     map.v0 = -Hinv_gc_;
   }
   anchor_map(map, anchor);
+  ++built_;
   maps_.insert(maps_.begin(), std::move(map));
   if (size() > capacity_) maps_.pop_back();
   return true;

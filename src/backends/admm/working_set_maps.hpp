@@ -65,6 +65,7 @@ class WorkingSetMaps {
   // constraints are linearly dependent.
   bool insert(const WorkingSetKey& key, const Anchor& anchor);
   bool contains(const WorkingSetKey& key) const;
+  long built() const { return built_; }  // maps built so far (insert() of a new working set)
 
   // The first map, newest first, whose answer at s is the optimum: writes u, the states
   // (n × (T+1), column 0 = x0) and inputs (m × T), moves the map to the front and returns its
@@ -97,6 +98,7 @@ class WorkingSetMaps {
   Matrix G_, HinvG_;
   Vector g_c_, Hinv_gc_;
   std::vector<Map> maps_;  // newest first
+  long built_ = 0;
   Vector v_, ds_;          // scratch: [u; λ], s − s0
   Matrix x_;               // scratch: rolled-out states
   WorkingSetKey next_key_;  // scratch of predict()

@@ -80,6 +80,7 @@ struct AdmmIterationRecord {
   double primal_residual = 0.0;
   double dual_residual = 0.0;
   long qp_iterations = 0;  // qpOASES working-set iterations of this ADMM iteration, all agents
+  long maps_built = 0;     // working-set maps built (turbo; the agents' QPs answered without qpOASES need none)
 };
 
 struct AdmmInfo {

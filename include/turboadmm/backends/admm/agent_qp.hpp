@@ -56,6 +56,7 @@ struct AgentQpOutcome {
   int iterations = 0;        // working-set iterations used, the fallback's included
   bool fell_back = false;    // hotstart failed and a fresh init() solved the QP instead
   int qpoases_code = 0;      // qpOASES returnValue of the call that decided the status
+  int maps_built = 0;        // working-set maps built by the call (solve_by_working_set)
 };
 
 class AgentQp {
