@@ -27,6 +27,7 @@ struct Run {
   Status status = Status::Unsolved;
   bool verified = false;
   long iterations = 0, qp_iterations = 0, map_answers = 0, agent_updates = 0;
+  int single_thread_from = 0;  // the team went on alone after this iteration (0: never)
   double time_ms = 0.0, us_agents = 0.0, us_pairs = 0.0, us_serial = 0.0, us_total = 0.0;
 };
 
@@ -51,6 +52,7 @@ Run run_once(const Problem& p, int threads) {
     run.us_pairs = 1e6 * info->pair_time_s / k;
     run.us_serial = 1e6 * info->residual_time_s / k;
     run.us_total = 1e6 * info->total_time_s / k;
+    run.single_thread_from = info->single_thread_from;
   }
   return run;
 }
@@ -87,7 +89,7 @@ int main(int argc, char** argv) {
   if (!csv_path.empty()) {
     csv.open(csv_path);
     csv << "scenario,seed,threads,status,verified,admm_iterations,qp_iterations,map_answer_share,solve_time_ms,"
-           "us_agents,us_pairs,us_serial,us_per_iteration\n";
+           "us_agents,us_pairs,us_serial,us_per_iteration,single_thread_from\n";
   }
   std::map<std::pair<int, int>, std::vector<Run>> runs;
   for (int n : agents)
@@ -104,20 +106,21 @@ int main(int argc, char** argv) {
               << (r.verified ? 1 : 0) << ',' << r.iterations << ',' << r.qp_iterations << ','
               << (r.agent_updates > 0 ? static_cast<double>(r.map_answers) / r.agent_updates : NAN) << ','
               << r.time_ms << ',' << r.us_agents << ',' << r.us_pairs << ',' << r.us_serial << ',' << r.us_total
-              << '\n';
+              << ',' << r.single_thread_from << '\n';
       }
     }
 
   std::printf("\n| N | threads | solved | median ADMM its | median ms | µs/it agents | µs/it pairs | µs/it serial | "
-              "µs/it total | qpOASES its / it | agent QPs by the maps |\n");
-  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              "µs/it total | qpOASES its / it | agent QPs by the maps | runs gone single-thread |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::map<int, double> median_ms;  // threads_list.front(), per N
   for (int n : agents)
     for (int threads : threads_list) {
       std::vector<double> its, ms, ag, pa, se, to, qp, maps;
-      int solved = 0;
+      int solved = 0, solo = 0;
       const std::vector<Run>& rs = runs[{n, threads}];
       for (const Run& r : rs) {
+        solo += r.single_thread_from > 0 ? 1 : 0;
         if (!r.verified) continue;  // failures are counted, never timed
         ++solved;
         its.push_back(static_cast<double>(r.iterations));
@@ -130,13 +133,14 @@ int main(int argc, char** argv) {
         maps.push_back(static_cast<double>(r.map_answers) / static_cast<double>(r.agent_updates));
       }
       if (threads == threads_list.front()) median_ms[n] = median(ms);
-      std::printf("| %d | %d | %d/%zu | %.0f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f %% |\n", n, threads,
+      std::printf("| %d | %d | %d/%zu | %.0f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f %% | %d |\n", n, threads,
                   solved, rs.size(), median(its), median(ms), median(ag), median(pa), median(se), median(to),
-                  median(qp), 100.0 * median(maps));
+                  median(qp), 100.0 * median(maps), solo);
     }
   std::printf("\nMedians over the solved runs. µs/it: wall time of the phase over the run's ADMM iterations "
               "(agents: maps, qpOASES and Hessian rebuilds; pairs: pair steps; serial: residuals, Anderson, "
-              "period ends).\n");
+              "period ends). Runs gone single-thread: the thread team waited more than it worked and thread 0 "
+              "finished alone (same results).\n");
   if (agents.size() >= 2) {
     const int lo = agents.front(), hi = agents.back();
     std::printf("Cost growth %d -> %d agents (%d thread%s, median ms): N^%.2f\n", lo, hi, threads_list.front(),

@@ -41,7 +41,8 @@ add_executable(test_iteration_team test_iteration_team.cpp)
 target_include_directories(test_iteration_team PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_iteration_team PRIVATE GTest::gtest_main OpenMP::OpenMP_CXX)
 target_compile_options(test_iteration_team PRIVATE -Wall -Wextra -Wpedantic)
-gtest_discover_tests(test_iteration_team DISCOVERY_TIMEOUT 60)
+# Serial: the solo rule's tests time the team, which another test on the second core would disturb.
+gtest_discover_tests(test_iteration_team DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 if(TARGET turboadmm_cli)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:turboadmm_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_work)

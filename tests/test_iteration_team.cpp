@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <vector>
 
 #include "common/iteration_team.hpp"
@@ -76,6 +78,52 @@ TEST(IterationTeam, StaticShareCoversEveryItemOnce) {
       }
       EXPECT_EQ(covered, count);
     }
+}
+
+}  // namespace
+}  // namespace turboadmm::detail
+
+namespace turboadmm::detail {
+namespace {
+
+// A team member kept off its core (here: sleeping in its share, as a thread does whose core
+// another process holds) makes the others wait more than they work: the team goes solo within
+// a few windows, thread 0 takes every item, and every phase still sees the previous one.
+TEST(IterationTeam, ATeamThatWaitsMoreThanItWorksGoesSolo) {
+  const int iterations = 60;
+  std::vector<int> agent_step(2, 0), agent_thread(2, -1);
+  std::atomic<int> violations{0};
+  const int solo_after = run_iterations(
+      2, 2, 2, [](int) {},
+      [&](int i, int k) {
+        violations += agent_step[i] != k - 1;
+        agent_step[i] = k;
+        agent_thread[i] = omp_get_thread_num();
+        if (omp_get_thread_num() == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      },
+      [] {}, [&](int, int k) { for (int s : agent_step) violations += s != k; },
+      [&](int k) { return k == iterations; });
+  if (omp_get_max_threads() < 2 || omp_get_num_procs() < 2) GTEST_SKIP() << "no second thread here";
+  EXPECT_EQ(violations.load(), 0);
+  EXPECT_GE(solo_after, 2 * SoloRule::kWindow);  // two windows in a row, never on the first look
+  EXPECT_LE(solo_after, 4 * SoloRule::kWindow);
+  EXPECT_EQ(agent_step[1], iterations);
+  EXPECT_EQ(agent_thread[1], 0);  // after going solo, thread 0 ran agent 1
+}
+
+// A balanced team never goes solo.
+TEST(IterationTeam, ABalancedTeamStaysATeam) {
+  if (omp_get_num_procs() < 2) GTEST_SKIP() << "one core: a team of two always waits";
+  std::atomic<long> sink{0};
+  const int solo_after = run_iterations(
+      2, 2, 2, [](int) {},
+      [&](int i, int) {
+        long s = 0;
+        for (int r = 0; r < 200000; ++r) s += (r ^ i) & 7;  // ~0.1 ms of work per agent, both threads alike
+        sink += s;
+      },
+      [] {}, [](int, int) {}, [](int k) { return k == 40; });
+  EXPECT_EQ(solo_after, 0);
 }
 
 }  // namespace

@@ -210,7 +210,7 @@ class LoopRun {
     r_.outer = OuterLoop::Admm;
     const int N = w_.num_agents(), E = w_.num_pairs();
     detail::PhaseClock phases(t0_);  // the agents' phase includes Anderson's gather
-    detail::run_iterations(
+    const int solo_after = detail::run_iterations(
         w_.threads(), N, E, [&](int) { anderson_.start(w_); }, [&](int i, int k) { w_.update_agent(i, k == 1); },
         [&] { phases.agents_done(); }, [&](int e, int) { w_.update_pair(e, lin_); },
         [&](int k) {
@@ -220,6 +220,7 @@ class LoopRun {
           if (probe_) probe_(k);
           return stop;
         });
+    if (solo_after > 0 && info_.single_thread_from == 0) info_.single_thread_from = first_iteration_ + solo_after;
     finish();
     return std::move(r_);
   }

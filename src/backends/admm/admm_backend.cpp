@@ -69,11 +69,12 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
     phases.iteration_done(info_);
     return stop;
   };
-  detail::run_iterations(
+  const int solo_after = detail::run_iterations(
       w.threads(), N, E, [](int) {}, [&](int i, int k) { w.update_agent(i, fresh && k == 1); },
       [&] { phases.agents_done(); }, [&](int e, int) { w.update_pair(e, lin); }, after);
 
   conv.record_exit(info_);
+  info_.single_thread_from = solo_after;
   if (info_.status == Status::Solved) info_.message = "converged";
 
   result.info.status = info_.status;

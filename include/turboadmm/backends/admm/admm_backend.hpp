@@ -103,6 +103,9 @@ struct AdmmInfo {
   long copy_changes = 0;         // pair copies that left or rejoined the consensus (active copies)
   long active_copies = 0;        // pair copies (pair, step) in the consensus at exit
   int threads = 1;               // threads that ran (AdmmSettings::threads after setup()'s cap)
+  // The ADMM iteration after which the thread team went on with one thread, because it waited
+  // more than it worked (another process holding a core; 0: never). Results are the same.
+  int single_thread_from = 0;
   double agent_time_s = 0.0;     // agent QPs (qpOASES and Riccati), wall time
   double pair_time_s = 0.0;      // pair projections and dual updates
   double residual_time_s = 0.0;  // reduction and convergence test (ADMM loop: the whole serial part,
