@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -118,9 +119,9 @@ TEST(IterationTeam, ABalancedTeamStaysATeam) {
   const int solo_after = run_iterations(
       2, 2, 2, [](int) {},
       [&](int i, int) {
-        long s = 0;
-        for (int r = 0; r < 200000; ++r) s += (r ^ i) & 7;  // ~0.1 ms of work per agent, both threads alike
-        sink += s;
+        double x = 1.0 + i;  // ~0.2 ms of latency-bound work per agent, both threads alike
+        for (int r = 0; r < 20000; ++r) x = std::sqrt(x + r);
+        sink += static_cast<long>(x);
       },
       [] {}, [](int, int) {}, [](int k) { return k == 40; });
   EXPECT_EQ(solo_after, 0);
