@@ -87,44 +87,58 @@ TEST(IterationTeam, StaticShareCoversEveryItemOnce) {
 namespace turboadmm::detail {
 namespace {
 
-// A team member kept off its core (here: sleeping in its share, as a thread does whose core
-// another process holds) makes the others wait more than they work: the team goes solo within
-// a few windows, thread 0 takes every item, and every phase still sees the previous one.
-TEST(IterationTeam, ATeamThatWaitsMoreThanItWorksGoesSolo) {
-  const int iterations = 60;
-  std::vector<int> agent_step(2, 0), agent_thread(2, -1);
+// Another runnable task on the team's cores (a spinning thread of this process) makes the team
+// go solo — at its start, from the machine's load figure, or within a few windows once it
+// waits more than it works — and every phase still sees the previous one.
+TEST(IterationTeam, AnotherTaskOnTheTeamsCoresMakesItGoSolo) {
+  if (omp_get_num_procs() != 2 || runnable_tasks() < 0) GTEST_SKIP() << "needs 2 cores and /proc/loadavg";
+  std::atomic<bool> spin{true};
+  std::thread other([&] {
+    while (spin.load(std::memory_order_relaxed)) {
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::atomic<long> sink{0};
   std::atomic<int> violations{0};
-  const int solo_after = run_iterations(
+  std::vector<int> agent_step(2, 0);
+  int agent1_on_thread0 = 0;
+  run_iterations(
       2, 2, 2, [](int) {},
       [&](int i, int k) {
         violations += agent_step[i] != k - 1;
+        double x = 1.0 + i;
+        for (int r = 0; r < 20000; ++r) x = std::sqrt(x + r);
+        sink += static_cast<long>(x);
         agent_step[i] = k;
-        agent_thread[i] = omp_get_thread_num();
-        if (omp_get_thread_num() == 1) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        if (i == 1 && omp_get_thread_num() == 0) ++agent1_on_thread0;
       },
-      [] {}, [&](int, int k) { for (int s : agent_step) violations += s != k; },
-      [&](int k) { return k == iterations; });
-  if (omp_get_max_threads() < 2 || omp_get_num_procs() < 2) GTEST_SKIP() << "no second thread here";
+      [] {}, [&](int, int k) { for (int s : agent_step) violations += s != k; }, [](int k) { return k == 100; });
+  spin = false;
+  other.join();
   EXPECT_EQ(violations.load(), 0);
-  EXPECT_GE(solo_after, 2 * SoloRule::kWindow);  // two windows in a row, never on the first look
-  EXPECT_LE(solo_after, 4 * SoloRule::kWindow);
-  EXPECT_EQ(agent_step[1], iterations);
-  EXPECT_EQ(agent_thread[1], 0);  // after going solo, thread 0 ran agent 1
+  EXPECT_EQ(agent_step[0], 100);
+  EXPECT_EQ(agent_step[1], 100);
+  EXPECT_GE(agent1_on_thread0, 80);  // thread 0 ran agent 1 in most iterations: the team went solo
 }
 
-// A balanced team never goes solo.
+// A balanced team stays a team: if its start looks like waiting (a new thread placed on a busy
+// core for its first milliseconds), the team is tried again and stays. Most iterations of
+// agent 1 (thread 1's share) run on thread 1.
 TEST(IterationTeam, ABalancedTeamStaysATeam) {
   if (omp_get_num_procs() < 2) GTEST_SKIP() << "one core: a team of two always waits";
+  const int iterations = 400;
   std::atomic<long> sink{0};
-  const int solo_after = run_iterations(
+  int on_thread_1 = 0;
+  run_iterations(
       2, 2, 2, [](int) {},
       [&](int i, int) {
         double x = 1.0 + i;  // ~0.2 ms of latency-bound work per agent, both threads alike
         for (int r = 0; r < 20000; ++r) x = std::sqrt(x + r);
         sink += static_cast<long>(x);
+        if (i == 1 && omp_get_thread_num() == 1) ++on_thread_1;
       },
-      [] {}, [](int, int) {}, [](int k) { return k == 40; });
-  EXPECT_EQ(solo_after, 0);
+      [] {}, [](int, int) {}, [&](int k) { return k == iterations; });
+  EXPECT_GE(on_thread_1, iterations * 3 / 4);
 }
 
 }  // namespace

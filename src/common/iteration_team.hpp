@@ -17,16 +17,24 @@
 // what the agent updates read (the ADMM loop's Anderson start() gathers the pair state).
 // agents_done() likewise runs beside the other threads' pair updates.
 //
-// A team that waits more than it works goes solo: every thread times its work and its barrier
-// waits; when, over two windows of kWindow iterations in a row, the team's summed waits exceed
-// its summed work (a thread kept off its core by another process: each wait is a scheduler
-// slice), thread 0 finishes the run alone and the others leave. Results do not change (the
-// partition never changes them); run_iterations returns the iteration the team went solo
-// after (0: never).
+// A team on a crowded machine goes solo. Every kWindow iterations thread 0 looks at the team's
+// own clocks and at the machine's runnable tasks (/proc/loadavg): when the team waited more
+// than it worked while another task was runnable on its cores (a member kept off its core:
+// each wait is a scheduler slice), twice in a row, thread 0 goes on alone and the others sleep;
+// once cores are free again (twice in a row), the team comes back. Where the load cannot be
+// read, the team is tried again after 128 iterations alone, then 256, 512, … Results do not
+// change (the partition never changes them); run_iterations returns the first iteration the
+// team went solo after (0: never).
 
 #include <omp.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cstdlib>
+#include <cstring>
 #include <chrono>
 #include <thread>
 #include <vector>
@@ -86,24 +94,75 @@ struct alignas(64) TeamClock {
   }
 };
 
-// Whether a team spends more time waiting than working (see the header comment).
-class SoloRule {
+// Runnable tasks on the machine now (the fourth field of /proc/loadavg, "running/total"),
+// −1 where it cannot be read. No allocation (read into a stack buffer).
+inline int runnable_tasks() {
+  const int fd = ::open("/proc/loadavg", O_RDONLY);
+  if (fd < 0) return -1;
+  char buf[128];
+  const ssize_t n = ::read(fd, buf, sizeof buf - 1);
+  ::close(fd);
+  if (n <= 0) return -1;
+  buf[n] = '\0';
+  const char* slash = std::strchr(buf, '/');
+  if (slash == nullptr) return -1;
+  const char* p = slash;
+  while (p > buf && p[-1] >= '0' && p[-1] <= '9') --p;
+  return p == slash ? -1 : std::atoi(p);
+}
+
+// When the team goes solo and when it is tried again (see the header comment). Thread 0 calls
+// decide() in after(k), every other thread at a barrier or parked.
+class TeamRule {
  public:
-  static constexpr int kWindow = 4;
-  // Thread 0, in after(k) of iteration k, all others at a barrier: true to go solo.
-  bool should_go_solo(int k, std::vector<TeamClock>& clocks) {
-    if (k % kWindow != 0) return false;
+  static constexpr int kWindow = 2;       // iterations between two looks
+  static constexpr int kFirstProbe = 128;  // without /proc/loadavg: iterations alone before a try (then doubling)
+  explicit TeamRule(int cores) : cores_(cores) {}
+  void joined(int k, std::vector<TeamClock>& clocks) {
+    start_ = k;
+    strikes_ = 0;
+    for (TeamClock& c : clocks) c.work.store(0, std::memory_order_relaxed), c.wait.store(0, std::memory_order_relaxed);
+  }
+  // The team size from iteration k + 1 on: `team` (no change), 1 (solo) or `full` (the team again).
+  int decide(int k, int team, int full, std::vector<TeamClock>& clocks) {
+    if ((k - start_) % kWindow != 0) return team;
     long long work = 0, wait = 0;
     for (TeamClock& c : clocks) {
       work += c.work.exchange(0, std::memory_order_relaxed);
       wait += c.wait.exchange(0, std::memory_order_relaxed);
     }
-    strikes_ = wait > work ? strikes_ + 1 : 0;
-    return strikes_ >= 2;
+    const int running = runnable_tasks();
+    // Our own threads are runnable now: the team's members spin at the barrier; alone, only
+    // thread 0 (the parked ones sleep).
+    const int others = running - (team > 1 ? team : 1);
+    bool change = false;
+    if (team > 1) {
+      // A team that waited more than it worked while another task was runnable on its cores.
+      // Each alone misleads: an unbalanced window (one agent in qpOASES, the others on their
+      // maps) waits as much, and so does the team's start; the load figure now and then counts
+      // a task that is gone the next microsecond. Without the load figure, waiting alone decides
+      // (the first window, the team's start, aside).
+      change = running >= 0 ? wait > work && others > cores_ - team : k - start_ > kWindow && wait > work;
+    } else if (running >= 0) {
+      change = others <= cores_ - full;  // cores free for the whole team again
+    } else {
+      change = k >= probe_at_;  // no load figure: try the team again now and then
+    }
+    strikes_ = change ? strikes_ + 1 : 0;
+    if (strikes_ < 2) return team;
+    strikes_ = 0;
+    start_ = k;
+    if (team > 1) {
+      probe_at_ = k + backoff_;
+      backoff_ *= 2;
+      return 1;
+    }
+    return full;
   }
 
  private:
-  int strikes_ = 0;
+  int cores_;
+  int start_ = 0, strikes_ = 0, backoff_ = kFirstProbe, probe_at_ = 0;
 };
 
 template <class Before, class Agent, class AgentsDone, class Pair, class After>
@@ -111,24 +170,35 @@ int run_iterations(int threads, int num_agents, int num_pairs, Before before, Ag
                    Pair pair, After after) {
   using Clock = std::chrono::steady_clock;
   SpinYieldBarrier barrier;
-  bool stop = false;
-  int members = 1, solo_after = 0;
+  std::atomic<bool> stop{false};
+  // Team changes (thread 0, in after()): members and the iteration the team starts again at,
+  // then the epoch, which the others watch. A thread may see a change late (descheduled):
+  // the epoch tells it that one happened, members and rejoin_at what holds now.
+  std::atomic<int> epoch{0}, members{1}, rejoin_at{0};
+  int full = 1, solo_after = 0;
   std::vector<TeamClock> clocks;
-  SoloRule rule;
+  const int cores = omp_get_num_procs();
+  TeamRule rule(cores);
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
 #pragma omp single
     {
-      members = omp_get_num_threads();  // what OpenMP gave, never more than asked
-      barrier.reset(members);
-      clocks = std::vector<TeamClock>(members);
+      full = omp_get_num_threads();  // what OpenMP gave, never more than asked
+      members.store(full, std::memory_order_relaxed);
+      barrier.reset(full);
+      clocks = std::vector<TeamClock>(full);
+      rule.joined(0, clocks);
     }
     // (implicit barrier of single: every thread sees the reset)
     const int tid = omp_get_thread_num();
-    int team = members;
-    int a0, a1, e0, e1;
-    static_share(num_agents, tid, team, a0, a1);
-    static_share(num_pairs, tid, team, e0, e1);
+    const int m0 = members.load(std::memory_order_relaxed);
+    int team = tid == 0 || m0 > 1 ? m0 : 0, seen = 0;  // team 0: parked
+    int a0 = 0, a1 = 0, e0 = 0, e1 = 0;
+    const auto share = [&] {
+      static_share(num_agents, tid, team, a0, a1);
+      static_share(num_pairs, tid, team, e0, e1);
+    };
+    if (team > 0) share();
     Clock::time_point mark = Clock::now();
     const auto timed_wait = [&] {
       if (team <= 1) return;
@@ -139,7 +209,31 @@ int run_iterations(int threads, int num_agents, int num_pairs, Before before, Ag
                       std::chrono::duration_cast<std::chrono::nanoseconds>(left - arrived).count());
       mark = left;
     };
-    for (int k = 1; !stop; ++k) {
+    // Before iteration k: follow the team's changes; parked threads sleep (not spin: the core is
+    // contended) until the team is tried again. False once the run has stopped.
+    const auto follow_team = [&](int& k) {
+      for (;;) {
+        if (stop.load(std::memory_order_acquire)) return false;
+        const int e = epoch.load(std::memory_order_acquire);
+        if (e != seen) {
+          seen = e;
+          const int m = members.load(std::memory_order_relaxed);
+          if (tid == 0) {
+            team = m;
+          } else if (m == 1) {
+            team = 0;
+          } else {
+            team = m;
+            k = std::max(k, rejoin_at.load(std::memory_order_relaxed));  // perhaps after a solo stretch it never saw
+          }
+          if (team > 0) share();
+          mark = Clock::now();
+        }
+        if (team > 0) return true;
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
+    };
+    for (int k = 1; follow_team(k); ++k) {
       if (tid == 0) before(k);
       for (int i = a0; i < a1; ++i) agent(i, k);
       timed_wait();
@@ -147,16 +241,18 @@ int run_iterations(int threads, int num_agents, int num_pairs, Before before, Ag
       for (int e = e0; e < e1; ++e) pair(e, k);
       timed_wait();
       if (tid == 0) {
-        stop = after(k);
-        if (!stop && team > 1 && rule.should_go_solo(k, clocks)) members = 1, solo_after = k;
+        const bool done = after(k);
+        const int next = done || full == 1 ? team : rule.decide(k, team, full, clocks);
+        if (next != team) {
+          if (next == 1 && solo_after == 0) solo_after = k;
+          if (next == full) rule.joined(k, clocks);
+          rejoin_at.store(k + 1, std::memory_order_relaxed);
+          members.store(next, std::memory_order_relaxed);
+          epoch.fetch_add(1, std::memory_order_release);  // parked threads wake on it
+        }
+        if (done) stop.store(true, std::memory_order_release);
       }
-      timed_wait();  // every thread sees `stop`, `members` and what after() changed
-      if (members != team) {  // solo from here: thread 0 takes every agent and pair
-        if (tid >= members) break;
-        team = members;
-        static_share(num_agents, tid, team, a0, a1);
-        static_share(num_pairs, tid, team, e0, e1);
-      }
+      timed_wait();  // every thread sees `stop`, the team change and what after() changed
     }
   }
   return solo_after;
