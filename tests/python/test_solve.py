@@ -76,6 +76,22 @@ def test_far_pair_copies_leave_the_consensus_unless_told_not_to():
             admm_loop=turboadmm.AdmmLoopSettings(pair_join_distance=1.0, pair_leave_distance=0.5)))
 
 
+def test_active_set_steps_on_the_maps_replace_qpoases_calls():
+    problem = turboadmm.make_crossing(10, seed=0)
+    default = turboadmm.solve(problem, "turbo")
+    plain = turboadmm.solve(problem, "turbo", admm=turboadmm.AdmmSettings(
+        qp=turboadmm.AgentQpOptions(predicted_working_sets=0)))
+    for r in (default, plain):
+        assert r.solved and r.min_separation.distance >= problem.d_safe - 1e-6
+    # Same certified answers, so the same local optimum; fewer qpOASES iterations with the steps.
+    assert abs(default.objective - plain.objective) <= 1e-6 * abs(plain.objective)
+    assert default.admm[0].qp_iterations < plain.admm[0].qp_iterations
+    assert sum(h.maps_built for h in default.admm[0].history) > 0
+    with pytest.raises(turboadmm.InvalidInputError, match="predicted_working_sets"):
+        turboadmm.Solver("turbo", admm=turboadmm.AdmmSettings(
+            qp=turboadmm.AgentQpOptions(predicted_working_sets=-1)))
+
+
 def test_solver_object_and_initial_guess(crossing4):
     solver = turboadmm.Solver("osqp")
     solver.setup(crossing4)
