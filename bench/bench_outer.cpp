@@ -40,8 +40,7 @@ Run run_once(const Problem& p, OuterLoop outer, int threads, const std::string& 
   const SqpResult r = s.solve();
   Run run;
   run.status = r.status;
-  run.verified = is_solved(r.status) && min_separation(p, r.trajectory).distance >= p.d_safe - 1e-6 &&
-                 dynamics_residual(p, r.trajectory) <= 1e-6 && bound_violation(p, r.trajectory) <= 1e-6;
+  run.verified = bench::passes_checks(p, r);
   run.outer_iterations = r.iterations;
   const SqpTotals totals = iteration_totals(r);
   run.admm_iterations = totals.qp_iterations;

@@ -39,8 +39,7 @@ Run run_once(const Problem& p, int threads) {
   const SqpResult r = s.solve();
   Run run;
   run.status = r.status;
-  run.verified = is_solved(r.status) && min_separation(p, r.trajectory).distance >= p.d_safe - 1e-6 &&
-                 dynamics_residual(p, r.trajectory) <= 1e-6 && bound_violation(p, r.trajectory) <= 1e-6;
+  run.verified = bench::passes_checks(p, r);
   run.time_ms = 1e3 * r.solve_time_s;
   if (const AdmmInfo* info = s.admm_loop_info(); info != nullptr && info->iterations > 0) {
     const double k = info->iterations;

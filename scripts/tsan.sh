@@ -17,5 +17,7 @@ cmake --build "$BUILD" -j 2 --target test_admm test_nonconvex_admm test_iteratio
 export OMP_TOOL_LIBRARIES="$ARCHER" TSAN_OPTIONS="halt_on_error=1 exitcode=66 ignore_noninstrumented_modules=1"
 "$BUILD/tests/test_admm" --gtest_filter='AdmmThreads.*:AdmmFailures.*:AdmmCarryOver.*'
 "$BUILD/tests/test_nonconvex_admm" --gtest_filter='NonconvexAdmmThreads.*'
-"$BUILD/tests/test_iteration_team"
+# The team's timing tests (a balanced team stays, a crowded one goes solo) judge wall-clock
+# behaviour, which ThreadSanitizer's slowdown distorts; the normal and ASan builds run them.
+"$BUILD/tests/test_iteration_team" --gtest_filter='-IterationTeam.ABalancedTeamStaysATeam:IterationTeam.AnotherTaskOnTheTeamsCoresMakesItGoSolo' 
 echo "tsan.sh: ThreadSanitizer found no race"

@@ -113,10 +113,15 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
   return true;
 }
 
-void WorkingSetMaps::evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
+void WorkingSetMaps::map_value(const Map& map, const Eigen::Ref<const Vector>& s) {
   ds_ = s - map.s0;
   v_ = map.v0;
   v_.noalias() += map.F * ds_;
+}
+
+// The states from x0 and the inputs of v_; with `check`, false at the first state out of its
+// box (the rest is then not rolled out).
+bool WorkingSetMaps::roll_out(const AgentBoxes& boxes, bool check) {
   const AgentModel& a = *boxes.agent;
   const int T = boxes.horizon, m = a.input_dim();
   x_.resize(a.state_dim(), T + 1);
@@ -124,31 +129,27 @@ void WorkingSetMaps::evaluate(const Map& map, const Eigen::Ref<const Vector>& s,
   for (int t = 0; t < T; ++t) {
     x_.col(t + 1).noalias() = a.A * x_.col(t);
     x_.col(t + 1).noalias() += a.B * v_.segment(t * m, m);
+    if (check && (((x_.col(t + 1) - a.x_max).array() > kTolerance).any() ||
+                  ((a.x_min - x_.col(t + 1)).array() > kTolerance).any()))
+      return false;
   }
+  return true;
+}
+
+void WorkingSetMaps::evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
+  map_value(map, s);
+  roll_out(boxes, false);
 }
 
 bool WorkingSetMaps::answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
   const Eigen::Index nV = qp_.Hinv->rows();
-  ds_ = s - map.s0;
-  v_ = map.v0;
-  v_.noalias() += map.F * ds_;
+  map_value(map, s);
   for (size_t k = 0; k < map.sign.size(); ++k)
     if (map.sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) return false;
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
   for (Eigen::Index i = 0; i < nV; ++i)
     if (v_[i] < lb[i] - kTolerance || v_[i] > ub[i] + kTolerance) return false;
-  const AgentModel& a = *boxes.agent;
-  const int T = boxes.horizon, m = a.input_dim();
-  x_.resize(a.state_dim(), T + 1);
-  x_.col(0) = a.x0;
-  for (int t = 0; t < T; ++t) {
-    x_.col(t + 1).noalias() = a.A * x_.col(t);
-    x_.col(t + 1).noalias() += a.B * v_.segment(t * m, m);
-    if (((x_.col(t + 1) - a.x_max).array() > kTolerance).any() ||
-        ((a.x_min - x_.col(t + 1)).array() > kTolerance).any())
-      return false;
-  }
-  return true;
+  return roll_out(boxes, true);
 }
 
 void WorkingSetMaps::write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const {

@@ -89,6 +89,8 @@ class WorkingSetMaps {
     std::vector<int> sign;   // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
   };
   static void anchor_map(Map& map, const Anchor& anchor);
+  void map_value(const Map& map, const Eigen::Ref<const Vector>& s);  // v_
+  bool roll_out(const AgentBoxes& boxes, bool check);                 // x_ from v_
   void evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);  // v_, x_
   void write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const;
   bool answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);
