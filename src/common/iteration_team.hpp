@@ -150,14 +150,15 @@ class TeamRule {
     }
     strikes_ = change ? strikes_ + 1 : 0;
     if (strikes_ < 2) return team;
+    if (team == 1) {
+      joined(k, clocks);  // the team again, its clocks from zero
+      return full;
+    }
     strikes_ = 0;
     start_ = k;
-    if (team > 1) {
-      probe_at_ = k + backoff_;
-      backoff_ *= 2;
-      return 1;
-    }
-    return full;
+    probe_at_ = k + backoff_;
+    backoff_ *= 2;
+    return 1;
   }
 
  private:
@@ -245,7 +246,6 @@ int run_iterations(int threads, int num_agents, int num_pairs, Before before, Ag
         const int next = done || full == 1 ? team : rule.decide(k, team, full, clocks);
         if (next != team) {
           if (next == 1 && solo_after == 0) solo_after = k;
-          if (next == full) rule.joined(k, clocks);
           rejoin_at.store(k + 1, std::memory_order_relaxed);
           members.store(next, std::memory_order_relaxed);
           epoch.fetch_add(1, std::memory_order_release);  // parked threads wake on it

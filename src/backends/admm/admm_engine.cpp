@@ -1,9 +1,10 @@
 #include "backends/admm/admm_engine.hpp"
 
+#include "common/iteration_team.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -39,21 +40,12 @@ std::vector<Matrix> state_hessians(const AgentModel& a, double rho, const Eigen:
   return H;
 }
 
-// Cores that no other task is running on right now: procs_running of /proc/stat counts the
-// runnable tasks of the machine, this thread included. All cores where it cannot be read.
+// Cores that no other task is running on right now: the machine's runnable tasks (the thread
+// team's own reading, this thread included). All cores where it cannot be read.
 int free_cores() {
   const int cores = omp_get_num_procs();
-  std::ifstream stat("/proc/stat");
-  std::string key;
-  while (stat >> key) {
-    if (key == "procs_running") {
-      long running = 0;
-      if (!(stat >> running)) break;
-      return static_cast<int>(std::clamp<long>(cores - (running - 1), 1, cores));
-    }
-    stat.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
-  }
-  return cores;
+  const int running = runnable_tasks();
+  return running < 0 ? cores : std::clamp(cores - (running - 1), 1, cores);
 }
 
 // More threads than cores makes the loop's barriers wait for descheduled threads, and more

@@ -71,7 +71,6 @@ struct AgentQp::Impl {
   Vector g, gx;             // qpOASES gradient; condensed: scratch for the state gradient
   Vector w;                 // qpOASES solution
   Vector z;                 // last solution in z order
-  Vector x0;
   qpOASES::QProblem qp;
   qpOASES::Bounds guessed_bounds;
   qpOASES::Constraints guessed_rows;
@@ -103,7 +102,7 @@ struct AgentQp::Impl {
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
       : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
-        nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o), x0(a.x0),
+        nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o),
         qp(nV, nC), guessed_bounds(nV), guessed_rows(nC), kept_bounds(nV), kept_rows(nC), agent(a),
         maps(o.working_set_maps) {
     if (static_cast<int>(state_hessians.size()) != T)
@@ -510,7 +509,7 @@ void AgentQp::unpack(Matrix& states, Matrix& inputs) const {
   const Impl& d = *impl_;
   states.resize(d.n, d.T + 1);
   inputs.resize(d.m, d.T);
-  states.col(0) = d.x0;
+  states.col(0) = d.agent.x0;
   for (int t = 0; t < d.T; ++t) {
     inputs.col(t) = d.z.segment(d.u_index(t), d.m);
     states.col(t + 1) = d.z.segment(d.x_index(t + 1), d.n);
