@@ -114,7 +114,7 @@ struct SolveOptions {
   int max_sqp = SqpSettings{}.max_iterations;
   double elastic_weight = SqpSettings{}.elastic_weight;
   AdmmLoopSettings admm_loop;
-  bool quiet = false, no_trajectories = false, show_history = false;
+  bool quiet = false, no_trajectories = false, show_history = false, keep_unreachable = false;
   std::vector<SpecSugar> sugar = {
       {"--threads", "threads",
        "OpenMP threads over agents and pairs = threads= (default 0: as many as cores are free at setup; "
@@ -145,6 +145,9 @@ struct SolveOptions {
     cmd.add_option("--pair-leave", admm_loop.pair_leave_distance,
                    "ADMM outer loop: a pair's copy leaves the consensus beyond d_safe + margin + this × d_safe "
                    "(default 2; inf: every copy always, the paper's consensus)");
+    cmd.add_flag("--keep-unreachable-copies", keep_unreachable,
+                 "ADMM outer loop: keep pair copies whose agents cannot meet at that step (given x0, dynamics "
+                 "and boxes) in the consensus; by default they are left out");
     cmd.add_option("--max-admm-total", admm_loop.max_iterations,
                    "ADMM outer loop: ADMM iterations in total (default 20000)")
         ->check(integer_in<int>(1, std::numeric_limits<int>::max()));
@@ -197,6 +200,7 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   if (std::isfinite(o.elastic_weight)) settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
   settings.outer = outer_loop_from_string(o.outer);
   settings.admm_loop = o.admm_loop;
+  settings.admm_loop.exclude_unreachable_copies = !o.keep_unreachable;
   const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;
   if (settings.outer == OuterLoop::Admm && !admm_spec)
     throw UsageError("--outer admm needs an ADMM solver (turbo, hotstart or base), not " + o.solver);

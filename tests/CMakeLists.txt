@@ -19,6 +19,7 @@ set(TURBOADMM_TESTS
   test_mosek
   test_elastic
   test_allocation
+  test_reachability
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

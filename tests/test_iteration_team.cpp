@@ -24,7 +24,7 @@ void run_team(int threads, int agents, int pairs, int iterations, PhaseLog& log)
   log.agent_step.assign(agents, 0);
   log.pair_step.assign(pairs, 0);
   run_iterations(
-      threads, agents, pairs,
+      threads, agents, [pairs] { return pairs; },
       [&](int k) {  // thread 0, before any agent of iteration k: the last iteration is complete
         ++log.before_calls;
         for (int s : log.pair_step) log.violations += s != k - 1;
@@ -103,7 +103,7 @@ TEST(IterationTeam, AnotherTaskOnTheTeamsCoresMakesItGoSolo) {
   std::vector<int> agent_step(2, 0);
   int agent1_on_thread0 = 0;
   run_iterations(
-      2, 2, 2, [](int) {},
+      2, 2, [] { return 2; }, [](int) {},
       [&](int i, int k) {
         violations += agent_step[i] != k - 1;
         double x = 1.0 + i;
@@ -130,7 +130,7 @@ TEST(IterationTeam, ABalancedTeamStaysATeam) {
   std::atomic<long> sink{0};
   int on_thread_1 = 0;
   run_iterations(
-      2, 2, 2, [](int) {},
+      2, 2, [] { return 2; }, [](int) {},
       [&](int i, int) {
         double x = 1.0 + i;  // ~0.2 ms of latency-bound work per agent, both threads alike
         for (int r = 0; r < 20000; ++r) x = std::sqrt(x + r);

@@ -216,15 +216,29 @@ TEST(NonconvexAdmm, CopiesThatLeaveRejoinBeforeTheirPairCanCollide) {
   expect_nonconvex_kkt(make_crossing(6, 0), tight_copies());
 }
 
+// Copies never leave: every copy stays, but for the unreachable ones (left out from the start,
+// never rejoining) unless those are kept too.
 TEST(NonconvexAdmm, EveryCopyStaysWhenCopiesNeverLeave) {
-  SqpSettings all = admm_loop();
-  all.admm_loop.pair_leave_distance = std::numeric_limits<double>::infinity();
   const Problem p = make_crossing(10, 0);
-  NonconvexAdmmSolver solver(AdmmSettings{}, all);
-  solver.setup(p);
-  ASSERT_EQ(solver.solve().status, Status::Solved);
-  EXPECT_EQ(solver.last_info().copy_changes, 0);
-  EXPECT_EQ(solver.last_info().active_copies, static_cast<long>(p.pairs.size()) * p.horizon);
+  const long copies = static_cast<long>(p.pairs.size()) * p.horizon;
+  for (const bool exclude : {true, false}) {
+    SCOPED_TRACE(exclude ? "unreachable copies excluded" : "every copy kept");
+    SqpSettings all = admm_loop();
+    all.admm_loop.pair_leave_distance = std::numeric_limits<double>::infinity();
+    all.admm_loop.exclude_unreachable_copies = exclude;
+    NonconvexAdmmSolver solver(AdmmSettings{}, all);
+    solver.setup(p);
+    ASSERT_EQ(solver.solve().status, Status::Solved);
+    const AdmmInfo& info = solver.last_info();
+    EXPECT_EQ(info.copy_changes, 0);
+    if (exclude) {
+      EXPECT_GT(info.unreachable_copies, 0);  // neighbours' first steps, far agents' early ones
+      EXPECT_LT(info.unreachable_copies, copies / 2);
+    } else {
+      EXPECT_EQ(info.unreachable_copies, 0);
+    }
+    EXPECT_EQ(info.active_copies, copies - info.unreachable_copies);
+  }
 }
 
 TEST(NonconvexAdmm, HardPairSetsKeepEveryLinearizationPointCollisionFree) {

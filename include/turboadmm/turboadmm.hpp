@@ -20,6 +20,7 @@
 #include "turboadmm/io/scenario_file.hpp"
 #include "turboadmm/problem/diagnostics.hpp"
 #include "turboadmm/problem/problem.hpp"
+#include "turboadmm/problem/reachability.hpp"
 #include "turboadmm/problem/status.hpp"
 #include "turboadmm/problem/trajectory.hpp"
 #include "turboadmm/scenarios/crossing.hpp"

@@ -128,6 +128,7 @@ void bind_settings(py::module_& m) {
       .def_readwrite("stationarity_tolerance_rel", &AdmmLoopSettings::stationarity_tolerance_rel)
       .def_readwrite("pair_join_distance", &AdmmLoopSettings::pair_join_distance)
       .def_readwrite("pair_leave_distance", &AdmmLoopSettings::pair_leave_distance)
+      .def_readwrite("exclude_unreachable_copies", &AdmmLoopSettings::exclude_unreachable_copies)
       .def_readwrite("rest_fallback", &AdmmLoopSettings::rest_fallback)
       .def("validate", &AdmmLoopSettings::validate);
   py::class_<SqpSettings>(m, "SqpSettings", "Outer-loop settings (keyword arguments; C++ defaults for the rest).")
@@ -226,6 +227,7 @@ void bind_infos(py::module_& m) {
       .def_readonly("anderson_rejections", &AdmmInfo::anderson_rejections)
       .def_readonly("copy_changes", &AdmmInfo::copy_changes)
       .def_readonly("active_copies", &AdmmInfo::active_copies)
+      .def_readonly("unreachable_copies", &AdmmInfo::unreachable_copies)
       .def_readonly("history", &AdmmInfo::history, "Residuals per ADMM iteration (when record_history).");
 }
 

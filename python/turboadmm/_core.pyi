@@ -182,6 +182,7 @@ class AdmmLoopSettings:
     stationarity_tolerance_rel: float
     pair_join_distance: float
     pair_leave_distance: float
+    exclude_unreachable_copies: bool
     rest_fallback: bool
     def __init__(self, **settings: object) -> None: ...
     def validate(self) -> None: ...
@@ -302,6 +303,7 @@ class AdmmInfo:
     anderson_rejections: int
     copy_changes: int
     active_copies: int
+    unreachable_copies: int
     history: List[AdmmIterationRecord]
 
 class Result:

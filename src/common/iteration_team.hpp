@@ -166,9 +166,10 @@ class TeamRule {
   int start_ = 0, strikes_ = 0, backoff_ = kFirstProbe, probe_at_ = 0;
 };
 
-template <class Before, class Agent, class AgentsDone, class Pair, class After>
-int run_iterations(int threads, int num_agents, int num_pairs, Before before, Agent agent, AgentsDone agents_done,
-                   Pair pair, After after) {
+// pair_count() is read at every pair phase: after() may change it (the active pairs).
+template <class Before, class Agent, class AgentsDone, class PairCount, class Pair, class After>
+int run_iterations(int threads, int num_agents, PairCount pair_count, Before before, Agent agent,
+                   AgentsDone agents_done, Pair pair, After after) {
   using Clock = std::chrono::steady_clock;
   SpinYieldBarrier barrier;
   std::atomic<bool> stop{false};
@@ -195,10 +196,7 @@ int run_iterations(int threads, int num_agents, int num_pairs, Before before, Ag
     const int m0 = members.load(std::memory_order_relaxed);
     int team = tid == 0 || m0 > 1 ? m0 : 0, seen = 0;  // team 0: parked
     int a0 = 0, a1 = 0, e0 = 0, e1 = 0;
-    const auto share = [&] {
-      static_share(num_agents, tid, team, a0, a1);
-      static_share(num_pairs, tid, team, e0, e1);
-    };
+    const auto share = [&] { static_share(num_agents, tid, team, a0, a1); };
     if (team > 0) share();
     Clock::time_point mark = Clock::now();
     const auto timed_wait = [&] {
@@ -239,6 +237,7 @@ int run_iterations(int threads, int num_agents, int num_pairs, Before before, Ag
       for (int i = a0; i < a1; ++i) agent(i, k);
       timed_wait();
       if (tid == 0) agents_done();
+      static_share(pair_count(), tid, team, e0, e1);
       for (int e = e0; e < e1; ++e) pair(e, k);
       timed_wait();
       if (tid == 0) {

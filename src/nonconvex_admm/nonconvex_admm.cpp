@@ -128,6 +128,7 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   warnings_ = diagnose(problem);
   problem_ = problem;
   engine_ = std::make_unique<detail::AdmmEngine>(problem_, admm_);
+  if (settings_.admm_loop.exclude_unreachable_copies) engine_->exclude_unreachable_copies();
   info_ = AdmmInfo{};
   info_.threads = engine_->threads();
   setup_time_s_ = t0.seconds();
@@ -208,11 +209,12 @@ class LoopRun {
   SqpResult run(const std::string& backend) {
     r_.backend = backend;
     r_.outer = OuterLoop::Admm;
-    const int N = w_.num_agents(), E = w_.num_pairs();
+    const int N = w_.num_agents();
     detail::PhaseClock phases(t0_);  // the agents' phase includes Anderson's gather
     const int solo_after = detail::run_iterations(
-        w_.threads(), N, E, [&](int) { anderson_.start(w_); }, [&](int i, int k) { w_.update_agent(i, k == 1); },
-        [&] { phases.agents_done(); }, [&](int e, int) { w_.update_pair(e, lin_); },
+        w_.threads(), N, [&] { return w_.active_pair_count(); }, [&](int) { anderson_.start(w_); },
+        [&](int i, int k) { w_.update_agent(i, k == 1); }, [&] { phases.agents_done(); },
+        [&](int slot, int) { w_.update_active_pair(slot, lin_); },
         [&](int k) {
           phases.pairs_done();
           const bool stop = after_iteration(k);
@@ -429,6 +431,7 @@ class LoopRun {
   void finish() {
     conv_.record_exit(info_);
     info_.active_copies = w_.active_copies();
+    info_.unreachable_copies = w_.unreachable_copies();
     info_.status = r_.status;
     info_.message = r_.message;
     info_.total_time_s += t0_.seconds();

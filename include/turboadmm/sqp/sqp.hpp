@@ -46,6 +46,10 @@ struct AdmmLoopSettings {
   // pulls damp every agent. pair_leave_distance = inf: every copy always (the paper's consensus).
   double pair_join_distance = 0.5;
   double pair_leave_distance = 2.0;
+  // Copies whose agents provably cannot come within d_safe + margin at that step, whatever
+  // their trajectories (reachable_positions: x0, dynamics, input and state boxes), stay out of
+  // the consensus for the whole solve. The final check still tests every pair.
+  bool exclude_unreachable_copies = true;
   void validate() const;  // throws InvalidInputError
 };
 

@@ -34,7 +34,7 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
   }
   detail::AdmmEngine& w = *work_;
   const AdmmSettings& s = settings_;
-  const int N = w.num_agents(), E = w.num_pairs();
+  const int N = w.num_agents();
   info_.carried_over = s.carry_over && w.is_last_solution(point);
   if (!info_.carried_over) w.reset_consensus(lin, point);
   const bool fresh = !info_.carried_over;
@@ -70,8 +70,9 @@ QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& poi
     return stop;
   };
   const int solo_after = detail::run_iterations(
-      w.threads(), N, E, [](int) {}, [&](int i, int k) { w.update_agent(i, fresh && k == 1); },
-      [&] { phases.agents_done(); }, [&](int e, int) { w.update_pair(e, lin); }, after);
+      w.threads(), N, [&] { return w.active_pair_count(); }, [](int) {},
+      [&](int i, int k) { w.update_agent(i, fresh && k == 1); }, [&] { phases.agents_done(); },
+      [&](int slot, int) { w.update_active_pair(slot, lin); }, after);
 
   conv.record_exit(info_);
   info_.single_thread_from = solo_after;

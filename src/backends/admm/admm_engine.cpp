@@ -1,6 +1,7 @@
 #include "backends/admm/admm_engine.hpp"
 
 #include "common/iteration_team.hpp"
+#include "turboadmm/problem/reachability.hpp"
 
 #include <omp.h>
 
@@ -62,7 +63,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     : problem_(&p), settings_(s), threads_(effective_threads(s.threads, p)) {
   const int T = p.horizon, N = p.num_agents();
   active_.assign(p.pairs.size(), std::vector<unsigned char>(T, 1));
-  index_active_runs();
+  reachable_ = active_;
   built_degree_ = copy_degrees();
   for (int i = 0; i < N; ++i) {
     const AgentModel& a = p.agents[i];
@@ -80,11 +81,8 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     d.consensus_sum.setZero(p.position_dim(), T);
   }
   pairs_.resize(p.pairs.size());
-  for (size_t e = 0; e < p.pairs.size(); ++e) {
-    pairs_[e].resize(p.position_dim(), T);
-    agents_[p.pairs[e].i].incidences.push_back({static_cast<int>(e), 0});
-    agents_[p.pairs[e].j].incidences.push_back({static_cast<int>(e), 1});
-  }
+  for (PairConsensus& c : pairs_) c.resize(p.position_dim(), T);
+  index_active_runs();  // every copy active: the agents' incidence lists at their longest
 }
 
 double AdmmEngine::pair_distance() const { return problem_->d_safe + settings_.margin(problem_->position_dim()); }
@@ -99,7 +97,7 @@ void AdmmEngine::sum_consensus(int i) {
   d.consensus_sum.setZero();
   const Eigen::Index size = d.consensus_sum.size();
   double* sum = d.consensus_sum.data();
-  for (const Incidence& inc : d.incidences) {
+  for (const Incidence& inc : d.active_incidences) {  // a pair without active copies adds 0
     const PairConsensus& c = pairs_[inc.pair];
     const double* y = inc.side == 0 ? c.ya.data() : c.yb.data();
     const double* w = inc.side == 0 ? c.a.data() : c.b.data();
@@ -214,7 +212,7 @@ int AdmmEngine::update_active_copies(double join, double leave) {
         for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
         on = kInactive;
         ++changed;
-      } else if (!on && distance < d + join) {
+      } else if (!on && distance < d + join && reachable_[e][t]) {
         c.a.col(t) = pi.col(t);
         c.b.col(t) = pj.col(t);
         c.ya.col(t).setZero();
@@ -229,8 +227,24 @@ int AdmmEngine::update_active_copies(double join, double leave) {
 }
 
 void AdmmEngine::activate_all_copies() {
-  for (std::vector<unsigned char>& flags : active_) std::fill(flags.begin(), flags.end(), 1);
+  active_ = reachable_;
   follow_active_copies();
+}
+
+Eigen::Index AdmmEngine::exclude_unreachable_copies() {
+  const PositionBoxes boxes = reachable_positions(*problem_);
+  reachable_ = reachable_pair_steps(*problem_, boxes, pair_distance());
+  unreachable_copies_ = 0;
+  for (size_t e = 0; e < reachable_.size(); ++e)
+    for (int t = 0; t < problem_->horizon; ++t) {
+      if (reachable_[e][t]) continue;
+      ++unreachable_copies_;
+      active_[e][t] = 0;
+      PairConsensus& c = pairs_[e];
+      for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
+    }
+  follow_active_copies();
+  return unreachable_copies_;
 }
 
 void AdmmEngine::follow_active_copies() {
@@ -258,7 +272,7 @@ bool AdmmEngine::copy_would_rejoin(double join) const {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     for (int t = 0; t < problem_->horizon; ++t)
-      if (!active_[e][t] && (pi.col(t) - pj.col(t)).norm() < d + join) return true;
+      if (!active_[e][t] && reachable_[e][t] && (pi.col(t) - pj.col(t)).norm() < d + join) return true;
   }
   return false;
 }
@@ -269,7 +283,11 @@ void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& poi
     const AgentPair& p = problem_->pairs[e];
     const Matrix pi = problem_->agents[p.i].C * point.states[p.i].rightCols(T);
     const Matrix pj = problem_->agents[p.j].C * point.states[p.j].rightCols(T);
-    pairs_[e].reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin));
+    PairConsensus& c = pairs_[e];
+    c.reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin));
+    for (int t = 0; t < T; ++t)  // a copy out of the consensus is all zeros (its y − w adds nothing)
+      if (!active_[e][t])
+        for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
   }
 }
 
@@ -304,7 +322,10 @@ AgentTally AdmmEngine::tally_agents() const {
 
 AdmmConvergence AdmmEngine::reduce_residuals() const {
   double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
-  for (const PairConsensus& c : pairs_) {  // max is exact: the result is independent of thread count
+  // Over the pairs with active copies (the others' pieces would be 0, and all are ≥ 0); max is
+  // exact: the result is independent of thread count.
+  for (const int e : active_pairs_) {
+    const PairConsensus& c = pairs_[e];
     primal = std::max(primal, c.primal);
     change = std::max(change, c.change);
     position = std::max(position, c.position);
@@ -355,6 +376,8 @@ Eigen::Index AdmmEngine::state_capacity() const {
 void AdmmEngine::index_active_runs() {
   active_runs_.assign(active_.size(), {});
   active_copies_ = 0;
+  active_pairs_.clear();
+  for (AgentData& d : agents_) d.active_incidences.clear();
   for (size_t e = 0; e < active_.size(); ++e) {
     const std::vector<unsigned char>& on = active_[e];
     for (int t = 0; t < static_cast<int>(on.size()); ++t) {
@@ -365,12 +388,16 @@ void AdmmEngine::index_active_runs() {
         active_runs_[e].push_back({t, 1});
       ++active_copies_;
     }
+    if (active_runs_[e].empty()) continue;
+    active_pairs_.push_back(static_cast<int>(e));
+    agents_[problem_->pairs[e].i].active_incidences.push_back({static_cast<int>(e), 0});
+    agents_[problem_->pairs[e].j].active_incidences.push_back({static_cast<int>(e), 1});
   }
 }
 
 void AdmmEngine::gather_state(Eigen::Ref<Vector> z) const {
   Eigen::Index o = 0;
-  for (int e = 0; e < num_pairs(); ++e) {
+  for (const int e : active_pairs_) {
     const PairConsensus& c = pairs_[e];
     for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
       for (const StepRun& r : active_runs_[e]) {
@@ -383,7 +410,7 @@ void AdmmEngine::gather_state(Eigen::Ref<Vector> z) const {
 
 void AdmmEngine::scatter_state(const Eigen::Ref<const Vector>& z) {
   Eigen::Index o = 0;
-  for (int e = 0; e < num_pairs(); ++e) {
+  for (const int e : active_pairs_) {
     PairConsensus& c = pairs_[e];
     for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
       for (const StepRun& r : active_runs_[e]) {

@@ -30,7 +30,6 @@ struct AgentData {
   Matrix states, inputs;    // last QP solution
   Matrix positions;         // C x_t, d_p × T (t = 1..T)
   Matrix consensus_sum;     // Σ over the agent's pair copies of (y − w), d_p × T
-  std::vector<Incidence> incidences;
   AgentQpOutcome outcome;
   int maps_built = 0;  // by this iteration's update (the map attempt's count: outcome may be qpOASES's)
   bool by_riccati = false;       // the last update took the LQR solution
@@ -41,6 +40,7 @@ struct AgentData {
   // for these per-step copy counts at its next update (in the parallel phase, not the serial one).
   bool hessian_pending = false;
   Eigen::VectorXi pending_degree;
+  std::vector<Incidence> active_incidences;  // of the pairs with an active copy (the consensus sum's terms)
 };
 
 // The serial part of one iteration: the pairs' residual pieces reduced, against their tolerances.
@@ -102,6 +102,10 @@ class AdmmEngine {
   // Parallel parts (one agent / one pair per call).
   void update_agent(int i, bool first_of_fresh_solve);
   void update_pair(int e, const Linearization& lin);
+  // The pairs with at least one copy in the consensus, in pair order: the pair phase runs over
+  // slots 0..active_pair_count() − 1 of this list (a pair with none has nothing to update).
+  int active_pair_count() const { return static_cast<int>(active_pairs_.size()); }
+  void update_active_pair(int slot, const Linearization& lin) { update_pair(active_pairs_[slot], lin); }
 
   // Serial parts.
   // A fresh start: consensus at the projected positions of `point`, duals 0.
@@ -140,7 +144,13 @@ class AdmmEngine {
   // the copies that changed. Every copy is active after construction and after
   // activate_all_copies().
   int update_active_copies(double join, double leave);
-  void activate_all_copies();
+  void activate_all_copies();  // … every reachable one (exclude_unreachable_copies)
+  // Copies whose agents provably cannot come within pair_distance() of each other at that step
+  // (reachable_positions: dynamics, x0, boxes) leave the consensus for good: activation and the
+  // join rule skip them. Returns how many. Only for a loop that checks every pair itself at the
+  // end (the nonconvex ADMM loop): the SQP loop's convexified QP keeps every row.
+  Eigen::Index exclude_unreachable_copies();
+  Eigen::Index unreachable_copies() const { return unreachable_copies_; }
   Eigen::Index active_copies() const { return active_copies_; }
   // Whether some copy out of the consensus has its agents within d + `join` (it would rejoin).
   bool copy_would_rejoin(double join) const;
@@ -184,6 +194,9 @@ class AdmmEngine {
   };
   std::vector<std::vector<StepRun>> active_runs_;
   Eigen::Index active_copies_ = 0;  // their total, set with them
+  std::vector<int> active_pairs_;   // pairs with a copy in the consensus, set with them
+  std::vector<std::vector<unsigned char>> reachable_;  // per pair, per step (exclude_unreachable_copies)
+  Eigen::Index unreachable_copies_ = 0;
   void index_active_runs();
   std::vector<Eigen::VectorXi> built_degree_;  // per agent, per step: copies its Hessian counts (or will, when pending)
   Trajectory last_solution_;
