@@ -6,8 +6,14 @@
 namespace turboadmm::detail {
 
 namespace {
+
 constexpr double kTolerance = 1e-9;  // primal feasibility and multiplier signs, absolute
-}
+
+// Row r of Γ (the state component r % n at step r / n + 1) is zero past its first
+// (r / n + 1)·m_u columns: its products stop there.
+int row_length(const CondensedQpView& qp, int nV, int r) { return std::min(nV, (r / qp.state_dim + 1) * qp.input_dim); }
+
+}  // namespace
 
 void WorkingSetMaps::reset(const CondensedQpView& qp, const Matrix& G, const Vector& g_c) {
   qp_ = qp;
@@ -30,6 +36,53 @@ void WorkingSetMaps::anchor_map(Map& map, const Anchor& anchor) {
   for (size_t k = 0; k < map.active.size(); ++k) map.v0[nV + static_cast<Eigen::Index>(k)] = (*anchor.y0)[map.active[k]];
 }
 
+bool WorkingSetMaps::assemble(const WorkingSetKey& key) {
+  const Matrix& Hinv = *qp_.Hinv;
+  const RowMajorMatrix& Gamma = *qp_.Gamma;
+  const int nV = static_cast<int>(Hinv.rows()), nC = static_cast<int>(Gamma.rows());
+  System& w = system_;
+  w.bounds.clear();
+  w.rows.clear();
+  w.active.clear();
+  w.sign.clear();
+  for (int i = 0; i < nV; ++i)
+    if (key[i] != 0) w.bounds.push_back(i);
+  for (int r = 0; r < nC; ++r)
+    if (key[nV + r] != 0) w.rows.push_back(r);
+  const int nw = static_cast<int>(w.bounds.size() + w.rows.size());
+  // X = H⁻¹Awᵀ from the cached H⁻¹: bounds pick its columns, rows combine the first ones.
+  w.X.resize(nV, nw);
+  w.bw.resize(nw);
+  int k = 0;
+  for (int i : w.bounds) {
+    w.active.push_back(i);
+    w.X.col(k) = Hinv.col(i);
+    w.bw[k] = key[i] < 0 ? (*qp_.lb)[i] : (*qp_.ub)[i];
+    w.sign.push_back((*qp_.lb)[i] == (*qp_.ub)[i] ? 0 : (key[i] < 0 ? 1 : -1));
+    ++k;
+  }
+  for (int r : w.rows) {
+    const int len = row_length(qp_, nV, r);
+    w.active.push_back(nV + r);
+    w.X.col(k).noalias() = Hinv.leftCols(len) * Gamma.row(r).head(len).transpose();
+    w.bw[k] = key[nV + r] < 0 ? (*qp_.lbA)[r] : (*qp_.ubA)[r];
+    w.sign.push_back((*qp_.lbA)[r] == (*qp_.ubA)[r] ? 0 : (key[nV + r] < 0 ? 1 : -1));
+    ++k;
+  }
+  if (nw == 0) return true;
+  w.S.resize(nw, nw);  // Aw X: rows of X (bounds) or Γ_r X (rows)
+  k = 0;
+  for (int i : w.bounds) w.S.row(k++) = w.X.row(i);
+  for (int r : w.rows) {
+    const int len = row_length(qp_, nV, r);
+    w.S.row(k++).noalias() = Gamma.row(r).head(len) * w.X.topRows(len);
+  }
+  for (int i = 0; i < nw; ++i)  // symmetric up to rounding: average the two halves
+    for (int j = i + 1; j < nw; ++j) w.S(i, j) = w.S(j, i) = 0.5 * (w.S(i, j) + w.S(j, i));
+  w.schur.compute(w.S);
+  return w.schur.info() == Eigen::Success;  // else dependent constraints
+}
+
 bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
   const auto found = std::find_if(maps_.begin(), maps_.end(), [&](const Map& m) { return m.key == key; });
   if (found != maps_.end()) {
@@ -37,80 +90,80 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
     anchor_map(maps_.front(), anchor);
     return true;
   }
-  const Matrix& Hinv = *qp_.Hinv;
+  if (!assemble(key)) return false;
+  const System& w = system_;
   const RowMajorMatrix& Gamma = *qp_.Gamma;
-  const int nV = static_cast<int>(Hinv.rows()), nC = static_cast<int>(Gamma.rows());
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  const int nw = static_cast<int>(w.active.size());
+  const Eigen::Index dim = G_.cols();
   Map map;
   map.key = key;
-  std::vector<int> bounds, rows;  // the active ones
-  for (int i = 0; i < nV; ++i)
-    if (key[i] != 0) bounds.push_back(i);
-  for (int r = 0; r < nC; ++r)
-    if (key[nV + r] != 0) rows.push_back(r);
-  const int nw = static_cast<int>(bounds.size() + rows.size());
-  const Eigen::Index dim = G_.cols();
-  // Row r of Γ (the state component r % n at step r / n + 1) is zero past its first
-  // (r / n + 1)·m_u columns: its products stop there. X = H⁻¹Awᵀ, XᵀG = Aw H⁻¹G and Xᵀg_c =
-  // Aw H⁻¹g_c come from the cached H⁻¹, H⁻¹G, H⁻¹g_c: bounds pick their rows, rows combine
-  // the first columns' rows.
-  const auto row_length = [&](int r) { return std::min(nV, (r / qp_.state_dim + 1) * qp_.input_dim); };
-  for (int i : bounds) map.active.push_back(i);
-  for (int r : rows) map.active.push_back(nV + r);
-  Matrix X(nV, nw), XtG(nw, dim);
-  Vector bw(nw), Xtgc(nw);
-  int k = 0;
-  for (int i : bounds) {
-    X.col(k) = Hinv.col(i);
-    XtG.row(k) = HinvG_.row(i);
-    Xtgc[k] = Hinv_gc_[i];
-    bw[k] = key[i] < 0 ? (*qp_.lb)[i] : (*qp_.ub)[i];
-    map.sign.push_back((*qp_.lb)[i] == (*qp_.ub)[i] ? 0 : (key[i] < 0 ? 1 : -1));
-    ++k;
-  }
-  for (int r : rows) {
-    const int len = row_length(r);
-    const auto gamma_r = Gamma.row(r).head(len);
-    X.col(k).noalias() = Hinv.leftCols(len) * gamma_r.transpose();
-    XtG.row(k).noalias() = gamma_r * HinvG_.topRows(len);
-    Xtgc[k] = gamma_r.dot(Hinv_gc_.head(len));
-    bw[k] = key[nV + r] < 0 ? (*qp_.lbA)[r] : (*qp_.ubA)[r];
-    map.sign.push_back((*qp_.lbA)[r] == (*qp_.ubA)[r] ? 0 : (key[nV + r] < 0 ? 1 : -1));
-    ++k;
-  }
+  map.active = w.active;
+  map.sign = w.sign;
   map.F.resize(nV + nw, dim);
   map.v0.resize(nV + nw);
   map.s0.setZero(dim);
   // u = X λ − H⁻¹ g, λ = S⁻¹(bw + Xᵀ g): with g = g_c + G s,
-  //   ∂λ/∂s = S⁻¹ XᵀG, λ(0) = S⁻¹(bw + Xᵀ g_c), ∂u/∂s = X ∂λ/∂s − H⁻¹G, u(0) = X λ(0) − H⁻¹ g_c.
+  //   ∂λ/∂s = S⁻¹ XᵀG, λ(0) = S⁻¹(bw + Xᵀ g_c), ∂u/∂s = X ∂λ/∂s − H⁻¹G, u(0) = X λ(0) − H⁻¹ g_c,
+  // where XᵀG = Aw H⁻¹G and Xᵀg_c = Aw H⁻¹g_c come from the cached H⁻¹G and H⁻¹g_c.
+  map.F.topRows(nV) = -HinvG_;
+  map.v0.head(nV) = -Hinv_gc_;
   if (nw > 0) {
-    Matrix S(nw, nw);  // Aw X: rows of X (bounds) or Γ_r X (rows)
-    k = 0;
-    for (int i : bounds) S.row(k++) = X.row(i);
-    for (int r : rows) {
-      const int len = row_length(r);
-      S.row(k++).noalias() = Gamma.row(r).head(len) * X.topRows(len);
-    }
-    const Eigen::LLT<Matrix> schur(0.5 * (S + S.transpose()));
-    if (schur.info() != Eigen::Success) return false;  // dependent constraints
     auto dlam = map.F.bottomRows(nw);
     auto lam0 = map.v0.tail(nw);
-    dlam = XtG;
-    schur.solveInPlace(dlam);
-    lam0 = bw + Xtgc;
-    schur.solveInPlace(lam0);
-    map.F.topRows(nV) = -HinvG_;
-    map.F.topRows(nV).noalias() += X * dlam;
-    map.v0.head(nV) = -Hinv_gc_;
-    map.v0.head(nV).noalias() += X * lam0;
-  } else {
-    map.F = -HinvG_;
-    map.v0 = -Hinv_gc_;
+    int k = 0;
+    for (int i : w.bounds) {
+      dlam.row(k) = HinvG_.row(i);
+      lam0[k] = Hinv_gc_[i];
+      ++k;
+    }
+    for (int r : w.rows) {
+      const int len = row_length(qp_, nV, r);
+      dlam.row(k).noalias() = Gamma.row(r).head(len) * HinvG_.topRows(len);
+      lam0[k] = Gamma.row(r).head(len).dot(Hinv_gc_.head(len));
+      ++k;
+    }
+    lam0 += w.bw;
+    w.schur.solveInPlace(dlam);
+    w.schur.solveInPlace(lam0);
+    map.F.topRows(nV).noalias() += w.X * dlam;
+    map.v0.head(nV).noalias() += w.X * lam0;
   }
   anchor_map(map, anchor);
   ++built_;
   maps_.insert(maps_.begin(), std::move(map));
   if (size() > capacity_) maps_.pop_back();
   return true;
+}
+
+void WorkingSetMaps::point_value(const Eigen::Ref<const Vector>& s) {
+  const System& w = system_;
+  const RowMajorMatrix& Gamma = *qp_.Gamma;
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  const int nw = static_cast<int>(w.active.size());
+  q_ = Hinv_gc_;
+  q_.noalias() += HinvG_ * s;  // H⁻¹ g(s)
+  v_.resize(nV + nw);
+  auto lam = v_.tail(nw);  // λ = S⁻¹(bw + Aw H⁻¹ g(s))
+  int k = 0;
+  for (int i : w.bounds) {
+    lam[k] = w.bw[k] + q_[i];
+    ++k;
+  }
+  for (int r : w.rows) {
+    const int len = row_length(qp_, nV, r);
+    lam[k] = w.bw[k] + Gamma.row(r).head(len).dot(q_.head(len));
+    ++k;
+  }
+  if (nw > 0) w.schur.solveInPlace(lam);
+  v_.head(nV) = -q_;  // u = X λ − H⁻¹ g(s)
+  if (nw > 0) v_.head(nV).noalias() += w.X * lam;
+}
+
+void WorkingSetMaps::insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s) {
+  insert(key, Anchor{});
+  maps_.front().s0 = s;
+  maps_.front().v0 = v_;
 }
 
 void WorkingSetMaps::map_value(const Map& map, const Eigen::Ref<const Vector>& s) {
@@ -141,15 +194,19 @@ void WorkingSetMaps::evaluate(const Map& map, const Eigen::Ref<const Vector>& s,
   roll_out(boxes, false);
 }
 
-bool WorkingSetMaps::answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
+bool WorkingSetMaps::certified(const Constraints& c, const AgentBoxes& boxes) {
   const Eigen::Index nV = qp_.Hinv->rows();
-  map_value(map, s);
-  for (size_t k = 0; k < map.sign.size(); ++k)
-    if (map.sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) return false;
+  for (size_t k = 0; k < c.sign.size(); ++k)
+    if (c.sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) return false;
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
   for (Eigen::Index i = 0; i < nV; ++i)
     if (v_[i] < lb[i] - kTolerance || v_[i] > ub[i] + kTolerance) return false;
   return roll_out(boxes, true);
+}
+
+bool WorkingSetMaps::answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
+  map_value(map, s);
+  return certified(map, boxes);
 }
 
 void WorkingSetMaps::write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const {
@@ -172,35 +229,43 @@ const WorkingSetKey* WorkingSetMaps::solve(const Eigen::Ref<const Vector>& s, co
 
 const WorkingSetKey* WorkingSetMaps::predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps,
                                              Vector& u, Matrix& states, Matrix& inputs) {
+  if (maps_.empty()) return nullptr;
   const Eigen::Index nV = qp_.Hinv->rows();
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
   const AgentModel& a = *boxes.agent;
   const int n = a.state_dim();
-  for (int step = 0; step < steps && !maps_.empty(); ++step) {
-    const Map& map = maps_.front();
-    evaluate(map, s, boxes);
-    next_key_ = map.key;
-    for (size_t k = 0; k < map.active.size(); ++k)  // wrongly signed multipliers leave
-      if (map.sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) next_key_[map.active[k]] = 0;
+  evaluate(maps_.front(), s, boxes);  // v_, x_: the newest working set's solution at s
+  current_key_ = maps_.front().key;
+  const Constraints* current = &maps_.front();
+  for (int step = 0; step < steps; ++step) {
+    next_key_ = current_key_;
+    for (size_t k = 0; k < current->active.size(); ++k)  // wrongly signed multipliers leave
+      if (current->sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) next_key_[current->active[k]] = 0;
     for (Eigen::Index i = 0; i < nV; ++i) {  // violated bounds join
-      if (map.key[i] != 0) continue;
+      if (current_key_[i] != 0) continue;
       if (v_[i] < lb[i] - kTolerance) next_key_[i] = -1;
       if (v_[i] > ub[i] + kTolerance) next_key_[i] = 1;
     }
     for (int t = 0; t < boxes.horizon; ++t)  // violated state rows join
       for (int j = 0; j < n; ++j) {
         const Eigen::Index r = nV + static_cast<Eigen::Index>(t) * n + j;
-        if (map.key[r] != 0) continue;
+        if (current_key_[r] != 0) continue;
         const double x = x_(j, t + 1);
         if (x < a.x_min[j] - kTolerance) next_key_[r] = -1;
         if (x > a.x_max[j] + kTolerance) next_key_[r] = 1;
       }
-    if (next_key_ == map.key || contains(next_key_)) return nullptr;  // no new working set: a cycle
-    if (!insert(next_key_, Anchor{})) return nullptr;
-    if (answer(maps_.front(), s, boxes)) {
+    // No new working set, or one whose map already failed at s: a cycle.
+    if (next_key_ == current_key_ || contains(next_key_)) return nullptr;
+    if (!assemble(next_key_)) return nullptr;
+    point_value(s);
+    if (certified(system_, boxes)) {
+      insert_predicted(next_key_, s);
       write(boxes, u, states, inputs);
       return &maps_.front().key;
     }
+    roll_out(boxes, false);  // the whole of x_, for the next step's joins
+    current_key_.swap(next_key_);
+    current = &system_;
   }
   return nullptr;
 }

@@ -14,6 +14,7 @@
 // point is the optimum), whatever working set qpOASES holds. The maps of the last few working
 // sets are kept, newest first: ADMM's iterates move between a handful of them.
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
@@ -74,26 +75,37 @@ class WorkingSetMaps {
                              Matrix& inputs);
   // When no map answers: up to `steps` primal-dual active-set steps from the newest map's
   // answer at s (Hintermüller, Ito & Kunisch 2002): constraints violated there join the working
-  // set, active ones with wrongly signed multipliers leave it; the new working set's map is
-  // added and tried. Same certificate as solve() (an answer is the exact optimum), so a step
-  // can only save a qpOASES call, never change a result; nullptr when none answered.
+  // set, active ones with wrongly signed multipliers leave it, and the new working set's
+  // solution at s alone is computed and tried (O(nV·nw), no map). Only the working set that
+  // answers gets a map, anchored at s. Same certificate as solve() (an answer is the exact
+  // optimum), so a step can only save a qpOASES call, never change a result; nullptr when none
+  // answered.
   const WorkingSetKey* predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps, Vector& u,
                                Matrix& states, Matrix& inputs);
 
  private:
-  struct Map {
-    WorkingSetKey key;
-    Matrix F;                // [∂u/∂s; ∂λ/∂s], (nV + nw) × dim s
-    Vector s0, v0;           // v(s) = v0 + F (s − s0); v0 = [u(s0); λ(s0)]
+  struct Constraints {
     std::vector<int> active; // the active constraints' indices in [bounds; rows]
     std::vector<int> sign;   // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
   };
+  struct Map : Constraints {
+    WorkingSetKey key;
+    Matrix F;                // [∂u/∂s; ∂λ/∂s], (nV + nw) × dim s
+    Vector s0, v0;           // v(s) = v0 + F (s − s0); v0 = [u(s0); λ(s0)]
+  };
+  // The KKT system of a working set: X = H⁻¹Awᵀ, S = Aw X (factored), bw. False when the
+  // active constraints are linearly dependent. Writes system_.
+  bool assemble(const WorkingSetKey& key);
   static void anchor_map(Map& map, const Anchor& anchor);
   void map_value(const Map& map, const Eigen::Ref<const Vector>& s);  // v_
+  void point_value(const Eigen::Ref<const Vector>& s);               // v_ of system_ at s
   bool roll_out(const AgentBoxes& boxes, bool check);                 // x_ from v_
   void evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);  // v_, x_
   void write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const;
+  bool certified(const Constraints& c, const AgentBoxes& boxes);      // v_ (and x_) is the optimum
   bool answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);
+  // The predicted working set's key and point solution v_ at s become a map anchored there.
+  void insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s);
 
   int capacity_;
   CondensedQpView qp_;
@@ -103,7 +115,14 @@ class WorkingSetMaps {
   long built_ = 0;
   Vector v_, ds_;          // scratch: [u; λ], s − s0
   Matrix x_;               // scratch: rolled-out states
-  WorkingSetKey next_key_;  // scratch of predict()
+  WorkingSetKey next_key_, current_key_;  // scratch of predict()
+  struct System : Constraints {
+    std::vector<int> bounds, rows;  // the active ones
+    Matrix X, S;
+    Vector bw, rhs;
+    Eigen::LLT<Matrix> schur;
+  } system_;                 // scratch of assemble()
+  Vector q_;                 // scratch: H⁻¹ g(s)
 };
 
 }  // namespace turboadmm::detail
