@@ -166,10 +166,20 @@ class TeamRule {
   int start_ = 0, strikes_ = 0, backoff_ = kFirstProbe, probe_at_ = 0;
 };
 
+// The optional preparation phase: when prepare_pending() (read by every thread at an
+// iteration's start; after() may change it), prepare(slot, k) runs over the pair slots before
+// the agents, with a barrier after it.
+struct NoPreparation {
+  bool operator()() const { return false; }
+  void operator()(int, int) const {}
+};
+
 // pair_count() is read at every pair phase: after() may change it (the active pairs).
-template <class Before, class Agent, class AgentsDone, class PairCount, class Pair, class After>
+template <class Before, class Agent, class AgentsDone, class PairCount, class Pair, class After,
+          class PreparePending = NoPreparation, class Prepare = NoPreparation>
 int run_iterations(int threads, int num_agents, PairCount pair_count, Before before, Agent agent,
-                   AgentsDone agents_done, Pair pair, After after) {
+                   AgentsDone agents_done, Pair pair, After after, PreparePending prepare_pending = {},
+                   Prepare prepare = {}) {
   using Clock = std::chrono::steady_clock;
   SpinYieldBarrier barrier;
   std::atomic<bool> stop{false};
@@ -233,6 +243,11 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
       }
     };
     for (int k = 1; follow_team(k); ++k) {
+      if (prepare_pending()) {
+        static_share(pair_count(), tid, team, e0, e1);
+        for (int e = e0; e < e1; ++e) prepare(e, k);
+        timed_wait();
+      }
       if (tid == 0) before(k);
       for (int i = a0; i < a1; ++i) agent(i, k);
       timed_wait();

@@ -1,5 +1,6 @@
 #include "nonconvex_admm/anderson.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -35,65 +36,86 @@ bool cholesky_solve_in_place(Block& A, Rhs& b) {
 
 }  // namespace
 
-AndersonAccelerator::AndersonAccelerator(Eigen::Index size, int memory, double regularization)
+AndersonAccelerator::AndersonAccelerator(Eigen::Index capacity, int memory, double regularization)
     : memory_(memory),
       regularization_(regularization),
-      size_(size),
-      dG_(size, memory),
-      dF_(size, memory),
+      size_(capacity),
+      dG_(capacity, memory),
+      dF_(capacity, memory),
+      g_(capacity),
+      g_prev_(capacity),
+      tz_prev_(capacity),
       gram_(memory, memory),
-      g_prev_(size),
-      tz_prev_(size),
-      g_(size),
       rhs_(memory),
       gamma_(memory),
       system_(memory, memory) {}
 
 void AndersonAccelerator::reset() {
-  has_previous_ = false;
+  has_previous_ = absorbing_ = false;
   columns_ = next_ = 0;
+  slot_ = -1;  // a commit() of the step absorbed before the reset starts the history afresh
+  columns_after_ = 0;
 }
 
 void AndersonAccelerator::reset(Eigen::Index size) {
-  if (size < 0 || size > g_.size()) throw std::invalid_argument("AndersonAccelerator::reset: size beyond storage");
+  if (size < 0 || size > g_prev_.size()) throw std::invalid_argument("AndersonAccelerator::reset: size beyond storage");
   size_ = size;
   reset();
 }
 
-void AndersonAccelerator::propose(const Eigen::Ref<const Vector>& z, const Eigen::Ref<const Vector>& tz,
-                                  Eigen::Ref<Vector> out) {
-  const Eigen::Index n = size_;
-  if (z.size() != n || tz.size() != n || out.size() != n)
-    throw std::invalid_argument("AndersonAccelerator::propose: vectors of the wrong size");
-  auto g = g_.head(n), g_prev = g_prev_.head(n), tz_prev = tz_prev_.head(n);
-  auto dG = dG_.topRows(n), dF = dF_.topRows(n);
-  g = tz - z;
-  if (has_previous_ && memory_ > 0) {
-    const int s = next_;
-    dG.col(s) = g - g_prev;
-    dF.col(s) = tz - tz_prev;
-    next_ = (next_ + 1) % memory_;
-    columns_ = std::min(columns_ + 1, memory_);
-    for (int j = 0; j < columns_; ++j) gram_(s, j) = gram_(j, s) = dG.col(s).dot(dG.col(j));
+void AndersonAccelerator::begin_step() {
+  if (absorbing_) reset();
+  absorbing_ = true;
+  const bool adds_column = has_previous_ && memory_ > 0;
+  slot_ = adds_column ? next_ : -1;
+  columns_after_ = adds_column ? std::min(columns_ + 1, memory_) : columns_;
+}
+
+void AndersonAccelerator::absorb(Eigen::Index offset, Eigen::Index length, const double* z, const double* tz,
+                                 double* partial) {
+  const int m = memory_, cols = columns_after_, s = slot_;
+  const Eigen::Map<const Vector> Z(z, length), TZ(tz, length);
+  auto g = g_.segment(offset, length), g_prev = g_prev_.segment(offset, length);
+  auto tz_prev = tz_prev_.segment(offset, length);
+  g = TZ - Z;
+  partial[0] = g.squaredNorm();
+  if (s >= 0) {
+    auto dg = dG_.col(s).segment(offset, length);
+    dg = g - g_prev;
+    dF_.col(s).segment(offset, length) = TZ - tz_prev;
+    for (int j = 0; j < cols; ++j) partial[1 + j] = dg.dot(dG_.col(j).segment(offset, length));
   }
+  for (int j = 0; j < cols; ++j) partial[1 + m + j] = dG_.col(j).segment(offset, length).dot(g);
   g_prev = g;
-  tz_prev = tz;
-  has_previous_ = true;
-  if (columns_ == 0) {
-    if (out.data() != tz.data()) out = tz;
-    return;
+  tz_prev = TZ;
+}
+
+double AndersonAccelerator::commit(const double* partial_sum) {
+  absorbing_ = false;
+  if (slot_ >= 0) {
+    next_ = (next_ + 1) % memory_;
+    for (int j = 0; j < columns_after_; ++j) gram_(slot_, j) = gram_(j, slot_) = partial_sum[1 + j];
   }
-  const int m = columns_;
-  auto A = system_.topLeftCorner(m, m);
-  A = gram_.topLeftCorner(m, m);
-  A.diagonal().array() += regularization_ * A.trace() + 1e-300;
-  rhs_.head(m).noalias() = dG.leftCols(m).transpose() * g;
-  // γ by an in-place Cholesky of the small system: Eigen's ldlt() would allocate.
-  auto gamma = gamma_.head(m);
-  gamma = rhs_.head(m);
-  if (!cholesky_solve_in_place(A, gamma)) gamma.setZero();  // degenerate history: the plain step
-  if (out.data() != tz.data()) out = tz;
-  out.noalias() -= dF.leftCols(m) * gamma_.head(m);
+  columns_ = columns_after_;
+  has_previous_ = true;
+  if (columns_ > 0) {
+    const int m = columns_;
+    auto A = system_.topLeftCorner(m, m);
+    A = gram_.topLeftCorner(m, m);
+    A.diagonal().array() += regularization_ * A.trace() + 1e-300;
+    // γ by an in-place Cholesky of the small system: Eigen's ldlt() would allocate.
+    auto gamma = gamma_.head(m);
+    for (int j = 0; j < m; ++j) gamma[j] = partial_sum[1 + memory_ + j];
+    if (!cholesky_solve_in_place(A, gamma)) gamma.setZero();  // degenerate history: the plain step
+  }
+  return std::sqrt(partial_sum[0]);
+}
+
+void AndersonAccelerator::propose(Eigen::Index offset, Eigen::Index length, const double* tz, double* out) const {
+  Eigen::Map<Vector> out_segment(out, length);
+  if (out != tz) out_segment = Eigen::Map<const Vector>(tz, length);
+  if (columns_ > 0)
+    out_segment.noalias() -= dF_.middleRows(offset, length).leftCols(columns_) * gamma_.head(columns_);
 }
 
 }  // namespace turboadmm::detail

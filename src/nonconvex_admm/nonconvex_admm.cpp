@@ -45,63 +45,111 @@ class ProgressWindow {
 // The safeguard of type-II Anderson acceleration (Zhang, O'Donoghue & Boyd 2020, simplified):
 // an accelerated point is kept only while the fixed-point residual ‖T z − z‖ keeps falling;
 // otherwise the loop goes back to the last plain ADMM step and forgets the history.
+// The vector work runs in the thread team, one segment per active pair (anderson.hpp): the pair
+// phase gathers each pair's z and T z and absorbs them (step_pair), the serial part decides
+// (accelerate), and the next iteration's preparation phase writes the decided point back into
+// the pairs (prepare_pair) before any agent reads them.
 class SafeguardedAnderson {
  public:
-  SafeguardedAnderson(Eigen::Index size, int memory)
-      : memory_(memory), aa_(size, memory), z_(size), tz_(size), plain_(size) {}
+  // The pair phase's unit: consecutive active pair slots whose state segments add up to about
+  // kChunkLength entries (long enough for the vector operations, short enough to share the
+  // work evenly); partial sums are added in chunk order.
+  static constexpr Eigen::Index kChunkLength = 256;
+
+  SafeguardedAnderson(Eigen::Index capacity, int pairs, int memory)
+      : memory_(memory),
+        aa_(capacity, memory),
+        z_(capacity),
+        tz_(capacity),
+        plain_(capacity),
+        partials_(static_cast<Eigen::Index>(pairs) * aa_.partial_size()),
+        sum_(aa_.partial_size()) {
+    chunk_first_.reserve(static_cast<size_t>(pairs) + 1);
+  }
   bool enabled() const { return memory_ > 0; }
   void reset() {
     aa_.reset();
     started_accelerated_ = false;
     previous_residual_ = kInf;
+    pending_ = Pending::None;
   }
-  // … after the active copies changed: the state is now `size` long.
-  void reset(Eigen::Index size) {
+  // … after the active copies changed: the engine's state has new segments.
+  void reset(const detail::AdmmEngine& engine) {
     reset();
-    aa_.reset(size);
+    aa_.reset(engine.state_size());
+    const int slots = engine.active_pair_count();
+    chunk_first_.assign(1, 0);
+    for (int slot = 1; slot < slots; ++slot)
+      if (engine.segment_offset(slot) - engine.segment_offset(chunk_first_.back()) >= kChunkLength)
+        chunk_first_.push_back(slot);
+    if (slots > 0) chunk_first_.push_back(slots);  // no active pair: no chunk
   }
-  // Before an iteration: remember where it starts (already known when the last accelerate()
-  // set the state: nothing changes the state in between).
-  void start(const detail::AdmmEngine& engine) {
-    if (enabled() && !z_is_state_) engine.gather_state(z());
-    z_is_state_ = false;  // the step is about to change it
+  int chunks() const { return static_cast<int>(chunk_first_.size()) - 1; }
+  void begin_step() {
+    if (enabled()) aa_.begin_step();
   }
-  // After the iteration's plain step: replace the engine's state by the accelerated point.
-  // Returns whether the step was rejected (state set back to the last plain step).
-  bool accelerate(detail::AdmmEngine& engine) {
+  // The pair phase for chunk c of the active pair slots (any thread): each pair's update
+  // between the gathers of its z and T z, then the chunk's part of Anderson's vector work.
+  void step_chunk(detail::AdmmEngine& engine, int c, const Linearization& lin) {
+    const int first = chunk_first_[c], last = chunk_first_[c + 1];
+    if (!enabled()) {
+      for (int slot = first; slot < last; ++slot) engine.update_active_pair(slot, lin);
+      return;
+    }
+    for (int slot = first; slot < last; ++slot) {
+      const Eigen::Index o = engine.segment_offset(slot);
+      engine.gather_pair(slot, z_.data() + o);
+      engine.update_active_pair(slot, lin);
+      engine.gather_pair(slot, tz_.data() + o);
+    }
+    const Eigen::Index o = engine.segment_offset(first), length = engine.segment_offset(last) - o;
+    aa_.absorb(o, length, z_.data() + o, tz_.data() + o, partials_.data() + c * aa_.partial_size());
+  }
+  // Serial, after the step: keep or reject it, and the next point (written by prepare_chunk).
+  // Returns whether the step was rejected.
+  bool accelerate() {
     if (!enabled()) return false;
-    engine.gather_state(tz());
-    const double residual = (tz() - z()).norm();
+    const int P = aa_.partial_size();
+    sum_.setZero();
+    for (int c = 0; c < chunks(); ++c)  // in chunk order: thread-count independent
+      sum_ += partials_.segment(static_cast<Eigen::Index>(c) * P, P);
+    const double residual = std::sqrt(sum_[0]);
     // Only an extrapolated start can be blamed for a residual increase: a step from a plain
     // point is what ADMM itself does, and redoing it would repeat it exactly.
     if (started_accelerated_ && residual > previous_residual_) {
-      engine.scatter_state(plain());
-      z() = plain();
-      z_is_state_ = true;
       reset();
+      pending_ = Pending::Restore;  // back to the last plain step
       return true;
     }
     previous_residual_ = residual;
-    plain() = tz();
-    aa_.propose(z(), tz(), tz());
+    aa_.commit(sum_.data());
+    std::swap(plain_, tz_);  // this step's T z is the last plain step now
     started_accelerated_ = aa_.columns() > 0;
-    engine.scatter_state(tz());
-    std::swap(z_, tz_);  // the next step starts from the proposal
-    z_is_state_ = true;
+    pending_ = started_accelerated_ ? Pending::Propose : Pending::None;  // None: the state is T z already
     return false;
+  }
+  bool pending() const { return pending_ != Pending::None; }
+  // The preparation phase for chunk c (any thread): the decided point into the pairs.
+  void prepare_chunk(detail::AdmmEngine& engine, int c) {
+    const int first = chunk_first_[c], last = chunk_first_[c + 1];
+    const Eigen::Index o = engine.segment_offset(first), length = engine.segment_offset(last) - o;
+    const double* point = plain_.data();
+    if (pending_ == Pending::Propose) {
+      aa_.propose(o, length, plain_.data() + o, z_.data() + o);  // z_: scratch until the next gather
+      point = z_.data();
+    }
+    for (int slot = first; slot < last; ++slot) engine.scatter_pair(slot, point + engine.segment_offset(slot));
   }
 
  private:
-  // The first aa_.size() entries are the state (the active copies'); storage fits every copy.
-  Eigen::VectorBlock<Vector> z() { return z_.head(aa_.size()); }
-  Eigen::VectorBlock<Vector> tz() { return tz_.head(aa_.size()); }
-  Eigen::VectorBlock<Vector> plain() { return plain_.head(aa_.size()); }
-
+  enum class Pending { None, Propose, Restore };
   int memory_;
   detail::AndersonAccelerator aa_;
-  Vector z_, tz_, plain_;
-  bool started_accelerated_ = false;  // the next step starts from an extrapolated point
-  bool z_is_state_ = false;           // z_ holds the engine's state (set by accelerate())
+  Vector z_, tz_, plain_;  // the state's first aa_.size() entries; storage fits every copy
+  Vector partials_, sum_;  // per chunk, aa_.partial_size() each
+  std::vector<int> chunk_first_;  // chunk c: active slots [chunk_first_[c], chunk_first_[c + 1])
+  bool started_accelerated_ = false;  // the step just taken started from an extrapolated point
+  Pending pending_ = Pending::None;
   double previous_residual_ = kInf;
 };
 
@@ -190,7 +238,7 @@ class LoopRun {
         loop_(settings.admm_loop),
         admm_(admm),
         info_(info),
-        anderson_(engine.state_capacity(), settings.admm_loop.anderson_memory),
+        anderson_(engine.state_capacity(), engine.num_pairs(), settings.admm_loop.anderson_memory),
         first_iteration_(info.iterations),
         period_length_(settings.admm_loop.relinearize_every),
         next_period_end_(period_length_) {
@@ -201,7 +249,7 @@ class LoopRun {
     linearized_at_ = min_separation(p_, start).distance;
     w_.activate_all_copies();
     w_.reset_consensus(lin_, start);
-    anderson_.reset(w_.state_size());
+    anderson_.reset(w_);
     // The residual history grows by one record per iteration: no reallocation inside the loop.
     if (admm_.record_history) info_.history.reserve(info_.history.size() + loop_.max_iterations);
   }
@@ -210,18 +258,19 @@ class LoopRun {
     r_.backend = backend;
     r_.outer = OuterLoop::Admm;
     const int N = w_.num_agents();
-    detail::PhaseClock phases(t0_);  // the agents' phase includes Anderson's gather
+    detail::PhaseClock phases(t0_);  // agents: with the preparation phase; pairs: with Anderson's absorb
     const int solo_after = detail::run_iterations(
-        w_.threads(), N, [&] { return w_.active_pair_count(); }, [&](int) { anderson_.start(w_); },
-        [&](int i, int k) { w_.update_agent(i, k == 1); }, [&] { phases.agents_done(); },
-        [&](int slot, int) { w_.update_active_pair(slot, lin_); },
+        w_.threads(), N, [&] { return anderson_.chunks(); },
+        [&](int) { anderson_.begin_step(); }, [&](int i, int k) { w_.update_agent(i, k == 1); },
+        [&] { phases.agents_done(); }, [&](int c, int) { anderson_.step_chunk(w_, c, lin_); },
         [&](int k) {
           phases.pairs_done();
           const bool stop = after_iteration(k);
           phases.iteration_done(info_);
           if (probe_) probe_(k);
           return stop;
-        });
+        },
+        [&] { return anderson_.pending(); }, [&](int c, int) { anderson_.prepare_chunk(w_, c); });
     if (solo_after > 0 && info_.single_thread_from == 0) info_.single_thread_from = first_iteration_ + solo_after;
     finish();
     return std::move(r_);
@@ -306,7 +355,7 @@ class LoopRun {
       tie_breaks_ = w_.relinearize(lin_);
       ++info_.relinearizations;
       linearized_at_ = w_.consensus_separation();
-      anderson_.reset(w_.state_size());
+      anderson_.reset(w_);
     } else {
       accelerate();
     }
@@ -383,7 +432,7 @@ class LoopRun {
     lin_.elastic_weight = settings_.grown_elastic_weight(lin_.elastic_weight);
   }
 
-  void accelerate() { info_.anderson_rejections += anderson_.accelerate(w_) ? 1 : 0; }
+  void accelerate() { info_.anderson_rejections += anderson_.accelerate() ? 1 : 0; }
 
   static std::string number(double x) {
     std::ostringstream s;

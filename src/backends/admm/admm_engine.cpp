@@ -377,6 +377,7 @@ void AdmmEngine::index_active_runs() {
   active_runs_.assign(active_.size(), {});
   active_copies_ = 0;
   active_pairs_.clear();
+  segment_offsets_.assign(1, 0);
   for (AgentData& d : agents_) d.active_incidences.clear();
   for (size_t e = 0; e < active_.size(); ++e) {
     const std::vector<unsigned char>& on = active_[e];
@@ -390,35 +391,32 @@ void AdmmEngine::index_active_runs() {
     }
     if (active_runs_[e].empty()) continue;
     active_pairs_.push_back(static_cast<int>(e));
+    segment_offsets_.push_back(4 * problem_->position_dim() * active_copies_);  // the next slot's start
     agents_[problem_->pairs[e].i].active_incidences.push_back({static_cast<int>(e), 0});
     agents_[problem_->pairs[e].j].active_incidences.push_back({static_cast<int>(e), 1});
   }
 }
 
-void AdmmEngine::gather_state(Eigen::Ref<Vector> z) const {
-  Eigen::Index o = 0;
-  for (const int e : active_pairs_) {
-    const PairConsensus& c = pairs_[e];
-    for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
-      for (const StepRun& r : active_runs_[e]) {
-        const Eigen::Index size = m->rows() * r.count;
-        z.segment(o, size) = m->middleCols(r.first, r.count).reshaped();
-        o += size;
-      }
-  }
+void AdmmEngine::gather_pair(int slot, double* segment) const {
+  const int e = active_pairs_[slot];
+  const PairConsensus& c = pairs_[e];
+  for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
+    for (const StepRun& r : active_runs_[e]) {
+      const Eigen::Index size = m->rows() * r.count;
+      std::copy_n(m->data() + m->rows() * r.first, size, segment);
+      segment += size;
+    }
 }
 
-void AdmmEngine::scatter_state(const Eigen::Ref<const Vector>& z) {
-  Eigen::Index o = 0;
-  for (const int e : active_pairs_) {
-    PairConsensus& c = pairs_[e];
-    for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
-      for (const StepRun& r : active_runs_[e]) {
-        const Eigen::Index size = m->rows() * r.count;
-        m->middleCols(r.first, r.count).reshaped() = z.segment(o, size);
-        o += size;
-      }
-  }
+void AdmmEngine::scatter_pair(int slot, const double* segment) {
+  const int e = active_pairs_[slot];
+  PairConsensus& c = pairs_[e];
+  for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
+    for (const StepRun& r : active_runs_[e]) {
+      const Eigen::Index size = m->rows() * r.count;
+      std::copy_n(segment, size, m->data() + m->rows() * r.first);
+      segment += size;
+    }
 }
 
 int AdmmEngine::relinearize(Linearization& lin) const {

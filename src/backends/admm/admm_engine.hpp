@@ -155,12 +155,15 @@ class AdmmEngine {
   // Whether some copy out of the consensus has its agents within d + `join` (it would rejoin).
   bool copy_would_rejoin(double join) const;
 
-  // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration);
-  // its size with every copy active is the capacity.
+  // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration),
+  // one segment per active pair slot, in slot order; its size with every copy active is the
+  // capacity. gather_pair / scatter_pair copy one slot's segment (any thread, its own slots).
   Eigen::Index state_size() const;
   Eigen::Index state_capacity() const;
-  void gather_state(Eigen::Ref<Vector> z) const;
-  void scatter_state(const Eigen::Ref<const Vector>& z);
+  Eigen::Index segment_offset(int slot) const { return segment_offsets_[slot]; }
+  Eigen::Index segment_length(int slot) const { return segment_offsets_[slot + 1] - segment_offsets_[slot]; }
+  void gather_pair(int slot, double* segment) const;
+  void scatter_pair(int slot, const double* segment);
 
   // The SQP loop carries consensus and duals over when it linearizes at this engine's last
   // solution (AdmmSettings::carry_over).
@@ -195,6 +198,7 @@ class AdmmEngine {
   std::vector<std::vector<StepRun>> active_runs_;
   Eigen::Index active_copies_ = 0;  // their total, set with them
   std::vector<int> active_pairs_;   // pairs with a copy in the consensus, set with them
+  std::vector<Eigen::Index> segment_offsets_;  // per active slot, + the end: the state's segments
   std::vector<std::vector<unsigned char>> reachable_;  // per pair, per step (exclude_unreachable_copies)
   Eigen::Index unreachable_copies_ = 0;
   void index_active_runs();
