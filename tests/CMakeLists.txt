@@ -37,6 +37,14 @@ endforeach()
 
 target_link_libraries(test_nonconvex_admm PRIVATE OpenMP::OpenMP_CXX)  # omp_get_num_procs
 
+# Anderson acceleration is internal (src/nonconvex_admm): its test includes the header and links
+# the library, which exports it.
+add_executable(test_anderson test_anderson.cpp)
+target_include_directories(test_anderson PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_anderson PRIVATE turboadmm::turboadmm GTest::gtest_main)
+target_compile_options(test_anderson PRIVATE -Wall -Wextra -Wpedantic)
+gtest_discover_tests(test_anderson DISCOVERY_TIMEOUT 60)
+
 # The thread team is internal (src/common): its test compiles the header directly.
 add_executable(test_iteration_team test_iteration_team.cpp)
 target_include_directories(test_iteration_team PRIVATE ${PROJECT_SOURCE_DIR}/src)
