@@ -5,10 +5,18 @@
 // (separation, dynamics, boxes); failures are never timed.
 //   bench_turbo --agents 6,10,14,20,30 --seeds 20 --threads-list 1,2 --csv docs/turbo_iteration.csv
 // Phases (AdmmInfo): agents = the agent updates up to the barrier after them (working-set maps,
-// qpOASES, Hessian rebuilds after copy changes); pairs = the pair steps up to the next barrier;
-// serial = the rest of the iteration on thread 0 (residuals, Anderson, period ends).
+// qpOASES, Hessian rebuilds after copy changes; with the preparation phase that writes
+// Anderson's point back into the pairs); pairs = the pair steps up to the next barrier (with
+// Anderson's gathers and partial sums); serial = the rest of the iteration on thread 0
+// (residuals, Anderson's decision, period ends).
+// The machine line measures what two threads can get here: the same compute kernel on 1
+// thread, then on 2 at once (twice the work); 1.0× means two free cores, 2.0× one core's worth
+// (a busy or oversubscribed host). It is taken before and after the runs.
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -22,6 +30,37 @@ using namespace turboadmm;
 using bench::median;
 
 namespace {
+
+// A small dense matrix-vector loop (the size of a crossing agent's map), ~50 ms on one thread.
+double kernel_seconds() {
+  const auto start = std::chrono::steady_clock::now();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Constant(44, 40, 1e-3);
+  Eigen::VectorXd x = Eigen::VectorXd::Ones(40), y(44);
+  double sink = 0.0;
+  for (int r = 0; r < 200000; ++r) {
+    y.noalias() = A * x;
+    sink += y[r % 44];
+    x[r % 40] += 1e-12;
+  }
+  volatile double keep = sink;
+  (void)keep;
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Two copies of the kernel at once over one copy alone, best of 3 (see the header).
+double parallel_capacity() {
+  double ratio = 1e300;
+  for (int trial = 0; trial < 3; ++trial) {
+    const double one = kernel_seconds();
+    const auto start = std::chrono::steady_clock::now();
+    std::thread other([] { kernel_seconds(); });
+    kernel_seconds();
+    other.join();
+    const double two = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ratio = std::min(ratio, two / one);
+  }
+  return ratio;
+}
 
 struct Run {
   Status status = Status::Unsolved;
@@ -84,6 +123,7 @@ int main(int argc, char** argv) {
   std::printf("# turbo, ADMM loop, default settings; bench program built with %s; library flags in the machine "
               "lines; seeds 0..%d\n",
               build_flags(), seeds - 1);
+  const double capacity_before = parallel_capacity();
   std::ofstream csv;
   if (!csv_path.empty()) {
     csv.open(csv_path);
@@ -137,9 +177,13 @@ int main(int argc, char** argv) {
                   median(qp), 100.0 * median(maps), solo);
     }
   std::printf("\nMedians over the solved runs. µs/it: wall time of the phase over the run's ADMM iterations "
-              "(agents: maps, qpOASES and Hessian rebuilds; pairs: pair steps; serial: residuals, Anderson, "
-              "period ends). Runs gone single-thread: the thread team waited more than it worked and thread 0 "
-              "finished alone (same results).\n");
+              "(agents: maps, qpOASES, Hessian rebuilds, Anderson's point written back; pairs: pair steps, "
+              "Anderson's gathers and partial sums; serial: residuals, Anderson's decision, period ends). Runs "
+              "gone single-thread: the thread team waited more than it worked and thread 0 finished alone "
+              "(same results).\n");
+  std::printf("Machine: two threads ran twice a compute kernel's work in %.2fx (before the runs) and %.2fx "
+              "(after) the time of one thread running it once; 1.00x = two free cores, 2.00x = one core's worth.\n",
+              capacity_before, parallel_capacity());
   if (agents.size() >= 2) {
     const int lo = agents.front(), hi = agents.back();
     std::printf("Cost growth %d -> %d agents (%d thread%s, median ms): N^%.2f\n", lo, hi, threads_list.front(),

@@ -186,8 +186,16 @@ TEST(AgentQp, WorkingSetReuseIsExactOrDeclines) {
   // The gradient's model: h_t = 0 + I s_t, so s is the state gradient itself.
   qp.set_gradient_model(Matrix::Zero(n, c.T), Matrix::Identity(n, n));
   const Vector g = gradient(c);
-  EXPECT_FALSE(qp.has_working_set());
-  EXPECT_EQ(qp.solve_by_working_set(c.h.reshaped()).status, Status::Unsolved);  // nothing to reuse yet
+  EXPECT_FALSE(reference.has_working_set());  // no gradient model: the maps can never answer
+  EXPECT_TRUE(qp.has_working_set());
+  // Before any qpOASES solve the maps start from the empty working set (the unconstrained
+  // optimum) and take active-set steps: the answer is qpOASES's, or none.
+  ASSERT_EQ(reference.solve_cold(g).status, Status::Solved);
+  const AgentQpOutcome first = qp.solve_by_working_set(c.h.reshaped());
+  if (first.status == Status::Solved)
+    EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-8);
+  else
+    EXPECT_EQ(first.status, Status::Unsolved);
   ASSERT_EQ(qp.solve_cold(g).status, Status::Solved);
   ASSERT_TRUE(qp.has_working_set());
   int reused = 0, declined = 0;

@@ -165,7 +165,7 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
   d.maps_built = 0;
   const bool turbo = settings_.variant == AdmmVariant::Turbo;
   // The maps read the consensus sum itself; the gradient is built only for the paths after them.
-  bool solved = turbo && !first_of_fresh_solve && try_working_set(d);
+  bool solved = turbo && try_working_set(d);
   if (!solved) {
     build_gradient(i);
     solved = turbo && settings_.riccati_shortcut && try_riccati(i);

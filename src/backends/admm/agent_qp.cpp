@@ -343,6 +343,10 @@ struct AgentQp::Impl {
       if (anchored) anchor = {&anchor_s, &anchor_u, &anchor_y};
       maps.insert(last_key, anchor);
       map_pending = anchored = false;
+    } else if (maps.empty()) {
+      // No working set known yet (the first solve): start from the empty one, the unconstrained
+      // optimum; the active-set steps take it from there.
+      maps.insert(WorkingSetKey(nV + nC, 0), {});
     }
     last_s = s_param;
     has_last_s = true;
@@ -488,7 +492,7 @@ AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess
 
 void AgentQp::set_gradient_model(const Matrix& h0, const Matrix& P) { impl_->set_gradient_model(h0, P); }
 AgentQpOutcome AgentQp::solve_by_working_set(const Eigen::Ref<const Vector>& s) { return impl_->by_working_set(s); }
-bool AgentQp::has_working_set() const { return impl_->map_pending || !impl_->maps.empty(); }
+bool AgentQp::has_working_set() const { return impl_->has_model; }
 int AgentQp::working_set_maps() const { return impl_->maps.size(); }
 
 void AgentQp::change_state_hessians(const AgentModel& agent, const std::vector<Matrix>& state_hessians) {

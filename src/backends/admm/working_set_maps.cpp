@@ -172,21 +172,57 @@ void WorkingSetMaps::map_value(const Map& map, const Eigen::Ref<const Vector>& s
   v_.noalias() += map.F * ds_;
 }
 
+namespace {
+
+// x_t+1 = A x_t + B u_t from x0 into x (n × (T+1)); with `check`, false at the first state out
+// of its box (the rest is then not rolled out). N, M > 0: sizes fixed at compile time (the
+// double and single integrators), so that each step is a few register operations instead of
+// two dynamic-size products: this runs for every map answer of every agent, every iteration.
+template <int N, int M>
+bool roll_out_states(const AgentModel& a, int T, const double* u, Matrix& x, bool check) {
+  using StateMatrix = Eigen::Matrix<double, N, N>;
+  using InputMatrix = Eigen::Matrix<double, N, M>;
+  using State = Eigen::Matrix<double, N, 1>;
+  const StateMatrix A = a.A;
+  const InputMatrix B = a.B;
+  const State lo = a.x_min.array() - kTolerance, hi = a.x_max.array() + kTolerance;
+  State xt = a.x0;
+  x.col(0) = xt;
+  for (int t = 0; t < T; ++t) {
+    xt = A * xt + B * Eigen::Map<const Eigen::Matrix<double, M, 1>>(u + t * M);
+    x.col(t + 1) = xt;
+    if (check && ((xt.array() > hi.array()).any() || (xt.array() < lo.array()).any())) return false;
+  }
+  return true;
+}
+
+bool roll_out_dynamic(const AgentModel& a, int T, const double* u, Matrix& x, bool check) {
+  const int m = a.input_dim();
+  x.col(0) = a.x0;
+  for (int t = 0; t < T; ++t) {
+    x.col(t + 1).noalias() = a.A * x.col(t);
+    x.col(t + 1).noalias() += a.B * Eigen::Map<const Vector>(u + t * m, m);
+    if (check && (((x.col(t + 1) - a.x_max).array() > kTolerance).any() ||
+                  ((a.x_min - x.col(t + 1)).array() > kTolerance).any()))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 // The states from x0 and the inputs of v_; with `check`, false at the first state out of its
 // box (the rest is then not rolled out).
 bool WorkingSetMaps::roll_out(const AgentBoxes& boxes, bool check) {
   const AgentModel& a = *boxes.agent;
-  const int T = boxes.horizon, m = a.input_dim();
-  x_.resize(a.state_dim(), T + 1);
-  x_.col(0) = a.x0;
-  for (int t = 0; t < T; ++t) {
-    x_.col(t + 1).noalias() = a.A * x_.col(t);
-    x_.col(t + 1).noalias() += a.B * v_.segment(t * m, m);
-    if (check && (((x_.col(t + 1) - a.x_max).array() > kTolerance).any() ||
-                  ((a.x_min - x_.col(t + 1)).array() > kTolerance).any()))
-      return false;
-  }
-  return true;
+  const int T = boxes.horizon, n = a.state_dim(), m = a.input_dim();
+  x_.resize(n, T + 1);
+  const double* u = v_.data();
+  if (n == 4 && m == 2) return roll_out_states<4, 2>(a, T, u, x_, check);  // 2-D double integrator
+  if (n == 6 && m == 3) return roll_out_states<6, 3>(a, T, u, x_, check);  // 3-D
+  if (n == 2 && m == 2) return roll_out_states<2, 2>(a, T, u, x_, check);  // single integrators
+  if (n == 3 && m == 3) return roll_out_states<3, 3>(a, T, u, x_, check);
+  return roll_out_dynamic(a, T, u, x_, check);
 }
 
 void WorkingSetMaps::evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {

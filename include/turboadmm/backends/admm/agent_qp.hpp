@@ -90,10 +90,11 @@ class AgentQp {
   // multipliers — then it is the exact optimum —, and Unsolved otherwise (the caller then runs
   // qpOASES, whose new working set joins the maps). Where no kept map answers, it first tries
   // AgentQpOptions::predicted_working_sets active-set steps on the maps. Never changes qpOASES's
-  // state. Without a model (or in the sparse form) it always declines.
+  // state. Without a model (or in the sparse form) it always declines. Before any working set
+  // is known (the first solve) the steps start from the empty one (the unconstrained optimum).
   void set_gradient_model(const Matrix& h0, const Matrix& P);
   AgentQpOutcome solve_by_working_set(const Eigen::Ref<const Vector>& s);
-  bool has_working_set() const;
+  bool has_working_set() const;  // whether solve_by_working_set can answer at all (a model is set)
   int working_set_maps() const;  // maps held now
 
   // New state Hessians (same shapes; the rest of the QP unchanged). The working set of the
