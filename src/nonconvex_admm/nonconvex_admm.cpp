@@ -176,7 +176,8 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   warnings_ = diagnose(problem);
   problem_ = problem;
   engine_ = std::make_unique<detail::AdmmEngine>(problem_, admm_);
-  if (settings_.admm_loop.exclude_unreachable_copies) engine_->exclude_unreachable_copies();
+  if (settings_.admm_loop.exclude_unreachable_copies)
+    engine_->exclude_unreachable_copies(settings_.admm_loop.pair_join_distance * problem_.d_safe);
   info_ = AdmmInfo{};
   info_.threads = engine_->threads();
   setup_time_s_ = t0.seconds();

@@ -201,6 +201,7 @@ int AdmmEngine::update_active_copies(double join, double leave) {
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     PairConsensus& c = pairs_[e];
     for (int t = 0; t < T; ++t) {
+      if (!reachable_[e][t]) continue;  // out for good
       const double distance = (pi.col(t) - pj.col(t)).norm();
       unsigned char& on = active_[e][t];
       // Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents
@@ -212,7 +213,7 @@ int AdmmEngine::update_active_copies(double join, double leave) {
         for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
         on = kInactive;
         ++changed;
-      } else if (!on && distance < d + join && reachable_[e][t]) {
+      } else if (!on && distance < d + join) {
         c.a.col(t) = pi.col(t);
         c.b.col(t) = pj.col(t);
         c.ya.col(t).setZero();
@@ -231,9 +232,9 @@ void AdmmEngine::activate_all_copies() {
   follow_active_copies();
 }
 
-Eigen::Index AdmmEngine::exclude_unreachable_copies() {
+Eigen::Index AdmmEngine::exclude_unreachable_copies(double join) {
   const PositionBoxes boxes = reachable_positions(*problem_);
-  reachable_ = reachable_pair_steps(*problem_, boxes, pair_distance());
+  reachable_ = reachable_pair_steps(*problem_, boxes, pair_distance() + join);
   unreachable_copies_ = 0;
   for (size_t e = 0; e < reachable_.size(); ++e)
     for (int t = 0; t < problem_->horizon; ++t) {
@@ -427,6 +428,7 @@ int AdmmEngine::relinearize(Linearization& lin) const {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
+      if (!reachable_[e][t]) continue;  // never used: out of the consensus for good
       // A copy out of the consensus is all zeros: its normal (used when it rejoins) comes from
       // the agents, which are far apart there.
       const PositionVector gap = active_[e][t] ? PositionVector(c.a.col(t) - c.b.col(t))

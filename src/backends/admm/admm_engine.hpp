@@ -145,11 +145,12 @@ class AdmmEngine {
   // activate_all_copies().
   int update_active_copies(double join, double leave);
   void activate_all_copies();  // … every reachable one (exclude_unreachable_copies)
-  // Copies whose agents provably cannot come within pair_distance() of each other at that step
-  // (reachable_positions: dynamics, x0, boxes) leave the consensus for good: activation and the
-  // join rule skip them. Returns how many. Only for a loop that checks every pair itself at the
-  // end (the nonconvex ADMM loop): the SQP loop's convexified QP keeps every row.
-  Eigen::Index exclude_unreachable_copies();
+  // Copies whose agents provably cannot come within pair_distance() + join of each other at
+  // that step (reachable_positions: dynamics, x0, boxes) leave the consensus for good:
+  // activation and the join rule skip them (the join rule, at that distance, could never take
+  // them back). Returns how many. Only for a loop that checks every pair itself at the end (the
+  // nonconvex ADMM loop): the SQP loop's convexified QP keeps every row.
+  Eigen::Index exclude_unreachable_copies(double join);
   Eigen::Index unreachable_copies() const { return unreachable_copies_; }
   Eigen::Index active_copies() const { return active_copies_; }
   // Whether some copy out of the consensus has its agents within d + `join` (it would rejoin).

@@ -17,8 +17,6 @@ int row_length(const CondensedQpView& qp, int nV, int r) { return std::min(nV, (
 
 void WorkingSetMaps::reset(const CondensedQpView& qp, const Matrix& G, const Vector& g_c) {
   qp_ = qp;
-  G_ = G;
-  g_c_ = g_c;
   HinvG_.noalias() = *qp.Hinv * G;
   Hinv_gc_.noalias() = *qp.Hinv * g_c;
   maps_.clear();
@@ -30,10 +28,11 @@ bool WorkingSetMaps::contains(const WorkingSetKey& key) const {
 
 void WorkingSetMaps::anchor_map(Map& map, const Anchor& anchor) {
   if (anchor.s0 == nullptr) return;
-  const Eigen::Index nV = anchor.u0->size();
   map.s0 = *anchor.s0;
-  map.v0.head(nV) = *anchor.u0;
-  for (size_t k = 0; k < map.active.size(); ++k) map.v0[nV + static_cast<Eigen::Index>(k)] = (*anchor.y0)[map.active[k]];
+  map.u0 = *anchor.u0;
+  map.lam0.resize(static_cast<Eigen::Index>(map.active.size()));
+  for (size_t k = 0; k < map.active.size(); ++k) map.lam0[static_cast<Eigen::Index>(k)] = (*anchor.y0)[map.active[k]];
+  map.anchored = true;
 }
 
 bool WorkingSetMaps::assemble(const WorkingSetKey& key) {
@@ -91,44 +90,9 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
     return true;
   }
   if (!assemble(key)) return false;
-  const System& w = system_;
-  const RowMajorMatrix& Gamma = *qp_.Gamma;
-  const int nV = static_cast<int>(qp_.Hinv->rows());
-  const int nw = static_cast<int>(w.active.size());
-  const Eigen::Index dim = G_.cols();
   Map map;
+  static_cast<System&>(map) = system_;
   map.key = key;
-  map.active = w.active;
-  map.sign = w.sign;
-  map.F.resize(nV + nw, dim);
-  map.v0.resize(nV + nw);
-  map.s0.setZero(dim);
-  // u = X λ − H⁻¹ g, λ = S⁻¹(bw + Xᵀ g): with g = g_c + G s,
-  //   ∂λ/∂s = S⁻¹ XᵀG, λ(0) = S⁻¹(bw + Xᵀ g_c), ∂u/∂s = X ∂λ/∂s − H⁻¹G, u(0) = X λ(0) − H⁻¹ g_c,
-  // where XᵀG = Aw H⁻¹G and Xᵀg_c = Aw H⁻¹g_c come from the cached H⁻¹G and H⁻¹g_c.
-  map.F.topRows(nV) = -HinvG_;
-  map.v0.head(nV) = -Hinv_gc_;
-  if (nw > 0) {
-    auto dlam = map.F.bottomRows(nw);
-    auto lam0 = map.v0.tail(nw);
-    int k = 0;
-    for (int i : w.bounds) {
-      dlam.row(k) = HinvG_.row(i);
-      lam0[k] = Hinv_gc_[i];
-      ++k;
-    }
-    for (int r : w.rows) {
-      const int len = row_length(qp_, nV, r);
-      dlam.row(k).noalias() = Gamma.row(r).head(len) * HinvG_.topRows(len);
-      lam0[k] = Gamma.row(r).head(len).dot(Hinv_gc_.head(len));
-      ++k;
-    }
-    lam0 += w.bw;
-    w.schur.solveInPlace(dlam);
-    w.schur.solveInPlace(lam0);
-    map.F.topRows(nV).noalias() += w.X * dlam;
-    map.v0.head(nV).noalias() += w.X * lam0;
-  }
   anchor_map(map, anchor);
   ++built_;
   maps_.insert(maps_.begin(), std::move(map));
@@ -136,40 +100,55 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
   return true;
 }
 
-void WorkingSetMaps::point_value(const Eigen::Ref<const Vector>& s) {
-  const System& w = system_;
+// λ(s) = S⁻¹(bw + Aw H⁻¹g(s)), u(s) = Xλ(s) − H⁻¹g(s); anchored: the same for the change
+// from s0 (bw drops out), added to (u0, λ0).
+void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor) {
   const RowMajorMatrix& Gamma = *qp_.Gamma;
   const int nV = static_cast<int>(qp_.Hinv->rows());
   const int nw = static_cast<int>(w.active.size());
-  q_ = Hinv_gc_;
-  q_.noalias() += HinvG_ * s;  // H⁻¹ g(s)
+  if (anchor != nullptr) {
+    ds_ = s - anchor->s0;
+    q_.noalias() = HinvG_ * ds_;
+  } else {
+    q_ = Hinv_gc_;
+    q_.noalias() += HinvG_ * s;
+  }
   v_.resize(nV + nw);
-  auto lam = v_.tail(nw);  // λ = S⁻¹(bw + Aw H⁻¹ g(s))
+  auto lam = v_.tail(nw);
   int k = 0;
   for (int i : w.bounds) {
-    lam[k] = w.bw[k] + q_[i];
+    lam[k] = q_[i];
     ++k;
   }
   for (int r : w.rows) {
     const int len = row_length(qp_, nV, r);
-    lam[k] = w.bw[k] + Gamma.row(r).head(len).dot(q_.head(len));
+    lam[k] = Gamma.row(r).head(len).dot(q_.head(len));
     ++k;
   }
+  if (anchor == nullptr) lam += w.bw;
   if (nw > 0) w.schur.solveInPlace(lam);
-  v_.head(nV) = -q_;  // u = X λ − H⁻¹ g(s)
+  v_.head(nV) = -q_;
   if (nw > 0) v_.head(nV).noalias() += w.X * lam;
-}
-
-void WorkingSetMaps::insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s) {
-  insert(key, Anchor{});
-  maps_.front().s0 = s;
-  maps_.front().v0 = v_;
+  if (anchor != nullptr) {
+    v_.head(nV) += anchor->u0;
+    lam += anchor->lam0;
+  }
 }
 
 void WorkingSetMaps::map_value(const Map& map, const Eigen::Ref<const Vector>& s) {
-  ds_ = s - map.s0;
-  v_ = map.v0;
-  v_.noalias() += map.F * ds_;
+  value(map, s, map.anchored ? &map : nullptr);
+}
+
+void WorkingSetMaps::point_value(const Eigen::Ref<const Vector>& s) { value(system_, s, nullptr); }
+
+void WorkingSetMaps::insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s) {
+  insert(key, Anchor{});
+  Map& map = maps_.front();
+  const Eigen::Index nV = qp_.Hinv->rows();
+  map.s0 = s;
+  map.u0 = v_.head(nV);
+  map.lam0 = v_.tail(v_.size() - nV);
+  map.anchored = true;
 }
 
 namespace {

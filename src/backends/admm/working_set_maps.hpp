@@ -9,10 +9,14 @@
 //
 //   λ(s) = S⁻¹ (bw + Xᵀ g(s)),  u(s) = X λ(s) − H⁻¹ g(s),  X = H⁻¹ Awᵀ, S = Aw X,
 //
-// stacked as one map [u; λ] = f + F s. A map's answer is the QP's exact optimum when it is
-// primal feasible and its multipliers have the right signs (the QP is strictly convex, so a KKT
-// point is the optimum), whatever working set qpOASES holds. The maps of the last few working
-// sets are kept, newest first: ADMM's iterates move between a handful of them.
+// A map keeps the working set's factored system (X and the Cholesky factor of S, nV × nw and
+// nw × nw) and evaluates it at s with one product H⁻¹G s (nV × dim s, cached) and a solve with
+// S: the cost of an explicit affine map [u; λ] = f + F s, without building F (O(nV·nw·dim s)).
+// A map anchored at a known solution (s0, u0, λ0) evaluates the change from s0 instead, whose
+// rounding scales with |s − s0| rather than |s|. A map's answer is the QP's exact optimum when it
+// is primal feasible and its multipliers have the right signs (the QP is strictly convex, so a
+// KKT point is the optimum), whatever working set qpOASES holds. The maps of the last few
+// working sets are kept, newest first: ADMM's iterates move between a handful of them.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -51,7 +55,7 @@ class WorkingSetMaps {
   int size() const { return static_cast<int>(maps_.size()); }
   bool empty() const { return maps_.empty(); }
 
-  // A new Hessian or gradient model: forget every map. HinvG = H⁻¹G, Hinv_gc = H⁻¹g_c.
+  // A new Hessian or gradient model: forget every map (H⁻¹G and H⁻¹g_c are cached).
   void reset(const CondensedQpView& qp, const Matrix& G, const Vector& g_c);
   // A solution known at one parameter s0 (qpOASES's, with its multipliers y in qpOASES's
   // layout [bounds; rows]): the map is then evaluated as v(s0) + F (s − s0), whose rounding
@@ -88,15 +92,23 @@ class WorkingSetMaps {
     std::vector<int> active; // the active constraints' indices in [bounds; rows]
     std::vector<int> sign;   // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
   };
-  struct Map : Constraints {
-    WorkingSetKey key;
-    Matrix F;                // [∂u/∂s; ∂λ/∂s], (nV + nw) × dim s
-    Vector s0, v0;           // v(s) = v0 + F (s − s0); v0 = [u(s0); λ(s0)]
+  // A working set's KKT system: X = H⁻¹Awᵀ, S = Aw X (factored), bw.
+  struct System : Constraints {
+    std::vector<int> bounds, rows;  // the active ones
+    Matrix X, S;
+    Vector bw;
+    Eigen::LLT<Matrix> schur;
   };
-  // The KKT system of a working set: X = H⁻¹Awᵀ, S = Aw X (factored), bw. False when the
-  // active constraints are linearly dependent. Writes system_.
+  struct Map : System {
+    WorkingSetKey key;
+    bool anchored = false;
+    Vector s0, u0, lam0;  // a known solution: evaluated as the change from it
+  };
+  // system_ for a working set; false when its active constraints are linearly dependent.
   bool assemble(const WorkingSetKey& key);
   static void anchor_map(Map& map, const Anchor& anchor);
+  // v_ = [u; λ] of system w at s, as the change from `anchor` when given.
+  void value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor);
   void map_value(const Map& map, const Eigen::Ref<const Vector>& s);  // v_
   void point_value(const Eigen::Ref<const Vector>& s);               // v_ of system_ at s
   bool roll_out(const AgentBoxes& boxes, bool check);                 // x_ from v_
@@ -109,20 +121,15 @@ class WorkingSetMaps {
 
   int capacity_;
   CondensedQpView qp_;
-  Matrix G_, HinvG_;
-  Vector g_c_, Hinv_gc_;
+  Matrix HinvG_;
+  Vector Hinv_gc_;
   std::vector<Map> maps_;  // newest first
   long built_ = 0;
   Vector v_, ds_;          // scratch: [u; λ], s − s0
   Matrix x_;               // scratch: rolled-out states
   WorkingSetKey next_key_, current_key_;  // scratch of predict()
-  struct System : Constraints {
-    std::vector<int> bounds, rows;  // the active ones
-    Matrix X, S;
-    Vector bw, rhs;
-    Eigen::LLT<Matrix> schur;
-  } system_;                 // scratch of assemble()
-  Vector q_;                 // scratch: H⁻¹ g(s)
+  System system_;            // scratch of assemble()
+  Vector q_;                 // scratch: H⁻¹ g(s), or H⁻¹G (s − s0)
 };
 
 }  // namespace turboadmm::detail
