@@ -70,7 +70,14 @@ def test_far_pair_copies_leave_the_consensus_unless_told_not_to():
     assert default.admm[0].copy_changes > 0 and default.admm[0].active_copies < copies
     every = turboadmm.solve(problem, "turbo", settings=turboadmm.SqpSettings(
         admm_loop=turboadmm.AdmmLoopSettings(pair_leave_distance=float("inf"))))
-    assert every.solved and every.admm[0].copy_changes == 0 and every.admm[0].active_copies == copies
+    info = every.admm[0]
+    # Copies never leave; only those whose agents provably cannot meet are out from the start.
+    assert every.solved and info.copy_changes == 0
+    assert 0 < info.unreachable_copies < copies // 2
+    assert info.active_copies == copies - info.unreachable_copies
+    kept = turboadmm.solve(problem, "turbo", settings=turboadmm.SqpSettings(
+        admm_loop=turboadmm.AdmmLoopSettings(pair_leave_distance=float("inf"), exclude_unreachable_copies=False)))
+    assert kept.solved and kept.admm[0].unreachable_copies == 0 and kept.admm[0].active_copies == copies
     with pytest.raises(turboadmm.InvalidInputError, match="pair_leave_distance"):
         turboadmm.Solver("turbo", turboadmm.SqpSettings(
             admm_loop=turboadmm.AdmmLoopSettings(pair_join_distance=1.0, pair_leave_distance=0.5)))
