@@ -128,7 +128,7 @@ bool AdmmEngine::try_working_set(AgentData& d) {
 bool AdmmEngine::try_riccati(int i) {
   AgentData& d = agents_[i];
   const AgentModel& a = problem_->agents[i];
-  riccati_[i].solve(a.x0, d.h, d.lqr);
+  riccati(i).solve(a.x0, d.h, d.lqr);
   d.lqr_fresh = true;
   if (!within_boxes(a, d.lqr)) return false;
   d.by_riccati = true;
@@ -146,7 +146,7 @@ void AdmmEngine::solve_with_qpoases(int i, bool first_of_fresh_solve) {
   } else if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
     d.outcome = d.qp.solve_cold(d.g);
   } else if (v == AdmmVariant::Turbo && (first_of_fresh_solve || !d.qp.is_initialized())) {
-    if (!d.lqr_fresh) riccati_[i].solve(problem_->agents[i].x0, d.h, d.lqr);
+    if (!d.lqr_fresh) riccati(i).solve(problem_->agents[i].x0, d.h, d.lqr);
     d.outcome = d.qp.solve_warm(d.g, d.lqr);
   } else {
     d.outcome = d.qp.solve_hot(d.g);
@@ -185,9 +185,19 @@ void AdmmEngine::update_pair(int e, const Linearization& lin) {
 
 void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
   const AgentModel& a = problem_->agents[i];
-  const std::vector<Matrix> H = state_hessians(a, settings_.rho, degree);
-  riccati_[i] = RiccatiRecursion(a.A, a.B, a.R, H);
-  agents_[i].qp.change_state_hessians(a, H);
+  agents_[i].qp.change_state_hessians(a, state_hessians(a, settings_.rho, degree));
+  agents_[i].riccati_degree = degree;
+  agents_[i].riccati_stale = true;  // rebuilt when next used: with the maps answering, rarely
+}
+
+RiccatiRecursion& AdmmEngine::riccati(int i) {
+  AgentData& d = agents_[i];
+  if (d.riccati_stale) {
+    const AgentModel& a = problem_->agents[i];
+    riccati_[i] = RiccatiRecursion(a.A, a.B, a.R, state_hessians(a, settings_.rho, d.riccati_degree));
+    d.riccati_stale = false;
+  }
+  return riccati_[i];
 }
 
 int AdmmEngine::update_active_copies(double join, double leave) {

@@ -40,6 +40,10 @@ struct AgentData {
   // for these per-step copy counts at its next update (in the parallel phase, not the serial one).
   bool hessian_pending = false;
   Eigen::VectorXi pending_degree;
+  // The Riccati recursion for the Hessian of riccati_degree is built only when next needed
+  // (AdmmEngine::riccati): the working-set maps answer most updates without it.
+  bool riccati_stale = false;
+  Eigen::VectorXi riccati_degree;
   std::vector<Incidence> active_incidences;  // of the pairs with an active copy (the consensus sum's terms)
 };
 
@@ -177,8 +181,9 @@ class AdmmEngine {
   bool try_working_set(AgentData& d);
   bool try_riccati(int i);
   void solve_with_qpoases(int i, bool first_of_fresh_solve);
-  // Riccati recursion and agent QP for H_t = Q_t + ρ·degree_t·CᵀC.
+  // The agent QP for H_t = Q_t + ρ·degree_t·CᵀC (and its Riccati recursion, lazily).
   void build_agent_hessians(int i, const Eigen::VectorXi& degree);
+  RiccatiRecursion& riccati(int i);  // agent i's recursion, rebuilt first if its Hessian changed
   // After active_ changed: the runs, the count, and the agents whose degrees changed.
   void follow_active_copies();
   std::vector<Eigen::VectorXi> copy_degrees() const;  // per agent, per step: its active copies
@@ -186,7 +191,7 @@ class AdmmEngine {
   const Problem* problem_;
   AdmmSettings settings_;
   int threads_ = 1;
-  std::vector<RiccatiRecursion> riccati_;  // riccati_[i]: rebuilt only by update_agent(i) (hessian_pending)
+  std::vector<RiccatiRecursion> riccati_;  // riccati_[i]: rebuilt only by update_agent(i) (riccati())
   std::vector<Matrix> tracking_;           // −Q_t r_t, n × T: the constant part of h
   std::vector<AgentData> agents_;
   std::vector<PairConsensus> pairs_;
