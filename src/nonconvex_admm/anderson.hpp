@@ -4,7 +4,7 @@
 //   z⁺ = T z − ΔF γ,   γ = argmin ‖g − ΔG γ‖ (+ a relative Tikhonov term),
 // where g = T z − z, and the columns of ΔG / ΔF are the differences of successive g / T z.
 //
-// The state is cut into segments (the ADMM loop's: one per pair), so that the threads that
+// The state is cut into segments (the ADMM loop's: chunks of active pairs), so that the threads that
 // update the pairs also do the long vector work, each on its own segments:
 //   begin_step()                     serial, before the step;
 //   absorb(segment, z, tz, partial)  any thread, disjoint segments: g, the new differences,

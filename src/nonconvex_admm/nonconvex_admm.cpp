@@ -45,10 +45,10 @@ class ProgressWindow {
 // The safeguard of type-II Anderson acceleration (Zhang, O'Donoghue & Boyd 2020, simplified):
 // an accelerated point is kept only while the fixed-point residual ‖T z − z‖ keeps falling;
 // otherwise the loop goes back to the last plain ADMM step and forgets the history.
-// The vector work runs in the thread team, one segment per active pair (anderson.hpp): the pair
-// phase gathers each pair's z and T z and absorbs them (step_pair), the serial part decides
-// (accelerate), and the next iteration's preparation phase writes the decided point back into
-// the pairs (prepare_pair) before any agent reads them.
+// The vector work runs in the thread team, one segment per chunk of active pairs (anderson.hpp):
+// the pair phase gathers each pair's z and T z and absorbs its chunk (step_chunk), the serial
+// part decides (accelerate), and the next iteration's preparation phase writes the decided point
+// back into the pairs (prepare_chunk) before any agent reads them.
 class SafeguardedAnderson {
  public:
   // The pair phase's unit: consecutive active pair slots whose state segments add up to about

@@ -41,6 +41,11 @@ std::vector<Matrix> state_hessians(const AgentModel& a, double rho, const Eigen:
   return H;
 }
 
+// A copy out of the consensus: its two copies and duals at that step are zero (y − w adds nothing).
+void clear_copy(PairConsensus& c, Eigen::Index t) {
+  for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
+}
+
 // Cores that no other task is running on right now: the machine's runnable tasks (the thread
 // team's own reading, this thread included). All cores where it cannot be read.
 int free_cores() {
@@ -157,7 +162,7 @@ void AdmmEngine::solve_with_qpoases(int i, bool first_of_fresh_solve) {
 void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
   AgentData& d = agents_[i];
   if (d.hessian_pending) {
-    build_agent_hessians(i, d.pending_degree);
+    build_agent_hessians(i, d.hessian_degree);
     d.hessian_pending = false;
   }
   sum_consensus(i);
@@ -186,7 +191,6 @@ void AdmmEngine::update_pair(int e, const Linearization& lin) {
 void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
   const AgentModel& a = problem_->agents[i];
   agents_[i].qp.change_state_hessians(a, state_hessians(a, settings_.rho, degree));
-  agents_[i].riccati_degree = degree;
   agents_[i].riccati_stale = true;  // rebuilt when next used: with the maps answering, rarely
 }
 
@@ -194,7 +198,7 @@ RiccatiRecursion& AdmmEngine::riccati(int i) {
   AgentData& d = agents_[i];
   if (d.riccati_stale) {
     const AgentModel& a = problem_->agents[i];
-    riccati_[i] = RiccatiRecursion(a.A, a.B, a.R, state_hessians(a, settings_.rho, d.riccati_degree));
+    riccati_[i] = RiccatiRecursion(a.A, a.B, a.R, state_hessians(a, settings_.rho, d.hessian_degree));
     d.riccati_stale = false;
   }
   return riccati_[i];
@@ -220,7 +224,7 @@ int AdmmEngine::update_active_copies(double join, double leave) {
       const double multiplier = settings_.rho * std::max(c.ya.col(t).lpNorm<Eigen::Infinity>(),
                                                          c.yb.col(t).lpNorm<Eigen::Infinity>());
       if (on && distance > d + leave && multiplier <= kNegligibleMultiplier) {
-        for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
+        clear_copy(c, t);
         on = kInactive;
         ++changed;
       } else if (!on && distance < d + join) {
@@ -251,8 +255,7 @@ Eigen::Index AdmmEngine::exclude_unreachable_copies(double join) {
       if (reachable_[e][t]) continue;
       ++unreachable_copies_;
       active_[e][t] = 0;
-      PairConsensus& c = pairs_[e];
-      for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
+      clear_copy(pairs_[e], t);
     }
   follow_active_copies();
   return unreachable_copies_;
@@ -264,7 +267,7 @@ void AdmmEngine::follow_active_copies() {
   for (int i = 0; i < num_agents(); ++i) {
     if (degree[i] == built_degree_[i]) continue;
     built_degree_[i] = degree[i];
-    agents_[i].pending_degree = degree[i];
+    agents_[i].hessian_degree = degree[i];
     agents_[i].hessian_pending = true;
   }
 }
@@ -296,9 +299,8 @@ void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& poi
     const Matrix pj = problem_->agents[p.j].C * point.states[p.j].rightCols(T);
     PairConsensus& c = pairs_[e];
     c.reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin));
-    for (int t = 0; t < T; ++t)  // a copy out of the consensus is all zeros (its y − w adds nothing)
-      if (!active_[e][t])
-        for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb}) m->col(t).setZero();
+    for (int t = 0; t < T; ++t)
+      if (!active_[e][t]) clear_copy(c, t);
   }
 }
 

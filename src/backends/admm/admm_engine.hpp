@@ -36,14 +36,13 @@ struct AgentData {
   bool by_working_set = false;   // … or the solution of qpOASES's last working set
   bool lqr_fresh = false;        // lqr was computed from this iteration's gradient
   bool ever_solved = false;      // some update of this agent succeeded (its feasible set is not empty)
-  // Copies changed at some step of this agent: its Riccati recursion and QP Hessian are rebuilt
-  // for these per-step copy counts at its next update (in the parallel phase, not the serial one).
+  // Copies changed at some step of this agent: its QP Hessian is rebuilt for the per-step copy
+  // counts hessian_degree at its next update (in the parallel phase, not the serial one).
   bool hessian_pending = false;
-  Eigen::VectorXi pending_degree;
-  // The Riccati recursion for the Hessian of riccati_degree is built only when next needed
-  // (AdmmEngine::riccati): the working-set maps answer most updates without it.
+  Eigen::VectorXi hessian_degree;
+  // The Riccati recursion for that Hessian is built only when next needed (AdmmEngine::riccati):
+  // the working-set maps answer most updates without it.
   bool riccati_stale = false;
-  Eigen::VectorXi riccati_degree;
   std::vector<Incidence> active_incidences;  // of the pairs with an active copy (the consensus sum's terms)
 };
 

@@ -90,14 +90,18 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
     return true;
   }
   if (!assemble(key)) return false;
+  insert_assembled(key);
+  anchor_map(maps_.front(), anchor);
+  return true;
+}
+
+void WorkingSetMaps::insert_assembled(const WorkingSetKey& key) {
   Map map;
   static_cast<System&>(map) = system_;
   map.key = key;
-  anchor_map(map, anchor);
   ++built_;
   maps_.insert(maps_.begin(), std::move(map));
   if (size() > capacity_) maps_.pop_back();
-  return true;
 }
 
 // λ(s) = S⁻¹(bw + Aw H⁻¹g(s)), u(s) = Xλ(s) − H⁻¹g(s); anchored: the same for the change
@@ -142,7 +146,7 @@ void WorkingSetMaps::map_value(const Map& map, const Eigen::Ref<const Vector>& s
 void WorkingSetMaps::point_value(const Eigen::Ref<const Vector>& s) { value(system_, s, nullptr); }
 
 void WorkingSetMaps::insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s) {
-  insert(key, Anchor{});
+  insert_assembled(key);  // system_ is this key's: predict() assembled it
   Map& map = maps_.front();
   const Eigen::Index nV = qp_.Hinv->rows();
   map.s0 = s;

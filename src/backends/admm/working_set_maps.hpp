@@ -116,6 +116,9 @@ class WorkingSetMaps {
   void write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const;
   bool certified(const Constraints& c, const AgentBoxes& boxes);      // v_ (and x_) is the optimum
   bool answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);
+  // A new map, in front, of system_ (assembled for `key`, not among the maps); drops the oldest
+  // beyond the capacity.
+  void insert_assembled(const WorkingSetKey& key);
   // The predicted working set's key and point solution v_ at s become a map anchored there.
   void insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s);
 
