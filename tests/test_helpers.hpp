@@ -9,6 +9,19 @@
 
 namespace turboadmm::test {
 
+// The exact discretization of the 2-D double integrator, x = (px, py, vx, vy), u = (ax, ay):
+// A, B and the position selector C. Costs, boxes, x0 and the reference are the caller's.
+inline AgentModel double_integrator_2d(double dt) {
+  AgentModel a;
+  a.A = Matrix::Identity(4, 4);
+  a.A(0, 2) = a.A(1, 3) = dt;
+  a.B = Matrix::Zero(4, 2);
+  a.B(0, 0) = a.B(1, 1) = 0.5 * dt * dt;
+  a.B(2, 0) = a.B(3, 1) = dt;
+  a.C = Matrix::Identity(2, 4);
+  return a;
+}
+
 // Expects `fn` to throw InvalidInputError whose field is `field` and whose message contains `text`.
 template <class Fn>
 void expect_invalid(Fn&& fn, const std::string& field, const std::string& text) {

@@ -11,6 +11,7 @@
 #include <functional>
 #include <random>
 
+#include "test_helpers.hpp"
 #include "turboadmm/turboadmm.hpp"
 
 namespace turboadmm {
@@ -20,13 +21,7 @@ constexpr double kDt = 1.0, kVelocity = 2.0, kAcceleration = 1.0, kWorkspace = 5
 
 // The exact discretization of the 2-D double integrator, x = (p, v), |v| ≤ 2, |a| ≤ 1.
 AgentModel double_integrator(const Eigen::Vector2d& start, const Eigen::Vector2d& velocity, int horizon) {
-  AgentModel a;
-  a.A = Matrix::Identity(4, 4);
-  a.A(0, 2) = a.A(1, 3) = kDt;
-  a.B = Matrix::Zero(4, 2);
-  a.B(0, 0) = a.B(1, 1) = 0.5 * kDt * kDt;
-  a.B(2, 0) = a.B(3, 1) = kDt;
-  a.C = Matrix::Identity(2, 4);
+  AgentModel a = test::double_integrator_2d(kDt);
   a.Q = Vector::Ones(4).asDiagonal();
   a.Q_T = 10.0 * a.Q;
   a.R = 0.1 * Matrix::Identity(2, 2);

@@ -12,6 +12,7 @@
 #include "turboadmm/io/scenario_file.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
 #include "scenario_text_helpers.hpp"
+#include "test_helpers.hpp"
 
 namespace turboadmm {
 namespace {
@@ -25,16 +26,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // 2D double integrator, x = (px, py, vx, vy); dt = 0.1 so that entries are not all
 // short decimals and the round trip has to be exact, not just close.
 AgentModel double_integrator(const std::string& name, double px, double py, int horizon) {
-  const double dt = 0.1;
-  AgentModel a;
+  AgentModel a = test::double_integrator_2d(0.1);
   a.name = name;
-  a.A = Matrix::Identity(4, 4);
-  a.A(0, 2) = a.A(1, 3) = dt;
-  a.B = Matrix::Zero(4, 2);
-  a.B(0, 0) = a.B(1, 1) = 0.5 * dt * dt;
-  a.B(2, 0) = a.B(3, 1) = dt;
-  a.C = Matrix::Zero(2, 4);
-  a.C(0, 0) = a.C(1, 1) = 1.0;
   a.Q = Vector((Vector(4) << 1.0, 1.0, 0.1, 0.1).finished()).asDiagonal();
   a.Q(0, 1) = a.Q(1, 0) = 1.0 / 3.0;  // symmetric, still PSD
   a.R = 0.1 * Matrix::Identity(2, 2);
