@@ -42,11 +42,10 @@ AndersonAccelerator::AndersonAccelerator(Eigen::Index capacity, int memory, doub
       size_(capacity),
       dG_(capacity, memory),
       dF_(capacity, memory),
-      g_(capacity),
       g_prev_(capacity),
       tz_prev_(capacity),
       gram_(memory, memory),
-      rhs_(memory),
+      dGtg_(memory),
       gamma_(memory),
       system_(memory, memory) {}
 
@@ -75,18 +74,18 @@ void AndersonAccelerator::absorb(Eigen::Index offset, Eigen::Index length, const
                                  double* partial) {
   const int m = memory_, cols = columns_after_, s = slot_;
   const Eigen::Map<const Vector> Z(z, length), TZ(tz, length);
-  auto g = g_.segment(offset, length), g_prev = g_prev_.segment(offset, length);
-  auto tz_prev = tz_prev_.segment(offset, length);
-  g = TZ - Z;
-  partial[0] = g.squaredNorm();
+  // g = T z − z goes straight into g_prev_'s segment (after the new ΔG column read the old one):
+  // one stream fewer through a state that does not fit in cache.
+  auto g = g_prev_.segment(offset, length), tz_prev = tz_prev_.segment(offset, length);
   if (s >= 0) {
     auto dg = dG_.col(s).segment(offset, length);
-    dg = g - g_prev;
+    dg = (TZ - Z) - g;
     dF_.col(s).segment(offset, length) = TZ - tz_prev;
     for (int j = 0; j < cols; ++j) partial[1 + j] = dg.dot(dG_.col(j).segment(offset, length));
+    partial[1 + m] = dg.dot(g);  // Δgᵀ g_prev: with the row above, ΔGᵀ g without reading ΔG again
   }
-  for (int j = 0; j < cols; ++j) partial[1 + m + j] = dG_.col(j).segment(offset, length).dot(g);
-  g_prev = g;
+  g = TZ - Z;
+  partial[0] = g.squaredNorm();
   tz_prev = TZ;
 }
 
@@ -95,6 +94,10 @@ double AndersonAccelerator::commit(const double* partial_sum) {
   if (slot_ >= 0) {
     next_ = (next_ + 1) % memory_;
     for (int j = 0; j < columns_after_; ++j) gram_(slot_, j) = gram_(j, slot_) = partial_sum[1 + j];
+    // ΔGᵀg from the last step's: g = g_prev + Δg, so ΔG_jᵀg = ΔG_jᵀg_prev + (row of the Gram
+    // matrix); the new column's own from Δgᵀg_prev. Each column sees at most m such updates.
+    for (int j = 0; j < columns_after_; ++j)
+      dGtg_[j] = (j == slot_ ? partial_sum[1 + memory_] : dGtg_[j]) + gram_(slot_, j);
   }
   columns_ = columns_after_;
   has_previous_ = true;
@@ -105,7 +108,7 @@ double AndersonAccelerator::commit(const double* partial_sum) {
     A.diagonal().array() += regularization_ * A.trace() + 1e-300;
     // γ by an in-place Cholesky of the small system: Eigen's ldlt() would allocate.
     auto gamma = gamma_.head(m);
-    for (int j = 0; j < m; ++j) gamma[j] = partial_sum[1 + memory_ + j];
+    gamma = dGtg_.head(m);
     if (!cholesky_solve_in_place(A, gamma)) gamma.setZero();  // degenerate history: the plain step
   }
   return std::sqrt(partial_sum[0]);

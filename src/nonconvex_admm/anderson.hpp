@@ -31,13 +31,14 @@ class AndersonAccelerator {
   Eigen::Index size() const { return size_; }
   int memory() const { return memory_; }
   int columns() const { return columns_; }  // differences in the history
-  int partial_size() const { return 1 + 2 * memory_; }
+  int partial_size() const { return 2 + memory_; }
 
   // Serial, before a step's absorb() calls. A step absorbed but never committed (the caller
   // changed the map instead) leaves the history inconsistent: begin_step() then resets it.
   void begin_step();
   // Entries [offset, offset + length) of z and T z (the arrays' first entry is the segment's).
-  // Writes ‖g‖² and the segment's pieces of the new Gram row and of ΔGᵀg into partial.
+  // Writes ‖g‖² and the segment's pieces of the new Gram row and of Δgᵀg_prev into partial
+  // (ΔGᵀg follows from them and the last step's: the history is read once per step).
   void absorb(Eigen::Index offset, Eigen::Index length, const double* z, const double* tz, double* partial);
   // Serial: `partial_sum` is the sum of every segment's partial. Returns ‖g‖ (the fixed-point
   // residual). After it, columns() > 0 means propose() extrapolates.
@@ -50,9 +51,9 @@ class AndersonAccelerator {
   double regularization_;
   Eigen::Index size_;
   Matrix dG_, dF_;  // capacity × memory, ring
-  Vector g_, g_prev_, tz_prev_;
+  Vector g_prev_, tz_prev_;  // g and T z of the last step absorbed
   Matrix gram_;  // ΔGᵀΔG, memory × memory
-  Vector rhs_, gamma_;
+  Vector dGtg_, gamma_;  // ΔGᵀg of the last step (kept up to date, not recomputed), γ
   Matrix system_;
   bool has_previous_ = false;  // g_prev_ and tz_prev_ hold the last committed step
   bool absorbing_ = false;     // begin_step() called, commit() not yet

@@ -74,6 +74,36 @@ namespace {
 // Positions are at most 3-D (validate() enforces it); the pair step keeps them on the stack.
 constexpr int kMaxPositionDim = 3;
 
+// The pair set's (clipped) projection of one copy (va, vb) in place, on raw arrays of dp entries
+// (dp fixed at compile time where it is not 0): no temporaries, so the pair phase never
+// allocates. Returns the copy's shortfall d − nᵀ(a − b) (half-space) or d − ‖a − b‖ (exact).
+template <int DP>
+double project_copy(int dp_runtime, const double* n, double d, PairProjection mode, double max_move, double* va,
+                    double* vb) {
+  const int dp = DP > 0 ? DP : dp_runtime;
+  if (mode == PairProjection::HalfSpace) {
+    double gap = 0.0;
+    for (int k = 0; k < dp; ++k) gap += n[k] * (va[k] - vb[k]);
+    if (gap >= d) return d - gap;
+    const double half = std::min(0.5 * (d - gap), max_move);
+    for (int k = 0; k < dp; ++k) va[k] += half * n[k], vb[k] -= half * n[k];
+    return d - gap - 2.0 * half;
+  }
+  double diff[kMaxPositionDim] = {}, dist2 = 0.0;
+  for (int k = 0; k < dp; ++k) diff[k] = va[k] - vb[k], dist2 += diff[k] * diff[k];
+  const double dist = std::sqrt(dist2);
+  if (dist >= d) return d - dist;
+  // As project_exact: keep the midpoint, push apart along the difference (along n when they coincide).
+  const bool coincident = dist <= 1e-12;
+  const double half = std::min(0.5 * d, 0.5 * dist + max_move);
+  for (int k = 0; k < dp; ++k) {
+    const double mid = 0.5 * (va[k] + vb[k]), dir = coincident ? n[k] : diff[k] / dist;
+    va[k] = mid + half * dir;
+    vb[k] = mid - half * dir;
+  }
+  return d - 2.0 * half;
+}
+
 // The pair step on raw column-major d_p × T storage, d_p fixed at compile time for the usual
 // 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
 template <int DP>
@@ -82,29 +112,17 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
                     double* b, double* ya, double* yb, PairConsensus& out) {
   const int dp = DP > 0 ? DP : dp_runtime;
   double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
-  double ha[kMaxPositionDim], hb[kMaxPositionDim], va[kMaxPositionDim], vb[kMaxPositionDim];
+  double ha[kMaxPositionDim] = {}, hb[kMaxPositionDim] = {}, va[kMaxPositionDim] = {}, vb[kMaxPositionDim] = {};
   for (int t = 0; t < T; ++t) {
     if (active != nullptr && active[t] == 0) continue;  // a copy out of the consensus: stays 0
     const int o = t * dp;
-    double gap = 0.0;
     for (int k = 0; k < dp; ++k) {
       ha[k] = alpha * pi[o + k] + (1.0 - alpha) * a[o + k];  // over-relaxed C x
       hb[k] = alpha * pj[o + k] + (1.0 - alpha) * b[o + k];
       va[k] = ha[k] + ya[o + k];
       vb[k] = hb[k] + yb[o + k];
-      gap += n[o + k] * (va[k] - vb[k]);
     }
-    if (mode == PairProjection::HalfSpace) {
-      if (gap < d) {
-        const double half = std::min(0.5 * (d - gap), max_move);
-        for (int k = 0; k < dp; ++k) va[k] += half * n[o + k], vb[k] -= half * n[o + k];
-        shortfall = std::max(shortfall, d - gap - 2.0 * half);
-      }
-    } else {
-      Eigen::Map<Vector> mva(va, dp), mvb(vb, dp);
-      project_exact(Eigen::Map<const Vector>(n + o, dp), d, mva, mvb, max_move);
-      shortfall = std::max(shortfall, d - (mva - mvb).norm());
-    }
+    shortfall = std::max(shortfall, project_copy<DP>(dp, n + o, d, mode, max_move, va, vb));
     for (int k = 0; k < dp; ++k) {
       ya[o + k] += ha[k] - va[k];
       yb[o + k] += hb[k] - vb[k];
@@ -125,23 +143,28 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
   out.shortfall = shortfall;
 }
 
+// Calls f(std::integral_constant<int, DP>) with DP = dp for 2-D and 3-D positions, 0 (runtime) else.
+template <class F>
+void with_position_dim(int dp, F&& f) {
+  if (dp > kMaxPositionDim)  // PairConsensus is public: never trust that validate() ran
+    throw InvalidInputError("pair.position_dim", std::to_string(dp) + " rows, at most 3 supported");
+  if (dp == 2)
+    f(std::integral_constant<int, 2>{});
+  else if (dp == 3)
+    f(std::integral_constant<int, 3>{});
+  else
+    f(std::integral_constant<int, 0>{});
+}
+
 }  // namespace
 
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
                            PairProjection mode, bool relative, double max_move, const unsigned char* active) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
-  if (dp > kMaxPositionDim)  // PairConsensus is public: never trust that validate() ran
-    throw InvalidInputError("pair.position_dim", std::to_string(dp) + " rows, at most 3 supported");
-  auto run = [&](auto tag) {
+  with_position_dim(dp, [&](auto tag) {
     update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative,
                                          max_move, active, a.data(), b.data(), ya.data(), yb.data(), *this);
-  };
-  if (dp == 2)
-    run(std::integral_constant<int, 2>{});
-  else if (dp == 3)
-    run(std::integral_constant<int, 3>{});
-  else
-    run(std::integral_constant<int, 0>{});
+  });
 }
 
 }  // namespace turboadmm

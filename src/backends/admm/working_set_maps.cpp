@@ -82,6 +82,37 @@ bool WorkingSetMaps::assemble(const WorkingSetKey& key) {
   return w.schur.info() == Eigen::Success;  // else dependent constraints
 }
 
+// A maximal independent subset of system_'s constraints, in their order: an incremental Cholesky
+// of S that skips each constraint whose pivot is (relatively) zero. The skipped ones leave `key`.
+// Returns how many left.
+int WorkingSetMaps::drop_dependent(WorkingSetKey& key) {
+  constexpr double kRelativePivot = 1e-9;
+  const Matrix& S = system_.S;
+  const int nw = static_cast<int>(S.rows());
+  chol_.resize(nw, nw);  // no allocation once it has held the largest working set
+  kept_.clear();
+  int dropped = 0;
+  for (int k = 0; k < nw; ++k) {
+    const int q_end = static_cast<int>(kept_.size());
+    double d = S(k, k);
+    for (int q = 0; q < q_end; ++q) {
+      double l = S(k, kept_[q]);
+      for (int r = 0; r < q; ++r) l -= chol_(q_end, r) * chol_(q, r);
+      l /= chol_(q, q);
+      chol_(q_end, q) = l;
+      d -= l * l;
+    }
+    if (S(k, k) > 0.0 && d > kRelativePivot * S(k, k)) {
+      chol_(q_end, q_end) = std::sqrt(d);
+      kept_.push_back(k);
+    } else {
+      key[system_.active[k]] = 0;
+      ++dropped;
+    }
+  }
+  return dropped;
+}
+
 bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
   const auto found = std::find_if(maps_.begin(), maps_.end(), [&](const Map& m) { return m.key == key; });
   if (found != maps_.end()) {
@@ -275,7 +306,13 @@ const WorkingSetKey* WorkingSetMaps::predict(const Eigen::Ref<const Vector>& s, 
       }
     // No new working set, or one whose map already failed at s: a cycle.
     if (next_key_ == current_key_ || contains(next_key_)) return nullptr;
-    if (!assemble(next_key_)) return nullptr;
+    // Violated constraints joining together can be dependent (a velocity bound at two
+    // consecutive steps and the input between them): keep an independent subset.
+    if (!assemble(next_key_)) {
+      if (drop_dependent(next_key_) == 0 || next_key_ == current_key_ || contains(next_key_) ||
+          !assemble(next_key_))
+        return nullptr;
+    }
     point_value(s);
     if (certified(system_, boxes)) {
       insert_predicted(next_key_, s);

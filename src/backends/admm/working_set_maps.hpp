@@ -106,6 +106,7 @@ class WorkingSetMaps {
   };
   // system_ for a working set; false when its active constraints are linearly dependent.
   bool assemble(const WorkingSetKey& key);
+  int drop_dependent(WorkingSetKey& key);  // after a failed assemble(key): see the .cpp
   static void anchor_map(Map& map, const Anchor& anchor);
   // v_ = [u; λ] of system w at s, as the change from `anchor` when given.
   void value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor);
@@ -132,6 +133,8 @@ class WorkingSetMaps {
   Matrix x_;               // scratch: rolled-out states
   WorkingSetKey next_key_, current_key_;  // scratch of predict()
   System system_;            // scratch of assemble()
+  Matrix chol_;              // scratch of drop_dependent()
+  std::vector<int> kept_;    // scratch of drop_dependent()
   Vector q_;                 // scratch: H⁻¹ g(s), or H⁻¹G (s − s0)
 };
 
