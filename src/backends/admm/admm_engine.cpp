@@ -123,10 +123,9 @@ void AdmmEngine::build_gradient(int i) {
 // Turbo's exact shortcuts, cheapest first; each returns whether it solved the agent QP.
 bool AdmmEngine::try_working_set(AgentData& d) {
   if (!settings_.working_set_reuse || !d.qp.has_working_set()) return false;
-  d.outcome = d.qp.solve_by_working_set(d.consensus_sum.reshaped());
+  d.outcome = d.qp.solve_by_working_set(d.consensus_sum.reshaped(), d.states, d.inputs);
   d.maps_built = d.outcome.maps_built;
   d.by_working_set = d.outcome.status == Status::Solved;
-  if (d.by_working_set) d.qp.unpack(d.states, d.inputs);
   return d.by_working_set;
 }
 

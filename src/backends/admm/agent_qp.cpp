@@ -70,7 +70,8 @@ struct AgentQp::Impl {
   Vector Hphi;              // condensed: H̄ φ, the constant part of the state gradient
   Vector g, gx;             // qpOASES gradient; condensed: scratch for the state gradient
   Vector w;                 // qpOASES solution
-  Vector z;                 // last solution in z order
+  Vector z;                 // last solution in z order (map answers: filled from w when asked, z_stale)
+  bool z_stale = false;
   qpOASES::QProblem qp;
   qpOASES::Bounds guessed_bounds;
   qpOASES::Constraints guessed_rows;
@@ -98,7 +99,7 @@ struct AgentQp::Impl {
   bool has_last_s = false, anchored = false;
   bool maps_dirty = false;  // G, g_c and the maps belong to an old Hessian or model
   Vector key_scratch_b, key_scratch_r;
-  Matrix map_states, map_inputs;  // the last map answer
+  Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
       : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
@@ -313,6 +314,7 @@ struct AgentQp::Impl {
 
   // z from w (condensed: states by x = φ + Γ u).
   void unpack_w() {
+    z_stale = false;
     if (options.form == AgentQpForm::Sparse) {
       z = w;
       return;
@@ -330,8 +332,16 @@ struct AgentQp::Impl {
     }
   }
 
-  // The working-set maps at parameter s; Solved (0 iterations) only with a proven optimum.
-  AgentQpOutcome by_working_set(const Eigen::Ref<const Vector>& s_param) {
+  // A map answer's z, computed only when asked for (the ADMM engine takes the states and
+  // inputs the maps wrote, and never reads z).
+  const Vector& solution() {
+    if (z_stale) unpack_w();
+    return z;
+  }
+
+  // The working-set maps at parameter s; Solved (0 iterations) only with a proven optimum, then
+  // written into states (n × (T+1)) and inputs (m × T).
+  AgentQpOutcome by_working_set(const Eigen::Ref<const Vector>& s_param, Matrix& states, Matrix& inputs) {
     AgentQpOutcome out;  // Unsolved unless proven optimal
     if (!has_model) return out;
     const long built_before = maps.built();
@@ -351,17 +361,14 @@ struct AgentQp::Impl {
     last_s = s_param;
     has_last_s = true;
     const detail::AgentBoxes boxes{&agent, T};
-    const WorkingSetKey* key = maps.solve(s_param, boxes, w, map_states, map_inputs);
+    const WorkingSetKey* key = maps.solve(s_param, boxes, w, states, inputs);
     const int steps = options.predicted_working_sets;
-    if (key == nullptr && steps > 0) key = maps.predict(s_param, boxes, steps, w, map_states, map_inputs);
+    if (key == nullptr && steps > 0) key = maps.predict(s_param, boxes, steps, w, states, inputs);
     out.maps_built = static_cast<int>(maps.built() - built_before);
     if (key == nullptr) return out;
     last_key = *key;
     has_last_key = true;
-    for (int t = 0; t < T; ++t) {
-      z.segment(u_index(t), m) = map_inputs.col(t);
-      z.segment(x_index(t + 1), n) = map_states.col(t + 1);
-    }
+    z_stale = true;  // w holds the answer
     out.status = Status::Solved;
     return out;
   }
@@ -491,7 +498,12 @@ AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
 AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) { return impl_->warm(g, guess); }
 
 void AgentQp::set_gradient_model(const Matrix& h0, const Matrix& P) { impl_->set_gradient_model(h0, P); }
-AgentQpOutcome AgentQp::solve_by_working_set(const Eigen::Ref<const Vector>& s) { return impl_->by_working_set(s); }
+AgentQpOutcome AgentQp::solve_by_working_set(const Eigen::Ref<const Vector>& s) {
+  return impl_->by_working_set(s, impl_->map_states, impl_->map_inputs);
+}
+AgentQpOutcome AgentQp::solve_by_working_set(const Eigen::Ref<const Vector>& s, Matrix& states, Matrix& inputs) {
+  return impl_->by_working_set(s, states, inputs);
+}
 bool AgentQp::has_working_set() const { return impl_->has_model; }
 int AgentQp::working_set_maps() const { return impl_->maps.size(); }
 
@@ -501,7 +513,7 @@ void AgentQp::change_state_hessians(const AgentModel& agent, const std::vector<M
 bool AgentQp::has_kept_working_set() const { return impl_->kept; }
 AgentQpOutcome AgentQp::solve_from_kept_working_set(const Vector& g) { return impl_->from_kept_working_set(g); }
 
-const Vector& AgentQp::primal() const { return impl_->z; }
+const Vector& AgentQp::primal() const { return impl_->solution(); }
 
 Vector AgentQp::dual() const {
   Vector y(impl_->nV + impl_->nC);
@@ -510,7 +522,8 @@ Vector AgentQp::dual() const {
 }
 
 void AgentQp::unpack(Matrix& states, Matrix& inputs) const {
-  const Impl& d = *impl_;
+  Impl& d = *impl_;
+  d.solution();
   states.resize(d.n, d.T + 1);
   inputs.resize(d.m, d.T);
   states.col(0) = d.agent.x0;

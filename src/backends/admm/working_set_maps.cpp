@@ -259,10 +259,13 @@ bool WorkingSetMaps::answer(const Map& map, const Eigen::Ref<const Vector>& s, c
   return certified(map, boxes);
 }
 
-void WorkingSetMaps::write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const {
+void WorkingSetMaps::write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) {
   const Eigen::Index nV = qp_.Hinv->rows();
   u = v_.head(nV);
-  states = x_;
+  if (states.rows() == x_.rows() && states.cols() == x_.cols())
+    states.swap(x_);  // the rolled-out states change hands; x_ takes the old buffer as scratch
+  else
+    states = x_;
   inputs = u.reshaped(boxes.agent->input_dim(), boxes.horizon);
 }
 

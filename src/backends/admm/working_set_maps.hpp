@@ -114,7 +114,7 @@ class WorkingSetMaps {
   void point_value(const Eigen::Ref<const Vector>& s);               // v_ of system_ at s
   bool roll_out(const AgentBoxes& boxes, bool check);                 // x_ from v_
   void evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);  // v_, x_
-  void write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs) const;
+  void write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs);
   bool certified(const Constraints& c, const AgentBoxes& boxes);      // v_ (and x_) is the optimum
   bool answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);
   // A new map, in front, of system_ (assembled for `key`, not among the maps); drops the oldest

@@ -94,6 +94,9 @@ class AgentQp {
   // is known (the first solve) the steps start from the empty one (the unconstrained optimum).
   void set_gradient_model(const Matrix& h0, const Matrix& P);
   AgentQpOutcome solve_by_working_set(const Eigen::Ref<const Vector>& s);
+  // … writing a Solved answer's states (n × (T+1), column 0 = x0) and inputs (m × T) straight
+  // into the caller's matrices, as unpack() would (the ADMM engine's path: no copies).
+  AgentQpOutcome solve_by_working_set(const Eigen::Ref<const Vector>& s, Matrix& states, Matrix& inputs);
   bool has_working_set() const;  // whether solve_by_working_set can answer at all (a model is set)
   int working_set_maps() const;  // maps held now
 
