@@ -290,12 +290,19 @@ TEST(NonconvexAdmm, ReportsACorridorTooNarrowToPassAsLocallyInfeasible) {
     }
     EXPECT_GT(r.history.back().elastic_weight, no_fallback.elastic_weight);  // μ escalated
   }
-  // ... and with the fallback, the stay-apart optimum from rest.
+  // ... and with the fallback, always the stay-apart optimum: by the run from the reference
+  // (where rounding lets it slide there, as above) or else from rest.
   SqpSettings absolute = admm_loop();
   absolute.admm_loop.stationarity_tolerance_rel = 0.0;
-  const SqpResult from_rest = solve_admm_loop(p, absolute);
-  expect_apart(from_rest);
-  EXPECT_NE(from_rest.message.find("from rest"), std::string::npos) << from_rest.message;
+  for (const bool fallback : {true, false}) {
+    absolute.admm_loop.rest_fallback = fallback;
+    const SqpResult r = solve_admm_loop(p, absolute);
+    if (!fallback) {
+      if (r.status != Status::Solved) continue;  // the run alone may end with a failure label
+      EXPECT_EQ(r.message.find("from rest"), std::string::npos) << r.message;
+    }
+    expect_apart(r);
+  }
 }
 
 TEST(NonconvexAdmm, BreaksANearToleranceCycleInACrowd) {

@@ -261,6 +261,57 @@ TEST(AgentQp, ChangedHessiansGiveTheFreshQpsSolution) {
   }
 }
 
+// A long run of copy changes (the engine's period ends): each a low-rank change of the Hessian
+// that the maps' inverse follows by the Woodbury identity, with a full refactorization every few
+// changes and for changes of high rank. After every change the maps' answers (or qpOASES's, where
+// they decline) equal the QP built anew with the current Hessians and solved cold (relative
+// 1e-9), and the maps must answer after most changes (else this would test nothing).
+TEST(AgentQp, MapsFollowManyHessianChanges) {
+  const AgentCase c = make_case(false, 13);
+  const int d = static_cast<int>(c.agent.C.rows());
+  const double rho = 5.0;
+  const Matrix CtC = rho * c.agent.C.transpose() * c.agent.C;
+  const Matrix P = rho * c.agent.C.transpose();
+  const Matrix h0 = 0.2 * c.h;
+  AgentQp qp(c.agent, c.T, c.H);
+  qp.set_gradient_model(h0, P);
+  std::vector<int> degree(c.T, 3);  // make_case's 15 = 3 copies of ρ = 5 at every step
+  std::mt19937_64 rng(13);
+  std::uniform_int_distribution<int> step(0, c.T - 1), width(1, 3), wide(8, 16);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Vector direction = Vector::NullaryExpr(d * c.T, [&] { return noise(rng); });
+  int answered_after_change = 0;
+  for (int change = 0; change < 30; ++change) {
+    // Copies leave or join at a few consecutive steps (every 7th change: many, a high rank).
+    const int first = step(rng), count = change % 7 == 6 ? wide(rng) : width(rng);
+    const int delta = (change % 2 == 0) ? -1 : 1;
+    for (int t = first; t < std::min(c.T, first + count); ++t) degree[t] = std::clamp(degree[t] + delta, 0, 4);
+    std::vector<Matrix> H(c.T);
+    for (int t = 0; t < c.T; ++t) H[t] = (t + 1 == c.T ? c.agent.Q_T : c.agent.Q) + degree[t] * CtC;
+    qp.change_state_hessians(c.agent, H);
+    AgentQp fresh(c.agent, c.T, H);
+    for (int k = 0; k < 3; ++k) {
+      const Vector s = (0.5 + 0.3 * k) * std::sin(0.4 * change) * direction;
+      AgentCase at = c;
+      at.h = h0;
+      for (int t = 0; t < c.T; ++t) at.h.col(t) += P * s.segment(t * d, d);
+      const Vector g = gradient(at);
+      ASSERT_EQ(fresh.solve_cold(g).status, Status::Solved) << change;
+      const AgentQpOutcome mapped = qp.solve_by_working_set(s);
+      if (mapped.status == Status::Solved) {
+        answered_after_change += k == 0 ? 1 : 0;
+      } else if (qp.has_kept_working_set()) {
+        ASSERT_EQ(qp.solve_from_kept_working_set(g).status, Status::Solved) << change;
+      } else {
+        ASSERT_EQ(qp.solve_hot(g).status, Status::Solved) << change;
+      }
+      const double scale = std::max(1.0, fresh.primal().lpNorm<Eigen::Infinity>());
+      EXPECT_LE((qp.primal() - fresh.primal()).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << change << " " << k;
+    }
+  }
+  EXPECT_GE(answered_after_change, 15);
+}
+
 TEST(AgentQp, ChangedHessiansOfTheWrongCountAreRefused) {
   const AgentCase c = make_case(false, 11);
   AgentQp qp(c.agent, c.T, c.H);

@@ -1,6 +1,8 @@
 #include "turboadmm/backends/admm/agent_qp.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <qpOASES.hpp>
@@ -60,8 +62,16 @@ struct AgentQp::Impl {
   // qpOASES keeps pointers to the matrices (shallow copies): they live here, never reallocated.
   CscMatrix H, E;  // sparse form: H block diagonal, E block bidiagonal
   RowMajorMatrix Hc, Gamma;  // condensed form: Hessian on u, and x = φ + Γ u (nT × mT)
+  // qpOASES's own copy of Hc: its regularisation (the MPC preset's) adds ε‖H‖ to the diagonal of
+  // the matrix it is given, in place and for good, which must never reach Hc, its inverse or
+  // the maps (1e-8-relative wrong answers after a Hessian change otherwise). Refreshed from Hc
+  // at every change; qpOASES's next call is then an init (which drops its regularisation).
+  RowMajorMatrix Hc_qpoases;
   CscMatrix Gamma_sparse;    // Γ for qpOASES: block lower triangular, zeros of B kept out
   Matrix Hinv;               // Hc⁻¹, for the working-set maps
+  // Hessian changes of low rank update Hinv (and HinvG) by the Woodbury identity; every
+  // kWoodburyRefresh-th change, or one of higher rank, refactors Hc instead (bounds the drift).
+  int woodbury_updates = 0;
   std::vector<Matrix> Hx;    // the state Hessians H_t the QP was built with
   std::unique_ptr<qpOASES::SymmetricMatrix> H_qp;
   std::unique_ptr<qpOASES::Matrix> E_qp;
@@ -88,6 +98,10 @@ struct AgentQp::Impl {
   Matrix model_h0, model_P;  // state gradient h_t = h0_t + P s_t
   Matrix G;                  // Γᵀ (I ⊗ P): ∂g/∂s
   Vector g_c;                // Γᵀ (vec h0 + H̄ φ)
+  Matrix HinvG;              // Hinv G
+  Vector Hinv_gc;            // Hinv g_c
+  bool model_dirty = false;  // G (and so HinvG) belong to an old model
+  bool hinv_g_dirty = false; // HinvG belongs to an old Hinv (a refactored Hessian)
   detail::WorkingSetMaps maps;
   bool map_pending = false;  // the last qpOASES solution's working set is not in the maps yet
   // The working set of the last solution, by qpOASES or by a map (the guess after a Hessian change).
@@ -95,10 +109,12 @@ struct AgentQp::Impl {
   bool has_last_key = false;
   // The parameter of the last map attempt, and whether qpOASES's last solution was at that
   // parameter's gradient (then the map of its working set is anchored there).
-  Vector last_s, anchor_s, anchor_u, anchor_y, anchor_g;
+  Vector last_s, anchor_s, anchor_g;
   bool has_last_s = false, anchored = false;
   bool maps_dirty = false;  // G, g_c and the maps belong to an old Hessian or model
   Vector key_scratch_b, key_scratch_r;
+  Matrix low_rank_u;  // update_condensed(): the change's factors ΔHc = U D Uᵀ
+  Vector low_rank_d;
   Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
@@ -204,7 +220,8 @@ struct AgentQp::Impl {
       if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
     }
     gx.setZero(T * n);
-    H_qp = std::make_unique<qpOASES::SymDenseMat>(nV, nV, nV, Hc.data());
+    Hc_qpoases = Hc;
+    H_qp = std::make_unique<qpOASES::SymDenseMat>(nV, nV, nV, Hc_qpoases.data());
     Gamma_sparse = Gamma.sparseView();
     Gamma_sparse.makeCompressed();
     E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Gamma_sparse.innerIndexPtr(), Gamma_sparse.outerIndexPtr(),
@@ -212,21 +229,74 @@ struct AgentQp::Impl {
   }
 
   // Condensed: Hc = R̄ + Σ_t Γ_tᵀ H_t Γ_t changes by Γ_tᵀ ΔH_t Γ_t for each changed step (Γ_t,
-  // the rows of x_t, is nonzero in its first t·m columns only), in place: qpOASES keeps a
-  // pointer to Hc. A rebuild costs O(T³) (Γᵀ H̄ Γ); this, O(t²) per changed step.
+  // the rows of x_t, is nonzero in its first t·m columns only), in place (qpOASES keeps a
+  // pointer to its copy). A rebuild costs O(T³) (Γᵀ H̄ Γ); this, O(t²) per changed step. Hinv follows
+  // by the Woodbury identity when the change has low rank (a copy joining or leaving at a few
+  // steps: rank d_p each), else by a new factorization.
   void update_condensed(const std::vector<Matrix>& state_hessians) {
+    low_rank_u.resize(nV, 0);
+    low_rank_d.resize(0);
     for (int t = 0; t < T; ++t) {
       const Matrix dH = state_hessians[t] - Hx[t];
       if (dH.isZero(0.0)) continue;
       const int k = (t + 1) * m;
-      const auto G = Gamma.block(t * n, 0, n, k);
-      Hc.topLeftCorner(k, k).noalias() += G.transpose() * dH * G;
+      const auto G_t = Gamma.block(t * n, 0, n, k);
+      Hc.topLeftCorner(k, k).noalias() += G_t.transpose() * dH * G_t;
       Hphi.segment(t * n, n).noalias() += dH * phi.segment(t * n, n);
+      append_low_rank(dH, G_t);
     }
     Hc = 0.5 * (Hc + Hc.transpose()).eval();
+    Hc_qpoases = Hc;  // same size: qpOASES's pointer stays valid
+    if (!woodbury_update()) refactor();
+    invalidate_maps();
+  }
+
+  // ΔH_t = V Λ Vᵀ: its nonzero eigenpairs, as columns Γ_tᵀ v of U and entries λ of D
+  // (ΔHc = U D Uᵀ).
+  void append_low_rank(const Matrix& dH, const Eigen::Block<RowMajorMatrix>& G_t) {
+    const Eigen::SelfAdjointEigenSolver<Matrix> eig(dH);
+    const double scale = eig.eigenvalues().cwiseAbs().maxCoeff();
+    for (int r = 0; r < n; ++r) {
+      const double lambda = eig.eigenvalues()[r];
+      if (std::abs(lambda) <= 1e-12 * scale) continue;
+      const Eigen::Index R = low_rank_u.cols();
+      low_rank_u.conservativeResize(nV, R + 1);
+      low_rank_u.col(R).setZero();
+      low_rank_u.col(R).head(G_t.cols()).noalias() = G_t.transpose() * eig.eigenvectors().col(r);
+      low_rank_d.conservativeResize(R + 1);
+      low_rank_d[R] = lambda;
+    }
+  }
+
+  // (Hc + U D Uᵀ)⁻¹ = Hinv − W K⁻¹ Wᵀ, W = Hinv U, K = D⁻¹ + Uᵀ W; HinvG likewise. False (Hinv
+  // untouched) when refactoring is due: rank too high for the update to pay, the periodic
+  // refresh, or a capacitance matrix K that is numerically singular.
+  bool woodbury_update() {
+    constexpr int kWoodburyRefresh = 8;
+    const Eigen::Index R = low_rank_u.cols();
+    if (R == 0) return true;
+    if (4 * R > nV || ++woodbury_updates >= kWoodburyRefresh) return false;
+    const Matrix W = Hinv * low_rank_u;
+    Matrix K = low_rank_u.transpose() * W;
+    K.diagonal() += low_rank_d.cwiseInverse();
+    const Eigen::FullPivLU<Matrix> lu(K);
+    if (lu.rank() < R || lu.rcond() < 1e-10) return false;
+    Hinv.noalias() -= W * lu.solve(W.transpose());
+    Hinv = 0.5 * (Hinv + Hinv.transpose()).eval();
+    if (model_dirty || hinv_g_dirty || HinvG.size() == 0) {
+      hinv_g_dirty = true;  // recomputed from Hinv when the maps are next reset
+    } else {
+      const Matrix UtHinvG = low_rank_u.transpose() * HinvG;
+      HinvG.noalias() -= W * lu.solve(UtHinvG);
+    }
+    return true;
+  }
+
+  void refactor() {
+    woodbury_updates = 0;
     Hinv.setIdentity();
     Hc.llt().solveInPlace(Hinv);
-    invalidate_maps();
+    hinv_g_dirty = true;
   }
 
   void set_gradient_model(const Matrix& h0, const Matrix& P) {
@@ -235,6 +305,7 @@ struct AgentQp::Impl {
     model_h0 = h0;
     model_P = P;
     has_model = options.form == AgentQpForm::Condensed;
+    model_dirty = true;
     invalidate_maps();
   }
 
@@ -246,22 +317,28 @@ struct AgentQp::Impl {
     anchored = has_last_s = false;  // solutions of the old Hessian
   }
 
-  // G and g_c from the model, and the maps emptied (their H⁻¹ or model changed). The last
+  // G and g_c from the model (G only when the model changed: it does not depend on the
+  // Hessian), H⁻¹G and H⁻¹g_c, and the maps emptied (their H⁻¹ or model changed). The last
   // solution's working set goes back in first (map_pending): after a small change of H it is
   // usually still optimal.
   void reset_maps() {
     maps_dirty = false;
-    const Eigen::Index d = model_P.cols();
-    G.resize(nV, d * T);
-    for (int t = 0; t < T; ++t) G.middleCols(t * d, d).noalias() = Gamma.middleRows(t * n, n).transpose() * model_P;
+    if (model_dirty) {
+      const Eigen::Index d = model_P.cols();
+      G.resize(nV, d * T);
+      for (int t = 0; t < T; ++t) G.middleCols(t * d, d).noalias() = Gamma.middleRows(t * n, n).transpose() * model_P;
+    }
+    if (model_dirty || hinv_g_dirty) HinvG.noalias() = Hinv * G;
+    model_dirty = hinv_g_dirty = false;
     Vector gx_c = model_h0.reshaped();
     gx_c += Hphi;
     g_c.noalias() = Gamma.transpose() * gx_c;
-    maps.reset(detail::CondensedQpView{&Hinv, &Gamma, &lb, &ub, &lbA, &ubA, n, m}, G, g_c);
+    Hinv_gc.noalias() = Hinv * g_c;
+    maps.reset(detail::CondensedQpView{&Hinv, &HinvG, &Hinv_gc, &Gamma, &lb, &ub, &lbA, &ubA, n, m});
   }
 
   // qpOASES solved at g(last_s) (the engine's qpOASES calls follow a failed map attempt at the
-  // same parameter): its solution and multipliers anchor the map of its working set.
+  // same parameter): the map of its working set is anchored there.
   void capture_anchor() {
     anchored = false;
     if (!has_model || !has_last_s || maps_dirty) return;
@@ -270,9 +347,6 @@ struct AgentQp::Impl {
     const double scale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
     if ((anchor_g - g).lpNorm<Eigen::Infinity>() > 1e-12 * scale) return;
     anchor_s = last_s;
-    anchor_u = w;
-    anchor_y.resize(nV + nC);
-    qp.getDualSolution(anchor_y.data());
     anchored = true;
   }
 
@@ -308,8 +382,19 @@ struct AgentQp::Impl {
       read_qpoases_key();
       map_pending = has_model;
       capture_anchor();
+      if (anchored) polish();
     }
     unpack_w();
+  }
+
+  // qpOASES's answer replaced by its working set's exact KKT solution where that is certified
+  // optimal (its map, anchored at this parameter): qpOASES's own can be 1e-8-relative off
+  // (regularised, or after an init from a guessed working set). Its map joins the maps now.
+  void polish() {
+    maps.insert(last_key, {&anchor_s});
+    map_pending = anchored = false;
+    const detail::AgentBoxes boxes{&agent, T};
+    if (const WorkingSetKey* key = maps.solve(anchor_s, boxes, w, map_states, map_inputs)) last_key = *key;
   }
 
   // z from w (condensed: states by x = φ + Γ u).
@@ -350,7 +435,7 @@ struct AgentQp::Impl {
       throw InvalidInputError("agent_qp.parameter", "size must match the gradient model (d x T)");
     if (map_pending) {
       detail::WorkingSetMaps::Anchor anchor;
-      if (anchored) anchor = {&anchor_s, &anchor_u, &anchor_y};
+      if (anchored) anchor = {&anchor_s};
       maps.insert(last_key, anchor);
       map_pending = anchored = false;
     } else if (maps.empty()) {

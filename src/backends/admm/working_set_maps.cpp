@@ -15,10 +15,8 @@ int row_length(const CondensedQpView& qp, int nV, int r) { return std::min(nV, (
 
 }  // namespace
 
-void WorkingSetMaps::reset(const CondensedQpView& qp, const Matrix& G, const Vector& g_c) {
+void WorkingSetMaps::reset(const CondensedQpView& qp) {
   qp_ = qp;
-  HinvG_.noalias() = *qp.Hinv * G;
-  Hinv_gc_.noalias() = *qp.Hinv * g_c;
   maps_.clear();
 }
 
@@ -28,10 +26,11 @@ bool WorkingSetMaps::contains(const WorkingSetKey& key) const {
 
 void WorkingSetMaps::anchor_map(Map& map, const Anchor& anchor) {
   if (anchor.s0 == nullptr) return;
+  value(map, *anchor.s0, nullptr);
+  const Eigen::Index nV = qp_.Hinv->rows();
   map.s0 = *anchor.s0;
-  map.u0 = *anchor.u0;
-  map.lam0.resize(static_cast<Eigen::Index>(map.active.size()));
-  for (size_t k = 0; k < map.active.size(); ++k) map.lam0[static_cast<Eigen::Index>(k)] = (*anchor.y0)[map.active[k]];
+  map.u0 = v_.head(nV);
+  map.lam0 = v_.tail(v_.size() - nV);
   map.anchored = true;
 }
 
@@ -143,10 +142,10 @@ void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, c
   const int nw = static_cast<int>(w.active.size());
   if (anchor != nullptr) {
     ds_ = s - anchor->s0;
-    q_.noalias() = HinvG_ * ds_;
+    q_.noalias() = *qp_.HinvG * ds_;
   } else {
-    q_ = Hinv_gc_;
-    q_.noalias() += HinvG_ * s;
+    q_ = *qp_.Hinv_gc;
+    q_.noalias() += *qp_.HinvG * s;
   }
   v_.resize(nV + nw);
   auto lam = v_.tail(nw);

@@ -12,8 +12,8 @@
 // A map keeps the working set's factored system (X and the Cholesky factor of S, nV × nw and
 // nw × nw) and evaluates it at s with one product H⁻¹G s (nV × dim s, cached) and a solve with
 // S: the cost of an explicit affine map [u; λ] = f + F s, without building F (O(nV·nw·dim s)).
-// A map anchored at a known solution (s0, u0, λ0) evaluates the change from s0 instead, whose
-// rounding scales with |s − s0| rather than |s|. A map's answer is the QP's exact optimum when it
+// A map anchored at a parameter s0 (its solution there (u0, λ0) kept) evaluates the change from
+// s0 instead, whose rounding scales with |s − s0| rather than |s|. A map's answer is the QP's exact optimum when it
 // is primal feasible and its multipliers have the right signs (the QP is strictly convex, so a
 // KKT point is the optimum), whatever working set qpOASES holds. The maps of the last few
 // working sets are kept, newest first: ADMM's iterates move between a handful of them.
@@ -35,6 +35,8 @@ using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eig
 // The constant parts of the condensed QP that the maps are built from (owned by the AgentQp).
 struct CondensedQpView {
   const Matrix* Hinv = nullptr;           // H⁻¹, nV × nV
+  const Matrix* HinvG = nullptr;          // H⁻¹G, nV × dim s (the gradient's model g(s) = g_c + G s)
+  const Vector* Hinv_gc = nullptr;        // H⁻¹g_c
   const RowMajorMatrix* Gamma = nullptr;  // Γ, nC × nV
   const Vector *lb = nullptr, *ub = nullptr, *lbA = nullptr, *ubA = nullptr;  // qpOASES bounds
   int state_dim = 0, input_dim = 0;  // n, m: u is m·T long, row r of Γ belongs to x_{r/n + 1}
@@ -55,15 +57,15 @@ class WorkingSetMaps {
   int size() const { return static_cast<int>(maps_.size()); }
   bool empty() const { return maps_.empty(); }
 
-  // A new Hessian or gradient model: forget every map (H⁻¹G and H⁻¹g_c are cached).
-  void reset(const CondensedQpView& qp, const Matrix& G, const Vector& g_c);
-  // A solution known at one parameter s0 (qpOASES's, with its multipliers y in qpOASES's
-  // layout [bounds; rows]): the map is then evaluated as v(s0) + F (s − s0), whose rounding
-  // scales with |s − s0| instead of |s| (large gradients at a high elastic weight).
+  // A new Hessian or gradient model: forget every map.
+  void reset(const CondensedQpView& qp);
+  // A parameter s0 to anchor the map at (where qpOASES just solved): the map is then evaluated
+  // as v(s0) + F (s − s0), whose rounding scales with |s − s0| instead of |s| (large gradients
+  // at a high elastic weight). v(s0) is the working set's own KKT solution at s0, not qpOASES's
+  // answer: qpOASES's (regularized, or started from a guessed working set) can be off by 1e-8
+  // relative, and every later answer of the map would carry that error.
   struct Anchor {
     const Vector* s0 = nullptr;
-    const Vector* u0 = nullptr;
-    const Vector* y0 = nullptr;
   };
   // Adds the map of `key` in front (moves it there if present, re-anchored if an anchor is
   // given); drops the oldest beyond the capacity. False (nothing added) when the working set's
@@ -107,7 +109,7 @@ class WorkingSetMaps {
   // system_ for a working set; false when its active constraints are linearly dependent.
   bool assemble(const WorkingSetKey& key);
   int drop_dependent(WorkingSetKey& key);  // after a failed assemble(key): see the .cpp
-  static void anchor_map(Map& map, const Anchor& anchor);
+  void anchor_map(Map& map, const Anchor& anchor);  // v(s0) by the map's own system
   // v_ = [u; λ] of system w at s, as the change from `anchor` when given.
   void value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor);
   void map_value(const Map& map, const Eigen::Ref<const Vector>& s);  // v_
@@ -125,8 +127,6 @@ class WorkingSetMaps {
 
   int capacity_;
   CondensedQpView qp_;
-  Matrix HinvG_;
-  Vector Hinv_gc_;
   std::vector<Map> maps_;  // newest first
   long built_ = 0;
   Vector v_, ds_;          // scratch: [u; λ], s − s0
