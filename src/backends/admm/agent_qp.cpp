@@ -275,7 +275,7 @@ struct AgentQp::Impl {
     constexpr int kWoodburyRefresh = 8;
     const Eigen::Index R = low_rank_u.cols();
     if (R == 0) return true;
-    if (4 * R > nV || ++woodbury_updates >= kWoodburyRefresh) return false;
+    if (2 * R > nV || ++woodbury_updates >= kWoodburyRefresh) return false;
     const Matrix W = Hinv * low_rank_u;
     Matrix K = low_rank_u.transpose() * W;
     K.diagonal() += low_rank_d.cwiseInverse();
