@@ -31,38 +31,35 @@ Trajectory rollout(const Problem& problem, const std::vector<Matrix>& inputs) {
   return traj;
 }
 
-// The loops below run at every period of the ADMM loop: products go into scratch vectors
-// sized once per agent, not into temporaries per step.
+// These run at every period of the ADMM loop: one matrix product per agent and term (over all
+// steps at once) instead of a small product per step, whose call overhead dominated.
 double objective(const Problem& problem, const Trajectory& traj) {
   double f = 0.0;
   const int T = problem.horizon;
+  Matrix dx, weighted;
   for (int i = 0; i < problem.num_agents(); ++i) {
     const auto& a = problem.agents[i];
-    Vector dx(a.state_dim()), Wdx(a.state_dim()), Ru(a.input_dim());
-    for (int t = 0; t <= T; ++t) {
-      dx = traj.states[i].col(t) - a.reference.col(t);
-      Wdx.noalias() = (t == T ? a.Q_T : a.Q) * dx;
-      f += 0.5 * dx.dot(Wdx);
-      if (t == T) break;
-      Ru.noalias() = a.R * traj.inputs[i].col(t);
-      f += 0.5 * traj.inputs[i].col(t).dot(Ru);
-    }
+    dx = traj.states[i] - a.reference;
+    weighted.noalias() = a.Q * dx.leftCols(T);
+    f += 0.5 * dx.leftCols(T).cwiseProduct(weighted).sum();
+    f += 0.5 * dx.col(T).dot(a.Q_T * dx.col(T));
+    weighted.noalias() = a.R * traj.inputs[i];
+    f += 0.5 * traj.inputs[i].cwiseProduct(weighted).sum();
   }
   return f;
 }
 
 double dynamics_residual(const Problem& problem, const Trajectory& traj) {
   double r = 0.0;
+  const int T = problem.horizon;
+  Matrix next;
   for (int i = 0; i < problem.num_agents(); ++i) {
     const auto& a = problem.agents[i];
     const Matrix& x = traj.states[i];
     r = std::max(r, (x.col(0) - a.x0).cwiseAbs().maxCoeff());
-    Vector next(a.state_dim());
-    for (int t = 0; t < problem.horizon; ++t) {
-      next.noalias() = a.A * x.col(t);
-      next.noalias() += a.B * traj.inputs[i].col(t);
-      r = std::max(r, (x.col(t + 1) - next).cwiseAbs().maxCoeff());
-    }
+    next.noalias() = a.A * x.leftCols(T);
+    next.noalias() += a.B * traj.inputs[i];
+    r = std::max(r, (x.rightCols(T) - next).cwiseAbs().maxCoeff());
   }
   return r;
 }
