@@ -1,7 +1,6 @@
 // TurboADMM against the centralized solvers on the same convexified QP, the ablation variants
 // against each other, threads against one thread, and the failure paths.
 #include <cmath>
-#include <random>
 
 #include "test_helpers.hpp"
 
@@ -270,46 +269,6 @@ TEST(PairConsensusUpdate, OneDimensionalStepAndTooManyDimensionsRefused) {
   pair.resize(4, 1);
   const Matrix normal4 = Matrix::Ones(4, 1), pos4 = Matrix::Zero(4, 1);
   EXPECT_THROW(pair.update(normal4, pos4, pos4, 2.0, 1.0, PairProjection::HalfSpace, true), InvalidInputError);
-}
-
-// The state written in the pair step's pass (the ADMM loop's acceleration reads it) is the
-// copies and duals of the active steps before and after the step, block by block, and the step
-// itself is the same with or without it; 2-D and 3-D (fixed-size paths) and 1-D (runtime).
-TEST(PairConsensusUpdate, RecordsTheActiveStepsStateBeforeAndAfter) {
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  for (const int dp : {1, 2, 3}) {
-    SCOPED_TRACE(dp);
-    const int T = 9;
-    const auto random = [&](int rows) { return Matrix(Matrix::NullaryExpr(rows, T, [&] { return noise(rng); })); };
-    Matrix normals = random(dp);
-    for (int t = 0; t < T; ++t) normals.col(t).normalize();
-    const Matrix pos_i = random(dp), pos_j = random(dp);
-    const std::vector<unsigned char> active = {1, 0, 1, 1, 0, 0, 1, 1, 1};
-    PairConsensus plain;
-    plain.resize(dp, T);
-    plain.a = random(dp), plain.b = random(dp), plain.ya = random(dp), plain.yb = random(dp);
-    PairConsensus recorded = plain;
-    const auto gather = [&](const PairConsensus& c) {
-      std::vector<double> state;
-      for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
-        for (int t = 0; t < T; ++t)
-          if (active[t])
-            for (int k = 0; k < dp; ++k) state.push_back((*m)(k, t));
-      return state;
-    };
-    const std::vector<double> expected_before = gather(plain);
-    std::vector<double> before(expected_before.size(), -1.0), after(expected_before.size(), -1.0);
-    plain.update(normals, pos_i, pos_j, 1.5, 1.8, PairProjection::HalfSpace, true, 0.4, active.data());
-    recorded.update(normals, pos_i, pos_j, 1.5, 1.8, PairProjection::HalfSpace, true, 0.4, active.data(),
-                    before.data(), after.data());
-    EXPECT_EQ(recorded.a, plain.a);
-    EXPECT_EQ(recorded.yb, plain.yb);
-    EXPECT_EQ(recorded.primal, plain.primal);
-    EXPECT_EQ(before, expected_before);
-    EXPECT_EQ(after, gather(plain));
-    EXPECT_NE(before, after);
-  }
 }
 
 }  // namespace

@@ -98,7 +98,9 @@ class SafeguardedAnderson {
     }
     for (int slot = first; slot < last; ++slot) {
       const Eigen::Index o = engine.segment_offset(slot);
-      engine.update_active_pair(slot, lin, z_.data() + o, tz_.data() + o);  // z and T z as it goes
+      engine.gather_pair(slot, z_.data() + o);
+      engine.update_active_pair(slot, lin);
+      engine.gather_pair(slot, tz_.data() + o);
     }
     const Eigen::Index o = engine.segment_offset(first), length = engine.segment_offset(last) - o;
     aa_.absorb(o, length, z_.data() + o, tz_.data() + o, partials_.data() + c * aa_.partial_size());

@@ -180,11 +180,11 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
     d.positions.noalias() = problem_->agents[i].C.lazyProduct(d.states.rightCols(problem_->horizon));
 }
 
-void AdmmEngine::update_pair(int e, const Linearization& lin, double* before, double* after) {
+void AdmmEngine::update_pair(int e, const Linearization& lin) {
   const AgentPair& p = problem_->pairs[e];
   pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(),
                    settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin),
-                   active_[e].data(), before, after);
+                   active_[e].data());
 }
 
 void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
@@ -407,6 +407,17 @@ void AdmmEngine::index_active_runs() {
     agents_[problem_->pairs[e].i].active_incidences.push_back({static_cast<int>(e), 0});
     agents_[problem_->pairs[e].j].active_incidences.push_back({static_cast<int>(e), 1});
   }
+}
+
+void AdmmEngine::gather_pair(int slot, double* segment) const {
+  const int e = active_pairs_[slot];
+  const PairConsensus& c = pairs_[e];
+  for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
+    for (const StepRun& r : active_runs_[e]) {
+      const Eigen::Index size = m->rows() * r.count;
+      std::copy_n(m->data() + m->rows() * r.first, size, segment);
+      segment += size;
+    }
 }
 
 void AdmmEngine::scatter_pair(int slot, const double* segment) {

@@ -104,15 +104,11 @@ class AdmmEngine {
 
   // Parallel parts (one agent / one pair per call).
   void update_agent(int i, bool first_of_fresh_solve);
-  // With `before` and `after`: the pair's state segment (gather_pair's layout) before and after
-  // the step, written in the same pass.
-  void update_pair(int e, const Linearization& lin, double* before = nullptr, double* after = nullptr);
+  void update_pair(int e, const Linearization& lin);
   // The pairs with at least one copy in the consensus, in pair order: the pair phase runs over
   // slots 0..active_pair_count() − 1 of this list (a pair with none has nothing to update).
   int active_pair_count() const { return static_cast<int>(active_pairs_.size()); }
-  void update_active_pair(int slot, const Linearization& lin, double* before = nullptr, double* after = nullptr) {
-    update_pair(active_pairs_[slot], lin, before, after);
-  }
+  void update_active_pair(int slot, const Linearization& lin) { update_pair(active_pairs_[slot], lin); }
 
   // Serial parts.
   // A fresh start: consensus at the projected positions of `point`, duals 0.
@@ -165,12 +161,12 @@ class AdmmEngine {
 
   // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration),
   // one segment per active pair slot, in slot order; its size with every copy active is the
-  // capacity. update_active_pair(slot, lin, before, after) writes one slot's segment before and
-  // after its step, scatter_pair copies one back (any thread, its own slots).
+  // capacity. gather_pair / scatter_pair copy one slot's segment (any thread, its own slots).
   Eigen::Index state_size() const;
   Eigen::Index state_capacity() const;
   Eigen::Index segment_offset(int slot) const { return segment_offsets_[slot]; }
   Eigen::Index segment_length(int slot) const { return segment_offsets_[slot + 1] - segment_offsets_[slot]; }
+  void gather_pair(int slot, double* segment) const;
   void scatter_pair(int slot, const double* segment);
 
   // The SQP loop carries consensus and duals over when it linearizes at this engine's last

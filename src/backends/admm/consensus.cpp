@@ -106,41 +106,16 @@ double project_copy(int dp_runtime, const double* n, double d, PairProjection mo
 
 // The pair step on raw column-major d_p × T storage, d_p fixed at compile time for the usual
 // 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
-// With RECORD, the active steps' (a, b, y_a, y_b) before and after the step go to record.before
-// and record.after (PairConsensus::update's layout) in the same pass.
-struct StateRecord {
-  double* before = nullptr;
-  double* after = nullptr;
-};
-
-// Writes the d_p entries of each of a, b, y_a, y_b at one copy into the four blocks of `out`
-// (`block` entries apart), at `offset` within each.
-inline void record_copy(int dp, const double* a, const double* b, const double* ya, const double* yb, double* out,
-                        Eigen::Index block, Eigen::Index offset) {
-  for (int k = 0; k < dp; ++k) {
-    out[offset + k] = a[k];
-    out[block + offset + k] = b[k];
-    out[2 * block + offset + k] = ya[k];
-    out[3 * block + offset + k] = yb[k];
-  }
-}
-
-template <int DP, bool RECORD>
+template <int DP>
 void update_columns(int dp_runtime, int T, const double* n, const double* pi, const double* pj, double d, double alpha,
                     PairProjection mode, bool relative, double max_move, const unsigned char* active, double* a,
-                    double* b, double* ya, double* yb, PairConsensus& out, const StateRecord& record) {
+                    double* b, double* ya, double* yb, PairConsensus& out) {
   const int dp = DP > 0 ? DP : dp_runtime;
   double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
   double ha[kMaxPositionDim] = {}, hb[kMaxPositionDim] = {}, va[kMaxPositionDim] = {}, vb[kMaxPositionDim] = {};
-  Eigen::Index block = 0, offset = 0;  // RECORD: entries per block, and the copy's place in it
-  if (RECORD) {
-    for (int t = 0; t < T; ++t) block += (active == nullptr || active[t] != 0) ? 1 : 0;
-    block *= dp;
-  }
   for (int t = 0; t < T; ++t) {
     if (active != nullptr && active[t] == 0) continue;  // a copy out of the consensus: stays 0
     const int o = t * dp;
-    if (RECORD) record_copy(dp, a + o, b + o, ya + o, yb + o, record.before, block, offset);
     for (int k = 0; k < dp; ++k) {
       ha[k] = alpha * pi[o + k] + (1.0 - alpha) * a[o + k];  // over-relaxed C x
       hb[k] = alpha * pj[o + k] + (1.0 - alpha) * b[o + k];
@@ -159,10 +134,6 @@ void update_columns(int dp_runtime, int T, const double* n, const double* pi, co
       position = std::max(position, std::max(std::max(std::abs(pi[o + k]), std::abs(pj[o + k])),
                                              std::max(std::abs(va[k]), std::abs(vb[k]))));
       dual = std::max(dual, std::max(std::abs(ya[o + k]), std::abs(yb[o + k])));
-    }
-    if (RECORD) {
-      record_copy(dp, a + o, b + o, ya + o, yb + o, record.after, block, offset);
-      offset += dp;
     }
   }
   out.primal = primal;
@@ -188,18 +159,11 @@ void with_position_dim(int dp, F&& f) {
 }  // namespace
 
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-                           PairProjection mode, bool relative, double max_move, const unsigned char* active,
-                           double* before, double* after) {
+                           PairProjection mode, bool relative, double max_move, const unsigned char* active) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
-  const bool record = before != nullptr && after != nullptr;
   with_position_dim(dp, [&](auto tag) {
-    constexpr int DP = decltype(tag)::value;
-    if (record)
-      update_columns<DP, true>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative, max_move,
-                               active, a.data(), b.data(), ya.data(), yb.data(), *this, {before, after});
-    else
-      update_columns<DP, false>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative, max_move,
-                                active, a.data(), b.data(), ya.data(), yb.data(), *this, {});
+    update_columns<decltype(tag)::value>(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, relative,
+                                         max_move, active, a.data(), b.data(), ya.data(), yb.data(), *this);
   });
 }
 

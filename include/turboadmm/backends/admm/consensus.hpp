@@ -49,12 +49,9 @@ struct PairConsensus {
   // One ADMM pair step: x̂ = α C x + (1 − α) w, w ← Proj(x̂ + y), y ← y + x̂ − w; fills the
   // residual pieces (position and dual only if `relative`: they scale eps_rel). `active`, if
   // given, has one flag per step: steps flagged 0 are out of the consensus and left untouched.
-  // With `before` and `after`, the same pass also writes the state of the steps updated, before
-  // and after the step: the block of a's columns of those steps (in step order), then b's, y_a's
-  // and y_b's, 4·d_p·(steps updated) entries each (the ADMM loop's acceleration state).
   void update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
               PairProjection mode, bool relative = true, double max_move = kHardPairSet,
-              const unsigned char* active = nullptr, double* before = nullptr, double* after = nullptr);
+              const unsigned char* active = nullptr);
 };
 
 }  // namespace turboadmm
