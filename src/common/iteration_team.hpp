@@ -36,6 +36,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -44,6 +46,33 @@
 #endif
 
 namespace turboadmm::detail {
+
+// Where parked threads sleep: on a condition variable, woken by thread 0 when the team changes
+// or the run stops. A timed sleep woke each parked thread every few tens of microseconds, and
+// on a machine with no core to spare every wake-up took the core from thread 0 (2 threads ran
+// 1.4× the one-thread time with one core busy).
+class Parking {
+ public:
+  // Sleeps until changed() returns true (checked under the lock, so no wake-up is lost).
+  template <class Changed>
+  void sleep_until(Changed changed) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, changed);
+  }
+  // Publishes a change made by `publish` (under the lock) and wakes every sleeper.
+  template <class Publish>
+  void announce(Publish publish) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      publish();
+    }
+    wake_.notify_all();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+};
 
 class SpinYieldBarrier {
  public:
@@ -182,6 +211,7 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
                    Prepare prepare = {}) {
   using Clock = std::chrono::steady_clock;
   SpinYieldBarrier barrier;
+  Parking parking;
   std::atomic<bool> stop{false};
   // Team changes (thread 0, in after()): members and the iteration the team starts again at,
   // then the epoch, which the others watch. A thread may see a change late (descheduled):
@@ -219,7 +249,7 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
       mark = left;
     };
     // Before iteration k: follow the team's changes; parked threads sleep (not spin: the core is
-    // contended) until the team is tried again. False once the run has stopped.
+    // contended) until the team changes or the run stops (Parking). False once it has stopped.
     const auto follow_team = [&](int& k) {
       for (;;) {
         if (stop.load(std::memory_order_acquire)) return false;
@@ -239,7 +269,9 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
           mark = Clock::now();
         }
         if (team > 0) return true;
-        std::this_thread::sleep_for(std::chrono::microseconds(50));
+        parking.sleep_until([&] {
+          return stop.load(std::memory_order_acquire) || epoch.load(std::memory_order_acquire) != seen;
+        });
       }
     };
     for (int k = 1; follow_team(k); ++k) {
@@ -260,11 +292,13 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
         const int next = done || full == 1 ? team : rule.decide(k, team, full, clocks);
         if (next != team) {
           if (next == 1 && solo_after == 0) solo_after = k;
-          rejoin_at.store(k + 1, std::memory_order_relaxed);
-          members.store(next, std::memory_order_relaxed);
-          epoch.fetch_add(1, std::memory_order_release);  // parked threads wake on it
+          parking.announce([&] {
+            rejoin_at.store(k + 1, std::memory_order_relaxed);
+            members.store(next, std::memory_order_relaxed);
+            epoch.fetch_add(1, std::memory_order_release);  // parked threads wake on it
+          });
         }
-        if (done) stop.store(true, std::memory_order_release);
+        if (done) parking.announce([&] { stop.store(true, std::memory_order_release); });
       }
       timed_wait();  // every thread sees `stop`, the team change and what after() changed
     }
