@@ -282,13 +282,29 @@ const WorkingSetKey* WorkingSetMaps::solve(const Eigen::Ref<const Vector>& s, co
 const WorkingSetKey* WorkingSetMaps::predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps,
                                              Vector& u, Matrix& states, Matrix& inputs) {
   if (maps_.empty()) return nullptr;
+  evaluate(maps_.front(), s, boxes);  // v_, x_: the newest working set's solution at s
+  current_key_ = maps_.front().key;
+  if (const WorkingSetKey* key = active_set_steps(maps_.front(), s, boxes, steps, u, states, inputs)) return key;
+  // From the newest working set the steps can cycle or run out; from the empty one (the
+  // unconstrained optimum) they often take another path to the answer.
+  const Eigen::Index nV = qp_.Hinv->rows(), nC = qp_.Gamma->rows();
+  if (std::none_of(maps_.front().key.begin(), maps_.front().key.end(), [](signed char k) { return k != 0; }))
+    return nullptr;  // that is where they started
+  current_key_.assign(static_cast<size_t>(nV + nC), 0);
+  if (!assemble(current_key_)) return nullptr;
+  point_value(s);
+  roll_out(boxes, false);
+  return active_set_steps(system_, s, boxes, steps, u, states, inputs);
+}
+
+const WorkingSetKey* WorkingSetMaps::active_set_steps(const Constraints& start, const Eigen::Ref<const Vector>& s,
+                                                      const AgentBoxes& boxes, int steps, Vector& u, Matrix& states,
+                                                      Matrix& inputs) {
   const Eigen::Index nV = qp_.Hinv->rows();
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
   const AgentModel& a = *boxes.agent;
   const int n = a.state_dim();
-  evaluate(maps_.front(), s, boxes);  // v_, x_: the newest working set's solution at s
-  current_key_ = maps_.front().key;
-  const Constraints* current = &maps_.front();
+  const Constraints* current = &start;
   for (int step = 0; step < steps; ++step) {
     next_key_ = current_key_;
     for (size_t k = 0; k < current->active.size(); ++k)  // wrongly signed multipliers leave

@@ -109,6 +109,10 @@ class WorkingSetMaps {
   // system_ for a working set; false when its active constraints are linearly dependent.
   bool assemble(const WorkingSetKey& key);
   int drop_dependent(WorkingSetKey& key);  // after a failed assemble(key): see the .cpp
+  // predict()'s steps from current_key_, whose constraints are `start` and solution at s v_ and
+  // x_ (whole rollout).
+  const WorkingSetKey* active_set_steps(const Constraints& start, const Eigen::Ref<const Vector>& s,
+                                        const AgentBoxes& boxes, int steps, Vector& u, Matrix& states, Matrix& inputs);
   void anchor_map(Map& map, const Anchor& anchor);  // v(s0) by the map's own system
   // v_ = [u; λ] of system w at s, as the change from `anchor` when given.
   void value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor);
