@@ -405,5 +405,48 @@ TEST(AgentQp, WorkingSetMapsEqualQpoasesAcrossWorkingSetChanges) {
   EXPECT_LT(predicted.by_qpoases, plain.by_qpoases);  // the active-set steps replaced qpOASES calls
 }
 
+// Jumps instead of a path: each parameter a large random step from the last (a random walk with
+// tight velocity boxes), so the active-set steps start far from the answer, join many bounds at
+// once (dependent sets among them: velocity bounds at consecutive steps and the inputs between;
+// ~940 dependent sets dropped in this run, counted in a scratch build) and often cycle or run
+// out, then restart from the empty working set (74 times). Whatever they return must be
+// qpOASES's cold answer (relative 1e-9); where every map and step declines, qpOASES solves.
+// Both must happen (75 and 75 here).
+TEST(AgentQp, WorkingSetMapsEqualQpoasesAfterJumps) {
+  AgentCase c = make_case(false, 14);
+  c.agent.x_min.tail(2).setConstant(-0.6);  // velocity boxes that the jumps hit at many steps
+  c.agent.x_max.tail(2).setConstant(0.6);
+  const int d = static_cast<int>(c.agent.C.rows());
+  const Matrix P = 5.0 * c.agent.C.transpose();
+  const Matrix h0 = 0.2 * c.h;
+  AgentQp qp(c.agent, c.T, c.H), reference(c.agent, c.T, c.H);
+  qp.set_gradient_model(h0, P);
+  std::mt19937_64 rng(14);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> size(0.0, 2.0);
+  int by_map = 0, by_qpoases = 0;
+  Vector s = Vector::Zero(d * c.T);
+  for (int k = 0; k < 150; ++k) {
+    s = 0.7 * s + size(rng) * Vector(Vector::NullaryExpr(d * c.T, [&] { return noise(rng); }));
+    AgentCase at = c;
+    at.h = h0;
+    for (int t = 0; t < c.T; ++t) at.h.col(t) += P * s.segment(t * d, d);
+    const Vector g = gradient(at);
+    ASSERT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
+    const AgentQpOutcome mapped = qp.solve_by_working_set(s);
+    if (mapped.status == Status::Solved) {
+      ++by_map;
+    } else {
+      ASSERT_EQ(mapped.status, Status::Unsolved) << k;
+      ASSERT_EQ(qp.solve_hot(g).status, Status::Solved) << k;
+      ++by_qpoases;
+    }
+    const double scale = std::max(1.0, reference.primal().lpNorm<Eigen::Infinity>());
+    EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << k;
+  }
+  EXPECT_GE(by_map, 20);
+  EXPECT_GE(by_qpoases, 1);
+}
+
 }  // namespace
 }  // namespace turboadmm
