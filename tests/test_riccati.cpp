@@ -45,6 +45,15 @@ Vector gradient(const AgentCase& c) {
   return g;
 }
 
+// The gradient of the working-set maps' model at parameter s (d × T, by columns): h_t = h0_t + P s_t.
+Vector model_gradient(const AgentCase& c, const Matrix& h0, const Matrix& P, const Vector& s) {
+  const Eigen::Index d = P.cols();
+  AgentCase at = c;
+  at.h = h0;
+  for (int t = 0; t < c.T; ++t) at.h.col(t) += P * s.segment(t * d, d);
+  return gradient(at);
+}
+
 TEST(Riccati, SatisfiesItsOwnKktConditions) {
   const AgentCase c = make_case(true, 1);
   const RiccatiRecursion lqr(c.agent.A, c.agent.B, c.agent.R, c.H);
@@ -292,10 +301,7 @@ TEST(AgentQp, MapsFollowManyHessianChanges) {
     AgentQp fresh(c.agent, c.T, H);
     for (int k = 0; k < 3; ++k) {
       const Vector s = (0.5 + 0.3 * k) * std::sin(0.4 * change) * direction;
-      AgentCase at = c;
-      at.h = h0;
-      for (int t = 0; t < c.T; ++t) at.h.col(t) += P * s.segment(t * d, d);
-      const Vector g = gradient(at);
+      const Vector g = model_gradient(c, h0, P, s);
       ASSERT_EQ(fresh.solve_cold(g).status, Status::Solved) << change;
       const AgentQpOutcome mapped = qp.solve_by_working_set(s);
       if (mapped.status == Status::Solved) {
@@ -347,12 +353,6 @@ MapPathCounts follow_map_path(int predicted_steps) {
   o.predicted_working_sets = predicted_steps;
   AgentQp qp(c.agent, c.T, c.H, o), reference(c.agent, c.T, c.H);
   qp.set_gradient_model(h0, P);
-  const auto z_gradient = [&](const Vector& s) {
-    AgentCase k = c;
-    k.h = h0;
-    for (int t = 0; t < c.T; ++t) k.h.col(t) += P * s.segment(t * d, d);
-    return gradient(k);
-  };
   std::mt19937_64 rng(12);
   std::normal_distribution<double> noise(0.0, 1.0);
   const Vector direction = Vector::NullaryExpr(d * c.T, [&] { return noise(rng); });
@@ -361,7 +361,7 @@ MapPathCounts follow_map_path(int predicted_steps) {
   for (int k = 0; k < 120; ++k) {
     // A slow swing (the bounds come and go) plus small steps (the maps keep answering).
     const Vector s = 4.0 * std::sin(0.11 * k) * direction + 0.05 * std::cos(0.7 * k) * direction.reverse();
-    const Vector g = z_gradient(s);
+    const Vector g = model_gradient(c, h0, P, s);
     EXPECT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
     const double scale = std::max(1.0, reference.primal().lpNorm<Eigen::Infinity>());
     const AgentQpOutcome mapped = qp.solve_by_working_set(s);
@@ -428,10 +428,7 @@ TEST(AgentQp, WorkingSetMapsEqualQpoasesAfterJumps) {
   Vector s = Vector::Zero(d * c.T);
   for (int k = 0; k < 150; ++k) {
     s = 0.7 * s + size(rng) * Vector(Vector::NullaryExpr(d * c.T, [&] { return noise(rng); }));
-    AgentCase at = c;
-    at.h = h0;
-    for (int t = 0; t < c.T; ++t) at.h.col(t) += P * s.segment(t * d, d);
-    const Vector g = gradient(at);
+    const Vector g = model_gradient(c, h0, P, s);
     ASSERT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
     const AgentQpOutcome mapped = qp.solve_by_working_set(s);
     if (mapped.status == Status::Solved) {

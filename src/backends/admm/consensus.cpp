@@ -9,30 +9,54 @@
 
 namespace turboadmm {
 
+namespace {
+
+// The pair set's (clipped) projection of one copy (va, vb) in place, on raw arrays of dp entries
+// (dp fixed at compile time where it is not 0): no temporaries, so the pair phase never
+// allocates. Returns the copy's shortfall d − nᵀ(a − b) (half-space) or d − ‖a − b‖ (exact).
+// The half-space projection keeps the midpoint and moves a and b apart along ±n (the set's
+// normal in (a, b) space is (n, −n), of squared norm 2); the exact one keeps the midpoint and
+// pushes them apart along their difference (along n when they coincide: no direction of their own).
+template <int DP>
+double project_copy(int dp_runtime, const double* n, double d, PairProjection mode, double max_move, double* va,
+                    double* vb) {
+  const int dp = DP > 0 ? DP : dp_runtime;
+  if (mode == PairProjection::HalfSpace) {
+    double gap = 0.0;
+    for (int k = 0; k < dp; ++k) gap += n[k] * (va[k] - vb[k]);
+    if (gap >= d) return d - gap;
+    const double half = std::min(0.5 * (d - gap), max_move);
+    for (int k = 0; k < dp; ++k) va[k] += half * n[k], vb[k] -= half * n[k];
+    return d - gap - 2.0 * half;
+  }
+  double dist2 = 0.0;
+  for (int k = 0; k < dp; ++k) dist2 += (va[k] - vb[k]) * (va[k] - vb[k]);
+  const double dist = std::sqrt(dist2);
+  if (dist >= d) return d - dist;
+  const bool coincident = dist <= 1e-12;
+  const double half = std::min(0.5 * d, 0.5 * dist + max_move);
+  for (int k = 0; k < dp; ++k) {
+    const double mid = 0.5 * (va[k] + vb[k]), dir = coincident ? n[k] : (va[k] - vb[k]) / dist;
+    va[k] = mid + half * dir;
+    vb[k] = mid - half * dir;
+  }
+  return d - 2.0 * half;
+}
+
+}  // namespace
+
 const char* to_string(PairProjection projection) {
   return projection == PairProjection::Exact ? "exact" : "half-space";
 }
 
 void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b,
                         double max_move) {
-  const double gap = n.dot(a - b);
-  if (gap >= d) return;
-  // The set's normal in (a, b) space is (n, −n), of squared norm 2.
-  const double half = std::min(0.5 * (d - gap), max_move);
-  a += half * n;
-  b -= half * n;
+  project_copy<0>(static_cast<int>(n.size()), n.data(), d, PairProjection::HalfSpace, max_move, a.data(), b.data());
 }
 
 void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b,
                    double max_move) {
-  const double dist = (a - b).norm();
-  if (dist >= d) return;
-  const Vector mid = 0.5 * (a + b);
-  // Coincident copies have no direction of their own: use the linearization's normal.
-  const Vector dir = dist > 1e-12 ? Vector((a - b) / dist) : Vector(n);
-  const double half = std::min(0.5 * d, 0.5 * dist + max_move);
-  a = mid + half * dir;
-  b = mid - half * dir;
+  project_copy<0>(static_cast<int>(n.size()), n.data(), d, PairProjection::Exact, max_move, a.data(), b.data());
 }
 
 void PairConsensus::resize(int position_dim, int horizon) {
@@ -73,36 +97,6 @@ namespace {
 
 // Positions are at most 3-D (validate() enforces it); the pair step keeps them on the stack.
 constexpr int kMaxPositionDim = 3;
-
-// The pair set's (clipped) projection of one copy (va, vb) in place, on raw arrays of dp entries
-// (dp fixed at compile time where it is not 0): no temporaries, so the pair phase never
-// allocates. Returns the copy's shortfall d − nᵀ(a − b) (half-space) or d − ‖a − b‖ (exact).
-template <int DP>
-double project_copy(int dp_runtime, const double* n, double d, PairProjection mode, double max_move, double* va,
-                    double* vb) {
-  const int dp = DP > 0 ? DP : dp_runtime;
-  if (mode == PairProjection::HalfSpace) {
-    double gap = 0.0;
-    for (int k = 0; k < dp; ++k) gap += n[k] * (va[k] - vb[k]);
-    if (gap >= d) return d - gap;
-    const double half = std::min(0.5 * (d - gap), max_move);
-    for (int k = 0; k < dp; ++k) va[k] += half * n[k], vb[k] -= half * n[k];
-    return d - gap - 2.0 * half;
-  }
-  double diff[kMaxPositionDim] = {}, dist2 = 0.0;
-  for (int k = 0; k < dp; ++k) diff[k] = va[k] - vb[k], dist2 += diff[k] * diff[k];
-  const double dist = std::sqrt(dist2);
-  if (dist >= d) return d - dist;
-  // As project_exact: keep the midpoint, push apart along the difference (along n when they coincide).
-  const bool coincident = dist <= 1e-12;
-  const double half = std::min(0.5 * d, 0.5 * dist + max_move);
-  for (int k = 0; k < dp; ++k) {
-    const double mid = 0.5 * (va[k] + vb[k]), dir = coincident ? n[k] : diff[k] / dist;
-    va[k] = mid + half * dir;
-    vb[k] = mid - half * dir;
-  }
-  return d - 2.0 * half;
-}
 
 // The pair step on raw column-major d_p × T storage, d_p fixed at compile time for the usual
 // 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration.
