@@ -31,6 +31,7 @@ add_library(turboadmm SHARED
   solver/solver.cpp
   nonconvex_admm/anderson.cpp
   nonconvex_admm/nonconvex_admm.cpp
+  nonconvex_admm/polish.cpp
   sqp/solution_check.cpp
   sqp/outer_loop_common.cpp
   io/scenario_json.cpp

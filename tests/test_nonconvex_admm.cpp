@@ -181,6 +181,56 @@ TEST(NonconvexAdmm, StopsAtAKktPointOfTheNonconvexProblem) {
   expect_nonconvex_kkt(make_crossing(14, 0));
 }
 
+// The active-set polish (AdmmLoopSettings::polish) ends the solve at an exact KKT point of the
+// convexified QP: the same independent KKT test as the plain stop (OSQP on the QP at the
+// solution, the Lagrangian's minimizer with our multipliers), in fewer ADMM iterations.
+SqpSettings polished() {
+  SqpSettings s = admm_loop();
+  s.admm_loop.polish = true;
+  return s;
+}
+
+TEST(NonconvexAdmm, PolishStopsAtAKktPointInFewerIterations) {
+  for (const int n : {6, 14}) {
+    const Problem p = make_crossing(n, 0);
+    expect_nonconvex_kkt(p, polished());
+    NonconvexAdmmSolver plain(AdmmSettings{}, admm_loop()), polish(AdmmSettings{}, polished());
+    plain.setup(p);
+    polish.setup(p);
+    const SqpResult a = plain.solve(), b = polish.solve();
+    ASSERT_EQ(a.status, Status::Solved) << a.message;
+    ASSERT_EQ(b.status, Status::Solved) << b.message;
+    expect_feasible(p, b);
+    EXPECT_TRUE(polish.last_info().polished) << b.message;
+    EXPECT_GE(polish.last_info().polish_attempts, 1);
+    EXPECT_FALSE(plain.last_info().polished);
+    EXPECT_LT(polish.last_info().iterations, plain.last_info().iterations);
+    // The same local optimum; the polished one exactly feasible for the QP, ADMM's eps_abs off.
+    EXPECT_NEAR(objective(p, b.trajectory), objective(p, a.trajectory), 1e-4 * objective(p, a.trajectory));
+  }
+}
+
+// A polish that cannot be certified changes nothing: with a single active-set round and rows
+// guessed from a far-off point, ADMM goes on and stops by its own rule.
+TEST(NonconvexAdmm, AnUncertifiedPolishLeavesTheRunAsItWas) {
+  const Problem p = make_crossing(6, 1);
+  SqpSettings never = polished();
+  never.admm_loop.polish_residual = 1.0;  // only at the tolerances themselves
+  never.admm_loop.polish_rounds = 1;
+  NonconvexAdmmSolver plain(AdmmSettings{}, admm_loop()), polish(AdmmSettings{}, never);
+  plain.setup(p);
+  polish.setup(p);
+  const SqpResult a = plain.solve(), b = polish.solve();
+  ASSERT_EQ(b.status, Status::Solved) << b.message;
+  expect_feasible(p, b);
+  if (!polish.last_info().polished) {  // then every iterate is ADMM's own: the same run
+    EXPECT_EQ(polish.last_info().iterations, plain.last_info().iterations);
+    EXPECT_EQ(objective(p, a.trajectory), objective(p, b.trajectory));
+  } else {
+    EXPECT_LE(polish.last_info().iterations, plain.last_info().iterations);
+  }
+}
+
 // Active pair copies (AdmmLoopSettings::pair_join_distance / pair_leave_distance) with join and
 // leave distances so tight that copies leave and rejoin all along: only the rejoin test stands
 // between a pair coming close again and a collision the consensus never sees. Every run must
@@ -404,6 +454,14 @@ TEST(NonconvexAdmm, ValidatesItsSettings) {
     s.admm_loop.pair_leave_distance = bad;  // below the join distance (0.5)
     test::expect_invalid([&] { Solver("turbo", s); }, "sqp.admm_loop.pair_leave_distance", ">= pair_join_distance");
   }
+  for (const double bad : {0.5, std::numeric_limits<double>::infinity()}) {
+    s = admm_loop();
+    s.admm_loop.polish_residual = bad;
+    test::expect_invalid([&] { Solver("turbo", s); }, "sqp.admm_loop.polish_residual", ">= 1");
+  }
+  s = admm_loop();
+  s.admm_loop.polish_rounds = 0;
+  test::expect_invalid([&] { Solver("turbo", s); }, "sqp.admm_loop.polish_rounds", ">= 1");
   NonconvexAdmmSolver unset(AdmmSettings{}, admm_loop());
   EXPECT_EQ(unset.solve().status, Status::InvalidInput);
 }

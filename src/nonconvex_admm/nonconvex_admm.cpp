@@ -9,6 +9,7 @@
 #include "common/iteration_team.hpp"
 #include "common/stopwatch.hpp"
 #include "nonconvex_admm/anderson.hpp"
+#include "nonconvex_admm/polish.hpp"
 #include "sqp/outer_loop_common.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/scenarios/families.hpp"
@@ -176,6 +177,7 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   warnings_ = diagnose(problem);
   problem_ = problem;
   engine_ = std::make_unique<detail::AdmmEngine>(problem_, admm_);
+  polish_ = settings_.admm_loop.polish ? std::make_unique<detail::ActiveSetPolish>(problem_) : nullptr;
   if (settings_.admm_loop.exclude_unreachable_copies)
     engine_->exclude_unreachable_copies(settings_.admm_loop.pair_join_distance * problem_.d_safe);
   info_ = AdmmInfo{};
@@ -231,8 +233,10 @@ struct Period {
 class LoopRun {
  public:
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
-          const Trajectory& start, double elastic_weight, const std::function<void(int)>& probe)
+          const Trajectory& start, double elastic_weight, const std::function<void(int)>& probe,
+          const detail::ActiveSetPolish* polish)
       : probe_(probe),
+        polish_(polish),
         w_(engine),
         p_(engine.problem()),
         settings_(settings),
@@ -277,7 +281,9 @@ class LoopRun {
     return std::move(r_);
   }
 
-  std::vector<Vector> multipliers() const { return w_.pair_multipliers(lin_); }
+  std::vector<Vector> multipliers() const {
+    return polished_.accepted ? polished_.multipliers : w_.pair_multipliers(lin_);
+  }
 
  private:
   // The serial part of iteration k; true to stop.
@@ -295,9 +301,69 @@ class LoopRun {
       return stop_with(k, Status::MaxIterations,
                        "ADMM iteration limit (" + std::to_string(loop_.max_iterations) + ") reached");
     if (t0_.seconds() > admm_.time_limit_s) return stop_with(k, Status::TimeLimit, "ADMM time limit reached");
-    if (qp_by_qp_ ? conv_.converged() : k == next_period_end_) return end_period(k);
+    if (qp_by_qp_ ? conv_.converged() : k == next_period_end_) return polished(k) || end_period(k);
     accelerate();
     return false;
+  }
+
+  // The active-set polish (polish.hpp) at a period's end, once ADMM is near its tolerances: the
+  // convexified QP solved exactly on ADMM's working sets, re-linearized at its solution and solved
+  // again until the normals are consistent. True (stop, solved) only at a certified KKT point of
+  // the last QP that passes the problem's checks; otherwise nothing changes and ADMM goes on.
+  bool polished(int k) {
+    if (polish_ == nullptr || !loop_.polish || conv_.shortfall > 0.0) return false;
+    const double f = loop_.polish_residual;
+    if (conv_.primal > f * conv_.primal_tol || conv_.dual > f * conv_.dual_tol) return false;
+    ++info_.polish_attempts;
+    const double d = w_.pair_distance();
+    std::vector<detail::PairRow> rows, active;
+    for (int e = 0; e < w_.num_pairs(); ++e)
+      for (int t = 1; t <= p_.horizon; ++t) {
+        if (!w_.copy_active(e, t)) continue;
+        rows.push_back({e, t});
+        const PairConsensus& c = w_.pair(e);
+        const double gap = lin_.normals[e].col(t - 1).dot(c.a.col(t - 1) - c.b.col(t - 1));
+        if (gap <= d + 1e-9 * (1.0 + d)) active.push_back({e, t});  // the projection holds it there
+      }
+    Linearization lin = lin_;
+    Trajectory guess = w_.agent_trajectory();
+    for (int round = 0; round < loop_.polish_rounds; ++round) {
+      detail::PolishResult result = polish_->solve(lin, d, rows, active, guess);
+      ++info_.polish_rounds;
+      if (!result.accepted) return false;
+      if (normals_consistent_at(lin, result)) {
+        // Copies out of the consensus carry no multiplier; the check confirms they keep d_safe.
+        if (!detail::solution_check_failure(p_, settings_, result.trajectory).empty()) return false;
+        polished_ = std::move(result);
+        info_.polished = true;
+        return stop_with(k, Status::Solved,
+                         "converged: active-set polish (an exact KKT point of the convexified QP), normals "
+                         "consistent, collision-free");
+      }
+      const double mu = lin.elastic_weight;
+      lin = linearize_pairs(p_, result.trajectory);
+      lin.elastic_weight = mu;
+      guess = std::move(result.trajectory);
+    }
+    return false;
+  }
+
+  // normals_consistent() at a polished point: its own positions and exact multipliers.
+  bool normals_consistent_at(const Linearization& lin, const detail::PolishResult& r) const {
+    double drift = 0.0, largest = 0.0;
+    for (int e = 0; e < w_.num_pairs(); ++e) {
+      const AgentPair& pair = p_.pairs[e];
+      const AgentModel &ai = p_.agents[pair.i], &aj = p_.agents[pair.j];
+      for (int t = 1; t <= p_.horizon; ++t) {
+        const double lambda = r.multipliers[e][t - 1];
+        if (lambda == 0.0) continue;
+        largest = std::max(largest, lambda);
+        const Vector gap = ai.C * r.trajectory.states[pair.i].col(t) - aj.C * r.trajectory.states[pair.j].col(t);
+        const double distance = gap.norm();
+        if (distance > 1e-9) drift = std::max(drift, lambda * (lin.normals[e].col(t - 1) - gap / distance).norm());
+      }
+    }
+    return drift <= loop_.stationarity_tolerance + loop_.stationarity_tolerance_rel * largest;
   }
 
   // Where multipliers act, the normals in use are the consensus' own to tolerance.
@@ -461,7 +527,7 @@ class LoopRun {
   void close_period(int k, Status qp_status) {
     SqpIterationInfo it;
     it.iteration = static_cast<int>(r_.history.size()) + 1;
-    detail::measure_iterate(p_, w_.agent_trajectory(), f_prev_, it);
+    detail::measure_iterate(p_, polished_.accepted ? polished_.trajectory : w_.agent_trajectory(), f_prev_, it);
     f_prev_ = it.objective;
     it.tie_breaks = tie_breaks_;
     it.linearization_separation = linearized_at_;
@@ -486,11 +552,13 @@ class LoopRun {
     info_.message = r_.message;
     info_.total_time_s += t0_.seconds();
     r_.iterations = static_cast<int>(r_.history.size());
-    r_.trajectory = w_.agent_trajectory();
+    r_.trajectory = polished_.accepted ? polished_.trajectory : w_.agent_trajectory();
     r_.qp_time_s = t0_.seconds();
   }
 
   const std::function<void(int)>& probe_;
+  const detail::ActiveSetPolish* polish_;
+  detail::PolishResult polished_;  // accepted: where the solve ended
   detail::AdmmEngine& w_;
   const Problem& p_;
   const SqpSettings& settings_;
@@ -520,7 +588,7 @@ class LoopRun {
 }  // namespace
 
 SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight) {
-  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, probe_);
+  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, probe_, polish_.get());
   SqpResult r = loop.run(name());
   multipliers_ = loop.multipliers();
   return r;

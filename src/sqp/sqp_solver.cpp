@@ -50,6 +50,9 @@ void AdmmLoopSettings::validate() const {
   if (!(pair_leave_distance >= pair_join_distance))
     throw InvalidInputError("sqp.admm_loop.pair_leave_distance",
                             "must be >= pair_join_distance (units of d_safe; inf: every copy always)");
+  if (!(polish_residual >= 1.0) || !std::isfinite(polish_residual))
+    throw InvalidInputError("sqp.admm_loop.polish_residual", "must be finite and >= 1 (times the ADMM tolerances)");
+  if (polish_rounds < 1) throw InvalidInputError("sqp.admm_loop.polish_rounds", "must be >= 1");
 }
 
 double SqpSettings::grown_elastic_weight(double weight) const {

@@ -31,6 +31,7 @@ namespace turboadmm {
 
 namespace detail {
 class AdmmEngine;
+class ActiveSetPolish;
 }
 
 class NonconvexAdmmSolver {
@@ -70,6 +71,7 @@ class NonconvexAdmmSolver {
   SqpSettings settings_;
   Problem problem_;
   std::unique_ptr<detail::AdmmEngine> engine_;
+  std::unique_ptr<detail::ActiveSetPolish> polish_;  // AdmmLoopSettings::polish
   AdmmInfo info_;
   std::vector<Vector> multipliers_;
   double setup_time_s_ = 0.0;

@@ -50,6 +50,17 @@ struct AdmmLoopSettings {
   // their trajectories (reachable_positions: x0, dynamics, input and state boxes), stay out of
   // the consensus for the whole solve. The final check still tests every pair.
   bool exclude_unreachable_copies = true;
+  // Active-set polish (docs/design.md §2.4; off by default: it cuts ADMM iterations by 15–25 % at
+  // crossing-14 but costs as much as it saves so far, see docs/benchmarks.md). Once ADMM's
+  // residuals are within polish_residual × their tolerances at a period's end, the convexified QP
+  // is solved exactly with the working sets ADMM holds (the agents' boxes at equality, the pair
+  // copies on their boundary, refined by primal-dual active-set rounds), re-linearized at that
+  // solution and solved again, up to polish_rounds times, until the normals are consistent. The
+  // solve stops there, solved, only at a certified KKT point of the last QP that passes the
+  // problem's own checks; otherwise ADMM goes on from where it was.
+  bool polish = false;
+  double polish_residual = 15.0;
+  int polish_rounds = 4;
   void validate() const;  // throws InvalidInputError
 };
 

@@ -156,6 +156,7 @@ class AdmmEngine {
   Eigen::Index exclude_unreachable_copies(double join);
   Eigen::Index unreachable_copies() const { return unreachable_copies_; }
   Eigen::Index active_copies() const { return active_copies_; }
+  bool copy_active(int pair, int step) const { return active_[pair][step - 1] != 0; }  // step 1..T
   // Whether some copy out of the consensus has its agents within d + `join` (it would rejoin).
   bool copy_would_rejoin(double join) const;
 

@@ -103,6 +103,9 @@ struct AdmmInfo {
   long copy_changes = 0;         // pair copies that left or rejoined the consensus (active copies)
   long active_copies = 0;        // pair copies (pair, step) in the consensus at exit
   long unreachable_copies = 0;   // pair copies left out because their agents cannot meet there
+  int polish_attempts = 0;       // active-set polishes tried (AdmmLoopSettings::polish)
+  int polish_rounds = 0;         // QPs they solved exactly (one per re-linearization)
+  bool polished = false;         // the solve ended at a polished point
   int threads = 1;               // threads that ran (AdmmSettings::threads after setup()'s cap)
   // The ADMM iteration after which the thread team went on with one thread, because it waited
   // more than it worked (another process holding a core; 0: never). Results are the same.

@@ -1,0 +1,379 @@
+#include "nonconvex_admm/polish.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace turboadmm::detail {
+
+namespace {
+
+constexpr double kAtBound = 1e-8;    // a guess's value this close to a bound (relative to 1 + |bound|) holds it
+constexpr double kFeasible = 1e-8;   // primal feasibility of the answer, absolute (m, m/s, m/s²)
+constexpr double kSign = 1e-8;       // multiplier signs, relative to 1 + the largest multiplier
+constexpr double kPivot = 1e-10;     // relative pivot below which a constraint depends on the others
+constexpr int kRounds = 4;
+constexpr double kStepRidge = 1e-10;  // relative ridge of the rows' dual QP
+constexpr double kRowFeasible = 1e-7;  // pair rows' feasibility, m (the pair distance's margin is ~3e-4)
+constexpr int kDualSteps = 15;       // active-set steps of the rows' dual QP
+constexpr double kInfinity = std::numeric_limits<double>::infinity();           // active-set rounds of one polish
+constexpr const char* kChanged = "working sets changed";  // attempt(): another round follows     // relative ridge on the rows' dual QP (unique multipliers where rows depend)
+
+// One agent's guessed working set as equalities Aw u = bw (condensed inputs u).
+struct WorkingSet {
+  Matrix Aw;
+  Vector bw;
+  std::vector<int> sign;   // +1: lower bound (needs ν ≥ 0), −1: upper (ν ≤ 0), 0: both bounds equal
+  std::vector<int> index;  // each row's Candidate::index
+};
+
+bool at(double value, double bound) { return std::isfinite(bound) && std::abs(value - bound) <= kAtBound * (1.0 + std::abs(bound)); }
+
+// Rows of a working set in `order`: each row a (1 × nV), its bound, its sign.
+struct Candidate {
+  Vector a;
+  double b;
+  int sign;
+  int index;  // in the agent's key: input entry (t·m + k) or, past m·T, state row (t·n + k)
+};
+
+// A maximal independent subset, in order, of the constraints whose Gram matrix (in the metric
+// that matters) is S: an incremental Cholesky that skips each one whose pivot is (relatively)
+// zero. A dependent equality that the others satisfy is implied by them.
+std::vector<int> independent_subset(const Matrix& S) {
+  const int k_max = static_cast<int>(S.rows());
+  Matrix L = Matrix::Zero(k_max, k_max);
+  std::vector<int> kept;
+  for (int k = 0; k < k_max; ++k) {
+    const int q_end = static_cast<int>(kept.size());
+    double d = S(k, k);
+    for (int q = 0; q < q_end; ++q) {
+      double l = S(k, kept[q]);
+      for (int r = 0; r < q; ++r) l -= L(q_end, r) * L(q, r);
+      l /= L(q, q);
+      L(q_end, q) = l;
+      d -= l * l;
+    }
+    if (S(k, k) > 0.0 && d > kPivot * S(k, k)) {
+      L(q_end, q_end) = std::sqrt(d);
+      kept.push_back(k);
+    }
+  }
+  return kept;
+}
+
+// The guessed working set's independent part (in the H⁻¹ metric).
+WorkingSet independent_working_set(const std::vector<Candidate>& c, const Matrix& Hinv) {
+  const int nV = static_cast<int>(Hinv.rows());
+  Matrix A(static_cast<Eigen::Index>(c.size()), nV);
+  for (size_t k = 0; k < c.size(); ++k) A.row(static_cast<Eigen::Index>(k)) = c[k].a.transpose();
+  const std::vector<int> kept = independent_subset(A * Hinv * A.transpose());
+  WorkingSet w;
+  w.Aw.resize(static_cast<Eigen::Index>(kept.size()), nV);
+  w.bw.resize(static_cast<Eigen::Index>(kept.size()));
+  for (size_t q = 0; q < kept.size(); ++q) {
+    w.Aw.row(static_cast<Eigen::Index>(q)) = c[kept[q]].a.transpose();
+    w.bw[static_cast<Eigen::Index>(q)] = c[kept[q]].b;
+    w.sign.push_back(c[kept[q]].sign);
+    w.index.push_back(c[kept[q]].index);
+  }
+  return w;
+}
+
+// Pair row r's agent-side data: which agents, and the sign of each in nᵀ(p_i − p_j).
+struct RowIncidence {
+  int row;   // index into the active rows
+  double s;  // +1 for the pair's i, −1 for its j
+};
+
+// λ = argmin ½λᵀKλ − bᵀλ over 0 ≤ λ ≤ μ by primal-dual active-set steps on the bounds
+// (Hintermüller, Ito & Kunisch 2002), from every row free: each step solves for the free rows
+// with the others at their bounds, frees a bounded row whose gradient points inside, and bounds
+// a free row that left [0, μ]. False when the sets cycle or do not settle.
+bool dual_multipliers(const Matrix& K, const Vector& b, const Linearization& lin, Vector& lambda) {
+  const int R = static_cast<int>(K.rows());
+  const double mu = lin.is_elastic() ? lin.elastic_weight : kInfinity;
+  // A ridge steadies the steps where rows depend on each other (K singular: more contacts than
+  // the agents' free directions) and picks one of the equivalent answers; it moves each row's
+  // gap by ridge·λ, far below kRowFeasible.
+  Matrix H = K;
+  H.diagonal().array() += kStepRidge * std::max(1.0, K.diagonal().maxCoeff());
+  std::vector<signed char> state(static_cast<size_t>(R), 0);  // 0 free, −1 at 0, +1 at μ
+  std::vector<int> free;
+  lambda = Vector::Zero(R);
+  for (int step = 0; step < kDualSteps; ++step) {
+    free.clear();
+    for (int r = 0; r < R; ++r)
+      if (state[r] == 0) free.push_back(r);
+    const Eigen::Index f = static_cast<Eigen::Index>(free.size());
+    for (int r = 0; r < R; ++r) lambda[r] = state[r] < 0 ? 0.0 : (state[r] > 0 ? mu : lambda[r]);
+    if (f > 0) {
+      Matrix Hf(f, f);
+      Vector rhs(f);
+      for (Eigen::Index k = 0; k < f; ++k) {
+        rhs[k] = b[free[k]];
+        for (int r = 0; r < R; ++r)
+          if (state[r] > 0) rhs[k] -= H(free[k], r) * mu;
+        for (Eigen::Index l = 0; l < f; ++l) Hf(k, l) = H(free[k], free[l]);
+      }
+      const Eigen::LLT<Matrix> llt(Hf);
+      if (llt.info() != Eigen::Success) return false;
+      const Vector lf = llt.solve(rhs);
+      for (Eigen::Index k = 0; k < f; ++k) lambda[free[k]] = lf[k];
+    }
+    const Vector gradient = H * lambda - b;
+    const double tol = kSign * (1.0 + b.cwiseAbs().maxCoeff());
+    bool changed = false;
+    for (int r = 0; r < R; ++r) {
+      signed char next = state[r];
+      if (state[r] == 0 && lambda[r] < 0.0) next = -1;
+      if (state[r] == 0 && lambda[r] > mu) next = 1;
+      if (state[r] < 0 && gradient[r] < -tol) next = 0;
+      if (state[r] > 0 && gradient[r] > tol) next = 0;
+      changed = changed || next != state[r];
+      state[r] = next;
+    }
+    if (!changed) return lambda.allFinite();
+  }
+  return false;
+}
+
+}  // namespace
+
+ActiveSetPolish::ActiveSetPolish(const Problem& problem) : problem_(&problem) {
+  const int T = problem.horizon;
+  agents_.reserve(problem.agents.size());
+  for (const AgentModel& a : problem.agents) {
+    const int n = a.state_dim(), m = a.input_dim(), dp = a.position_dim();
+    CondensedAgent c;
+    c.Gamma = Matrix::Zero(n * T, m * T);
+    c.phi.resize(n * T);
+    Matrix Apow = a.A;  // A^(t+1) for x_{t+1}
+    for (int t = 0; t < T; ++t) {
+      c.phi.segment(t * n, n) = Apow * a.x0;
+      Apow = a.A * Apow;
+      // x_{t+1} = A x_t + B u_t: row block t is A·(row block t−1) plus B in column block t.
+      if (t > 0) c.Gamma.block(t * n, 0, n, t * m) = a.A * c.Gamma.block((t - 1) * n, 0, n, t * m);
+      c.Gamma.block(t * n, t * m, n, m) = a.B;
+    }
+    Matrix H = Matrix::Zero(m * T, m * T);
+    c.g = Vector::Zero(m * T);
+    for (int t = 0; t < T; ++t) {
+      const Matrix& Q = t + 1 == T ? a.Q_T : a.Q;
+      const auto G_t = c.Gamma.middleRows(t * n, n);
+      H.noalias() += G_t.transpose() * Q * G_t;
+      c.g.noalias() += G_t.transpose() * (Q * (c.phi.segment(t * n, n) - a.reference.col(t + 1)));
+      H.block(t * m, t * m, m, m) += a.R;
+    }
+    c.Hinv = H.llt().solve(Matrix::Identity(m * T, m * T));
+    c.Chat.resize(dp * T, m * T);
+    c.p_free.resize(dp * T);
+    for (int t = 0; t < T; ++t) {
+      c.Chat.middleRows(t * dp, dp) = a.C * c.Gamma.middleRows(t * n, n);
+      c.p_free.segment(t * dp, dp) = a.C * c.phi.segment(t * n, n);
+    }
+    agents_.push_back(std::move(c));
+  }
+}
+
+// An agent's working set as a key: per input entry then per state row, −1 at its lower bound,
+// +1 at its upper, 0 free.
+using Key = std::vector<signed char>;
+
+PolishResult ActiveSetPolish::solve(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
+                                    const std::vector<PairRow>& active, const Trajectory& guess) const {
+  const Problem& p = *problem_;
+  const int N = p.num_agents(), T = p.horizon;
+  std::vector<Key> keys(static_cast<size_t>(N));
+  for (int i = 0; i < N; ++i) {
+    const AgentModel& a = p.agents[i];
+    const int n = a.state_dim(), m = a.input_dim();
+    Key& key = keys[i];
+    key.assign(static_cast<size_t>((m + n) * T), 0);
+    for (int t = 0; t < T; ++t) {
+      for (int k = 0; k < m; ++k) {
+        const double u = guess.inputs[i](k, t);
+        key[t * m + k] = at(u, a.u_min[k]) ? -1 : (at(u, a.u_max[k]) ? 1 : 0);
+      }
+      for (int k = 0; k < n; ++k) {
+        const double x = guess.states[i](k, t + 1);
+        key[m * T + t * n + k] = at(x, a.x_min[k]) ? -1 : (at(x, a.x_max[k]) ? 1 : 0);
+      }
+    }
+  }
+  std::vector<PairRow> held = active;
+  PolishResult out;
+  // Primal-dual active-set rounds (Hintermüller, Ito & Kunisch 2002) from ADMM's guess:
+  // wrongly signed agent constraints leave, violated boxes and pair rows join.
+  for (int round = 0; round < kRounds; ++round) {
+    out = attempt(lin, distance, rows, held, keys);
+    if (out.accepted || out.reason != kChanged) return out;  // the same pointer: another round
+  }
+  out.reason = "the working sets did not settle";
+  return out;
+}
+
+PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
+                                      std::vector<PairRow>& active, std::vector<Key>& keys) const {
+  const Problem& p = *problem_;
+  const int N = p.num_agents(), T = p.horizon, R = static_cast<int>(active.size());
+  PolishResult out;
+  // Each agent's rows among the active ones.
+  std::vector<std::vector<RowIncidence>> incidence(static_cast<size_t>(N));
+  for (int r = 0; r < R; ++r) {
+    const AgentPair& pair = p.pairs[active[r].pair];
+    incidence[pair.i].push_back({r, 1.0});
+    incidence[pair.j].push_back({r, -1.0});
+  }
+  // Per agent: its working set, the projected inverse on its rows, its solution without forces.
+  struct AgentSystem {
+    WorkingSet ws;
+    Matrix X;                 // H⁻¹Awᵀ
+    Eigen::LLT<Matrix> S;     // Aw X
+    Matrix E;                 // one row per incident pair row: s·nᵀĈ_t
+    Matrix ZEt;               // Z Eᵀ
+    Vector u0;                // the solution without pair forces
+  };
+  std::vector<AgentSystem> sys(static_cast<size_t>(N));
+  Matrix K = Matrix::Zero(R, R);
+  Vector b = Vector::Constant(R, distance);
+  for (int i = 0; i < N; ++i) {
+    const AgentModel& a = p.agents[i];
+    const CondensedAgent& c = agents_[i];
+    const int n = a.state_dim(), m = a.input_dim(), dp = a.position_dim(), nV = m * T;
+    std::vector<Candidate> candidates;
+    const Key& key = keys[i];
+    for (int t = 0; t < T; ++t)
+      for (int k = 0; k < m; ++k) {
+        const int idx = t * m + k;
+        if (key[idx] == 0) continue;
+        const double lo = a.u_min[k], hi = a.u_max[k];
+        candidates.push_back({Vector::Unit(nV, idx), key[idx] < 0 ? lo : hi, lo == hi ? 0 : -key[idx], idx});
+      }
+    for (int t = 0; t < T; ++t)  // state rows: Γ_r u = x − φ_r
+      for (int k = 0; k < n; ++k) {
+        const int r = t * n + k, idx = nV + r;
+        if (key[idx] == 0) continue;
+        const double lo = a.x_min[k], hi = a.x_max[k];
+        candidates.push_back({c.Gamma.row(r).transpose(), (key[idx] < 0 ? lo : hi) - c.phi[r], lo == hi ? 0 : -key[idx], idx});
+      }
+    AgentSystem& s = sys[i];
+    s.ws = independent_working_set(candidates, c.Hinv);
+    const Eigen::Index nw = s.ws.Aw.rows();
+    s.X = c.Hinv * s.ws.Aw.transpose();
+    const Vector q0 = c.Hinv * c.g;
+    if (nw > 0) {
+      s.S.compute(s.ws.Aw * s.X);
+      if (s.S.info() != Eigen::Success) {
+        out.reason = "dependent agent constraints";
+        return out;
+      }
+      s.u0 = s.X * s.S.solve(s.ws.bw + s.ws.Aw * q0) - q0;
+    } else {
+      s.u0 = -q0;
+    }
+    const auto& rows_i = incidence[i];
+    const Eigen::Index q = static_cast<Eigen::Index>(rows_i.size());
+    if (q == 0) continue;
+    s.E.resize(q, nV);
+    for (Eigen::Index k = 0; k < q; ++k) {
+      const PairRow& row = active[rows_i[k].row];
+      const auto normal = lin.normals[row.pair].col(row.step - 1);
+      s.E.row(k) = rows_i[k].s * normal.transpose() * c.Chat.middleRows((row.step - 1) * dp, dp);
+      b[rows_i[k].row] -= rows_i[k].s * normal.dot(c.p_free.segment((row.step - 1) * dp, dp)) + s.E.row(k).dot(s.u0);    }
+    s.ZEt = c.Hinv * s.E.transpose();
+    if (nw > 0) s.ZEt -= s.X * s.S.solve(s.ws.Aw * s.ZEt);
+    const Matrix Ki = s.E * s.ZEt;
+    for (Eigen::Index k = 0; k < q; ++k)
+      for (Eigen::Index l = 0; l < q; ++l) K(rows_i[k].row, rows_i[l].row) += Ki(k, l);
+  }
+  // The rows' multipliers from the dual of the agents' equality-constrained QPs: minimize
+  // ½λᵀKλ − bᵀλ over 0 ≤ λ (≤ μ for elastic rows), whose gradient Kλ − b is each row's gap
+  // beyond d. Rows the guess holds but that do not act end at λ = 0 with a gap ≥ 0; rows that
+  // depend on the others (more contacts than the agents' free directions) share their λ
+  // (K is then singular: a tiny ridge picks one of the equivalent answers).
+  Vector lambda = Vector::Zero(R);
+  if (R > 0 && !dual_multipliers(K, b, lin, lambda)) {
+    out.reason = "the rows' dual QP failed";
+    return out;
+  }
+  const double largest = R > 0 ? lambda.cwiseAbs().maxCoeff() : 0.0;
+  const double sign_tol = kSign * (1.0 + largest);
+  if (R > 0 && lambda.minCoeff() < -sign_tol) {
+    out.reason = "a pair row pulls";
+    return out;
+  }
+  if (lin.is_elastic() && largest > lin.elastic_weight + sign_tol) {
+    out.reason = "a pair row beyond the elastic weight";
+    return out;
+  }
+  // Each agent's answer, its multipliers' signs and its boxes: wrongly signed constraints
+  // leave the key, violated boxes join it.
+  bool changed = false;
+  Trajectory traj;
+  traj.states.resize(static_cast<size_t>(N));
+  traj.inputs.resize(static_cast<size_t>(N));
+  for (int i = 0; i < N; ++i) {
+    const AgentModel& a = p.agents[i];
+    const CondensedAgent& c = agents_[i];
+    const AgentSystem& s = sys[i];
+    const int n = a.state_dim(), m = a.input_dim();
+    Key& key = keys[i];
+    const auto& rows_i = incidence[i];
+    Vector lam_i(static_cast<Eigen::Index>(rows_i.size()));
+    for (size_t k = 0; k < rows_i.size(); ++k) lam_i[static_cast<Eigen::Index>(k)] = lambda[rows_i[k].row];
+    Vector u = s.u0;
+    if (lam_i.size() > 0) u.noalias() += s.ZEt * lam_i;
+    if (s.ws.Aw.rows() > 0) {
+      Vector gp = c.g;
+      if (lam_i.size() > 0) gp.noalias() -= s.E.transpose() * lam_i;
+      const Vector nu = s.S.solve(s.ws.bw + s.ws.Aw * (c.Hinv * gp));
+      const double nu_tol = kSign * (1.0 + nu.cwiseAbs().maxCoeff());
+      for (Eigen::Index k = 0; k < nu.size(); ++k)
+        if (s.ws.sign[k] * nu[k] < -nu_tol) key[s.ws.index[k]] = 0, changed = true;
+    }
+    Matrix& x = traj.states[i];
+    Matrix& us = traj.inputs[i];
+    us = u.reshaped(m, T);
+    x.resize(n, T + 1);
+    x.col(0) = a.x0;
+    for (int t = 0; t < T; ++t) {
+      x.col(t + 1).noalias() = a.A * x.col(t) + a.B * us.col(t);
+      for (int k = 0; k < m; ++k) {
+        signed char& e = key[t * m + k];
+        if (e == 0 && us(k, t) < a.u_min[k] - kFeasible) e = -1, changed = true;
+        if (e == 0 && us(k, t) > a.u_max[k] + kFeasible) e = 1, changed = true;
+      }
+      for (int k = 0; k < n; ++k) {
+        signed char& e = key[m * T + t * n + k];
+        if (e == 0 && x(k, t + 1) < a.x_min[k] - kFeasible) e = -1, changed = true;
+        if (e == 0 && x(k, t + 1) > a.x_max[k] + kFeasible) e = 1, changed = true;
+      }
+    }
+  }
+  for (const PairRow& row : rows) {
+    const AgentPair& pair = p.pairs[row.pair];
+    const AgentModel &ai = p.agents[pair.i], &aj = p.agents[pair.j];
+    const double gap = lin.normals[row.pair].col(row.step - 1).dot(ai.C * traj.states[pair.i].col(row.step) -
+                                                                  aj.C * traj.states[pair.j].col(row.step));
+    if (gap < distance - kRowFeasible &&
+        std::none_of(active.begin(), active.end(), [&](const PairRow& h) { return h.pair == row.pair && h.step == row.step; }))
+      active.push_back(row), changed = true;
+    else if (gap < distance - kRowFeasible) {
+      out.reason = "a pair row is violated";  // held, yet violated: the rows' dual QP is off
+      return out;
+    }
+  }
+  if (changed) {
+    out.reason = kChanged;
+    return out;
+  }
+  out.multipliers.assign(p.pairs.size(), Vector::Zero(T));
+  for (int r = 0; r < R; ++r) out.multipliers[active[r].pair][active[r].step - 1] = std::max(0.0, lambda[r]);
+  out.trajectory = std::move(traj);
+  out.accepted = true;
+  return out;
+}
+
+}  // namespace turboadmm::detail
