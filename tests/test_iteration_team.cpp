@@ -2,6 +2,10 @@
 // everything the previous phase wrote, for any team size, including more threads than cores
 // (where the barrier's yield is what lets the waited-for thread run).
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <time.h>
+
+#include <cstdio>
 
 #include <atomic>
 #include <chrono>
@@ -89,20 +93,38 @@ namespace {
 
 // Another runnable task on the team's cores (a spinning thread of this process) makes the team
 // go solo — at its start, from the machine's load figure, or within a few windows once it
-// waits more than it works — and every phase still sees the previous one.
+// waits more than it works or its members are kept off their cores — and every phase still
+// sees the previous one.
 TEST(IterationTeam, AnotherTaskOnTheTeamsCoresMakesItGoSolo) {
   if (omp_get_num_procs() != 2 || runnable_tasks() < 0) GTEST_SKIP() << "needs 2 cores and /proc/loadavg";
+  constexpr int kIterations = 500;
   std::atomic<bool> spin{true};
   std::thread other([&] {
     while (spin.load(std::memory_order_relaxed)) {
     }
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // How much of a core the spinner really took during the run: the scheduler may leave it
+  // waiting for most of it, and then the team has its cores and need not go solo.
+  clockid_t spinner_clock;
+  ASSERT_EQ(pthread_getcpuclockid(other.native_handle(), &spinner_clock), 0);
+  const auto cpu_ns = [&] {
+    timespec ts{};
+    clock_gettime(spinner_clock, &ts);
+    return ts.tv_sec * 1e9 + ts.tv_nsec;
+  };
+  const auto process_ns = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e9 + ts.tv_nsec;
+  };
+  const double spinner_start = cpu_ns(), process_start = process_ns();
+  const auto wall_start = std::chrono::steady_clock::now();
   std::atomic<long> sink{0};
   std::atomic<int> violations{0};
   std::vector<int> agent_step(2, 0);
   int agent1_on_thread0 = 0;
-  run_iterations(
+  const int solo_after = run_iterations(
       2, 2, [] { return 2; }, [](int) {},
       [&](int i, int k) {
         violations += agent_step[i] != k - 1;
@@ -112,13 +134,24 @@ TEST(IterationTeam, AnotherTaskOnTheTeamsCoresMakesItGoSolo) {
         agent_step[i] = k;
         if (i == 1 && omp_get_thread_num() == 0) ++agent1_on_thread0;
       },
-      [] {}, [&](int, int k) { for (int s : agent_step) violations += s != k; }, [](int k) { return k == 100; });
+      [] {}, [&](int, int k) { for (int s : agent_step) violations += s != k; },
+      [](int k) { return k == kIterations; });
+  const double wall = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - wall_start).count();
+  const double spinner_share = (cpu_ns() - spinner_start) / wall;
+  // The three threads' CPU time in cores: above 2, the "2 cores" had more to give (seen on a
+  // 2-vCPU VM: 2.5), nobody was kept off a core and the team rightly stays.
+  const double cores_used = (process_ns() - process_start) / wall;
   spin = false;
   other.join();
   EXPECT_EQ(violations.load(), 0);
-  EXPECT_EQ(agent_step[0], 100);
-  EXPECT_EQ(agent_step[1], 100);
-  EXPECT_GE(agent1_on_thread0, 80);  // thread 0 ran agent 1 in most iterations: the team went solo
+  EXPECT_EQ(agent_step[0], kIterations);
+  EXPECT_EQ(agent_step[1], kIterations);
+  if (spinner_share >= 0.3 && cores_used <= 2.1) {  // the spinner took a real share of 2 cores: crowded
+    EXPECT_GE(solo_after, 1) << "spinner's share of a core " << spinner_share;
+    EXPECT_GE(agent1_on_thread0, kIterations / 2) << "spinner's share of a core " << spinner_share;
+  }
+  std::printf("spinner share %.2f, cores used %.2f, solo after %d, agent 1 on thread 0: %d of %d\n", spinner_share,
+              cores_used, solo_after, agent1_on_thread0, kIterations);
 }
 
 // A balanced team stays a team: if its start looks like waiting (a new thread placed on a busy

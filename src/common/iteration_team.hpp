@@ -19,7 +19,8 @@
 //
 // A team on a crowded machine goes solo. Every kWindow iterations thread 0 looks at the team's
 // own clocks and at the machine's runnable tasks (/proc/loadavg): when the team waited more
-// than it worked while another task was runnable on its cores (a member kept off its core:
+// than it worked, or its members were off their cores (wall time minus thread CPU time) for a
+// quarter of theirs, while another task was runnable on its cores (a member kept off its core:
 // each wait is a scheduler slice), twice in a row, thread 0 goes on alone and the others sleep;
 // once cores are free again (twice in a row), the team comes back. Where the load cannot be
 // read, the team is tried again after 128 iterations alone, then 256, 512, … Results do not
@@ -29,6 +30,7 @@
 #include <omp.h>
 
 #include <fcntl.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -117,11 +119,20 @@ inline void static_share(int count, int tid, int team, int& begin, int& end) {
 // (an estimate is all the rule needs).
 struct alignas(64) TeamClock {
   std::atomic<long long> work{0}, wait{0};
+  std::atomic<long long> off{0};  // wall time the thread was not on a core (wall − its CPU time)
   void add(long long work_ns, long long wait_ns) {
     work.fetch_add(work_ns, std::memory_order_relaxed);
     wait.fetch_add(wait_ns, std::memory_order_relaxed);
   }
 };
+
+// This thread's CPU time (ns): with the wall clock, the time another task held its core. Spinning
+// at a barrier counts as CPU time, so only being kept off the core shows.
+inline long long thread_cpu_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<long long>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
 
 // Runnable tasks on the machine now (the fourth field of /proc/loadavg, "running/total"),
 // −1 where it cannot be read. No allocation (read into a stack buffer).
@@ -146,19 +157,27 @@ class TeamRule {
  public:
   static constexpr int kWindow = 2;       // iterations between two looks
   static constexpr int kFirstProbe = 128;  // without /proc/loadavg: iterations alone before a try (then doubling)
+  static constexpr long long kOffCoreShare = 4;  // crowded: members off their cores ≥ 1/4 of their time
+  static constexpr long long kLongWindowNs = 4000000;  // a long window: 4 ms of each member's time
   explicit TeamRule(int cores) : cores_(cores) {}
   void joined(int k, std::vector<TeamClock>& clocks) {
     start_ = k;
     strikes_ = 0;
-    for (TeamClock& c : clocks) c.work.store(0, std::memory_order_relaxed), c.wait.store(0, std::memory_order_relaxed);
+    long_work_ = long_wait_ = long_off_ = 0;
+    for (TeamClock& c : clocks) {
+      c.work.store(0, std::memory_order_relaxed);
+      c.wait.store(0, std::memory_order_relaxed);
+      c.off.store(0, std::memory_order_relaxed);
+    }
   }
   // The team size from iteration k + 1 on: `team` (no change), 1 (solo) or `full` (the team again).
   int decide(int k, int team, int full, std::vector<TeamClock>& clocks) {
     if ((k - start_) % kWindow != 0) return team;
-    long long work = 0, wait = 0;
+    long long work = 0, wait = 0, off = 0;
     for (TeamClock& c : clocks) {
       work += c.work.exchange(0, std::memory_order_relaxed);
       wait += c.wait.exchange(0, std::memory_order_relaxed);
+      off += c.off.exchange(0, std::memory_order_relaxed);
     }
     const int running = runnable_tasks();
     // Our own threads are runnable now: the team's members spin at the barrier; alone, only
@@ -171,7 +190,20 @@ class TeamRule {
       // maps) waits as much, and so does the team's start; the load figure now and then counts
       // a task that is gone the next microsecond. Without the load figure, waiting alone decides
       // (the first window, the team's start, aside).
-      change = running >= 0 ? wait > work && others > cores_ - team : k - start_ > kWindow && wait > work;
+      // Waiting is what the others see of a member kept off its core; the member itself sees
+      // its core taken (the thread that shares a core with the other task works slowly and
+      // hardly waits, so waiting alone can miss it when that member is thread 0).
+      const bool crowded = wait > work || off * kOffCoreShare > work + wait;
+      change = running >= 0 ? crowded && others > cores_ - team : k - start_ > kWindow && wait > work;
+      // The scheduler shares a core in slices of milliseconds, far longer than two iterations:
+      // a member kept off its core for one slice in every few leaves most short windows clean
+      // (never two crowded ones in a row). A long window (≥ kLongWindowNs per member) sees it.
+      long_work_ += work, long_wait_ += wait, long_off_ += off;
+      if (long_work_ + long_wait_ >= team * kLongWindowNs) {
+        const bool long_crowded = long_wait_ > long_work_ || long_off_ * kOffCoreShare > long_work_ + long_wait_;
+        if (running >= 0 && long_crowded && others > cores_ - team) strikes_ = 1, change = true;  // decides now
+        long_work_ = long_wait_ = long_off_ = 0;
+      }
     } else if (running >= 0) {
       change = others <= cores_ - full;  // cores free for the whole team again
     } else {
@@ -185,6 +217,7 @@ class TeamRule {
     }
     strikes_ = 0;
     start_ = k;
+    long_work_ = long_wait_ = long_off_ = 0;
     probe_at_ = k + backoff_;
     backoff_ *= 2;
     return 1;
@@ -193,6 +226,7 @@ class TeamRule {
  private:
   int cores_;
   int start_ = 0, strikes_ = 0, backoff_ = kFirstProbe, probe_at_ = 0;
+  long long long_work_ = 0, long_wait_ = 0, long_off_ = 0;  // the long window so far
 };
 
 // The optional preparation phase: when prepare_pending() (read by every thread at an
@@ -238,7 +272,18 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
     int a0 = 0, a1 = 0, e0 = 0, e1 = 0;
     const auto share = [&] { static_share(num_agents, tid, team, a0, a1); };
     if (team > 0) share();
-    Clock::time_point mark = Clock::now();
+    Clock::time_point mark = Clock::now(), cpu_wall_mark = mark;
+    long long cpu_mark = thread_cpu_ns();
+    // Once per iteration (team members only): the wall time this thread spent off its core.
+    const auto clock_off_core = [&] {
+      if (team <= 1) return;
+      const Clock::time_point now = Clock::now();
+      const long long cpu = thread_cpu_ns();
+      const long long wall = std::chrono::duration_cast<std::chrono::nanoseconds>(now - cpu_wall_mark).count();
+      clocks[tid].off.fetch_add(std::max(0LL, wall - (cpu - cpu_mark)), std::memory_order_relaxed);
+      cpu_wall_mark = now;
+      cpu_mark = cpu;
+    };
     const auto timed_wait = [&] {
       if (team <= 1) return;
       const Clock::time_point arrived = Clock::now();
@@ -266,7 +311,8 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
             k = std::max(k, rejoin_at.load(std::memory_order_relaxed));  // perhaps after a solo stretch it never saw
           }
           if (team > 0) share();
-          mark = Clock::now();
+          mark = cpu_wall_mark = Clock::now();
+          cpu_mark = thread_cpu_ns();
         }
         if (team > 0) return true;
         parking.sleep_until([&] {
@@ -300,6 +346,7 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
         }
         if (done) parking.announce([&] { stop.store(true, std::memory_order_release); });
       }
+      clock_off_core();  // before the last wait: thread 0 reads the clocks in the next after()
       timed_wait();  // every thread sees `stop`, the team change and what after() changed
     }
   }
