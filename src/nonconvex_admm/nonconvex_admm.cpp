@@ -314,7 +314,6 @@ class LoopRun {
     if (polish_ == nullptr || !loop_.polish || conv_.shortfall > 0.0) return false;
     const double f = loop_.polish_residual;
     if (conv_.primal > f * conv_.primal_tol || conv_.dual > f * conv_.dual_tol) return false;
-    ++info_.polish_attempts;
     const double d = w_.pair_distance();
     std::vector<detail::PairRow> rows, active;
     for (int e = 0; e < w_.num_pairs(); ++e)
@@ -325,10 +324,26 @@ class LoopRun {
         const double gap = lin_.normals[e].col(t - 1).dot(c.a.col(t - 1) - c.b.col(t - 1));
         if (gap <= d + 1e-9 * (1.0 + d)) active.push_back({e, t});  // the projection holds it there
       }
+    // Only once the guess held still over a period (a moving one is seldom right yet), and after
+    // a failed attempt only every 2nd, 4th, … period end (where its working sets keep moving,
+    // each attempt costs some ten iterations).
+    const bool settled = active == last_polish_guess_;
+    last_polish_guess_ = active;
+    if (!settled || --polish_wait_ > 0) return false;
+    ++info_.polish_attempts;
+    polish_wait_ = polish_backoff_;  // if this one fails
+    polish_backoff_ *= 2;
     Linearization lin = lin_;
     Trajectory guess = w_.agent_trajectory();
+    // The rows' dual starts from ADMM's own multipliers: rows where they vanish start at λ = 0.
+    detail::PolishWarmStart warm;
+    const std::vector<Vector> estimate = w_.pair_multipliers(lin_);
+    double largest = 0.0;
+    for (const detail::PairRow& r : active) largest = std::max(largest, estimate[r.pair][r.step - 1]);
+    for (const detail::PairRow& r : active)
+      warm.dual_state.push_back(estimate[r.pair][r.step - 1] <= 1e-3 * largest ? -1 : 0);
     for (int round = 0; round < loop_.polish_rounds; ++round) {
-      detail::PolishResult result = polish_->solve(lin, d, rows, active, guess);
+      detail::PolishResult result = polish_->solve(lin, d, rows, active, guess, warm);
       ++info_.polish_rounds;
       if (!result.accepted) return false;
       if (normals_consistent_at(lin, result)) {
@@ -559,6 +574,8 @@ class LoopRun {
   const std::function<void(int)>& probe_;
   const detail::ActiveSetPolish* polish_;
   detail::PolishResult polished_;  // accepted: where the solve ended
+  std::vector<detail::PairRow> last_polish_guess_;  // the pair rows guessed at the last period end
+  int polish_wait_ = 0, polish_backoff_ = 2;         // period ends before the next attempt, and after that
   detail::AdmmEngine& w_;
   const Problem& p_;
   const SqpSettings& settings_;

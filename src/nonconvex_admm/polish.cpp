@@ -9,16 +9,20 @@ namespace turboadmm::detail {
 
 namespace {
 
-constexpr double kAtBound = 1e-8;    // a guess's value this close to a bound (relative to 1 + |bound|) holds it
-constexpr double kFeasible = 1e-8;   // primal feasibility of the answer, absolute (m, m/s, m/s²)
-constexpr double kSign = 1e-8;       // multiplier signs, relative to 1 + the largest multiplier
-constexpr double kPivot = 1e-10;     // relative pivot below which a constraint depends on the others
-constexpr int kRounds = 4;
-constexpr double kStepRidge = 1e-10;  // relative ridge of the rows' dual QP
+constexpr double kAtBound = 1e-8;      // a guess this close to a bound (relative to 1 + |bound|) holds it
+constexpr double kFeasible = 1e-8;     // boxes' feasibility of the answer, absolute (m, m/s, m/s²)
 constexpr double kRowFeasible = 1e-7;  // pair rows' feasibility, m (the pair distance's margin is ~3e-4)
-constexpr int kDualSteps = 15;       // active-set steps of the rows' dual QP
-constexpr double kInfinity = std::numeric_limits<double>::infinity();           // active-set rounds of one polish
-constexpr const char* kChanged = "working sets changed";  // attempt(): another round follows     // relative ridge on the rows' dual QP (unique multipliers where rows depend)
+constexpr double kSign = 1e-8;         // multiplier signs, relative to 1 + the largest multiplier
+constexpr double kPivot = 1e-10;       // relative pivot below which a constraint depends on the others
+constexpr int kRounds = 4;             // agents' active-set rounds of one polish
+constexpr double kStepRidge = 1e-7;    // relative ridge of the rows' dual solves (refined away)
+constexpr int kRefinements = 3;        // iterative refinement of a ridged solve against K
+constexpr int kReuseRefinements = 12;  // … with the last re-linearization's factorization
+constexpr double kRefined = 1e-10;     // relative residual of a refined solve
+constexpr int kDualSteps = 12;         // primal-dual active-set steps of the rows' dual
+constexpr int kPrimalSteps = 10;       // the fallback's bound changes (each a factorization): then give up
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr const char* kChanged = "working sets changed";  // attempt(): another round follows
 
 // One agent's guessed working set as equalities Aw u = bw (condensed inputs u).
 struct WorkingSet {
@@ -28,7 +32,9 @@ struct WorkingSet {
   std::vector<int> index;  // each row's Candidate::index
 };
 
-bool at(double value, double bound) { return std::isfinite(bound) && std::abs(value - bound) <= kAtBound * (1.0 + std::abs(bound)); }
+bool at(double value, double bound) {
+  return std::isfinite(bound) && std::abs(value - bound) <= kAtBound * (1.0 + std::abs(bound));
+}
 
 // Rows of a working set in `order`: each row a (1 × nV), its bound, its sign.
 struct Candidate {
@@ -87,43 +93,120 @@ struct RowIncidence {
   double s;  // +1 for the pair's i, −1 for its j
 };
 
+// λ on the free rows (state 0) with the others at their bounds (−1: 0, +1: μ): K_FF λ_F = b_F − K_F,μ μ.
+// Factored with a ridge (K is singular where rows depend on each other: more contacts than the
+// agents' free directions), then refined against K itself: the ridge picks one of the
+// equivalent answers and costs no accuracy in the rows' gaps.
+bool solve_free(const Matrix& K, double ridge, const Vector& b, const std::vector<signed char>& state, double mu,
+                Vector& lambda, PolishWarmStart* warm) {
+  const int R = static_cast<int>(K.rows());
+  std::vector<int> free;
+  for (int r = 0; r < R; ++r) {
+    if (state[r] == 0) free.push_back(r);
+    else lambda[r] = state[r] < 0 ? 0.0 : mu;
+  }
+  const Eigen::Index f = static_cast<Eigen::Index>(free.size());
+  if (f == 0) return true;
+  Matrix Kf(f, f);
+  Vector rhs(f);
+  for (Eigen::Index k = 0; k < f; ++k) {
+    rhs[k] = b[free[k]];
+    for (int r = 0; r < R; ++r)
+      if (state[r] > 0) rhs[k] -= K(free[k], r) * mu;
+    for (Eigen::Index l = 0; l < f; ++l) Kf(k, l) = K(free[k], free[l]);
+  }
+  // The last factorization, if of the same free rows (the previous re-linearization's K, a little
+  // off), preconditions the refinement; refactored when the refinement does not converge.
+  const bool reuse = warm != nullptr && warm->factored_rows == free;
+  Eigen::LLT<Matrix> own;
+  const auto factor = [&](Eigen::LLT<Matrix>& llt) {
+    Matrix Hf = Kf;
+    Hf.diagonal().array() += ridge;
+    llt.compute(Hf);
+    return llt.info() == Eigen::Success;
+  };
+  Eigen::LLT<Matrix>& llt = warm != nullptr ? warm->factor : own;
+  if (!reuse) {
+    if (!factor(llt)) return false;
+    if (warm != nullptr) warm->factored_rows = free;
+  }
+  const double scale = 1.0 + rhs.cwiseAbs().maxCoeff();
+  Vector lf = llt.solve(rhs);
+  for (int refine = 0; refine < (reuse ? kReuseRefinements : kRefinements); ++refine) {
+    const Vector r = rhs - Kf * lf;
+    if (reuse && r.cwiseAbs().maxCoeff() <= kRefined * scale) break;
+    lf += llt.solve(r);
+  }
+  if (reuse && (rhs - Kf * lf).cwiseAbs().maxCoeff() > kRefined * scale) {  // too far off: refactor
+    if (!factor(llt)) return false;
+    lf = llt.solve(rhs);
+    for (int refine = 0; refine < kRefinements; ++refine) lf += llt.solve(rhs - Kf * lf);
+  }
+  for (Eigen::Index k = 0; k < f; ++k) lambda[free[k]] = lf[k];
+  return lambda.allFinite();
+}
+
+// The fallback where the primal-dual steps cycle: monotone primal active-set steps (one bound
+// change per step, the objective falls at each) from the feasible point clip(λ, 0, μ); at most
+// kPrimalSteps of them (a polish is only worth a few).
+bool primal_active_set(const Matrix& K, double ridge, const Vector& b, double mu, double tol,
+                       std::vector<signed char>& state, Vector& lambda) {
+  const int R = static_cast<int>(K.rows());
+  for (int r = 0; r < R; ++r) {
+    lambda[r] = std::clamp(lambda[r], 0.0, mu);
+    state[r] = lambda[r] <= 0.0 ? -1 : (lambda[r] >= mu ? 1 : 0);
+  }
+  Vector target = lambda;
+  for (int step = 0; step < kPrimalSteps; ++step) {
+    target = lambda;
+    if (!solve_free(K, ridge, b, state, mu, target, nullptr)) return false;
+    double alpha = 1.0;
+    int blocking = -1;
+    for (int r = 0; r < R; ++r) {
+      if (state[r] != 0) continue;
+      if (target[r] < 0.0 && lambda[r] - target[r] > 0.0 && lambda[r] / (lambda[r] - target[r]) < alpha)
+        alpha = lambda[r] / (lambda[r] - target[r]), blocking = r;
+      if (target[r] > mu && target[r] - lambda[r] > 0.0 && (mu - lambda[r]) / (target[r] - lambda[r]) < alpha)
+        alpha = (mu - lambda[r]) / (target[r] - lambda[r]), blocking = r;
+    }
+    for (int r = 0; r < R; ++r)
+      if (state[r] == 0) lambda[r] += alpha * (target[r] - lambda[r]);
+    if (blocking >= 0) {
+      state[blocking] = target[blocking] < 0.0 ? -1 : 1;
+      lambda[blocking] = state[blocking] < 0 ? 0.0 : mu;
+      continue;
+    }
+    const Vector gradient = K * lambda - b;  // at the free rows' optimum: free the worst bound
+    int worst = -1;
+    double violation = tol;
+    for (int r = 0; r < R; ++r) {
+      const double v = state[r] < 0 ? -gradient[r] : (state[r] > 0 ? gradient[r] : 0.0);
+      if (v > violation) violation = v, worst = r;
+    }
+    if (worst < 0) return true;
+    state[worst] = 0;
+  }
+  return false;
+}
+
 // λ = argmin ½λᵀKλ − bᵀλ over 0 ≤ λ ≤ μ by primal-dual active-set steps on the bounds
-// (Hintermüller, Ito & Kunisch 2002), from every row free: each step solves for the free rows
-// with the others at their bounds, frees a bounded row whose gradient points inside, and bounds
-// a free row that left [0, μ]. False when the sets cycle or do not settle.
-bool dual_multipliers(const Matrix& K, const Vector& b, const Linearization& lin, Vector& lambda) {
+// (Hintermüller, Ito & Kunisch 2002), from `state` (the last polish's; rows beyond it free): each
+// step solves for the free rows with the others at their bounds, frees a bounded row whose
+// gradient points inside, and bounds a free row that left [0, μ]. Where they cycle (rows that
+// depend on each other), monotone primal steps take over.
+bool dual_multipliers(const Matrix& K, const Vector& b, const Linearization& lin, Vector& lambda,
+                      PolishWarmStart& warm) {
+  std::vector<signed char>& state = warm.dual_state;
   const int R = static_cast<int>(K.rows());
   const double mu = lin.is_elastic() ? lin.elastic_weight : kInfinity;
-  // A ridge steadies the steps where rows depend on each other (K singular: more contacts than
-  // the agents' free directions) and picks one of the equivalent answers; it moves each row's
-  // gap by ridge·λ, far below kRowFeasible.
-  Matrix H = K;
-  H.diagonal().array() += kStepRidge * std::max(1.0, K.diagonal().maxCoeff());
-  std::vector<signed char> state(static_cast<size_t>(R), 0);  // 0 free, −1 at 0, +1 at μ
-  std::vector<int> free;
+  const double ridge = kStepRidge * std::max(1.0, K.diagonal().maxCoeff());
+  state.resize(static_cast<size_t>(R), 0);  // 0 free, −1 at 0, +1 at μ: the caller's last, new rows free
+  if (warm.factored_rows.size() > static_cast<size_t>(R)) warm.factored_rows.clear();
   lambda = Vector::Zero(R);
+  const double tol = kSign * (1.0 + b.cwiseAbs().maxCoeff());
   for (int step = 0; step < kDualSteps; ++step) {
-    free.clear();
-    for (int r = 0; r < R; ++r)
-      if (state[r] == 0) free.push_back(r);
-    const Eigen::Index f = static_cast<Eigen::Index>(free.size());
-    for (int r = 0; r < R; ++r) lambda[r] = state[r] < 0 ? 0.0 : (state[r] > 0 ? mu : lambda[r]);
-    if (f > 0) {
-      Matrix Hf(f, f);
-      Vector rhs(f);
-      for (Eigen::Index k = 0; k < f; ++k) {
-        rhs[k] = b[free[k]];
-        for (int r = 0; r < R; ++r)
-          if (state[r] > 0) rhs[k] -= H(free[k], r) * mu;
-        for (Eigen::Index l = 0; l < f; ++l) Hf(k, l) = H(free[k], free[l]);
-      }
-      const Eigen::LLT<Matrix> llt(Hf);
-      if (llt.info() != Eigen::Success) return false;
-      const Vector lf = llt.solve(rhs);
-      for (Eigen::Index k = 0; k < f; ++k) lambda[free[k]] = lf[k];
-    }
-    const Vector gradient = H * lambda - b;
-    const double tol = kSign * (1.0 + b.cwiseAbs().maxCoeff());
+    if (!solve_free(K, ridge, b, state, mu, lambda, &warm)) return false;
+    const Vector gradient = K * lambda - b;
     bool changed = false;
     for (int r = 0; r < R; ++r) {
       signed char next = state[r];
@@ -134,9 +217,9 @@ bool dual_multipliers(const Matrix& K, const Vector& b, const Linearization& lin
       changed = changed || next != state[r];
       state[r] = next;
     }
-    if (!changed) return lambda.allFinite();
+    if (!changed) return true;
   }
-  return false;
+  return primal_active_set(K, ridge, b, mu, tol, state, lambda);
 }
 
 }  // namespace
@@ -182,7 +265,8 @@ ActiveSetPolish::ActiveSetPolish(const Problem& problem) : problem_(&problem) {
 using Key = std::vector<signed char>;
 
 PolishResult ActiveSetPolish::solve(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
-                                    const std::vector<PairRow>& active, const Trajectory& guess) const {
+                                    std::vector<PairRow>& active, const Trajectory& guess,
+                                    PolishWarmStart& warm) const {
   const Problem& p = *problem_;
   const int N = p.num_agents(), T = p.horizon;
   std::vector<Key> keys(static_cast<size_t>(N));
@@ -202,12 +286,11 @@ PolishResult ActiveSetPolish::solve(const Linearization& lin, double distance, c
       }
     }
   }
-  std::vector<PairRow> held = active;
   PolishResult out;
   // Primal-dual active-set rounds (Hintermüller, Ito & Kunisch 2002) from ADMM's guess:
   // wrongly signed agent constraints leave, violated boxes and pair rows join.
   for (int round = 0; round < kRounds; ++round) {
-    out = attempt(lin, distance, rows, held, keys);
+    out = attempt(lin, distance, rows, active, keys, warm);
     if (out.accepted || out.reason != kChanged) return out;  // the same pointer: another round
   }
   out.reason = "the working sets did not settle";
@@ -215,7 +298,8 @@ PolishResult ActiveSetPolish::solve(const Linearization& lin, double distance, c
 }
 
 PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
-                                      std::vector<PairRow>& active, std::vector<Key>& keys) const {
+                                      std::vector<PairRow>& active, std::vector<Key>& keys,
+                                      PolishWarmStart& warm) const {
   const Problem& p = *problem_;
   const int N = p.num_agents(), T = p.horizon, R = static_cast<int>(active.size());
   PolishResult out;
@@ -294,7 +378,7 @@ PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance,
   // depend on the others (more contacts than the agents' free directions) share their λ
   // (K is then singular: a tiny ridge picks one of the equivalent answers).
   Vector lambda = Vector::Zero(R);
-  if (R > 0 && !dual_multipliers(K, b, lin, lambda)) {
+  if (R > 0 && !dual_multipliers(K, b, lin, lambda, warm)) {
     out.reason = "the rows' dual QP failed";
     return out;
   }

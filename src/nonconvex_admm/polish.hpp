@@ -16,6 +16,7 @@
 // elastic rows, whose slacks are then zero). A convex QP's KKT point is its optimum, so a
 // polish can only end a solve earlier, never change what it solves.
 
+#include <Eigen/Cholesky>
 #include <vector>
 
 #include "turboadmm/convexification/linearization.hpp"
@@ -27,6 +28,16 @@ namespace turboadmm::detail {
 struct PairRow {
   int pair = 0;
   int step = 0;
+  friend bool operator==(const PairRow& a, const PairRow& b) { return a.pair == b.pair && a.step == b.step; }
+};
+
+// What one polish hands the next (the re-linearized QP's), to start where it ended: the rows'
+// dual state and the factorization of its free rows, reused (with refinement against the new K)
+// while the free rows are the same.
+struct PolishWarmStart {
+  std::vector<signed char> dual_state;  // per active row: 0 free, −1 at λ = 0, +1 at λ = μ
+  std::vector<int> factored_rows;       // the free rows `factor` belongs to (empty: none)
+  Eigen::LLT<Matrix> factor;            // of their K (+ ridge)
 };
 
 struct PolishResult {
@@ -43,9 +54,11 @@ class ActiveSetPolish {
 
   // Solves the QP of `lin` with pair rows nᵀ(p_i − p_j) ≥ `distance` on `rows` (every row of the
   // consensus), the agents' working sets guessed from `guess` (the boxes it holds at equality)
-  // and the pair rows `active` (a subset of `rows`) at equality.
+  // and the pair rows `active` (a subset of `rows`) at equality. Rows found violated join
+  // `active`; `warm` starts the rows' dual where the last solve left it and returns where this
+  // one did.
   PolishResult solve(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
-                     const std::vector<PairRow>& active, const Trajectory& guess) const;
+                     std::vector<PairRow>& active, const Trajectory& guess, PolishWarmStart& warm) const;
 
  private:
   struct CondensedAgent {
@@ -60,7 +73,8 @@ class ActiveSetPolish {
   // each input entry, then of each state row; 0 free) and the held pair rows, which it updates
   // (reason kChanged) unless the answer is accepted.
   PolishResult attempt(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
-                       std::vector<PairRow>& active, std::vector<std::vector<signed char>>& keys) const;
+                       std::vector<PairRow>& active, std::vector<std::vector<signed char>>& keys,
+                       PolishWarmStart& warm) const;
   const Problem* problem_;
   std::vector<CondensedAgent> agents_;
 };

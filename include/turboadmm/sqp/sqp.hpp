@@ -60,7 +60,7 @@ struct AdmmLoopSettings {
   // problem's own checks; otherwise ADMM goes on from where it was.
   bool polish = false;
   double polish_residual = 15.0;
-  int polish_rounds = 4;
+  int polish_rounds = 10;
   void validate() const;  // throws InvalidInputError
 };
 
