@@ -145,6 +145,9 @@ struct SolveOptions {
     cmd.add_option("--pair-leave", admm_loop.pair_leave_distance,
                    "ADMM outer loop: a pair's copy leaves the consensus beyond d_safe + margin + this × d_safe "
                    "(default 2; inf: every copy always, the paper's consensus)");
+    cmd.add_flag("--polish", admm_loop.polish,
+                 "ADMM outer loop: end with the active-set polish — the convexified QP solved exactly on ADMM's "
+                 "working sets once near tolerance (fewer ADMM iterations; off by default: not yet faster)");
     cmd.add_flag("--keep-unreachable-copies", keep_unreachable,
                  "ADMM outer loop: keep pair copies whose agents cannot meet at that step (given x0, dynamics "
                  "and boxes) in the consensus; by default they are left out");

@@ -66,6 +66,9 @@ usage_error "folder '$work/nowhere' does not exist" solve -n 2 --json "$work/now
 usage_error "A subcommand is required"
 usage_error "argument 4 is empty" solve -n 2 ''
 usage_error "argument 2 is empty" solve '' -n 2   # CLI11 alone loops for ever on this one
+# --polish reaches the ADMM loop: crossing-6 ends at the polished point.
+"$cli" solve -n 6 --polish >"$work/out.txt" 2>&1 || fail "--polish exit $?"
+grep -q "status: *solved (converged: active-set polish" "$work/out.txt" || fail "--polish did not end polished: $(cat "$work/out.txt")"
 # A shorthand that agrees with the spec is fine; more threads than cores run capped, with a warning.
 "$cli" solve -n 2 --solver turbo:threads=2 --threads 2 -q || fail "agreeing --threads refused"
 "$cli" solve -n 2 --threads 1000 >"$work/out.txt" 2>"$work/err.txt" || fail "--threads 1000 exit $?"

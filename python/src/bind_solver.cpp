@@ -130,6 +130,9 @@ void bind_settings(py::module_& m) {
       .def_readwrite("pair_leave_distance", &AdmmLoopSettings::pair_leave_distance)
       .def_readwrite("exclude_unreachable_copies", &AdmmLoopSettings::exclude_unreachable_copies)
       .def_readwrite("rest_fallback", &AdmmLoopSettings::rest_fallback)
+      .def_readwrite("polish", &AdmmLoopSettings::polish)
+      .def_readwrite("polish_residual", &AdmmLoopSettings::polish_residual)
+      .def_readwrite("polish_rounds", &AdmmLoopSettings::polish_rounds)
       .def("validate", &AdmmLoopSettings::validate);
   py::class_<SqpSettings>(m, "SqpSettings", "Outer-loop settings (keyword arguments; C++ defaults for the rest).")
       .def(init_from_keywords<SqpSettings>())
@@ -228,6 +231,9 @@ void bind_infos(py::module_& m) {
       .def_readonly("copy_changes", &AdmmInfo::copy_changes)
       .def_readonly("active_copies", &AdmmInfo::active_copies)
       .def_readonly("unreachable_copies", &AdmmInfo::unreachable_copies)
+      .def_readonly("polish_attempts", &AdmmInfo::polish_attempts)
+      .def_readonly("polish_rounds", &AdmmInfo::polish_rounds)
+      .def_readonly("polished", &AdmmInfo::polished)
       .def_readonly("history", &AdmmInfo::history, "Residuals per ADMM iteration (when record_history).");
 }
 

@@ -184,6 +184,9 @@ class AdmmLoopSettings:
     pair_leave_distance: float
     exclude_unreachable_copies: bool
     rest_fallback: bool
+    polish: bool
+    polish_residual: float
+    polish_rounds: int
     def __init__(self, **settings: object) -> None: ...
     def validate(self) -> None: ...
 
@@ -304,6 +307,9 @@ class AdmmInfo:
     copy_changes: int
     active_copies: int
     unreachable_copies: int
+    polish_attempts: int
+    polish_rounds: int
+    polished: bool
     history: List[AdmmIterationRecord]
 
 class Result:

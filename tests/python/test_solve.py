@@ -99,6 +99,22 @@ def test_active_set_steps_on_the_maps_replace_qpoases_calls():
             qp=turboadmm.AgentQpOptions(predicted_working_sets=-1)))
 
 
+def test_the_polish_ends_sooner_at_the_same_optimum():
+    problem = turboadmm.make_crossing(6, seed=0)
+    plain = turboadmm.solve(problem, "turbo")
+    polished = turboadmm.solve(problem, "turbo", turboadmm.SqpSettings(
+        admm_loop=turboadmm.AdmmLoopSettings(polish=True)))
+    for r in (plain, polished):
+        assert r.solved and r.min_separation.distance >= problem.d_safe - 1e-6
+        assert r.dynamics_residual < 1e-8 and r.bound_violation < 1e-8
+    assert polished.admm[0].polished and polished.admm[0].polish_attempts >= 1
+    assert not plain.admm[0].polished
+    assert polished.admm[0].iterations < plain.admm[0].iterations
+    assert abs(polished.objective - plain.objective) <= 1e-4 * abs(plain.objective)
+    with pytest.raises(turboadmm.InvalidInputError, match="polish_rounds"):
+        turboadmm.Solver("turbo", turboadmm.SqpSettings(admm_loop=turboadmm.AdmmLoopSettings(polish_rounds=0)))
+
+
 def test_solver_object_and_initial_guess(crossing4):
     solver = turboadmm.Solver("osqp")
     solver.setup(crossing4)
