@@ -87,11 +87,11 @@ class Fuzzer:
         options = ["--agents", "-n", "--seed", "--scenario", "--family", "--density", "--solver", "--threads", "--rho", "--over-relaxation",
                    "--admm-eps", "--admm-max-iterations", "--projection", "--max-sqp-iterations", "--json",
                    "--outer", "--relinearize-every", "--anderson-memory", "--max-admm-total", "--elastic-weight",
-                   "--export-qp", "--out", "--history", "--quiet", "--no-trajectories", "--bogus", "--help"]
+                   "--export-qp", "--out", "--history", "--quiet", "--no-trajectories", "--polish", "--bogus", "--help"]
         for _ in range(r.randint(0, 5)):
             option = r.choice(options)
             args.append(option)
-            if option not in ("--history", "--quiet", "--no-trajectories", "--help") and r.random() < 0.93:
+            if option not in ("--history", "--quiet", "--no-trajectories", "--polish", "--help") and r.random() < 0.93:
                 args.append(self.value_for(option))
         if sub == "solve" and not {"-n", "--agents", "-s", "--scenario"} & set(args):
             args += ["-n", "3"]  # the default crossing-14 is tested elsewhere; keep runs short
