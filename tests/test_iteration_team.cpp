@@ -91,6 +91,28 @@ TEST(IterationTeam, StaticShareCoversEveryItemOnce) {
 namespace turboadmm::detail {
 namespace {
 
+// The machine's busy CPU time (s) from /proc/stat's first line (all but idle and iowait; ticks
+// of 1/100 s), −1 where it cannot be read; and this process's CPU time.
+double machine_busy_seconds() {
+  std::FILE* f = std::fopen("/proc/stat", "r");
+  if (f == nullptr) return -1.0;
+  unsigned long long v[8] = {};
+  const int n = std::fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2], &v[3], &v[4],
+                            &v[5], &v[6], &v[7]);
+  std::fclose(f);
+  if (n < 5) return -1.0;
+  unsigned long long busy = 0;
+  for (int k = 0; k < n; ++k)
+    if (k != 3 && k != 4) busy += v[k];  // idle, iowait
+  return static_cast<double>(busy) / 100.0;
+}
+
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // Another runnable task on the team's cores (a spinning thread of this process) makes the team
 // go solo — at its start, from the machine's load figure, or within a few windows once it
 // waits more than it works or its members are kept off their cores — and every phase still
@@ -162,6 +184,11 @@ TEST(IterationTeam, ABalancedTeamStaysATeam) {
   const int iterations = 400;
   std::atomic<long> sink{0};
   int on_thread_1 = 0;
+  // Other processes' CPU time during the run (the machine's busy time from /proc/stat minus this
+  // process's): a test running beside this one (ctest -j2) crowds the team, which then rightly
+  // goes solo; "stays a team" is asserted only on a machine the others left quiet.
+  const double busy_start = machine_busy_seconds(), own_start = process_cpu_seconds();
+  const auto wall_start = std::chrono::steady_clock::now();
   run_iterations(
       2, 2, [] { return 2; }, [](int) {},
       [&](int i, int) {
@@ -171,7 +198,12 @@ TEST(IterationTeam, ABalancedTeamStaysATeam) {
         if (i == 1 && omp_get_thread_num() == 1) ++on_thread_1;
       },
       [] {}, [](int, int) {}, [&](int k) { return k == iterations; });
-  EXPECT_GE(on_thread_1, iterations * 3 / 4);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double others = (machine_busy_seconds() - busy_start) - (process_cpu_seconds() - own_start);
+  std::printf("other processes: %.2f cores; agent 1 on thread 1: %d of %d\n", others / wall, on_thread_1, iterations);
+  if (busy_start < 0.0 || others / wall < 0.3) {
+    EXPECT_GE(on_thread_1, iterations * 3 / 4);
+  }
 }
 
 }  // namespace
