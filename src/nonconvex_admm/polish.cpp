@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 
+#include "backends/admm/condensing.hpp"
+#include "backends/admm/working_set_maps.hpp"
+
 namespace turboadmm::detail {
 
 namespace {
@@ -44,37 +47,14 @@ struct Candidate {
   int index;  // in the agent's key: input entry (t·m + k) or, past m·T, state row (t·n + k)
 };
 
-// A maximal independent subset, in order, of the constraints whose Gram matrix (in the metric
-// that matters) is S: an incremental Cholesky that skips each one whose pivot is (relatively)
-// zero. A dependent equality that the others satisfy is implied by them.
-std::vector<int> independent_subset(const Matrix& S) {
-  const int k_max = static_cast<int>(S.rows());
-  Matrix L = Matrix::Zero(k_max, k_max);
-  std::vector<int> kept;
-  for (int k = 0; k < k_max; ++k) {
-    const int q_end = static_cast<int>(kept.size());
-    double d = S(k, k);
-    for (int q = 0; q < q_end; ++q) {
-      double l = S(k, kept[q]);
-      for (int r = 0; r < q; ++r) l -= L(q_end, r) * L(q, r);
-      l /= L(q, q);
-      L(q_end, q) = l;
-      d -= l * l;
-    }
-    if (S(k, k) > 0.0 && d > kPivot * S(k, k)) {
-      L(q_end, q_end) = std::sqrt(d);
-      kept.push_back(k);
-    }
-  }
-  return kept;
-}
-
 // The guessed working set's independent part (in the H⁻¹ metric).
 WorkingSet independent_working_set(const std::vector<Candidate>& c, const Matrix& Hinv) {
   const int nV = static_cast<int>(Hinv.rows());
   Matrix A(static_cast<Eigen::Index>(c.size()), nV);
   for (size_t k = 0; k < c.size(); ++k) A.row(static_cast<Eigen::Index>(k)) = c[k].a.transpose();
-  const std::vector<int> kept = independent_subset(A * Hinv * A.transpose());
+  Matrix chol;
+  std::vector<int> kept;
+  independent_subset(A * Hinv * A.transpose(), kPivot, chol, kept);
   WorkingSet w;
   w.Aw.resize(static_cast<Eigen::Index>(kept.size()), nV);
   w.bw.resize(static_cast<Eigen::Index>(kept.size()));
@@ -201,7 +181,6 @@ bool dual_multipliers(const Matrix& K, const Vector& b, const Linearization& lin
   const double mu = lin.is_elastic() ? lin.elastic_weight : kInfinity;
   const double ridge = kStepRidge * std::max(1.0, K.diagonal().maxCoeff());
   state.resize(static_cast<size_t>(R), 0);  // 0 free, −1 at 0, +1 at μ: the caller's last, new rows free
-  if (warm.factored_rows.size() > static_cast<size_t>(R)) warm.factored_rows.clear();
   lambda = Vector::Zero(R);
   const double tol = kSign * (1.0 + b.cwiseAbs().maxCoeff());
   for (int step = 0; step < kDualSteps; ++step) {
@@ -230,16 +209,7 @@ ActiveSetPolish::ActiveSetPolish(const Problem& problem) : problem_(&problem) {
   for (const AgentModel& a : problem.agents) {
     const int n = a.state_dim(), m = a.input_dim(), dp = a.position_dim();
     CondensedAgent c;
-    c.Gamma = Matrix::Zero(n * T, m * T);
-    c.phi.resize(n * T);
-    Matrix Apow = a.A;  // A^(t+1) for x_{t+1}
-    for (int t = 0; t < T; ++t) {
-      c.phi.segment(t * n, n) = Apow * a.x0;
-      Apow = a.A * Apow;
-      // x_{t+1} = A x_t + B u_t: row block t is A·(row block t−1) plus B in column block t.
-      if (t > 0) c.Gamma.block(t * n, 0, n, t * m) = a.A * c.Gamma.block((t - 1) * n, 0, n, t * m);
-      c.Gamma.block(t * n, t * m, n, m) = a.B;
-    }
+    condense_dynamics(a, T, c.Gamma, c.phi);
     Matrix H = Matrix::Zero(m * T, m * T);
     c.g = Vector::Zero(m * T);
     for (int t = 0; t < T; ++t) {
@@ -365,7 +335,8 @@ PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance,
       const PairRow& row = active[rows_i[k].row];
       const auto normal = lin.normals[row.pair].col(row.step - 1);
       s.E.row(k) = rows_i[k].s * normal.transpose() * c.Chat.middleRows((row.step - 1) * dp, dp);
-      b[rows_i[k].row] -= rows_i[k].s * normal.dot(c.p_free.segment((row.step - 1) * dp, dp)) + s.E.row(k).dot(s.u0);    }
+      b[rows_i[k].row] -= rows_i[k].s * normal.dot(c.p_free.segment((row.step - 1) * dp, dp)) + s.E.row(k).dot(s.u0);
+    }
     s.ZEt = c.Hinv * s.E.transpose();
     if (nw > 0) s.ZEt -= s.X * s.S.solve(s.ws.Aw * s.ZEt);
     const Matrix Ki = s.E * s.ZEt;
@@ -441,13 +412,12 @@ PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance,
     const AgentModel &ai = p.agents[pair.i], &aj = p.agents[pair.j];
     const double gap = lin.normals[row.pair].col(row.step - 1).dot(ai.C * traj.states[pair.i].col(row.step) -
                                                                   aj.C * traj.states[pair.j].col(row.step));
-    if (gap < distance - kRowFeasible &&
-        std::none_of(active.begin(), active.end(), [&](const PairRow& h) { return h.pair == row.pair && h.step == row.step; }))
-      active.push_back(row), changed = true;
-    else if (gap < distance - kRowFeasible) {
+    if (gap >= distance - kRowFeasible) continue;
+    if (std::find(active.begin(), active.end(), row) != active.end()) {
       out.reason = "a pair row is violated";  // held, yet violated: the rows' dual QP is off
       return out;
     }
+    active.push_back(row), changed = true;
   }
   if (changed) {
     out.reason = kChanged;

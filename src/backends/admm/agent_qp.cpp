@@ -7,6 +7,7 @@
 #include <cmath>
 #include <qpOASES.hpp>
 
+#include "backends/admm/condensing.hpp"
 #include "backends/admm/working_set_maps.hpp"
 #include "turboadmm/errors.hpp"
 
@@ -193,17 +194,7 @@ struct AgentQp::Impl {
   }
 
   void build_condensed(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
-    // x_t = A^t x0 + Σ_{s<t} A^{t−1−s} B u_s.
-    Gamma.setZero(T * n, T * m);
-    phi.resize(T * n);
-    Matrix Ak_B = a.B;  // A^k B
-    Vector Ak_x0 = a.A * a.x0;
-    for (int k = 0; k < T; ++k) {
-      phi.segment(k * n, n) = Ak_x0;
-      for (int s = 0; s + k < T; ++s) Gamma.block((s + k) * n, s * m, n, m) = Ak_B;  // x_{s+k+1} ← u_s
-      Ak_B = a.A * Ak_B;
-      Ak_x0 = a.A * Ak_x0;
-    }
+    detail::condense_dynamics(a, T, Gamma, phi);
     Matrix Hbar = Matrix::Zero(T * n, T * n), Rbar = Matrix::Zero(T * m, T * m);
     for (int t = 0; t < T; ++t) {
       Hbar.block(t * n, t * n, n, n) = state_hessians[t];

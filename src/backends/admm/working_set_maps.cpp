@@ -81,35 +81,41 @@ bool WorkingSetMaps::assemble(const WorkingSetKey& key) {
   return w.schur.info() == Eigen::Success;  // else dependent constraints
 }
 
-// A maximal independent subset of system_'s constraints, in their order: an incremental Cholesky
-// of S that skips each constraint whose pivot is (relatively) zero. The skipped ones leave `key`.
-// Returns how many left.
-int WorkingSetMaps::drop_dependent(WorkingSetKey& key) {
-  constexpr double kRelativePivot = 1e-9;
-  const Matrix& S = system_.S;
+void independent_subset(const Matrix& S, double relative_pivot, Matrix& chol, std::vector<int>& kept) {
   const int nw = static_cast<int>(S.rows());
-  chol_.resize(nw, nw);  // no allocation once it has held the largest working set
-  kept_.clear();
-  int dropped = 0;
+  chol.resize(nw, nw);  // no allocation once it has held the largest S
+  kept.clear();
   for (int k = 0; k < nw; ++k) {
-    const int q_end = static_cast<int>(kept_.size());
+    const int q_end = static_cast<int>(kept.size());
     double d = S(k, k);
     for (int q = 0; q < q_end; ++q) {
-      double l = S(k, kept_[q]);
-      for (int r = 0; r < q; ++r) l -= chol_(q_end, r) * chol_(q, r);
-      l /= chol_(q, q);
-      chol_(q_end, q) = l;
+      double l = S(k, kept[q]);
+      for (int r = 0; r < q; ++r) l -= chol(q_end, r) * chol(q, r);
+      l /= chol(q, q);
+      chol(q_end, q) = l;
       d -= l * l;
     }
-    if (S(k, k) > 0.0 && d > kRelativePivot * S(k, k)) {
-      chol_(q_end, q_end) = std::sqrt(d);
-      kept_.push_back(k);
-    } else {
-      key[system_.active[k]] = 0;
-      ++dropped;
+    if (S(k, k) > 0.0 && d > relative_pivot * S(k, k)) {
+      chol(q_end, q_end) = std::sqrt(d);
+      kept.push_back(k);
     }
   }
-  return dropped;
+}
+
+// A maximal independent subset of system_'s constraints, in their order (independent_subset of
+// its S); the skipped ones leave `key`. Returns how many left.
+int WorkingSetMaps::drop_dependent(WorkingSetKey& key) {
+  constexpr double kRelativePivot = 1e-9;
+  independent_subset(system_.S, kRelativePivot, chol_, kept_);
+  const int nw = static_cast<int>(system_.S.rows());
+  for (int k = 0, q = 0; k < nw; ++k) {
+    if (q < static_cast<int>(kept_.size()) && kept_[q] == k) {
+      ++q;
+      continue;
+    }
+    key[system_.active[k]] = 0;
+  }
+  return nw - static_cast<int>(kept_.size());
 }
 
 bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {

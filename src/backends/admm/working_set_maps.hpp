@@ -49,6 +49,13 @@ struct AgentBoxes {
   int horizon = 0;
 };
 
+// A maximal independent subset, in order, of constraints whose Gram matrix (in the metric that
+// matters: H⁻¹ for a working set) is S: an incremental Cholesky of S that skips each constraint
+// whose pivot is below relative_pivot × its diagonal. A dependent equality that the kept ones
+// satisfy is implied by them. `chol` is scratch (no allocation once it has held the largest S);
+// the kept indices go into `kept`.
+void independent_subset(const Matrix& S, double relative_pivot, Matrix& chol, std::vector<int>& kept);
+
 class WorkingSetMaps {
  public:
   explicit WorkingSetMaps(int capacity = 8) : capacity_(capacity) {}
