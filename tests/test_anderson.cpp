@@ -4,8 +4,10 @@
 // order in which segments are absorbed (threads take them in any order).
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -71,6 +73,49 @@ TEST(Anderson, SegmentsChangeOnlyRoundingAndTheirOrderNothing) {
   EXPECT_LT((cut - whole).norm(), 1e-9 * whole.norm());
   const Vector reversed = accelerate(T, 5, 40, bounds, {4, 3, 2, 1, 0});
   EXPECT_EQ(reversed, cut);  // bitwise: partial sums are added in segment order, whoever computed them
+}
+
+// Every proposal is type-II Anderson's, computed densely from the whole history: γ from the
+// regularized normal equations of ‖g − ΔG γ‖, z⁺ = T z − ΔF γ. Memories below, at and above the
+// columns the sweeps take at compile time (8), segments whose lengths leave lane remainders.
+TEST(Anderson, EveryProposalIsTheDenseTypeTwoStep) {
+  const LinearMap T(203);
+  const std::vector<Eigen::Index> bounds = {0, 1, 38, 101, 102, 203};
+  for (int memory : {1, 5, 8, 9, 13}) {
+    SCOPED_TRACE(memory);
+    AndersonAccelerator aa(203, memory);
+    std::vector<Vector> partial(bounds.size() - 1, Vector(aa.partial_size()));
+    std::vector<Vector> gs, tzs;
+    Vector z = Vector::Zero(203), next(203);
+    for (int k = 0; k < 25; ++k) {
+      aa.begin_step();
+      const Vector tz = T(z);
+      for (size_t s = 0; s + 1 < bounds.size(); ++s)
+        aa.absorb(bounds[s], bounds[s + 1] - bounds[s], z.data() + bounds[s], tz.data() + bounds[s],
+                  partial[s].data());
+      Vector sum = Vector::Zero(aa.partial_size());
+      for (const Vector& p : partial) sum += p;
+      EXPECT_NEAR(aa.commit(sum.data()), (tz - z).norm(), 1e-12 * (tz - z).norm());
+      for (size_t s = 0; s + 1 < bounds.size(); ++s)
+        aa.propose(bounds[s], bounds[s + 1] - bounds[s], tz.data() + bounds[s], next.data() + bounds[s]);
+      gs.push_back(tz - z);
+      tzs.push_back(tz);
+      const int cols = std::min<int>(k, memory);
+      Matrix dG(203, cols), dF(203, cols);
+      for (int j = 0; j < cols; ++j) {
+        dG.col(j) = gs[k - j] - gs[k - j - 1];
+        dF.col(j) = tzs[k - j] - tzs[k - j - 1];
+      }
+      Vector expected = tz;
+      if (cols > 0) {
+        Matrix A = dG.transpose() * dG;
+        A.diagonal().array() += 1e-10 * A.trace() + 1e-300;
+        expected -= dF * A.ldlt().solve(dG.transpose() * gs[k]);
+      }
+      ASSERT_LT((next - expected).norm(), 1e-8 * expected.norm()) << "step " << k;
+      z = next;
+    }
+  }
 }
 
 TEST(Anderson, AResetForgetsTheHistory) {
