@@ -1,6 +1,9 @@
 // TurboADMM against the centralized solvers on the same convexified QP, the ablation variants
 // against each other, threads against one thread, and the failure paths.
 #include <cmath>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include "test_helpers.hpp"
 
@@ -269,6 +272,62 @@ TEST(PairConsensusUpdate, OneDimensionalStepAndTooManyDimensionsRefused) {
   pair.resize(4, 1);
   const Matrix normal4 = Matrix::Ones(4, 1), pos4 = Matrix::Zero(4, 1);
   EXPECT_THROW(pair.update(normal4, pos4, pos4, 2.0, 1.0, PairProjection::HalfSpace, true), InvalidInputError);
+}
+
+// The 2-D half-space step has its own vectorized code; it must equal, bit for bit, the general
+// step on the same pair embedded in 3-D (third coordinate 0 everywhere: every operation on the
+// first two is the same), over several steps with copies out of the consensus, elastic and hard
+// rows, and the record of each stepped copy's state before and after.
+TEST(PairConsensusUpdate, TwoDimensionalStepEqualsTheGeneralOneBitwise) {
+  const int T = 20;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  const auto random = [&](int rows) { return Matrix(Matrix::NullaryExpr(rows, T, [&] { return normal(rng); })); };
+  Matrix n2 = random(2);
+  for (int t = 0; t < T; ++t) n2.col(t).normalize();
+  std::vector<unsigned char> active(T, 1);
+  for (int t : {0, 5, 6, 13}) active[t] = 0;
+  const int stepped = T - 4;
+  const auto embed = [](const Matrix& m) {
+    Matrix e = Matrix::Zero(3, m.cols());
+    e.topRows(2) = m;
+    return e;
+  };
+  PairConsensus flat, deep;
+  flat.resize(2, T);
+  deep.resize(3, T);
+  for (const double max_move : {kHardPairSet, 0.05}) {
+    for (int k = 0; k < 6; ++k) {
+      const Matrix pi = random(2), pj = 0.3 * random(2);
+      std::vector<double> before(8 * stepped), after(8 * stepped);
+      const PairConsensus::StepRecord record{before.data(), after.data()};
+      const Matrix a_before = flat.a, ya_before = flat.ya;
+      flat.update(n2, pi, pj, 1.5, 1.8, PairProjection::HalfSpace, k % 2 == 0, max_move, active.data(), &record);
+      deep.update(embed(n2), embed(pi), embed(pj), 1.5, 1.8, PairProjection::HalfSpace, k % 2 == 0, max_move,
+                  active.data());
+      for (const auto& [f, d] : {std::pair{&flat.a, &deep.a}, {&flat.b, &deep.b}, {&flat.ya, &deep.ya},
+                                 {&flat.yb, &deep.yb}}) {
+        ASSERT_EQ(*f, d->topRows(2)) << "step " << k;
+        ASSERT_TRUE(d->row(2).isZero(0.0));
+      }
+      EXPECT_EQ(flat.primal, deep.primal);
+      EXPECT_EQ(flat.change, deep.change);
+      EXPECT_EQ(flat.shortfall, deep.shortfall);
+      if (k % 2 == 0) {
+        EXPECT_EQ(flat.position, deep.position);
+        EXPECT_EQ(flat.dual, deep.dual);
+      }
+      for (int t = 0, c = 0; t < T; ++t) {  // the record: copies in step order, (a, b, y_a, y_b) each
+        if (!active[t]) continue;
+        EXPECT_EQ(before[8 * c], a_before(0, t));
+        EXPECT_EQ(before[8 * c + 5], ya_before(1, t));
+        EXPECT_EQ(after[8 * c + 2], flat.b(0, t));
+        EXPECT_EQ(after[8 * c + 7], flat.yb(1, t));
+        ++c;
+      }
+    }
+  }
+  EXPECT_GT(flat.change, 0.0);
 }
 
 }  // namespace

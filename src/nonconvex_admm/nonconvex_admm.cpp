@@ -99,9 +99,8 @@ class SafeguardedAnderson {
     }
     for (int slot = first; slot < last; ++slot) {
       const Eigen::Index o = engine.segment_offset(slot);
-      engine.gather_pair(slot, z_.data() + o);
-      engine.update_active_pair(slot, lin);
-      engine.gather_pair(slot, tz_.data() + o);
+      const PairConsensus::StepRecord record{z_.data() + o, tz_.data() + o};
+      engine.update_active_pair(slot, lin, &record);
     }
     const Eigen::Index o = engine.segment_offset(first), length = engine.segment_offset(last) - o;
     aa_.absorb(o, length, z_.data() + o, tz_.data() + o, partials_.data() + c * aa_.partial_size());

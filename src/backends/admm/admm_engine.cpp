@@ -180,11 +180,11 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
     d.positions.noalias() = problem_->agents[i].C.lazyProduct(d.states.rightCols(problem_->horizon));
 }
 
-void AdmmEngine::update_pair(int e, const Linearization& lin) {
+void AdmmEngine::update_pair(int e, const Linearization& lin, const PairConsensus::StepRecord* record) {
   const AgentPair& p = problem_->pairs[e];
   pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(),
                    settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin),
-                   active_[e].data());
+                   active_[e].data(), record);
 }
 
 void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
@@ -409,26 +409,32 @@ void AdmmEngine::index_active_runs() {
   }
 }
 
-void AdmmEngine::gather_pair(int slot, double* segment) const {
-  const int e = active_pairs_[slot];
-  const PairConsensus& c = pairs_[e];
-  for (const Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
-    for (const StepRun& r : active_runs_[e]) {
-      const Eigen::Index size = m->rows() * r.count;
-      std::copy_n(m->data() + m->rows() * r.first, size, segment);
-      segment += size;
-    }
+namespace {
+
+// A state segment's 4·d_p entries per copy → the copy's (a, b, y_a, y_b), for the steps of
+// `runs`: element loops, d_p fixed at compile time for 2-D positions (a library copy per
+// d_p-entry piece costs more than the piece).
+template <int DP, class Runs>
+void scatter_state(const Runs& runs, int dp_runtime, const double* segment, PairConsensus& c) {
+  const int dp = DP > 0 ? DP : dp_runtime;
+  double *a = c.a.data(), *b = c.b.data(), *ya = c.ya.data(), *yb = c.yb.data();
+  for (const auto& r : runs)
+    for (int o = dp * r.first; o < dp * (r.first + r.count); o += dp, segment += 4 * dp)
+      for (int k = 0; k < dp; ++k) {
+        a[o + k] = segment[k], b[o + k] = segment[dp + k];
+        ya[o + k] = segment[2 * dp + k], yb[o + k] = segment[3 * dp + k];
+      }
 }
+
+}  // namespace
 
 void AdmmEngine::scatter_pair(int slot, const double* segment) {
   const int e = active_pairs_[slot];
-  PairConsensus& c = pairs_[e];
-  for (Matrix* m : {&c.a, &c.b, &c.ya, &c.yb})
-    for (const StepRun& r : active_runs_[e]) {
-      const Eigen::Index size = m->rows() * r.count;
-      std::copy_n(segment, size, m->data() + m->rows() * r.first);
-      segment += size;
-    }
+  const int dp = problem_->position_dim();
+  if (dp == 2)
+    scatter_state<2>(active_runs_[e], dp, segment, pairs_[e]);
+  else
+    scatter_state<0>(active_runs_[e], dp, segment, pairs_[e]);
 }
 
 int AdmmEngine::relinearize(Linearization& lin) const {

@@ -104,11 +104,15 @@ class AdmmEngine {
 
   // Parallel parts (one agent / one pair per call).
   void update_agent(int i, bool first_of_fresh_solve);
-  void update_pair(int e, const Linearization& lin);
+  void update_pair(int e, const Linearization& lin, const PairConsensus::StepRecord* record = nullptr);
   // The pairs with at least one copy in the consensus, in pair order: the pair phase runs over
   // slots 0..active_pair_count() − 1 of this list (a pair with none has nothing to update).
   int active_pair_count() const { return static_cast<int>(active_pairs_.size()); }
-  void update_active_pair(int slot, const Linearization& lin) { update_pair(active_pairs_[slot], lin); }
+  // … with the slot's state segment (see state_size) before and after the step written into
+  // record's arrays.
+  void update_active_pair(int slot, const Linearization& lin, const PairConsensus::StepRecord* record = nullptr) {
+    update_pair(active_pairs_[slot], lin, record);
+  }
 
   // Serial parts.
   // A fresh start: consensus at the projected positions of `point`, duals 0.
@@ -161,13 +165,14 @@ class AdmmEngine {
   bool copy_would_rejoin(double join) const;
 
   // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration),
-  // one segment per active pair slot, in slot order; its size with every copy active is the
-  // capacity. gather_pair / scatter_pair copy one slot's segment (any thread, its own slots).
+  // one segment per active pair slot, in slot order, each copy's 4·d_p entries together in step
+  // order (PairConsensus::StepRecord's layout); its size with every copy active is the capacity.
+  // The pair step writes a slot's segment (update_active_pair's record); scatter_pair sets the
+  // slot's copies from one (any thread, its own slots).
   Eigen::Index state_size() const;
   Eigen::Index state_capacity() const;
   Eigen::Index segment_offset(int slot) const { return segment_offsets_[slot]; }
   Eigen::Index segment_length(int slot) const { return segment_offsets_[slot + 1] - segment_offsets_[slot]; }
-  void gather_pair(int slot, double* segment) const;
   void scatter_pair(int slot, const double* segment);
 
   // The SQP loop carries consensus and duals over when it linearizes at this engine's last
