@@ -96,17 +96,48 @@ double AdmmEngine::max_move(const Linearization& lin) const {
   return lin.is_elastic() ? lin.elastic_weight / settings_.rho : kHardPairSet;
 }
 
+namespace {
+
+// P = C X_{1..T}, the sizes fixed at compile time where they are the usual ones (DP, N > 0):
+// runtime-sized loops (or Eigen's lazy product) of these small sizes cost some ten
+// instructions per multiply-add, and this runs after every agent update.
+template <int DP, int N>
+void multiply_positions(Eigen::Index dp_runtime, Eigen::Index n_runtime, const double* c, const double* x, double* p,
+                        Eigen::Index T) {
+  const Eigen::Index dp = DP > 0 ? DP : dp_runtime, n = N > 0 ? N : n_runtime;
+  for (Eigen::Index t = 0; t < T; ++t, x += n, p += dp)
+    for (Eigen::Index k = 0; k < dp; ++k) {
+      double v = 0.0;
+      for (Eigen::Index j = 0; j < n; ++j) v += c[k + j * dp] * x[j];
+      p[k] = v;
+    }
+}
+
+}  // namespace
+
+void AdmmEngine::positions_from_states(const Matrix& C, const Matrix& states, Matrix& positions) {
+  const Eigen::Index dp = C.rows(), n = C.cols(), T = positions.cols();
+  const double* x1 = states.data() + n;
+  if (dp == 2 && n == 4)  // 2-D double integrator
+    multiply_positions<2, 4>(dp, n, C.data(), x1, positions.data(), T);
+  else if (dp == 3 && n == 6)  // 3-D
+    multiply_positions<3, 6>(dp, n, C.data(), x1, positions.data(), T);
+  else
+    multiply_positions<0, 0>(dp, n, C.data(), x1, positions.data(), T);
+}
+
 // S = Σ_e (y_e − w_e) over the agent's pair copies, all steps at once (d_p × T, contiguous).
 void AdmmEngine::sum_consensus(int i) {
   AgentData& d = agents_[i];
   d.consensus_sum.setZero();
   const Eigen::Index size = d.consensus_sum.size();
   double* sum = d.consensus_sum.data();
+  Eigen::Map<Vector> total(sum, size);
   for (const Incidence& inc : d.active_incidences) {  // a pair without active copies adds 0
     const PairConsensus& c = pairs_[inc.pair];
     const double* y = inc.side == 0 ? c.ya.data() : c.yb.data();
     const double* w = inc.side == 0 ? c.a.data() : c.b.data();
-    for (Eigen::Index k = 0; k < size; ++k) sum[k] += y[k] - w[k];
+    total += Eigen::Map<const Vector>(y, size) - Eigen::Map<const Vector>(w, size);  // vectorized: no alias doubt
   }
 }
 
@@ -176,8 +207,7 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
   }
   if (!solved) solve_with_qpoases(i, first_of_fresh_solve);
   d.ever_solved = d.ever_solved || d.outcome.status == Status::Solved;
-  if (d.outcome.status == Status::Solved)
-    d.positions.noalias() = problem_->agents[i].C.lazyProduct(d.states.rightCols(problem_->horizon));
+  if (d.outcome.status == Status::Solved) positions_from_states(problem_->agents[i].C, d.states, d.positions);
 }
 
 void AdmmEngine::update_pair(int e, const Linearization& lin, const PairConsensus::StepRecord* record) {

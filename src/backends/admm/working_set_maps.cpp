@@ -18,6 +18,8 @@ int row_length(const CondensedQpView& qp, int nV, int r) { return std::min(nV, (
 void WorkingSetMaps::reset(const CondensedQpView& qp) {
   qp_ = qp;
   maps_.clear();
+  row_columns_.resize(qp.Hinv->rows(), qp.Gamma->rows());  // allocates only for a new size
+  row_column_ready_.assign(static_cast<size_t>(qp.Gamma->rows()), 0);
 }
 
 bool WorkingSetMaps::contains(const WorkingSetKey& key) const {
@@ -62,7 +64,11 @@ bool WorkingSetMaps::assemble(const WorkingSetKey& key) {
   for (int r : w.rows) {
     const int len = row_length(qp_, nV, r);
     w.active.push_back(nV + r);
-    w.X.col(k).noalias() = Hinv.leftCols(len) * Gamma.row(r).head(len).transpose();
+    if (!row_column_ready_[r]) {
+      row_columns_.col(r).noalias() = Hinv.leftCols(len) * Gamma.row(r).head(len).transpose();
+      row_column_ready_[r] = 1;
+    }
+    w.X.col(k) = row_columns_.col(r);
     w.bw[k] = key[nV + r] < 0 ? (*qp_.lbA)[r] : (*qp_.ubA)[r];
     w.sign.push_back((*qp_.lbA)[r] == (*qp_.ubA)[r] ? 0 : (key[nV + r] < 0 ? 1 : -1));
     ++k;

@@ -147,6 +147,11 @@ class WorkingSetMaps {
   Matrix chol_;              // scratch of drop_dependent()
   std::vector<int> kept_;    // scratch of drop_dependent()
   Vector q_;                 // scratch: H⁻¹ g(s), or H⁻¹G (s − s0)
+  // H⁻¹Γ_rᵀ per row r of Γ, computed the first time a working set holds r (until the next
+  // reset: a new Hessian): the active-set steps assemble several working sets per call that
+  // share most of their rows, and each row's product costs as much as the rest of assemble().
+  Matrix row_columns_;
+  std::vector<unsigned char> row_column_ready_;
 };
 
 }  // namespace turboadmm::detail
