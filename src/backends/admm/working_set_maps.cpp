@@ -3,6 +3,10 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace turboadmm::detail {
 
 namespace {
@@ -221,6 +225,45 @@ bool roll_out_states(const AgentModel& a, int T, const double* u, Matrix& x, boo
   return true;
 }
 
+#if defined(__SSE2__)
+// The 2-D double integrator's rollout in SSE2 registers (a state is two of them): the same
+// operations in the same order as Eigen's fixed-size product above, so bitwise equal results,
+// in half its instructions.
+bool roll_out_states_2d(const AgentModel& a, int T, const double* u, Matrix& x, bool check) {
+  const double *Ad = a.A.data(), *Bd = a.B.data();
+  __m128d A[4][2], B[2][2];
+  for (int c = 0; c < 4; ++c) A[c][0] = _mm_loadu_pd(Ad + 4 * c), A[c][1] = _mm_loadu_pd(Ad + 4 * c + 2);
+  for (int c = 0; c < 2; ++c) B[c][0] = _mm_loadu_pd(Bd + 4 * c), B[c][1] = _mm_loadu_pd(Bd + 4 * c + 2);
+  const __m128d tol = _mm_set1_pd(kTolerance);
+  const __m128d lo0 = _mm_sub_pd(_mm_loadu_pd(a.x_min.data()), tol), lo1 = _mm_sub_pd(_mm_loadu_pd(a.x_min.data() + 2), tol);
+  const __m128d hi0 = _mm_add_pd(_mm_loadu_pd(a.x_max.data()), tol), hi1 = _mm_add_pd(_mm_loadu_pd(a.x_max.data() + 2), tol);
+  __m128d x0 = _mm_loadu_pd(a.x0.data()), x1 = _mm_loadu_pd(a.x0.data() + 2);
+  double* out = x.data();
+  _mm_storeu_pd(out, x0);
+  _mm_storeu_pd(out + 2, x1);
+  for (int t = 0; t < T; ++t) {
+    const __m128d s[4] = {_mm_unpacklo_pd(x0, x0), _mm_unpackhi_pd(x0, x0), _mm_unpacklo_pd(x1, x1),
+                          _mm_unpackhi_pd(x1, x1)};
+    const __m128d u0 = _mm_set1_pd(u[2 * t]), u1 = _mm_set1_pd(u[2 * t + 1]);
+    __m128d n0 = _mm_mul_pd(A[0][0], s[0]), n1 = _mm_mul_pd(A[0][1], s[0]);
+    for (int c = 1; c < 4; ++c) {
+      n0 = _mm_add_pd(n0, _mm_mul_pd(A[c][0], s[c]));
+      n1 = _mm_add_pd(n1, _mm_mul_pd(A[c][1], s[c]));
+    }
+    x0 = _mm_add_pd(n0, _mm_add_pd(_mm_mul_pd(B[0][0], u0), _mm_mul_pd(B[1][0], u1)));
+    x1 = _mm_add_pd(n1, _mm_add_pd(_mm_mul_pd(B[0][1], u0), _mm_mul_pd(B[1][1], u1)));
+    out += 4;
+    _mm_storeu_pd(out, x0);
+    _mm_storeu_pd(out + 2, x1);
+    if (!check) continue;
+    const __m128d outside = _mm_or_pd(_mm_or_pd(_mm_cmpgt_pd(x0, hi0), _mm_cmplt_pd(x0, lo0)),
+                                      _mm_or_pd(_mm_cmpgt_pd(x1, hi1), _mm_cmplt_pd(x1, lo1)));
+    if (_mm_movemask_pd(outside) != 0) return false;
+  }
+  return true;
+}
+#endif
+
 bool roll_out_dynamic(const AgentModel& a, int T, const double* u, Matrix& x, bool check) {
   const int m = a.input_dim();
   x.col(0) = a.x0;
@@ -243,7 +286,11 @@ bool WorkingSetMaps::roll_out(const AgentBoxes& boxes, bool check) {
   const int T = boxes.horizon, n = a.state_dim(), m = a.input_dim();
   x_.resize(n, T + 1);
   const double* u = v_.data();
-  if (n == 4 && m == 2) return roll_out_states<4, 2>(a, T, u, x_, check);  // 2-D double integrator
+#if defined(__SSE2__)
+  if (n == 4 && m == 2) return roll_out_states_2d(a, T, u, x_, check);  // 2-D double integrator
+#else
+  if (n == 4 && m == 2) return roll_out_states<4, 2>(a, T, u, x_, check);
+#endif
   if (n == 6 && m == 3) return roll_out_states<6, 3>(a, T, u, x_, check);  // 3-D
   if (n == 2 && m == 2) return roll_out_states<2, 2>(a, T, u, x_, check);  // single integrators
   if (n == 3 && m == 3) return roll_out_states<3, 3>(a, T, u, x_, check);
