@@ -14,9 +14,27 @@ namespace turboadmm::detail {
 
 namespace {
 
-// A position difference without a heap allocation (positions are at most 3-D, validate()):
-// the re-linearization and the stationarity test visit every pair and step.
-using PositionVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+// Column t of d_p-row column-major arrays, by plain loops: the period ends (copy changes,
+// re-linearization, the stationarity test) visit every pair and step, and Eigen's dynamic-size
+// column expressions cost several times the few flops of a 2-D or 3-D column.
+double column_distance(const double* p, const double* q, int dp, int t) {
+  double sum = 0.0;
+  for (int k = 0; k < dp; ++k) {
+    const double g = p[dp * t + k] - q[dp * t + k];
+    sum += g * g;
+  }
+  return std::sqrt(sum);
+}
+double column_norm(const double* p, int dp, int t) {
+  double sum = 0.0;
+  for (int k = 0; k < dp; ++k) sum += p[dp * t + k] * p[dp * t + k];
+  return std::sqrt(sum);
+}
+double column_max_abs(const double* p, int dp, int t) {
+  double m = 0.0;
+  for (int k = 0; k < dp; ++k) m = std::max(m, std::abs(p[dp * t + k]));
+  return m;
+}
 
 // Whether the LQR solution satisfies the agent's boxes (then it is the QP's optimum).
 bool within_boxes(const AgentModel& a, const RiccatiSolution& s) {
@@ -239,20 +257,21 @@ int AdmmEngine::update_active_copies(double join, double leave) {
   const int T = problem_->horizon;
   const double d = pair_distance();
   int changed = 0;
+  const int dp = problem_->position_dim();
   for (int e = 0; e < num_pairs(); ++e) {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     PairConsensus& c = pairs_[e];
     for (int t = 0; t < T; ++t) {
       if (!reachable_[e][t]) continue;  // out for good
-      const double distance = (pi.col(t) - pj.col(t)).norm();
+      const double distance = column_distance(pi.data(), pj.data(), dp, t);
       unsigned char& on = active_[e][t];
       // Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents
       // can have copies in contact, early on or at a large elastic weight, and dropping such a
       // copy's force makes the agents jump.
-      const double multiplier = settings_.rho * std::max(c.ya.col(t).lpNorm<Eigen::Infinity>(),
-                                                         c.yb.col(t).lpNorm<Eigen::Infinity>());
-      if (on && distance > d + leave && multiplier <= kNegligibleMultiplier) {
+      if (on && distance > d + leave &&
+          settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
+              kNegligibleMultiplier) {
         clear_copy(c, t);
         on = kInactive;
         ++changed;
@@ -469,22 +488,24 @@ void AdmmEngine::scatter_pair(int slot, const double* segment) {
 
 int AdmmEngine::relinearize(Linearization& lin) const {
   constexpr double coincident = 1e-9;  // m, as linearize_pairs' default tie-break distance
+  const int dp = problem_->position_dim();
   int tie_breaks = 0;
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-    for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
+    double* normals = lin.normals[e].data();
+    for (int t = 0; t < static_cast<int>(c.a.cols()); ++t) {
       if (!reachable_[e][t]) continue;  // never used: out of the consensus for good
       // A copy out of the consensus is all zeros: its normal (used when it rejoins) comes from
       // the agents, which are far apart there.
-      const PositionVector gap = active_[e][t] ? PositionVector(c.a.col(t) - c.b.col(t))
-                                               : PositionVector(pi.col(t) - pj.col(t));
-      const double distance = gap.norm();
+      const double* p = active_[e][t] ? c.a.data() : pi.data();
+      const double* q = active_[e][t] ? c.b.data() : pj.data();
+      const double distance = column_distance(p, q, dp, t);
       if (distance > coincident) {
-        lin.normals[e].col(t) = gap / distance;
+        for (int k = 0; k < dp; ++k) normals[dp * t + k] = (p[dp * t + k] - q[dp * t + k]) / distance;
       } else {
-        lin.normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], static_cast<int>(t) + 1);
+        lin.normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], t + 1);
         ++tie_breaks;
       }
     }
@@ -494,18 +515,24 @@ int AdmmEngine::relinearize(Linearization& lin) const {
 }
 
 NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
+  const int dp = problem_->position_dim();
   NormalDrift d;
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
-    for (Eigen::Index t = 0; t < c.a.cols(); ++t) {
-      const double multiplier = 0.5 * settings_.rho * (c.ya.col(t).norm() + c.yb.col(t).norm());
+    const double* normals = lin.normals[e].data();
+    for (int t = 0; t < static_cast<int>(c.a.cols()); ++t) {
+      const double multiplier = 0.5 * settings_.rho * (column_norm(c.ya.data(), dp, t) + column_norm(c.yb.data(), dp, t));
       if (multiplier == 0.0) continue;
       d.largest_multiplier = std::max(d.largest_multiplier, multiplier);
-      const PositionVector gap = c.a.col(t) - c.b.col(t);
-      const double distance = gap.norm();
+      const double distance = column_distance(c.a.data(), c.b.data(), dp, t);
       // Coincident copies carry no normal of their own: any unit normal is as good.
       if (distance <= 1e-9) continue;
-      d.drift = std::max(d.drift, multiplier * (lin.normals[e].col(t) - gap / distance).norm());
+      double drift2 = 0.0;
+      for (int k = 0; k < dp; ++k) {
+        const double g = normals[dp * t + k] - (c.a(k, t) - c.b(k, t)) / distance;
+        drift2 += g * g;
+      }
+      d.drift = std::max(d.drift, multiplier * std::sqrt(drift2));
     }
   }
   return d;
