@@ -38,8 +38,18 @@ add_library(turboadmm SHARED
   io/json_locator.cpp
   io/qps.cpp
   io/report.cpp
+  common/vector_kernels.cpp
 )
 add_library(turboadmm::turboadmm ALIAS turboadmm)
+# The AVX2 + FMA kernel set (common/vector_kernels.hpp), picked at run time where the processor
+# has it: only this file is compiled with those instructions allowed.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mfma" TURBOADMM_COMPILER_HAS_AVX2)
+if(TURBOADMM_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(turboadmm PRIVATE common/vector_kernels_avx2.cpp)
+  set_source_files_properties(common/vector_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  target_compile_definitions(turboadmm PRIVATE TURBOADMM_AVX2_KERNELS)
+endif()
 target_include_directories(turboadmm
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>

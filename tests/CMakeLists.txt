@@ -45,6 +45,13 @@ target_link_libraries(test_anderson PRIVATE turboadmm::turboadmm GTest::gtest_ma
 target_compile_options(test_anderson PRIVATE -Wall -Wextra -Wpedantic)
 gtest_discover_tests(test_anderson DISCOVERY_TIMEOUT 60)
 
+# The vector kernels are internal (src/common): the test includes their header and links the library.
+add_executable(test_vector_kernels test_vector_kernels.cpp)
+target_include_directories(test_vector_kernels PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_vector_kernels PRIVATE turboadmm::turboadmm GTest::gtest_main)
+target_compile_options(test_vector_kernels PRIVATE -Wall -Wextra -Wpedantic)
+gtest_discover_tests(test_vector_kernels DISCOVERY_TIMEOUT 60)
+
 # The thread team is internal (src/common): its test compiles the header directly.
 add_executable(test_iteration_team test_iteration_team.cpp)
 target_include_directories(test_iteration_team PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -1,5 +1,7 @@
 #include "backends/admm/working_set_maps.hpp"
 
+#include "common/vector_kernels.hpp"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 
@@ -156,12 +158,15 @@ void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, c
   const RowMajorMatrix& Gamma = *qp_.Gamma;
   const int nV = static_cast<int>(qp_.Hinv->rows());
   const int nw = static_cast<int>(w.active.size());
+  const Matrix& HinvG = *qp_.HinvG;
+  const kernels::Kernels& k_ = kernels::active();  // dense products: the build's or AVX2's
+  q_.resize(nV);
   if (anchor != nullptr) {
     ds_ = s - anchor->s0;
-    q_.noalias() = *qp_.HinvG * ds_;
+    k_.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), ds_.data(), q_.data(), false);
   } else {
     q_ = *qp_.Hinv_gc;
-    q_.noalias() += *qp_.HinvG * s;
+    k_.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), s.data(), q_.data(), true);
   }
   v_.resize(nV + nw);
   auto lam = v_.tail(nw);
@@ -178,7 +183,7 @@ void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, c
   if (anchor == nullptr) lam += w.bw;
   if (nw > 0) w.schur.solveInPlace(lam);
   v_.head(nV) = -q_;
-  if (nw > 0) v_.head(nV).noalias() += w.X * lam;
+  if (nw > 0) k_.matvec(nV, nw, w.X.data(), w.X.rows(), lam.data(), v_.data(), true);
   if (anchor != nullptr) {
     v_.head(nV) += anchor->u0;
     lam += anchor->lam0;

@@ -1,0 +1,43 @@
+#pragma once
+// The few long or dense vector loops that dominate an ADMM iteration, on raw arrays (internal):
+// the working-set maps' products (y = A x, A dense and small) and Anderson's two sweeps. Built
+// twice: portable (the build's own flags; two-double lanes on x86-64) and, on x86-64, with AVX2
+// and FMA (four-double lanes) in a translation unit of their own; active() picks the AVX2 set
+// at run time where the processor has it. A portable build is then as fast here as a
+// -march=native one without giving up machines without AVX2.
+//
+// Results: each set is deterministic (fixed summation orders, independent of threads); the two
+// sets differ in rounding (FMA, lane width), so a run on an AVX2 machine and one without agree
+// to rounding, not bit for bit.
+//
+// TURBOADMM_KERNELS=portable in the environment (read once) forces the portable set, e.g. to
+// compare the two on one machine.
+
+namespace turboadmm::detail::kernels {
+
+// Anderson's absorb sweep (anderson.cpp): see AndersonAccelerator::absorb.
+constexpr int kSweptColumns = 8;  // difference columns one sweep dots with (more: by the caller)
+struct AbsorbStreams {
+  long length;
+  const double *z, *tz;
+  double *g, *tz_prev;                // g_prev in, g out; T z of the last step in, this step's out
+  double *dg, *df;                    // the new difference columns (nullptr: no column this step)
+  const double* cols[kSweptColumns];  // the difference columns to dot with Δg (the new one among them)
+};
+
+struct Kernels {
+  const char* name;  // "portable" or "avx2"
+  // y = A x, or y += A x when `accumulate`; A is rows × cols, column-major, leading dimension lda.
+  void (*matvec)(long rows, long cols, const double* A, long lda, const double* x, double* y, bool accumulate);
+  // sums[0] = ‖g‖²; with a new column also sums[1 + j] = Δgᵀ ΔG_j (j < columns), sums[1 + columns]
+  // = Δgᵀ g_prev. columns ≤ kSweptColumns.
+  void (*absorb)(const AbsorbStreams& streams, int columns, double* sums);
+  // out = tz − Σ_{j<columns} γ_j cols[j]; out may alias tz. columns ≤ kSweptColumns.
+  void (*propose)(long n, int columns, const double* const* cols, const double* gamma, const double* tz, double* out);
+};
+
+const Kernels& active();    // the set in use
+const Kernels& portable();  // always there
+const Kernels* avx2();      // nullptr where not built or not supported by this processor
+
+}  // namespace turboadmm::detail::kernels

@@ -1,0 +1,11 @@
+// The AVX2 + FMA kernel set (vector_kernels.hpp): this file alone is compiled with -mavx2 -mfma.
+#include "common/vector_kernels_impl.hpp"
+
+namespace turboadmm::detail::kernels {
+
+const Kernels& avx2_kernels() {
+  static const Kernels k{"avx2", &matvec<4>, &absorb<4>, &propose<4>};
+  return k;
+}
+
+}  // namespace turboadmm::detail::kernels

@@ -1,0 +1,182 @@
+#pragma once
+// The kernels of vector_kernels.hpp for lanes of W doubles (GCC/Clang vector extensions),
+// included by exactly two translation units: the portable one and the AVX2 one, each of which
+// defines its set in an anonymous namespace (internal linkage: the AVX2 code can never be
+// picked by the linker for the portable one). Plain C++ only here: no library headers whose
+// inline functions the AVX2 unit would emit with AVX2 instructions.
+
+#include <cstring>
+
+#include "common/vector_kernels.hpp"
+
+namespace turboadmm::detail::kernels {
+namespace {
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"  // lane types never cross a translation unit
+#endif
+
+// The lane types spelled out: GCC drops vector_size with a template-dependent size.
+template <int W>
+struct LaneType;
+template <>
+struct LaneType<2> {
+  typedef double type __attribute__((vector_size(16)));
+};
+template <>
+struct LaneType<4> {
+  typedef double type __attribute__((vector_size(32)));
+};
+
+template <int W>
+struct Lanes {
+  using Lane = typename LaneType<W>::type;
+  static Lane load(const double* p) {
+    Lane v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static void store(double* p, Lane v) { std::memcpy(p, &v, sizeof v); }
+  static Lane splat(double x) {
+    Lane v;
+    for (int k = 0; k < W; ++k) v[k] = x;
+    return v;
+  }
+  static double sum(Lane v) {
+    double s = 0.0;
+    for (int k = 0; k < W; ++k) s += v[k];
+    return s;
+  }
+};
+
+// y (+)= A x (the AVX2 set's; the portable set uses Eigen's, as fast there): blocks of kLanes lanes of rows over all columns (the block's accumulators stay in
+// registers, x_j is broadcast once per block), then single lanes, then scalar rows.
+template <int W>
+void matvec(long rows, long cols, const double* A, long lda, const double* x, double* y, bool accumulate) {
+  using L = Lanes<W>;
+  using Lane = typename L::Lane;
+  constexpr int kLanes = 5;  // 5 accumulators of 4 doubles: 20 rows, a T = 20 agent's inputs in two blocks
+  constexpr int kBlock = kLanes * W;
+  long i = 0;
+  for (; i + kBlock <= rows; i += kBlock) {
+    Lane acc[kLanes];
+    for (int b = 0; b < kLanes; ++b) acc[b] = accumulate ? L::load(y + i + b * W) : Lane{};
+    for (long j = 0; j < cols; ++j) {
+      const Lane xj = L::splat(x[j]);
+      const double* a = A + j * lda + i;
+      for (int b = 0; b < kLanes; ++b) acc[b] += L::load(a + b * W) * xj;
+    }
+    for (int b = 0; b < kLanes; ++b) L::store(y + i + b * W, acc[b]);
+  }
+  for (; i + W <= rows; i += W) {
+    Lane acc = accumulate ? L::load(y + i) : Lane{};
+    for (long j = 0; j < cols; ++j) acc += L::load(A + j * lda + i) * L::splat(x[j]);
+    L::store(y + i, acc);
+  }
+  for (; i < rows; ++i) {
+    double acc = accumulate ? y[i] : 0.0;
+    for (long j = 0; j < cols; ++j) acc += A[j * lda + i] * x[j];
+    y[i] = acc;
+  }
+}
+
+template <int W, int C>
+void absorb_sweep(const AbsorbStreams& a, double* sums) {
+  using L = Lanes<W>;
+  using Lane = typename L::Lane;
+  const bool new_column = a.dg != nullptr;
+  Lane acc[C + 1] = {}, gg = {}, dgg = {};
+  double tail[C + 1] = {}, gg_tail = 0.0, dgg_tail = 0.0;
+  const double* cols[C + 1] = {};  // local: stores through the other streams cannot move them
+  for (int j = 0; j < C; ++j) cols[j] = a.cols[j];
+  const double *z = a.z, *tzs = a.tz;
+  double *g = a.g, *tz_prev = a.tz_prev, *dgs = a.dg, *df = a.df;
+  const long n = a.length, vector_end = n - n % W;
+  for (long i = 0; i < vector_end; i += W) {
+    const Lane tz = L::load(tzs + i), g_new = tz - L::load(z + i), g_old = L::load(g + i);
+    if (new_column) {
+      const Lane dg = g_new - g_old;
+      L::store(dgs + i, dg);
+      L::store(df + i, tz - L::load(tz_prev + i));
+      for (int j = 0; j < C; ++j) acc[j] += dg * L::load(cols[j] + i);
+      dgg += dg * g_old;
+    }
+    gg += g_new * g_new;
+    L::store(g + i, g_new);
+    L::store(tz_prev + i, tz);
+  }
+  for (long i = vector_end; i < n; ++i) {
+    const double tz = tzs[i], g_new = tz - z[i], g_old = g[i];
+    if (new_column) {
+      const double dg = g_new - g_old;
+      dgs[i] = dg;
+      df[i] = tz - tz_prev[i];
+      for (int j = 0; j < C; ++j) tail[j] += dg * cols[j][i];
+      dgg_tail += dg * g_old;
+    }
+    gg_tail += g_new * g_new;
+    g[i] = g_new;
+    tz_prev[i] = tz;
+  }
+  sums[0] = L::sum(gg) + gg_tail;
+  for (int j = 0; j < C; ++j) sums[1 + j] = L::sum(acc[j]) + tail[j];
+  sums[1 + C] = L::sum(dgg) + dgg_tail;
+}
+
+template <int W, int C>
+void propose_sweep(long n, const double* const* columns, const double* weights, const double* tz, double* out) {
+  using L = Lanes<W>;
+  using Lane = typename L::Lane;
+  const double* cols[C + 1] = {};  // local copies: the stores into out cannot move them
+  double gamma[C + 1] = {};
+  Lane gamma_lane[C + 1] = {};
+  for (int j = 0; j < C; ++j) {
+    cols[j] = columns[j];
+    gamma[j] = weights[j];
+    gamma_lane[j] = L::splat(gamma[j]);
+  }
+  const long vector_end = n - n % W;
+  for (long i = 0; i < vector_end; i += W) {
+    Lane v = L::load(tz + i);
+    for (int j = 0; j < C; ++j) v -= gamma_lane[j] * L::load(cols[j] + i);
+    L::store(out + i, v);
+  }
+  for (long i = vector_end; i < n; ++i) {
+    double v = tz[i];
+    for (int j = 0; j < C; ++j) v -= gamma[j] * cols[j][i];
+    out[i] = v;
+  }
+}
+
+// The sweeps' column count as a compile-time constant.
+template <int W>
+void absorb(const AbsorbStreams& a, int columns, double* sums) {
+  switch (columns) {
+    case 0: return absorb_sweep<W, 0>(a, sums);
+    case 1: return absorb_sweep<W, 1>(a, sums);
+    case 2: return absorb_sweep<W, 2>(a, sums);
+    case 3: return absorb_sweep<W, 3>(a, sums);
+    case 4: return absorb_sweep<W, 4>(a, sums);
+    case 5: return absorb_sweep<W, 5>(a, sums);
+    case 6: return absorb_sweep<W, 6>(a, sums);
+    case 7: return absorb_sweep<W, 7>(a, sums);
+    default: return absorb_sweep<W, kSweptColumns>(a, sums);
+  }
+}
+template <int W>
+void propose(long n, int columns, const double* const* cols, const double* gamma, const double* tz, double* out) {
+  switch (columns) {
+    case 0: return propose_sweep<W, 0>(n, cols, gamma, tz, out);
+    case 1: return propose_sweep<W, 1>(n, cols, gamma, tz, out);
+    case 2: return propose_sweep<W, 2>(n, cols, gamma, tz, out);
+    case 3: return propose_sweep<W, 3>(n, cols, gamma, tz, out);
+    case 4: return propose_sweep<W, 4>(n, cols, gamma, tz, out);
+    case 5: return propose_sweep<W, 5>(n, cols, gamma, tz, out);
+    case 6: return propose_sweep<W, 6>(n, cols, gamma, tz, out);
+    case 7: return propose_sweep<W, 7>(n, cols, gamma, tz, out);
+    default: return propose_sweep<W, kSweptColumns>(n, cols, gamma, tz, out);
+  }
+}
+
+}  // namespace
+}  // namespace turboadmm::detail::kernels

@@ -1,0 +1,131 @@
+// The vector kernels (src/common/vector_kernels.hpp, internal), both sets: the portable one and,
+// where this processor has AVX2 and FMA, the AVX2 one. Each is checked against plain scalar
+// loops on sizes that leave every lane and block remainder (rows and lengths 0..45), with and
+// without accumulation, for every column count the sweeps take at compile time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "common/vector_kernels.hpp"
+
+namespace turboadmm::detail::kernels {
+namespace {
+
+std::vector<const Kernels*> sets() {
+  std::vector<const Kernels*> s{&portable()};
+  if (avx2() != nullptr) s.push_back(avx2());
+  return s;
+}
+
+std::vector<double> random_vector(std::mt19937_64& rng, long n) {
+  std::normal_distribution<double> normal;
+  std::vector<double> v(static_cast<size_t>(n));
+  for (double& x : v) x = normal(rng);
+  return v;
+}
+
+double close(double a, double b) { return std::abs(a - b) <= 1e-12 * (1.0 + std::abs(b)); }
+
+TEST(VectorKernels, TheActiveSetIsOneOfThem) {
+  const Kernels& a = active();
+  EXPECT_TRUE(&a == &portable() || &a == avx2());
+  if (avx2() != nullptr) {
+    EXPECT_STREQ(avx2()->name, "avx2");
+  }
+  EXPECT_STREQ(portable().name, "portable");
+}
+
+TEST(VectorKernels, MatvecEqualsTheScalarProduct) {
+  std::mt19937_64 rng(5);
+  for (const Kernels* k : sets()) {
+    SCOPED_TRACE(k->name);
+    for (long rows : {0L, 1L, 3L, 4L, 7L, 19L, 20L, 21L, 40L, 45L})
+      for (long cols : {0L, 1L, 5L, 40L, 41L})
+        for (bool accumulate : {false, true}) {
+          const long lda = rows + 3;  // a block of a taller matrix
+          const std::vector<double> A = random_vector(rng, lda * cols + 1), x = random_vector(rng, cols);
+          std::vector<double> y = random_vector(rng, rows), expected = y;
+          for (long i = 0; i < rows; ++i) {
+            double v = accumulate ? expected[i] : 0.0;
+            for (long j = 0; j < cols; ++j) v += A[j * lda + i] * x[j];
+            expected[i] = v;
+          }
+          k->matvec(rows, cols, A.data(), lda, x.data(), y.data(), accumulate);
+          for (long i = 0; i < rows; ++i)
+            ASSERT_TRUE(close(y[i], expected[i])) << rows << "x" << cols << " row " << i;
+        }
+  }
+}
+
+TEST(VectorKernels, AbsorbAndProposeEqualTheScalarSweeps) {
+  std::mt19937_64 rng(9);
+  for (const Kernels* k : sets()) {
+    SCOPED_TRACE(k->name);
+    for (long n : {0L, 1L, 2L, 3L, 5L, 8L, 33L, 45L})
+      for (int columns = 0; columns <= kSweptColumns; ++columns)
+        for (bool new_column : {false, true}) {
+          const std::vector<double> z = random_vector(rng, n), tz = random_vector(rng, n);
+          std::vector<double> g = random_vector(rng, n), tz_prev = random_vector(rng, n);
+          std::vector<double> dg(static_cast<size_t>(n)), df(static_cast<size_t>(n));
+          std::vector<std::vector<double>> cols;
+          for (int j = 0; j < columns; ++j) cols.push_back(random_vector(rng, n));
+          if (new_column && columns > 0) cols[0] = dg;  // the new column among those dotted
+          // Scalar reference first (on copies).
+          const std::vector<double> tz_prev_old = tz_prev;
+          std::vector<double> g_ref = g, tzp_ref = tz_prev, dg_ref(static_cast<size_t>(n));
+          double gg = 0.0, dgg = 0.0;
+          std::vector<double> dots(static_cast<size_t>(columns), 0.0);
+          for (long i = 0; i < n; ++i) {
+            const double g_new = tz[i] - z[i];
+            if (new_column) {
+              dg_ref[i] = g_new - g_ref[i];
+              dgg += dg_ref[i] * g_ref[i];
+            }
+            gg += g_new * g_new;
+            g_ref[i] = g_new;
+            tzp_ref[i] = tz[i];
+          }
+          if (new_column)
+            for (int j = 0; j < columns; ++j)
+              for (long i = 0; i < n; ++i) dots[j] += dg_ref[i] * (j == 0 ? dg_ref[i] : cols[j][i]);
+          AbsorbStreams s{n, z.data(), tz.data(), g.data(), tz_prev.data(), nullptr, nullptr, {}};
+          if (new_column) {
+            s.dg = columns > 0 ? cols[0].data() : dg.data();
+            s.df = df.data();
+          }
+          for (int j = 0; j < columns; ++j) s.cols[j] = cols[j].data();
+          double sums[kSweptColumns + 2] = {};
+          k->absorb(s, new_column ? columns : 0, sums);
+          ASSERT_TRUE(close(sums[0], gg));
+          for (long i = 0; i < n; ++i) {
+            ASSERT_EQ(g[i], g_ref[i]);
+            ASSERT_EQ(tz_prev[i], tzp_ref[i]);
+            if (!new_column) continue;
+            ASSERT_EQ(s.dg[i], dg_ref[i]);
+            ASSERT_EQ(df[i], tz[i] - tz_prev_old[i]);
+          }
+          if (new_column) {
+            for (int j = 0; j < columns; ++j) ASSERT_TRUE(close(sums[1 + j], dots[j])) << "column " << j;
+            ASSERT_TRUE(close(sums[1 + columns], dgg));
+          }
+          // propose: out = tz − Σ γ_j col_j, in place too.
+          const std::vector<double> gamma = random_vector(rng, columns);
+          std::vector<const double*> ptrs;
+          for (const auto& c : cols) ptrs.push_back(c.data());
+          std::vector<double> out(static_cast<size_t>(n)), in_place = tz;
+          k->propose(n, columns, ptrs.data(), gamma.data(), tz.data(), out.data());
+          k->propose(n, columns, ptrs.data(), gamma.data(), in_place.data(), in_place.data());
+          for (long i = 0; i < n; ++i) {
+            double v = tz[i];
+            for (int j = 0; j < columns; ++j) v -= gamma[j] * cols[j][i];
+            ASSERT_TRUE(close(out[i], v));
+            ASSERT_EQ(in_place[i], out[i]);
+          }
+        }
+  }
+}
+
+}  // namespace
+}  // namespace turboadmm::detail::kernels
