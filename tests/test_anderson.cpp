@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <algorithm>
@@ -107,12 +108,20 @@ TEST(Anderson, EveryProposalIsTheDenseTypeTwoStep) {
         dF.col(j) = tzs[k - j] - tzs[k - j - 1];
       }
       Vector expected = tz;
+      // γ solves the regularized normal equations: computed in another order (the Gram matrix
+      // updated step by step, sums in lanes), it agrees to about cond(A)·ε, and the proposal to
+      // that times the extrapolation ‖ΔF‖‖γ‖.
+      double tolerance = 1e-10 * tz.norm();
       if (cols > 0) {
         Matrix A = dG.transpose() * dG;
         A.diagonal().array() += 1e-10 * A.trace() + 1e-300;
-        expected -= dF * A.ldlt().solve(dG.transpose() * gs[k]);
+        const Vector gamma = A.ldlt().solve(dG.transpose() * gs[k]);
+        expected -= dF * gamma;
+        const Eigen::SelfAdjointEigenSolver<Matrix> eig(A);
+        const double condition = eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
+        tolerance += 1e-14 * condition * (tz.norm() + dF.norm() * gamma.norm());
       }
-      ASSERT_LT((next - expected).norm(), 1e-8 * expected.norm()) << "step " << k;
+      ASSERT_LT((next - expected).norm(), tolerance) << "step " << k;
       z = next;
     }
   }
