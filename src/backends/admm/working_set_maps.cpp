@@ -159,14 +159,14 @@ void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, c
   const int nV = static_cast<int>(qp_.Hinv->rows());
   const int nw = static_cast<int>(w.active.size());
   const Matrix& HinvG = *qp_.HinvG;
-  const kernels::Kernels& k_ = kernels::active();  // dense products: the build's or AVX2's
+  const kernels::Kernels& simd = kernels::active();  // the dense products: portable or AVX2
   q_.resize(nV);
   if (anchor != nullptr) {
     ds_ = s - anchor->s0;
-    k_.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), ds_.data(), q_.data(), false);
+    simd.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), ds_.data(), q_.data(), false);
   } else {
     q_ = *qp_.Hinv_gc;
-    k_.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), s.data(), q_.data(), true);
+    simd.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), s.data(), q_.data(), true);
   }
   v_.resize(nV + nw);
   auto lam = v_.tail(nw);
@@ -183,7 +183,7 @@ void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, c
   if (anchor == nullptr) lam += w.bw;
   if (nw > 0) w.schur.solveInPlace(lam);
   v_.head(nV) = -q_;
-  if (nw > 0) k_.matvec(nV, nw, w.X.data(), w.X.rows(), lam.data(), v_.data(), true);
+  if (nw > 0) simd.matvec(nV, nw, w.X.data(), w.X.rows(), lam.data(), v_.data(), true);
   if (anchor != nullptr) {
     v_.head(nV) += anchor->u0;
     lam += anchor->lam0;
