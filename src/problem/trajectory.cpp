@@ -5,6 +5,8 @@
 #include <limits>
 #include <vector>
 
+#include "common/position_columns.hpp"
+
 namespace turboadmm {
 
 Trajectory reference_trajectory(const Problem& problem) {
@@ -89,16 +91,11 @@ Separation min_separation(const Problem& problem, const Trajectory& traj) {
   best.distance = std::numeric_limits<double>::infinity();
   std::vector<Matrix> positions(problem.agents.size());  // C x_t, t = 0..T, once per agent
   for (size_t i = 0; i < positions.size(); ++i) positions[i].noalias() = problem.agents[i].C * traj.states[i];
-  const Eigen::Index dp = problem.position_dim();
-  for (const auto& pair : problem.pairs) {  // plain loops: every pair and step of d_p ≤ 3 entries
+  const int dp = problem.position_dim();
+  for (const auto& pair : problem.pairs) {
     const double *pi = positions[pair.i].data(), *pj = positions[pair.j].data();
     for (int t = 0; t <= problem.horizon; ++t) {
-      double d2 = 0.0;
-      for (Eigen::Index k = 0; k < dp; ++k) {
-        const double g = pi[dp * t + k] - pj[dp * t + k];
-        d2 += g * g;
-      }
-      const double d = std::sqrt(d2);
+      const double d = detail::column_distance(pi, pj, dp, t);
       if (d < best.distance) best = {d, pair.i, pair.j, t};
     }
   }

@@ -1,6 +1,7 @@
 #include "backends/admm/admm_engine.hpp"
 
 #include "common/iteration_team.hpp"
+#include "common/position_columns.hpp"
 #include "turboadmm/problem/reachability.hpp"
 
 #include <omp.h>
@@ -13,28 +14,6 @@
 namespace turboadmm::detail {
 
 namespace {
-
-// Column t of d_p-row column-major arrays, by plain loops: the period ends (copy changes,
-// re-linearization, the stationarity test) visit every pair and step, and Eigen's dynamic-size
-// column expressions cost several times the few flops of a 2-D or 3-D column.
-double column_distance(const double* p, const double* q, int dp, int t) {
-  double sum = 0.0;
-  for (int k = 0; k < dp; ++k) {
-    const double g = p[dp * t + k] - q[dp * t + k];
-    sum += g * g;
-  }
-  return std::sqrt(sum);
-}
-double column_norm(const double* p, int dp, int t) {
-  double sum = 0.0;
-  for (int k = 0; k < dp; ++k) sum += p[dp * t + k] * p[dp * t + k];
-  return std::sqrt(sum);
-}
-double column_max_abs(const double* p, int dp, int t) {
-  double m = 0.0;
-  for (int k = 0; k < dp; ++k) m = std::max(m, std::abs(p[dp * t + k]));
-  return m;
-}
 
 // Whether the LQR solution satisfies the agent's boxes (then it is the QP's optimum).
 bool within_boxes(const AgentModel& a, const RiccatiSolution& s) {
@@ -131,9 +110,7 @@ void multiply_positions(Eigen::Index dp_runtime, Eigen::Index n_runtime, const d
     }
 }
 
-}  // namespace
-
-void AdmmEngine::positions_from_states(const Matrix& C, const Matrix& states, Matrix& positions) {
+void positions_from_states(const Matrix& C, const Matrix& states, Matrix& positions) {
   const Eigen::Index dp = C.rows(), n = C.cols(), T = positions.cols();
   const double* x1 = states.data() + n;
   if (dp == 2 && n == 4)  // 2-D double integrator
@@ -143,6 +120,8 @@ void AdmmEngine::positions_from_states(const Matrix& C, const Matrix& states, Ma
   else
     multiply_positions<0, 0>(dp, n, C.data(), x1, positions.data(), T);
 }
+
+}  // namespace
 
 // S = Σ_e (y_e − w_e) over the agent's pair copies, all steps at once (d_p × T, contiguous).
 void AdmmEngine::sum_consensus(int i) {
@@ -329,12 +308,13 @@ std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
 }
 
 bool AdmmEngine::copy_would_rejoin(double join) const {
+  const int dp = problem_->position_dim();
   const double d = pair_distance();
   for (int e = 0; e < num_pairs(); ++e) {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     for (int t = 0; t < problem_->horizon; ++t)
-      if (!active_[e][t] && reachable_[e][t] && (pi.col(t) - pj.col(t)).norm() < d + join) return true;
+      if (!active_[e][t] && reachable_[e][t] && column_distance(pi.data(), pj.data(), dp, t) < d + join) return true;
   }
   return false;
 }
@@ -539,11 +519,12 @@ NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
 }
 
 double AdmmEngine::consensus_separation() const {
+  const int dp = problem_->position_dim();
   double separation = std::numeric_limits<double>::infinity();
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
-    for (Eigen::Index t = 0; t < c.a.cols(); ++t)
-      if (active_[e][t]) separation = std::min(separation, (c.a.col(t) - c.b.col(t)).norm());
+    for (int t = 0; t < static_cast<int>(c.a.cols()); ++t)
+      if (active_[e][t]) separation = std::min(separation, column_distance(c.a.data(), c.b.data(), dp, t));
   }
   return separation;
 }

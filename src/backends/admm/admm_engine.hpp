@@ -181,7 +181,6 @@ class AdmmEngine {
   void set_last_solution(Trajectory solution) { last_solution_ = std::move(solution); }
 
  private:
-  static void positions_from_states(const Matrix& C, const Matrix& states, Matrix& positions);
   void sum_consensus(int i);
   void build_gradient(int i);
   bool try_working_set(AgentData& d);

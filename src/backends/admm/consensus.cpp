@@ -15,22 +15,22 @@ namespace turboadmm {
 
 namespace {
 
-// The pair set's (clipped) projection of one copy (va, vb) in place, on raw arrays of dp entries
-// (dp fixed at compile time where it is not 0): no temporaries, so the pair phase never
-// allocates. Returns the copy's shortfall d − nᵀ(a − b) (half-space) or d − ‖a − b‖ (exact).
-// The half-space projection keeps the midpoint and moves a and b apart along ±n (the set's
-// normal in (a, b) space is (n, −n), of squared norm 2); the exact one keeps the midpoint and
-// pushes them apart along their difference (along n when they coincide: no direction of their own).
 #if defined(__GNUC__)
 #define TURBOADMM_ALWAYS_INLINE inline __attribute__((always_inline))
 #else
 #define TURBOADMM_ALWAYS_INLINE inline
 #endif
 
+// The pair set's (clipped) projection of one copy (va, vb) in place, on raw arrays of dp entries
+// (dp fixed at compile time where it is not 0): no temporaries, so the pair phase never
+// allocates. Returns the copy's shortfall d − nᵀ(a − b) (half-space) or d − ‖a − b‖ (exact).
+// The half-space projection keeps the midpoint and moves a and b apart along ±n (the set's
+// normal in (a, b) space is (n, −n), of squared norm 2); the exact one keeps the midpoint and
+// pushes them apart along their difference (along n when they coincide: no direction of their own).
 // Inlined into the pair step: as a call, its arrays (the step's locals) would go through memory.
 template <int DP>
-TURBOADMM_ALWAYS_INLINE double project_copy(int dp_runtime, const double* n, double d, PairProjection mode, double max_move, double* va,
-                    double* vb) {
+TURBOADMM_ALWAYS_INLINE double project_copy(int dp_runtime, const double* n, double d, PairProjection mode,
+                                            double max_move, double* va, double* vb) {
   const int dp = DP > 0 ? DP : dp_runtime;
   if (mode == PairProjection::HalfSpace) {
     double gap = 0.0;

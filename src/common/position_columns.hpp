@@ -1,0 +1,33 @@
+#pragma once
+// Column t of d_p-row column-major position arrays (internal), by plain loops: the period ends
+// (copy changes, re-linearization, the stationarity test) and the separation checks visit every
+// pair and step, and Eigen's dynamic-size column expressions cost several times the few flops
+// of a 2-D or 3-D column.
+
+#include <algorithm>
+#include <cmath>
+
+namespace turboadmm::detail {
+
+inline double column_distance(const double* p, const double* q, int dp, int t) {
+  double sum = 0.0;
+  for (int k = 0; k < dp; ++k) {
+    const double g = p[dp * t + k] - q[dp * t + k];
+    sum += g * g;
+  }
+  return std::sqrt(sum);
+}
+
+inline double column_norm(const double* p, int dp, int t) {
+  double sum = 0.0;
+  for (int k = 0; k < dp; ++k) sum += p[dp * t + k] * p[dp * t + k];
+  return std::sqrt(sum);
+}
+
+inline double column_max_abs(const double* p, int dp, int t) {
+  double m = 0.0;
+  for (int k = 0; k < dp; ++k) m = std::max(m, std::abs(p[dp * t + k]));
+  return m;
+}
+
+}  // namespace turboadmm::detail
