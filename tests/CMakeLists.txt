@@ -44,6 +44,11 @@ target_include_directories(test_anderson PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_anderson PRIVATE turboadmm::turboadmm GTest::gtest_main)
 target_compile_options(test_anderson PRIVATE -Wall -Wextra -Wpedantic)
 gtest_discover_tests(test_anderson DISCOVERY_TIMEOUT 60)
+add_executable(test_polish_dual test_polish_dual.cpp)
+target_include_directories(test_polish_dual PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_polish_dual PRIVATE turboadmm::turboadmm GTest::gtest_main)
+target_compile_options(test_polish_dual PRIVATE -Wall -Wextra -Wpedantic)
+gtest_discover_tests(test_polish_dual DISCOVERY_TIMEOUT 60)
 
 # The vector kernels are internal (src/common): the test includes their header and links the library.
 add_executable(test_vector_kernels test_vector_kernels.cpp)

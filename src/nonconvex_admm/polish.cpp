@@ -77,52 +77,140 @@ struct RowIncidence {
 // Factored with a ridge (K is singular where rows depend on each other: more contacts than the
 // agents' free directions), then refined against K itself: the ridge picks one of the
 // equivalent answers and costs no accuracy in the rows' gaps.
+//
+// The factor is of the whole K + ridge, kept in `cache` across the dual's steps and the polish's
+// re-linearizations: the free rows' system is its bordered form (a Schur complement on the few
+// bound rows B: x = z − W S⁻¹ z_B with z = (K + ridge)⁻¹ r, W = (K + ridge)⁻¹ E_B, S = W_B), so a
+// step that moves a few rows between free and bound costs |B| + 1 triangular solves instead of a
+// factorization. A factor of an earlier K (the last re-linearization's, a little off)
+// preconditions the refinement and is refactored when the refinement does not converge.
+class FreeRows {
+ public:
+  FreeRows(const Matrix& K, double ridge, const std::vector<signed char>& state, PolishFactor& cache)
+      : K_(K), ridge_(ridge), cache_(cache), R_(K.rows()) {
+    for (Eigen::Index r = 0; r < R_; ++r) (state[r] == 0 ? free_ : bound_).push_back(r);
+  }
+  Eigen::Index free_count() const { return static_cast<Eigen::Index>(free_.size()); }
+  const std::vector<Eigen::Index>& free_rows() const { return free_; }
+
+  // x_F with K_FF x_F = r_F (r: length R, read on the free rows only; x: length R, 0 on B);
+  // false on a failed factor.
+  bool solve(const Vector& r, Vector& x) {
+    if (cache_.size != R_ && !factor()) return false;
+    if (!border()) return false;
+    const Vector rf = restricted(r);
+    const double scale = 1.0 + rf.cwiseAbs().maxCoeff();
+    const bool reuse = !cache_.fresh;
+    refine(rf, x, reuse ? kReuseRefinements : kRefinements, reuse ? kRefined * scale : 0.0);
+    if (reuse && (rf - product(x)).cwiseAbs().maxCoeff() > kRefined * scale) {  // too far off: refactor
+      if (!factor() || !border()) return false;
+      refine(rf, x, kRefinements, 0.0);
+    }
+    return x.allFinite();
+  }
+
+ private:
+  // x = the bordered solve of rf, then up to `steps` refinements against K_FF (stopping early
+  // once the residual is within `tolerance`).
+  void refine(const Vector& rf, Vector& x, int steps, double tolerance) const {
+    apply(rf, x);
+    for (int k = 0; k < steps; ++k) {
+      const Vector residual = rf - product(x);
+      if (residual.cwiseAbs().maxCoeff() <= tolerance) break;
+      Vector dx;
+      apply(residual, dx);
+      x += dx;
+    }
+  }
+  bool factor() {
+    Matrix H = K_;
+    H.diagonal().array() += ridge_;
+    cache_.llt.compute(H);
+    cache_.size = R_;
+    cache_.fresh = true;
+    cache_.have_column.assign(static_cast<size_t>(R_), 0);
+    bordered_ = false;
+    return cache_.llt.info() == Eigen::Success;
+  }
+  // W and S's factor for the bound rows (once per factor and row split). W's columns, the
+  // factor's inverse columns, are kept in the cache: a dual step moves only a few rows.
+  bool border() {
+    if (bordered_) return true;
+    bordered_ = true;
+    const Eigen::Index nb = static_cast<Eigen::Index>(bound_.size());
+    if (nb == 0) return true;
+    if (cache_.inverse_columns.rows() != R_) {
+      cache_.inverse_columns.resize(R_, R_);
+      cache_.have_column.assign(static_cast<size_t>(R_), 0);
+    }
+    W_.resize(R_, nb);
+    for (Eigen::Index k = 0; k < nb; ++k) {
+      const Eigen::Index row = bound_[k];
+      if (!cache_.have_column[row]) {
+        auto column = cache_.inverse_columns.col(row);
+        column.setZero();
+        column[row] = 1.0;
+        cache_.llt.solveInPlace(column);
+        cache_.have_column[row] = 1;
+      }
+      W_.col(k) = cache_.inverse_columns.col(row);
+    }
+    Matrix S(nb, nb);
+    for (Eigen::Index k = 0; k < nb; ++k) S.row(k) = W_.row(bound_[k]);
+    S_.compute(S);
+    return S_.info() == Eigen::Success;
+  }
+  // The full-length vector with r on the free rows, 0 on the bound ones, and back.
+  Vector restricted(const Vector& r) const {
+    Vector out = Vector::Zero(R_);
+    for (Eigen::Index f : free_) out[f] = r[f];
+    return out;
+  }
+  // x (full length, 0 on B) = (K + ridge)_FF⁻¹ r_F by the bordered solve.
+  void apply(const Vector& r, Vector& x) const {
+    x = cache_.llt.solve(r);
+    if (!bound_.empty()) {
+      Vector zb(static_cast<Eigen::Index>(bound_.size()));
+      for (size_t k = 0; k < bound_.size(); ++k) zb[static_cast<Eigen::Index>(k)] = x[bound_[k]];
+      x.noalias() -= W_ * S_.solve(zb);
+      for (Eigen::Index b : bound_) x[b] = 0.0;  // exactly: rounding leaves ~1e-16
+    }
+  }
+  // K_FF x_F as a full-length vector (0 on B); x is 0 on B.
+  Vector product(const Vector& x) const {
+    Vector y = K_ * x;
+    for (Eigen::Index b : bound_) y[b] = 0.0;
+    return y;
+  }
+
+  const Matrix& K_;
+  double ridge_;
+  PolishFactor& cache_;
+  Eigen::Index R_;
+  std::vector<Eigen::Index> free_, bound_;
+  bool bordered_ = false;
+  Matrix W_;
+  Eigen::LLT<Matrix> S_;
+};
+
 bool solve_free(const Matrix& K, double ridge, const Vector& b, const std::vector<signed char>& state, double mu,
-                Vector& lambda, PolishWarmStart* warm) {
-  const int R = static_cast<int>(K.rows());
-  std::vector<int> free;
-  for (int r = 0; r < R; ++r) {
-    if (state[r] == 0) free.push_back(r);
-    else lambda[r] = state[r] < 0 ? 0.0 : mu;
+                Vector& lambda, PolishFactor& cache) {
+  const Eigen::Index R = K.rows();
+  Vector rhs = b;
+  bool any_upper = false;
+  for (Eigen::Index r = 0; r < R; ++r) {
+    if (state[r] == 0) continue;
+    lambda[r] = state[r] < 0 ? 0.0 : mu;
+    any_upper = any_upper || state[r] > 0;
   }
-  const Eigen::Index f = static_cast<Eigen::Index>(free.size());
-  if (f == 0) return true;
-  Matrix Kf(f, f);
-  Vector rhs(f);
-  for (Eigen::Index k = 0; k < f; ++k) {
-    rhs[k] = b[free[k]];
-    for (int r = 0; r < R; ++r)
-      if (state[r] > 0) rhs[k] -= K(free[k], r) * mu;
-    for (Eigen::Index l = 0; l < f; ++l) Kf(k, l) = K(free[k], free[l]);
-  }
-  // The last factorization, if of the same free rows (the previous re-linearization's K, a little
-  // off), preconditions the refinement; refactored when the refinement does not converge.
-  const bool reuse = warm != nullptr && warm->factored_rows == free;
-  Eigen::LLT<Matrix> own;
-  const auto factor = [&](Eigen::LLT<Matrix>& llt) {
-    Matrix Hf = Kf;
-    Hf.diagonal().array() += ridge;
-    llt.compute(Hf);
-    return llt.info() == Eigen::Success;
-  };
-  Eigen::LLT<Matrix>& llt = warm != nullptr ? warm->factor : own;
-  if (!reuse) {
-    if (!factor(llt)) return false;
-    if (warm != nullptr) warm->factored_rows = free;
-  }
-  const double scale = 1.0 + rhs.cwiseAbs().maxCoeff();
-  Vector lf = llt.solve(rhs);
-  for (int refine = 0; refine < (reuse ? kReuseRefinements : kRefinements); ++refine) {
-    const Vector r = rhs - Kf * lf;
-    if (reuse && r.cwiseAbs().maxCoeff() <= kRefined * scale) break;
-    lf += llt.solve(r);
-  }
-  if (reuse && (rhs - Kf * lf).cwiseAbs().maxCoeff() > kRefined * scale) {  // too far off: refactor
-    if (!factor(llt)) return false;
-    lf = llt.solve(rhs);
-    for (int refine = 0; refine < kRefinements; ++refine) lf += llt.solve(rhs - Kf * lf);
-  }
-  for (Eigen::Index k = 0; k < f; ++k) lambda[free[k]] = lf[k];
+  if (any_upper)
+    for (Eigen::Index r = 0; r < R; ++r)
+      if (state[r] > 0) rhs -= K.col(r) * mu;
+  FreeRows rows(K, ridge, state, cache);
+  if (rows.free_count() == 0) return true;
+  Vector x;
+  if (!rows.solve(rhs, x)) return false;
+  for (Eigen::Index f : rows.free_rows()) lambda[f] = x[f];
   return lambda.allFinite();
 }
 
@@ -130,7 +218,7 @@ bool solve_free(const Matrix& K, double ridge, const Vector& b, const std::vecto
 // change per step, the objective falls at each) from the feasible point clip(λ, 0, μ); at most
 // kPrimalSteps of them (a polish is only worth a few).
 bool primal_active_set(const Matrix& K, double ridge, const Vector& b, double mu, double tol,
-                       std::vector<signed char>& state, Vector& lambda) {
+                       std::vector<signed char>& state, Vector& lambda, PolishFactor& cache) {
   const int R = static_cast<int>(K.rows());
   for (int r = 0; r < R; ++r) {
     lambda[r] = std::clamp(lambda[r], 0.0, mu);
@@ -139,7 +227,7 @@ bool primal_active_set(const Matrix& K, double ridge, const Vector& b, double mu
   Vector target = lambda;
   for (int step = 0; step < kPrimalSteps; ++step) {
     target = lambda;
-    if (!solve_free(K, ridge, b, state, mu, target, nullptr)) return false;
+    if (!solve_free(K, ridge, b, state, mu, target, cache)) return false;
     double alpha = 1.0;
     int blocking = -1;
     for (int r = 0; r < R; ++r) {
@@ -169,22 +257,23 @@ bool primal_active_set(const Matrix& K, double ridge, const Vector& b, double mu
   return false;
 }
 
+}  // namespace
+
 // λ = argmin ½λᵀKλ − bᵀλ over 0 ≤ λ ≤ μ by primal-dual active-set steps on the bounds
 // (Hintermüller, Ito & Kunisch 2002), from `state` (the last polish's; rows beyond it free): each
 // step solves for the free rows with the others at their bounds, frees a bounded row whose
 // gradient points inside, and bounds a free row that left [0, μ]. Where they cycle (rows that
 // depend on each other), monotone primal steps take over.
-bool dual_multipliers(const Matrix& K, const Vector& b, const Linearization& lin, Vector& lambda,
-                      PolishWarmStart& warm) {
+bool rows_dual(const Matrix& K, const Vector& b, double mu, Vector& lambda, PolishWarmStart& warm) {
   std::vector<signed char>& state = warm.dual_state;
   const int R = static_cast<int>(K.rows());
-  const double mu = lin.is_elastic() ? lin.elastic_weight : kInfinity;
   const double ridge = kStepRidge * std::max(1.0, K.diagonal().maxCoeff());
   state.resize(static_cast<size_t>(R), 0);  // 0 free, −1 at 0, +1 at μ: the caller's last, new rows free
   lambda = Vector::Zero(R);
+  warm.factor.fresh = false;  // of an earlier K, if any
   const double tol = kSign * (1.0 + b.cwiseAbs().maxCoeff());
   for (int step = 0; step < kDualSteps; ++step) {
-    if (!solve_free(K, ridge, b, state, mu, lambda, &warm)) return false;
+    if (!solve_free(K, ridge, b, state, mu, lambda, warm.factor)) return false;
     const Vector gradient = K * lambda - b;
     bool changed = false;
     for (int r = 0; r < R; ++r) {
@@ -198,10 +287,9 @@ bool dual_multipliers(const Matrix& K, const Vector& b, const Linearization& lin
     }
     if (!changed) return true;
   }
-  return primal_active_set(K, ridge, b, mu, tol, state, lambda);
+  return primal_active_set(K, ridge, b, mu, tol, state, lambda, warm.factor);
 }
 
-}  // namespace
 
 ActiveSetPolish::ActiveSetPolish(const Problem& problem) : problem_(&problem) {
   const int T = problem.horizon;
@@ -349,7 +437,7 @@ PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance,
   // depend on the others (more contacts than the agents' free directions) share their λ
   // (K is then singular: a tiny ridge picks one of the equivalent answers).
   Vector lambda = Vector::Zero(R);
-  if (R > 0 && !dual_multipliers(K, b, lin, lambda, warm)) {
+  if (R > 0 && !rows_dual(K, b, lin.is_elastic() ? lin.elastic_weight : kInfinity, lambda, warm)) {
     out.reason = "the rows' dual QP failed";
     return out;
   }

@@ -31,14 +31,29 @@ struct PairRow {
   friend bool operator==(const PairRow& a, const PairRow& b) { return a.pair == b.pair && a.step == b.step; }
 };
 
+// The factorization of the rows' dual matrix K (+ ridge), all rows: the dual's steps solve for
+// their free rows through it (a Schur complement on the bound ones).
+struct PolishFactor {
+  Eigen::LLT<Matrix> llt;
+  Eigen::Index size = 0;  // K's rows (0: none yet)
+  bool fresh = false;     // of the K being solved (else of an earlier one: refinement checked)
+  Matrix inverse_columns;               // (K + ridge)⁻¹ e_r, computed when row r is first bound
+  std::vector<unsigned char> have_column;
+};
+
 // What one polish hands the next (the re-linearized QP's), to start where it ended: the rows'
-// dual state and the factorization of its free rows, reused (with refinement against the new K)
-// while the free rows are the same.
+// dual state and the factorization, reused (with refinement against the new K) while the rows
+// are the same.
 struct PolishWarmStart {
   std::vector<signed char> dual_state;  // per active row: 0 free, −1 at λ = 0, +1 at λ = μ
-  std::vector<int> factored_rows;       // the free rows `factor` belongs to (empty: none)
-  Eigen::LLT<Matrix> factor;            // of their K (+ ridge)
+  PolishFactor factor;
 };
+
+// λ = argmin ½λᵀKλ − bᵀλ over 0 ≤ λ ≤ μ (μ = +inf: λ ≥ 0), K symmetric positive semidefinite:
+// the pair rows' multipliers of a polish. Starts from warm.dual_state (rows beyond it free) and
+// warm.factor (refined against K if it is of an earlier K of the same size); leaves both where it
+// ended. False when the steps do not settle or a factorization fails.
+bool rows_dual(const Matrix& K, const Vector& b, double mu, Vector& lambda, PolishWarmStart& warm);
 
 struct PolishResult {
   bool accepted = false;
