@@ -101,26 +101,32 @@ class FreeRows {
     const Vector rf = restricted(r);
     const double scale = 1.0 + rf.cwiseAbs().maxCoeff();
     const bool reuse = !cache_.fresh;
-    refine(rf, x, reuse ? kReuseRefinements : kRefinements, reuse ? kRefined * scale : 0.0);
-    if (reuse && (rf - product(x)).cwiseAbs().maxCoeff() > kRefined * scale) {  // too far off: refactor
+    const bool refined = refine(rf, x, reuse ? kReuseRefinements : kRefinements, kRefined * scale, reuse);
+    if (reuse && !refined) {  // too far off: refactor
       if (!factor() || !border()) return false;
-      refine(rf, x, kRefinements, 0.0);
+      refine(rf, x, kRefinements, kRefined * scale, false);
     }
     return x.allFinite();
   }
 
  private:
-  // x = the bordered solve of rf, then up to `steps` refinements against K_FF (stopping early
-  // once the residual is within `tolerance`).
-  void refine(const Vector& rf, Vector& x, int steps, double tolerance) const {
+  // x = the bordered solve of rf, then up to `steps` refinements against K_FF, until the residual
+  // is within `tolerance`; returns whether it got there. `contracting`: give up as soon as a step
+  // does not cut the residual tenfold (a stale factor that far off costs less refactored).
+  bool refine(const Vector& rf, Vector& x, int steps, double tolerance, bool contracting) const {
     apply(rf, x);
-    for (int k = 0; k < steps; ++k) {
+    double last = kInfinity;
+    for (int k = 0; k <= steps; ++k) {
       const Vector residual = rf - product(x);
-      if (residual.cwiseAbs().maxCoeff() <= tolerance) break;
+      const double size = residual.cwiseAbs().maxCoeff();
+      if (size <= tolerance) return true;
+      if (k == steps || (contracting && size > 0.1 * last)) return false;
+      last = size;
       Vector dx;
       apply(residual, dx);
       x += dx;
     }
+    return false;
   }
   bool factor() {
     Matrix H = K_;
