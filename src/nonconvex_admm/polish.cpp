@@ -308,9 +308,11 @@ ActiveSetPolish::ActiveSetPolish(const Problem& problem) : problem_(&problem) {
     c.g = Vector::Zero(m * T);
     for (int t = 0; t < T; ++t) {
       const Matrix& Q = t + 1 == T ? a.Q_T : a.Q;
-      const auto G_t = c.Gamma.middleRows(t * n, n);
-      H.noalias() += G_t.transpose() * Q * G_t;
-      c.g.noalias() += G_t.transpose() * (Q * (c.phi.segment(t * n, n) - a.reference.col(t + 1)));
+      const int k = (t + 1) * m;  // x_t+1 depends on u_0..u_t only: Γ's other columns are zero there
+      const auto G_t = c.Gamma.block(t * n, 0, n, k);
+      const Matrix QG = Q * G_t;
+      H.topLeftCorner(k, k).noalias() += G_t.transpose() * QG;
+      c.g.head(k).noalias() += G_t.transpose() * (Q * (c.phi.segment(t * n, n) - a.reference.col(t + 1)));
       H.block(t * m, t * m, m, m) += a.R;
     }
     c.Hinv = H.llt().solve(Matrix::Identity(m * T, m * T));

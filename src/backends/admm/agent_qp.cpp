@@ -195,14 +195,19 @@ struct AgentQp::Impl {
 
   void build_condensed(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
     detail::condense_dynamics(a, T, Gamma, phi);
-    Matrix Hbar = Matrix::Zero(T * n, T * n), Rbar = Matrix::Zero(T * m, T * m);
+    // Hc = R̄ + Σ_t Γ_tᵀ H_t Γ_t step by step (Γ_t, the rows of x_t, is nonzero in its first
+    // (t + 1)·m columns only): O(T³ n m²) instead of the dense Γᵀ H̄ Γ's O(T³ n² m).
+    Hc = RowMajorMatrix::Zero(nV, nV);
+    Hphi.resize(T * n);
     for (int t = 0; t < T; ++t) {
-      Hbar.block(t * n, t * n, n, n) = state_hessians[t];
-      Rbar.block(t * m, t * m, m, m) = a.R;
+      Hc.block(t * m, t * m, m, m) = a.R;
+      const int k = (t + 1) * m;
+      const auto G_t = Gamma.block(t * n, 0, n, k);
+      const Matrix HG = state_hessians[t] * G_t;
+      Hc.topLeftCorner(k, k).noalias() += G_t.transpose() * HG;
+      Hphi.segment(t * n, n).noalias() = state_hessians[t] * phi.segment(t * n, n);
     }
-    Hc = Rbar + Gamma.transpose() * Hbar * Gamma;
     Hc = 0.5 * (Hc + Hc.transpose()).eval();
-    Hphi = Hbar * phi;
     Hinv = Hc.llt().solve(Matrix::Identity(nV, nV));
     box_bounds(a, lb, ub, true);
     box_bounds(a, lbA, ubA, false);
