@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "common/position_columns.hpp"
@@ -92,13 +93,22 @@ Separation min_separation(const Problem& problem, const Trajectory& traj) {
   std::vector<Matrix> positions(problem.agents.size());  // C x_t, t = 0..T, once per agent
   for (size_t i = 0; i < positions.size(); ++i) positions[i].noalias() = problem.agents[i].C * traj.states[i];
   const int dp = problem.position_dim();
-  for (const auto& pair : problem.pairs) {
-    const double *pi = positions[pair.i].data(), *pj = positions[pair.j].data();
-    for (int t = 0; t <= problem.horizon; ++t) {
-      const double d = detail::column_distance(pi, pj, dp, t);
-      if (d < best.distance) best = {d, pair.i, pair.j, t};
+  // Squared distances, one square root at the end (sqrt is monotone: the same minimum).
+  double best2 = std::numeric_limits<double>::infinity();
+  const auto scan = [&](auto position_dim) {  // 2-D at compile time: the common case
+    for (const auto& pair : problem.pairs) {
+      const double *pi = positions[pair.i].data(), *pj = positions[pair.j].data();
+      for (int t = 0; t <= problem.horizon; ++t) {
+        const double d2 = detail::column_distance_squared(pi, pj, position_dim, t);
+        if (d2 < best2) best2 = d2, best = {0.0, pair.i, pair.j, t};
+      }
     }
-  }
+  };
+  if (dp == 2)
+    scan(std::integral_constant<int, 2>{});
+  else
+    scan(dp);
+  best.distance = std::sqrt(best2);
   return best;
 }
 

@@ -84,6 +84,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   }
   pairs_.resize(p.pairs.size());
   for (PairConsensus& c : pairs_) c.resize(p.position_dim(), T);
+  squared_distance_scratch_.setZero(T);
   index_active_runs();  // every copy active: the agents' incidence lists at their longest
 }
 
@@ -237,24 +238,26 @@ int AdmmEngine::update_active_copies(double join, double leave) {
   const double d = pair_distance();
   int changed = 0;
   const int dp = problem_->position_dim();
+  const double leave2 = (d + leave) * (d + leave), join2 = (d + join) * (d + join);
+  double* distance2 = squared_distance_scratch_.data();
   for (int e = 0; e < num_pairs(); ++e) {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     PairConsensus& c = pairs_[e];
+    squared_distances(pi.data(), pj.data(), dp, T, distance2);
     for (int t = 0; t < T; ++t) {
       if (!reachable_[e][t]) continue;  // out for good
-      const double distance = column_distance(pi.data(), pj.data(), dp, t);
       unsigned char& on = active_[e][t];
       // Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents
       // can have copies in contact, early on or at a large elastic weight, and dropping such a
       // copy's force makes the agents jump.
-      if (on && distance > d + leave &&
+      if (on && distance2[t] > leave2 &&
           settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
               kNegligibleMultiplier) {
         clear_copy(c, t);
         on = kInactive;
         ++changed;
-      } else if (!on && distance < d + join) {
+      } else if (!on && distance2[t] < join2) {
         c.a.col(t) = pi.col(t);
         c.b.col(t) = pj.col(t);
         c.ya.col(t).setZero();
@@ -308,13 +311,15 @@ std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
 }
 
 bool AdmmEngine::copy_would_rejoin(double join) const {
-  const int dp = problem_->position_dim();
-  const double d = pair_distance();
+  const int dp = problem_->position_dim(), T = problem_->horizon;
+  const double join2 = (pair_distance() + join) * (pair_distance() + join);
+  double* distance2 = squared_distance_scratch_.data();
   for (int e = 0; e < num_pairs(); ++e) {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-    for (int t = 0; t < problem_->horizon; ++t)
-      if (!active_[e][t] && reachable_[e][t] && column_distance(pi.data(), pj.data(), dp, t) < d + join) return true;
+    squared_distances(pi.data(), pj.data(), dp, T, distance2);
+    for (int t = 0; t < T; ++t)
+      if (!active_[e][t] && reachable_[e][t] && distance2[t] < join2) return true;
   }
   return false;
 }
@@ -470,25 +475,24 @@ int AdmmEngine::relinearize(Linearization& lin) const {
   constexpr double coincident = 1e-9;  // m, as linearize_pairs' default tie-break distance
   const int dp = problem_->position_dim();
   int tie_breaks = 0;
-  for (int e = 0; e < num_pairs(); ++e) {
+  // Only the consensus' copies: a copy out of it is never read until it rejoins, and a rejoin
+  // (update_active_copies, its copies at the agents' positions) is followed by this call. At
+  // 50 agents some nine in ten copies are out: this loop over every pair was 5 % of a solve.
+  for (const int e : active_pairs_) {
     const PairConsensus& c = pairs_[e];
-    const Matrix& pi = agents_[problem_->pairs[e].i].positions;
-    const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     double* normals = lin.normals[e].data();
-    for (int t = 0; t < static_cast<int>(c.a.cols()); ++t) {
-      if (!reachable_[e][t]) continue;  // never used: out of the consensus for good
-      // A copy out of the consensus is all zeros: its normal (used when it rejoins) comes from
-      // the agents, which are far apart there.
-      const double* p = active_[e][t] ? c.a.data() : pi.data();
-      const double* q = active_[e][t] ? c.b.data() : pj.data();
-      const double distance = column_distance(p, q, dp, t);
-      if (distance > coincident) {
-        for (int k = 0; k < dp; ++k) normals[dp * t + k] = (p[dp * t + k] - q[dp * t + k]) / distance;
-      } else {
-        lin.normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], t + 1);
-        ++tie_breaks;
+    for (const StepRun& run : active_runs_[e])
+      for (int t = run.first; t < run.first + run.count; ++t) {
+        const double* p = c.a.data();
+        const double* q = c.b.data();
+        const double distance = column_distance(p, q, dp, t);
+        if (distance > coincident) {
+          for (int k = 0; k < dp; ++k) normals[dp * t + k] = (p[dp * t + k] - q[dp * t + k]) / distance;
+        } else {
+          lin.normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], t + 1);
+          ++tie_breaks;
+        }
       }
-    }
   }
   lin.tie_breaks = tie_breaks;
   return tie_breaks;
@@ -497,23 +501,25 @@ int AdmmEngine::relinearize(Linearization& lin) const {
 NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
   const int dp = problem_->position_dim();
   NormalDrift d;
-  for (int e = 0; e < num_pairs(); ++e) {
+  for (const int e : active_pairs_) {  // a copy out of the consensus has y = 0: no multiplier
     const PairConsensus& c = pairs_[e];
     const double* normals = lin.normals[e].data();
-    for (int t = 0; t < static_cast<int>(c.a.cols()); ++t) {
-      const double multiplier = 0.5 * settings_.rho * (column_norm(c.ya.data(), dp, t) + column_norm(c.yb.data(), dp, t));
-      if (multiplier == 0.0) continue;
-      d.largest_multiplier = std::max(d.largest_multiplier, multiplier);
-      const double distance = column_distance(c.a.data(), c.b.data(), dp, t);
-      // Coincident copies carry no normal of their own: any unit normal is as good.
-      if (distance <= 1e-9) continue;
-      double drift2 = 0.0;
-      for (int k = 0; k < dp; ++k) {
-        const double g = normals[dp * t + k] - (c.a(k, t) - c.b(k, t)) / distance;
-        drift2 += g * g;
+    for (const StepRun& run : active_runs_[e])
+      for (int t = run.first; t < run.first + run.count; ++t) {
+        const double multiplier =
+            0.5 * settings_.rho * (column_norm(c.ya.data(), dp, t) + column_norm(c.yb.data(), dp, t));
+        if (multiplier == 0.0) continue;
+        d.largest_multiplier = std::max(d.largest_multiplier, multiplier);
+        const double distance = column_distance(c.a.data(), c.b.data(), dp, t);
+        // Coincident copies carry no normal of their own: any unit normal is as good.
+        if (distance <= 1e-9) continue;
+        double drift2 = 0.0;
+        for (int k = 0; k < dp; ++k) {
+          const double g = normals[dp * t + k] - (c.a(k, t) - c.b(k, t)) / distance;
+          drift2 += g * g;
+        }
+        d.drift = std::max(d.drift, multiplier * std::sqrt(drift2));
       }
-      d.drift = std::max(d.drift, multiplier * std::sqrt(drift2));
-    }
   }
   return d;
 }
@@ -521,11 +527,10 @@ NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
 double AdmmEngine::consensus_separation() const {
   const int dp = problem_->position_dim();
   double separation = std::numeric_limits<double>::infinity();
-  for (int e = 0; e < num_pairs(); ++e) {
-    const PairConsensus& c = pairs_[e];
-    for (int t = 0; t < static_cast<int>(c.a.cols()); ++t)
-      if (active_[e][t]) separation = std::min(separation, column_distance(c.a.data(), c.b.data(), dp, t));
-  }
+  for (const int e : active_pairs_)
+    for (const StepRun& run : active_runs_[e])
+      for (int t = run.first; t < run.first + run.count; ++t)
+        separation = std::min(separation, column_distance(pairs_[e].a.data(), pairs_[e].b.data(), dp, t));
   return separation;
 }
 

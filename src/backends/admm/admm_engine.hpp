@@ -212,6 +212,9 @@ class AdmmEngine {
   std::vector<Eigen::Index> segment_offsets_;  // per active slot, + the end: the state's segments
   std::vector<std::vector<unsigned char>> reachable_;  // per pair, per step (exclude_unreachable_copies)
   Eigen::Index unreachable_copies_ = 0;
+  // Per step, a pair's squared agent distances: scratch of the serial period-end loops
+  // (update_active_copies, copy_would_rejoin), never touched by the parallel phases.
+  mutable Vector squared_distance_scratch_;
   void index_active_runs();
   std::vector<Eigen::VectorXi> built_degree_;  // per agent, per step: copies its Hessian counts (or will, when pending)
   Trajectory last_solution_;
