@@ -114,7 +114,7 @@ struct SolveOptions {
   int max_sqp = SqpSettings{}.max_iterations;
   double elastic_weight = SqpSettings{}.elastic_weight;
   AdmmLoopSettings admm_loop;
-  bool quiet = false, no_trajectories = false, show_history = false, keep_unreachable = false;
+  bool quiet = false, no_trajectories = false, show_history = false, keep_unreachable = false, no_stall_polish = false;
   std::vector<SpecSugar> sugar = {
       {"--threads", "threads",
        "OpenMP threads over agents and pairs = threads= (default 0: as many as cores are free at setup; "
@@ -148,6 +148,9 @@ struct SolveOptions {
     cmd.add_flag("--polish", admm_loop.polish,
                  "ADMM outer loop: end with the active-set polish — the convexified QP solved exactly on ADMM's "
                  "working sets once near tolerance (fewer ADMM iterations; off by default: not yet faster)");
+    cmd.add_flag("--no-stall-polish", no_stall_polish,
+                 "ADMM outer loop: do not try the active-set polish once the loop has stalled near tolerance (by "
+                 "default it is tried there, every K iterations: the slowest tails end at an exact KKT point)");
     cmd.add_flag("--keep-unreachable-copies", keep_unreachable,
                  "ADMM outer loop: keep pair copies whose agents cannot meet at that step (given x0, dynamics "
                  "and boxes) in the consensus; by default they are left out");
@@ -204,6 +207,7 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   settings.outer = outer_loop_from_string(o.outer);
   settings.admm_loop = o.admm_loop;
   settings.admm_loop.exclude_unreachable_copies = !o.keep_unreachable;
+  settings.admm_loop.polish_after_stall = !o.no_stall_polish;
   const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;
   if (settings.outer == OuterLoop::Admm && !admm_spec)
     throw UsageError("--outer admm needs an ADMM solver (turbo, hotstart or base), not " + o.solver);

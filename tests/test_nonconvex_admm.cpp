@@ -210,6 +210,34 @@ TEST(NonconvexAdmm, PolishStopsAtAKktPointInFewerIterations) {
   }
 }
 
+// The polish after a stall (AdmmLoopSettings::polish_after_stall, on by default): crossing-30
+// seed 1 stalls near tolerance, goes QP by QP, and its residual then creeps for thousands of
+// iterations; the polish, tried there once the rate says tolerance is far, ends it at a KKT point
+// of the nonconvex problem in a fraction of the iterations, at the optimum the run without it
+// reaches. A run that never stalls (crossing-14 seed 0) never polishes.
+TEST(NonconvexAdmm, ALongStalledTailEndsAtAPolishedKktPoint) {
+  const Problem p = make_crossing(30, 1);
+  SqpSettings without = admm_loop();
+  without.admm_loop.polish_after_stall = false;
+  NonconvexAdmmSolver plain(AdmmSettings{}, without), stalled(AdmmSettings{}, admm_loop());
+  plain.setup(p);
+  stalled.setup(p);
+  const SqpResult a = plain.solve(), b = stalled.solve();
+  ASSERT_EQ(a.status, Status::Solved) << a.message;
+  ASSERT_EQ(b.status, Status::Solved) << b.message;
+  EXPECT_NE(a.message.find("QP by QP"), std::string::npos) << "the case no longer stalls: " << a.message;
+  EXPECT_FALSE(plain.last_info().polished);
+  EXPECT_TRUE(stalled.last_info().polished) << b.message;
+  EXPECT_LT(stalled.last_info().iterations, plain.last_info().iterations / 2);
+  expect_feasible(p, b);
+  EXPECT_NEAR(objective(p, b.trajectory), objective(p, a.trajectory), 1e-4 * objective(p, a.trajectory));
+
+  NonconvexAdmmSolver smooth(AdmmSettings{}, admm_loop());
+  smooth.setup(make_crossing(14, 0));
+  ASSERT_EQ(smooth.solve().status, Status::Solved);
+  EXPECT_EQ(smooth.last_info().polish_attempts, 0);
+}
+
 // A polish that cannot be certified changes nothing: with a single active-set round and rows
 // guessed from a far-off point, ADMM goes on and stops by its own rule.
 TEST(NonconvexAdmm, AnUncertifiedPolishLeavesTheRunAsItWas) {

@@ -131,6 +131,7 @@ void bind_settings(py::module_& m) {
       .def_readwrite("exclude_unreachable_copies", &AdmmLoopSettings::exclude_unreachable_copies)
       .def_readwrite("rest_fallback", &AdmmLoopSettings::rest_fallback)
       .def_readwrite("polish", &AdmmLoopSettings::polish)
+      .def_readwrite("polish_after_stall", &AdmmLoopSettings::polish_after_stall)
       .def_readwrite("polish_residual", &AdmmLoopSettings::polish_residual)
       .def_readwrite("polish_rounds", &AdmmLoopSettings::polish_rounds)
       .def("validate", &AdmmLoopSettings::validate);

@@ -23,6 +23,11 @@ constexpr int kClippedPeriodsToGrow = 2;
 constexpr int kStallWindowPeriods = 10;  // periods over which the residual must fall by 10%
 constexpr int kMaxPeriodGrowth = 16;     // periods grow up to 16 K
 constexpr double kStallResidual = 10.0;  // … only while the residual is above 10× its tolerance
+// polish_after_stall: a stalled QP's residual is watched over at least kTailWindow iterations;
+// the polish is tried once its rate says tolerance is more than kLongTail iterations away (a
+// polish round costs some 150–200 tail iterations at 20 agents, ~10 at 30).
+constexpr int kTailWindow = 100;
+constexpr double kLongTail = 500.0;
 
 // Whether a residual stopped falling: the best value of each window of `periods` periods must
 // beat the previous window's best by 10%.
@@ -176,7 +181,7 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   warnings_ = diagnose(problem);
   problem_ = problem;
   engine_ = std::make_unique<detail::AdmmEngine>(problem_, admm_);
-  polish_ = settings_.admm_loop.polish ? std::make_unique<detail::ActiveSetPolish>(problem_) : nullptr;
+  polish_.reset();  // built at its first use (AdmmLoopSettings::polish, polish_after_stall)
   if (settings_.admm_loop.exclude_unreachable_copies)
     engine_->exclude_unreachable_copies(settings_.admm_loop.pair_join_distance * problem_.d_safe);
   info_ = AdmmInfo{};
@@ -233,7 +238,7 @@ class LoopRun {
  public:
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
           const Trajectory& start, double elastic_weight, const std::function<void(int)>& probe,
-          const detail::ActiveSetPolish* polish)
+          std::unique_ptr<detail::ActiveSetPolish>& polish)
       : probe_(probe),
         polish_(polish),
         w_(engine),
@@ -300,9 +305,29 @@ class LoopRun {
       return stop_with(k, Status::MaxIterations,
                        "ADMM iteration limit (" + std::to_string(loop_.max_iterations) + ") reached");
     if (t0_.seconds() > admm_.time_limit_s) return stop_with(k, Status::TimeLimit, "ADMM time limit reached");
-    if (qp_by_qp_ ? conv_.converged() : k == next_period_end_) return polished(k) || end_period(k);
+    if (qp_by_qp_ ? conv_.converged() : k == next_period_end_) return (loop_.polish && polished(k)) || end_period(k);
+    // Stalled (QP by QP), the polish is also tried at every K-th iteration: those QPs' ADMM
+    // tails are the longest, and the stop waits for a period end only at their convergence.
+    if (qp_by_qp_ && k % loop_.relinearize_every == 0 && (loop_.polish || (loop_.polish_after_stall && long_tail(k))) &&
+        polished(k))
+      return true;
     accelerate();
     return false;
+  }
+
+  // Whether the stalled QP's residual (the larger of primal and dual over their tolerances),
+  // at its rate since the tail's watch began, is more than kLongTail iterations from tolerance.
+  // The watch starts anew with each QP and whenever the residual rises.
+  bool long_tail(int k) {
+    const double r = std::max(conv_.primal / conv_.primal_tol, conv_.dual / conv_.dual_tol);
+    if (tail_start_ == 0 || r > tail_residual_) {
+      tail_start_ = k;
+      tail_residual_ = r;
+      return false;
+    }
+    if (k - tail_start_ < kTailWindow || r <= 1.0) return false;
+    const double rate = std::pow(r / tail_residual_, 1.0 / (k - tail_start_));  // per iteration
+    return rate >= 1.0 || std::log(r) / -std::log(rate) > kLongTail;
   }
 
   // The active-set polish (polish.hpp) at a period's end, once ADMM is near its tolerances: the
@@ -310,7 +335,7 @@ class LoopRun {
   // again until the normals are consistent. True (stop, solved) only at a certified KKT point of
   // the last QP that passes the problem's checks; otherwise nothing changes and ADMM goes on.
   bool polished(int k) {
-    if (polish_ == nullptr || !loop_.polish || conv_.shortfall > 0.0) return false;
+    if (conv_.shortfall > 0.0) return false;  // callers check the settings
     const double f = loop_.polish_residual;
     if (conv_.primal > f * conv_.primal_tol || conv_.dual > f * conv_.dual_tol) return false;
     const double d = w_.pair_distance();
@@ -342,7 +367,7 @@ class LoopRun {
     for (const detail::PairRow& r : active)
       warm.dual_state.push_back(estimate[r.pair][r.step - 1] <= 1e-3 * largest ? -1 : 0);
     for (int round = 0; round < loop_.polish_rounds; ++round) {
-      detail::PolishResult result = polish_->solve(lin, d, rows, active, guess, warm);
+      detail::PolishResult result = polisher().solve(lin, d, rows, active, guess, warm);
       ++info_.polish_rounds;
       if (!result.accepted) return false;
       if (normals_consistent_at(lin, result)) {
@@ -416,6 +441,7 @@ class LoopRun {
 
   bool end_period(int k) {
     react_to_stall();
+    tail_start_ = 0;  // the next QP's tail is watched afresh
     next_period_end_ = k + period_length_;
     // at_kkt_point() closes the period itself when it raises μ; an entry of 0 iterations would
     // follow when this iteration also ends the period (always so QP by QP).
@@ -453,10 +479,11 @@ class LoopRun {
     const double residual = std::max(conv_.primal / conv_.primal_tol, conv_.dual / conv_.dual_tol);
     if (!progress_.no_progress(residual, kStallWindowPeriods) || elastic_at_cap()) return;
     const int longest = kMaxPeriodGrowth * loop_.relinearize_every;
-    if (residual > kStallResidual && period_length_ < longest)
+    if (residual > kStallResidual && period_length_ < longest) {
       period_length_ = std::min(2 * period_length_, longest);
-    else
+    } else {
       qp_by_qp_ = true;
+    }
   }
 
   // QP by QP, the SQP loop's own stopping rule: the objective moved by less than
@@ -571,7 +598,13 @@ class LoopRun {
   }
 
   const std::function<void(int)>& probe_;
-  const detail::ActiveSetPolish* polish_;
+  // The solver's polish, built here at its first use: most runs never stall, and its setup
+  // (every agent's condensed QP without the ADMM term) would be a cost of every solve.
+  const detail::ActiveSetPolish& polisher() {
+    if (!polish_) polish_ = std::make_unique<detail::ActiveSetPolish>(p_);
+    return *polish_;
+  }
+  std::unique_ptr<detail::ActiveSetPolish>& polish_;
   detail::PolishResult polished_;  // accepted: where the solve ended
   std::vector<detail::PairRow> last_polish_guess_;  // the pair rows guessed at the last period end
   int polish_wait_ = 0, polish_backoff_ = 2;         // period ends before the next attempt, and after that
@@ -596,6 +629,8 @@ class LoopRun {
   ProgressWindow stuck_;         // at the largest elastic weight: primal residual falling?
   int clipped_periods_ = 0;      // consecutive periods with a clipped (elastic) pair step
   bool qp_by_qp_ = false;        // periods end when the convexified QP is solved (after a stall)
+  int tail_start_ = 0;           // long_tail(): the watch's first iteration (0: none) and residual
+  double tail_residual_ = kInf;
   double last_qp_objective_ = kInf;  // objective at the last solved QP of those periods
   double initial_elastic_weight_ = kInf;
   bool period_clipped_ = false;
@@ -604,7 +639,7 @@ class LoopRun {
 }  // namespace
 
 SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight) {
-  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, probe_, polish_.get());
+  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, probe_, polish_);
   SqpResult r = loop.run(name());
   multipliers_ = loop.multipliers();
   return r;

@@ -17,13 +17,13 @@ constexpr double kFeasible = 1e-8;     // boxes' feasibility of the answer, abso
 constexpr double kRowFeasible = 1e-7;  // pair rows' feasibility, m (the pair distance's margin is ~3e-4)
 constexpr double kSign = 1e-8;         // multiplier signs, relative to 1 + the largest multiplier
 constexpr double kPivot = 1e-10;       // relative pivot below which a constraint depends on the others
-constexpr int kRounds = 4;             // agents' active-set rounds of one polish
+constexpr int kRounds = 8;             // agents' active-set rounds of one polish (4 left crowds of 35+ unsettled)
 constexpr double kStepRidge = 1e-7;    // relative ridge of the rows' dual solves (refined away)
 constexpr int kRefinements = 3;        // iterative refinement of a ridged solve against K
 constexpr int kReuseRefinements = 12;  // … with the last re-linearization's factorization
 constexpr double kRefined = 1e-10;     // relative residual of a refined solve
 constexpr int kDualSteps = 12;         // primal-dual active-set steps of the rows' dual
-constexpr int kPrimalSteps = 10;       // the fallback's bound changes (each a factorization): then give up
+constexpr int kPrimalSteps = 60;       // the fallback's bound changes (each |B| + 1 solves), then give up
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr const char* kChanged = "working sets changed";  // attempt(): another round follows
 

@@ -16,7 +16,9 @@
 //     (collision-free at d_safe, boxes, dynamics).
 // After a stall (residuals no longer falling), periods end when the convexified QP is solved,
 // and the run may also stop by the SQP loop's rule: the objective changed by less than
-// settings.objective_tolerance between solved QPs, with 3. (the message says which rule).
+// settings.objective_tolerance between solved QPs, with 3. (the message says which rule), and
+// the active-set polish is tried every K iterations (admm_loop.polish_after_stall): the stop at
+// an exact KKT point of the convexified QP whose normals are consistent, with 3.
 // Converged with slack left: the elastic weight grows (SqpSettings::elastic_*); at the cap, the
 // status is LocallyInfeasible. A failed run from the reference is retried from rest with hard
 // pair sets when rest is a feasible point (admm_loop.rest_fallback).
@@ -71,7 +73,7 @@ class NonconvexAdmmSolver {
   SqpSettings settings_;
   Problem problem_;
   std::unique_ptr<detail::AdmmEngine> engine_;
-  std::unique_ptr<detail::ActiveSetPolish> polish_;  // AdmmLoopSettings::polish
+  std::unique_ptr<detail::ActiveSetPolish> polish_;  // AdmmLoopSettings::polish(_after_stall), built at first use
   AdmmInfo info_;
   std::vector<Vector> multipliers_;
   double setup_time_s_ = 0.0;

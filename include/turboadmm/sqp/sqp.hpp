@@ -59,6 +59,11 @@ struct AdmmLoopSettings {
   // solve stops there, solved, only at a certified KKT point of the last QP that passes the
   // problem's own checks; otherwise ADMM goes on from where it was.
   bool polish = false;
+  // … and, with polish off, only once the loop has stalled near tolerance (it then solves QP by
+  // QP, see NonconvexAdmmSolver): at every K-th iteration of those tails. ADMM's slowest runs end
+  // there (crossing-30: residuals creeping for thousands of iterations), where the polish saves
+  // far more than it costs; runs that never stall never pay for it.
+  bool polish_after_stall = true;
   double polish_residual = 15.0;
   int polish_rounds = 10;
   void validate() const;  // throws InvalidInputError
