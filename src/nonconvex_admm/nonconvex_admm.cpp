@@ -479,11 +479,10 @@ class LoopRun {
     const double residual = std::max(conv_.primal / conv_.primal_tol, conv_.dual / conv_.dual_tol);
     if (!progress_.no_progress(residual, kStallWindowPeriods) || elastic_at_cap()) return;
     const int longest = kMaxPeriodGrowth * loop_.relinearize_every;
-    if (residual > kStallResidual && period_length_ < longest) {
+    if (residual > kStallResidual && period_length_ < longest)
       period_length_ = std::min(2 * period_length_, longest);
-    } else {
+    else
       qp_by_qp_ = true;
-    }
   }
 
   // QP by QP, the SQP loop's own stopping rule: the objective moved by less than

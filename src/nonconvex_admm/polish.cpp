@@ -202,16 +202,12 @@ class FreeRows {
 bool solve_free(const Matrix& K, double ridge, const Vector& b, const std::vector<signed char>& state, double mu,
                 Vector& lambda, PolishFactor& cache) {
   const Eigen::Index R = K.rows();
-  Vector rhs = b;
-  bool any_upper = false;
+  Vector rhs = b;  // b_F − K_F,μ μ: the rows at λ = μ move to the right-hand side
   for (Eigen::Index r = 0; r < R; ++r) {
     if (state[r] == 0) continue;
     lambda[r] = state[r] < 0 ? 0.0 : mu;
-    any_upper = any_upper || state[r] > 0;
+    if (state[r] > 0) rhs -= K.col(r) * mu;
   }
-  if (any_upper)
-    for (Eigen::Index r = 0; r < R; ++r)
-      if (state[r] > 0) rhs -= K.col(r) * mu;
   FreeRows rows(K, ridge, state, cache);
   if (rows.free_count() == 0) return true;
   Vector x;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <vector>
 
 #include "common/position_columns.hpp"
@@ -95,19 +94,12 @@ Separation min_separation(const Problem& problem, const Trajectory& traj) {
   const int dp = problem.position_dim();
   // Squared distances, one square root at the end (sqrt is monotone: the same minimum).
   double best2 = std::numeric_limits<double>::infinity();
-  const auto scan = [&](auto position_dim) {  // 2-D at compile time: the common case
-    for (const auto& pair : problem.pairs) {
-      const double *pi = positions[pair.i].data(), *pj = positions[pair.j].data();
-      for (int t = 0; t <= problem.horizon; ++t) {
-        const double d2 = detail::column_distance_squared(pi, pj, position_dim, t);
-        if (d2 < best2) best2 = d2, best = {0.0, pair.i, pair.j, t};
-      }
-    }
-  };
-  if (dp == 2)
-    scan(std::integral_constant<int, 2>{});
-  else
-    scan(dp);
+  std::vector<double> d2(static_cast<size_t>(problem.horizon) + 1);
+  for (const auto& pair : problem.pairs) {
+    detail::squared_distances(positions[pair.i].data(), positions[pair.j].data(), dp, problem.horizon + 1, d2.data());
+    for (int t = 0; t <= problem.horizon; ++t)
+      if (d2[t] < best2) best2 = d2[t], best = {0.0, pair.i, pair.j, t};
+  }
   best.distance = std::sqrt(best2);
   return best;
 }

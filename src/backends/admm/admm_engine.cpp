@@ -311,15 +311,14 @@ std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
 }
 
 bool AdmmEngine::copy_would_rejoin(double join) const {
-  const int dp = problem_->position_dim(), T = problem_->horizon;
+  const int dp = problem_->position_dim();
   const double join2 = (pair_distance() + join) * (pair_distance() + join);
-  double* distance2 = squared_distance_scratch_.data();
   for (int e = 0; e < num_pairs(); ++e) {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-    squared_distances(pi.data(), pj.data(), dp, T, distance2);
-    for (int t = 0; t < T; ++t)
-      if (!active_[e][t] && reachable_[e][t] && distance2[t] < join2) return true;
+    for (int t = 0; t < problem_->horizon; ++t)
+      if (!active_[e][t] && reachable_[e][t] && column_distance_squared(pi.data(), pj.data(), dp, t) < join2)
+        return true;
   }
   return false;
 }
@@ -478,22 +477,17 @@ int AdmmEngine::relinearize(Linearization& lin) const {
   // Only the consensus' copies: a copy out of it is never read until it rejoins, and a rejoin
   // (update_active_copies, its copies at the agents' positions) is followed by this call. At
   // 50 agents some nine in ten copies are out: this loop over every pair was 5 % of a solve.
-  for (const int e : active_pairs_) {
-    const PairConsensus& c = pairs_[e];
-    double* normals = lin.normals[e].data();
-    for (const StepRun& run : active_runs_[e])
-      for (int t = run.first; t < run.first + run.count; ++t) {
-        const double* p = c.a.data();
-        const double* q = c.b.data();
-        const double distance = column_distance(p, q, dp, t);
-        if (distance > coincident) {
-          for (int k = 0; k < dp; ++k) normals[dp * t + k] = (p[dp * t + k] - q[dp * t + k]) / distance;
-        } else {
-          lin.normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], t + 1);
-          ++tie_breaks;
-        }
-      }
-  }
+  for_each_active_copy([&](int e, int t) {
+    const double *p = pairs_[e].a.data(), *q = pairs_[e].b.data();
+    const double distance = column_distance(p, q, dp, t);
+    if (distance > coincident) {
+      double* normal = lin.normals[e].data() + dp * t;
+      for (int k = 0; k < dp; ++k) normal[k] = (p[dp * t + k] - q[dp * t + k]) / distance;
+    } else {
+      lin.normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], t + 1);
+      ++tie_breaks;
+    }
+  });
   lin.tie_breaks = tie_breaks;
   return tie_breaks;
 }
@@ -501,36 +495,31 @@ int AdmmEngine::relinearize(Linearization& lin) const {
 NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
   const int dp = problem_->position_dim();
   NormalDrift d;
-  for (const int e : active_pairs_) {  // a copy out of the consensus has y = 0: no multiplier
+  for_each_active_copy([&](int e, int t) {  // a copy out of the consensus has y = 0: no multiplier
     const PairConsensus& c = pairs_[e];
-    const double* normals = lin.normals[e].data();
-    for (const StepRun& run : active_runs_[e])
-      for (int t = run.first; t < run.first + run.count; ++t) {
-        const double multiplier =
-            0.5 * settings_.rho * (column_norm(c.ya.data(), dp, t) + column_norm(c.yb.data(), dp, t));
-        if (multiplier == 0.0) continue;
-        d.largest_multiplier = std::max(d.largest_multiplier, multiplier);
-        const double distance = column_distance(c.a.data(), c.b.data(), dp, t);
-        // Coincident copies carry no normal of their own: any unit normal is as good.
-        if (distance <= 1e-9) continue;
-        double drift2 = 0.0;
-        for (int k = 0; k < dp; ++k) {
-          const double g = normals[dp * t + k] - (c.a(k, t) - c.b(k, t)) / distance;
-          drift2 += g * g;
-        }
-        d.drift = std::max(d.drift, multiplier * std::sqrt(drift2));
-      }
-  }
+    const double multiplier = 0.5 * settings_.rho * (column_norm(c.ya.data(), dp, t) + column_norm(c.yb.data(), dp, t));
+    if (multiplier == 0.0) return;
+    d.largest_multiplier = std::max(d.largest_multiplier, multiplier);
+    const double distance = column_distance(c.a.data(), c.b.data(), dp, t);
+    // Coincident copies carry no normal of their own: any unit normal is as good.
+    if (distance <= 1e-9) return;
+    const double* normal = lin.normals[e].data() + dp * t;
+    double drift2 = 0.0;
+    for (int k = 0; k < dp; ++k) {
+      const double g = normal[k] - (c.a(k, t) - c.b(k, t)) / distance;
+      drift2 += g * g;
+    }
+    d.drift = std::max(d.drift, multiplier * std::sqrt(drift2));
+  });
   return d;
 }
 
 double AdmmEngine::consensus_separation() const {
   const int dp = problem_->position_dim();
   double separation = std::numeric_limits<double>::infinity();
-  for (const int e : active_pairs_)
-    for (const StepRun& run : active_runs_[e])
-      for (int t = run.first; t < run.first + run.count; ++t)
-        separation = std::min(separation, column_distance(pairs_[e].a.data(), pairs_[e].b.data(), dp, t));
+  for_each_active_copy([&](int e, int t) {
+    separation = std::min(separation, column_distance(pairs_[e].a.data(), pairs_[e].b.data(), dp, t));
+  });
   return separation;
 }
 

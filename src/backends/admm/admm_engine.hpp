@@ -212,10 +212,16 @@ class AdmmEngine {
   std::vector<Eigen::Index> segment_offsets_;  // per active slot, + the end: the state's segments
   std::vector<std::vector<unsigned char>> reachable_;  // per pair, per step (exclude_unreachable_copies)
   Eigen::Index unreachable_copies_ = 0;
-  // Per step, a pair's squared agent distances: scratch of the serial period-end loops
-  // (update_active_copies, copy_would_rejoin), never touched by the parallel phases.
-  mutable Vector squared_distance_scratch_;
+  // Per step, a pair's squared agent distances: scratch of update_active_copies (serial).
+  Vector squared_distance_scratch_;
   void index_active_runs();
+  // f(e, t) for every copy in the consensus (pair e, step index t), in pair and step order.
+  template <class F>
+  void for_each_active_copy(F&& f) const {
+    for (const int e : active_pairs_)
+      for (const StepRun& run : active_runs_[e])
+        for (int t = run.first; t < run.first + run.count; ++t) f(e, t);
+  }
   std::vector<Eigen::VectorXi> built_degree_;  // per agent, per step: copies its Hessian counts (or will, when pending)
   Trajectory last_solution_;
 };
