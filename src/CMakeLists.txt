@@ -23,6 +23,7 @@ add_library(turboadmm SHARED
   backends/admm/riccati.cpp
   backends/admm/agent_qp.cpp
   backends/admm/working_set_maps.cpp
+  backends/admm/updatable_cholesky.cpp
   backends/admm/consensus.cpp
   backends/admm/admm_settings.cpp
   backends/admm/admm_engine.cpp

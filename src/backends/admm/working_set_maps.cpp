@@ -26,6 +26,15 @@ void WorkingSetMaps::reset(const CondensedQpView& qp) {
   maps_.clear();
   row_columns_.resize(qp.Hinv->rows(), qp.Gamma->rows());  // allocates only for a new size
   row_column_ready_.assign(static_cast<size_t>(qp.Gamma->rows()), 0);
+  const int nV = static_cast<int>(qp.Hinv->rows());
+  if (factor_.capacity() != nV) {  // a working set has at most nV independent constraints
+    factor_.reserve(nV);
+    work_.active.reserve(nV);
+    work_.sign.reserve(nV);
+    work_bw_.assign(static_cast<size_t>(nV) + 1, 0.0);
+    gram_column_.assign(static_cast<size_t>(nV) + 1, 0.0);
+  }
+  factor_.clear();
 }
 
 bool WorkingSetMaps::contains(const WorkingSetKey& key) const {
@@ -42,55 +51,164 @@ void WorkingSetMaps::anchor_map(Map& map, const Anchor& anchor) {
   map.anchored = true;
 }
 
-bool WorkingSetMaps::assemble(const WorkingSetKey& key) {
-  const Matrix& Hinv = *qp_.Hinv;
+const double* WorkingSetMaps::column(int id) {
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  if (id < nV) return qp_.Hinv->col(id).data();
+  const int r = id - nV;
+  if (!row_column_ready_[r]) {
+    const int len = row_length(qp_, nV, r);
+    row_columns_.col(r).noalias() = qp_.Hinv->leftCols(len) * qp_.Gamma->row(r).head(len).transpose();
+    row_column_ready_[r] = 1;
+  }
+  return row_columns_.col(r).data();
+}
+
+// Bounds pick entries of H⁻¹ or of a row's column; two rows, Γ_a (zero past its length) times
+// the other's column.
+double WorkingSetMaps::gram(int a, int b) const {
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  if (a < nV && b < nV) return (*qp_.Hinv)(a, b);
+  if (a < nV) return row_columns_(a, b - nV);
+  if (b < nV) return row_columns_(b, a - nV);
+  if (row_length(qp_, nV, a - nV) > row_length(qp_, nV, b - nV)) std::swap(a, b);
+  const int r = a - nV, len = row_length(qp_, nV, r);
+  return qp_.Gamma->row(r).head(len).dot(row_columns_.col(b - nV).head(len));
+}
+
+bool WorkingSetMaps::join(int id, signed char side) {
+  constexpr double kRelativePivot = 1e-9;  // below: the constraint is implied by the others
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  column(id);
+  const int nw = static_cast<int>(work_.active.size());
+  for (int k = 0; k < nw; ++k) gram_column_[k] = gram(work_.active[k], id);
+  gram_column_[nw] = gram(id, id);
+  if (!factor_.append(gram_column_.data(), kRelativePivot)) return false;
+  const Vector &lo = id < nV ? *qp_.lb : *qp_.lbA, &hi = id < nV ? *qp_.ub : *qp_.ubA;
+  const int i = id < nV ? id : id - nV;
+  work_.active.push_back(id);
+  work_.sign.push_back(lo[i] == hi[i] ? 0 : (side < 0 ? 1 : -1));
+  work_bw_[nw] = side < 0 ? lo[i] : hi[i];
+  return true;
+}
+
+void WorkingSetMaps::leave(int k) {
+  factor_.remove(k);
+  work_.active.erase(work_.active.begin() + k);
+  work_.sign.erase(work_.sign.begin() + k);
+  const int nw = static_cast<int>(work_.active.size());
+  for (int j = k; j < nw; ++j) work_bw_[j] = work_bw_[j + 1];
+}
+
+void WorkingSetMaps::load(const Map& map) {
+  work_.active = map.active;  // no allocation: work_ was reserved for nV constraints
+  work_.sign = map.sign;
+  for (size_t k = 0; k < map.active.size(); ++k) work_bw_[k] = map.bw[static_cast<Eigen::Index>(k)];
+  factor_.assign_lower(map.L);
+}
+
+bool WorkingSetMaps::load(const WorkingSetKey& key) {
+  work_.active.clear();
+  work_.sign.clear();
+  factor_.clear();
+  for (size_t id = 0; id < key.size(); ++id)
+    if (key[id] != 0 && !join(static_cast<int>(id), key[id])) return false;
+  return true;
+}
+
+// λ = S⁻¹(bw + Aw H⁻¹g(s)), u = −H⁻¹g(s) + Σ_k λ_k H⁻¹a_k, from the factor and the columns.
+void WorkingSetMaps::work_value() {
+  const Eigen::Index nV = qp_.Hinv->rows();
+  const int nw = static_cast<int>(work_.active.size());
+  v_.resize(nV + nw);
+  double* lam = v_.data() + nV;
+  for (int k = 0; k < nw; ++k) {
+    const int id = work_.active[k];
+    const double aq = id < nV ? qs_[id]
+                              : qp_.Gamma->row(id - nV).head(row_length(qp_, static_cast<int>(nV), id - static_cast<int>(nV)))
+                                    .dot(qs_.head(row_length(qp_, static_cast<int>(nV), id - static_cast<int>(nV))));
+    lam[k] = work_bw_[k] + aq;
+  }
+  factor_.solve_in_place(lam);
+  v_.head(nV) = -qs_;
+  for (int k = 0; k < nw; ++k) v_.head(nV) += lam[k] * Eigen::Map<const Vector>(column(work_.active[k]), nV);
+}
+
+void WorkingSetMaps::insert_work(const WorkingSetKey& key, const Eigen::Ref<const Vector>* s) {
+  const Eigen::Index nV = qp_.Hinv->rows();
+  const int nw = static_cast<int>(work_.active.size());
+  Map map;
+  static_cast<Constraints&>(map) = work_;
+  map.X.resize(nV, nw);
+  for (int k = 0; k < nw; ++k) map.X.col(k) = Eigen::Map<const Vector>(column(work_.active[k]), nV);
+  factor_.copy_lower(map.L);
+  map.bw = Eigen::Map<const Vector>(work_bw_.data(), nw);
+  map.key = key;
+  if (s != nullptr) {
+    map.s0 = *s;
+    map.u0 = v_.head(nV);
+    map.lam0 = v_.tail(nw);
+    map.anchored = true;
+  }
+  ++built_;
+  maps_.insert(maps_.begin(), std::move(map));
+  if (size() > capacity_) maps_.pop_back();
+}
+
+bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
+  const auto found = std::find_if(maps_.begin(), maps_.end(), [&](const Map& m) { return m.key == key; });
+  if (found != maps_.end()) {
+    std::rotate(maps_.begin(), found, found + 1);
+    anchor_map(maps_.front(), anchor);
+    return true;
+  }
+  if (!load(key)) return false;
+  insert_work(key, nullptr);
+  anchor_map(maps_.front(), anchor);
+  return true;
+}
+
+// λ(s) = S⁻¹(bw + Aw H⁻¹g(s)), u(s) = Xλ(s) − H⁻¹g(s); anchored: the same for the change
+// from s0 (bw drops out), added to (u0, λ0).
+void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor) {
   const RowMajorMatrix& Gamma = *qp_.Gamma;
-  const int nV = static_cast<int>(Hinv.rows()), nC = static_cast<int>(Gamma.rows());
-  System& w = system_;
-  w.bounds.clear();
-  w.rows.clear();
-  w.active.clear();
-  w.sign.clear();
-  for (int i = 0; i < nV; ++i)
-    if (key[i] != 0) w.bounds.push_back(i);
-  for (int r = 0; r < nC; ++r)
-    if (key[nV + r] != 0) w.rows.push_back(r);
-  const int nw = static_cast<int>(w.bounds.size() + w.rows.size());
-  // X = H⁻¹Awᵀ from the cached H⁻¹: bounds pick its columns, rows combine the first ones.
-  w.X.resize(nV, nw);
-  w.bw.resize(nw);
-  int k = 0;
-  for (int i : w.bounds) {
-    w.active.push_back(i);
-    w.X.col(k) = Hinv.col(i);
-    w.bw[k] = key[i] < 0 ? (*qp_.lb)[i] : (*qp_.ub)[i];
-    w.sign.push_back((*qp_.lb)[i] == (*qp_.ub)[i] ? 0 : (key[i] < 0 ? 1 : -1));
-    ++k;
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  const int nw = static_cast<int>(w.active.size());
+  const Matrix& HinvG = *qp_.HinvG;
+  const kernels::Kernels& simd = kernels::active();  // the dense products: portable or AVX2
+  q_.resize(nV);
+  if (anchor != nullptr) {
+    ds_ = s - anchor->s0;
+    simd.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), ds_.data(), q_.data(), false);
+  } else {
+    q_ = *qp_.Hinv_gc;
+    simd.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), s.data(), q_.data(), true);
   }
-  for (int r : w.rows) {
-    const int len = row_length(qp_, nV, r);
-    w.active.push_back(nV + r);
-    if (!row_column_ready_[r]) {
-      row_columns_.col(r).noalias() = Hinv.leftCols(len) * Gamma.row(r).head(len).transpose();
-      row_column_ready_[r] = 1;
+  v_.resize(nV + nw);
+  auto lam = v_.tail(nw);
+  for (int k = 0; k < nw; ++k) {
+    const int id = w.active[k];
+    if (id < nV) {
+      lam[k] = q_[id];
+    } else {
+      const int len = row_length(qp_, nV, id - nV);
+      lam[k] = Gamma.row(id - nV).head(len).dot(q_.head(len));
     }
-    w.X.col(k) = row_columns_.col(r);
-    w.bw[k] = key[nV + r] < 0 ? (*qp_.lbA)[r] : (*qp_.ubA)[r];
-    w.sign.push_back((*qp_.lbA)[r] == (*qp_.ubA)[r] ? 0 : (key[nV + r] < 0 ? 1 : -1));
-    ++k;
   }
-  if (nw == 0) return true;
-  w.S.resize(nw, nw);  // Aw X: rows of X (bounds) or Γ_r X (rows)
-  k = 0;
-  for (int i : w.bounds) w.S.row(k++) = w.X.row(i);
-  for (int r : w.rows) {
-    const int len = row_length(qp_, nV, r);
-    w.S.row(k++).noalias() = Gamma.row(r).head(len) * w.X.topRows(len);
+  if (anchor == nullptr) lam += w.bw;
+  if (nw > 0) {
+    w.L.triangularView<Eigen::Lower>().solveInPlace(lam);
+    w.L.transpose().triangularView<Eigen::Upper>().solveInPlace(lam);
   }
-  for (int i = 0; i < nw; ++i)  // symmetric up to rounding: average the two halves
-    for (int j = i + 1; j < nw; ++j) w.S(i, j) = w.S(j, i) = 0.5 * (w.S(i, j) + w.S(j, i));
-  w.schur.compute(w.S);
-  return w.schur.info() == Eigen::Success;  // else dependent constraints
+  v_.head(nV) = -q_;
+  if (nw > 0) simd.matvec(nV, nw, w.X.data(), w.X.rows(), lam.data(), v_.data(), true);
+  if (anchor != nullptr) {
+    v_.head(nV) += anchor->u0;
+    lam += anchor->lam0;
+  }
+}
+
+void WorkingSetMaps::map_value(const Map& map, const Eigen::Ref<const Vector>& s) {
+  value(map, s, map.anchored ? &map : nullptr);
 }
 
 void independent_subset(const Matrix& S, double relative_pivot, Matrix& chol, std::vector<int>& kept) {
@@ -112,98 +230,6 @@ void independent_subset(const Matrix& S, double relative_pivot, Matrix& chol, st
       kept.push_back(k);
     }
   }
-}
-
-// A maximal independent subset of system_'s constraints, in their order (independent_subset of
-// its S); the skipped ones leave `key`. Returns how many left.
-int WorkingSetMaps::drop_dependent(WorkingSetKey& key) {
-  constexpr double kRelativePivot = 1e-9;
-  independent_subset(system_.S, kRelativePivot, chol_, kept_);
-  const int nw = static_cast<int>(system_.S.rows());
-  for (int k = 0, q = 0; k < nw; ++k) {
-    if (q < static_cast<int>(kept_.size()) && kept_[q] == k) {
-      ++q;
-      continue;
-    }
-    key[system_.active[k]] = 0;
-  }
-  return nw - static_cast<int>(kept_.size());
-}
-
-bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
-  const auto found = std::find_if(maps_.begin(), maps_.end(), [&](const Map& m) { return m.key == key; });
-  if (found != maps_.end()) {
-    std::rotate(maps_.begin(), found, found + 1);
-    anchor_map(maps_.front(), anchor);
-    return true;
-  }
-  if (!assemble(key)) return false;
-  insert_assembled(key);
-  anchor_map(maps_.front(), anchor);
-  return true;
-}
-
-void WorkingSetMaps::insert_assembled(const WorkingSetKey& key) {
-  Map map;
-  static_cast<System&>(map) = system_;
-  map.key = key;
-  ++built_;
-  maps_.insert(maps_.begin(), std::move(map));
-  if (size() > capacity_) maps_.pop_back();
-}
-
-// λ(s) = S⁻¹(bw + Aw H⁻¹g(s)), u(s) = Xλ(s) − H⁻¹g(s); anchored: the same for the change
-// from s0 (bw drops out), added to (u0, λ0).
-void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor) {
-  const RowMajorMatrix& Gamma = *qp_.Gamma;
-  const int nV = static_cast<int>(qp_.Hinv->rows());
-  const int nw = static_cast<int>(w.active.size());
-  const Matrix& HinvG = *qp_.HinvG;
-  const kernels::Kernels& simd = kernels::active();  // the dense products: portable or AVX2
-  q_.resize(nV);
-  if (anchor != nullptr) {
-    ds_ = s - anchor->s0;
-    simd.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), ds_.data(), q_.data(), false);
-  } else {
-    q_ = *qp_.Hinv_gc;
-    simd.matvec(nV, HinvG.cols(), HinvG.data(), HinvG.rows(), s.data(), q_.data(), true);
-  }
-  v_.resize(nV + nw);
-  auto lam = v_.tail(nw);
-  int k = 0;
-  for (int i : w.bounds) {
-    lam[k] = q_[i];
-    ++k;
-  }
-  for (int r : w.rows) {
-    const int len = row_length(qp_, nV, r);
-    lam[k] = Gamma.row(r).head(len).dot(q_.head(len));
-    ++k;
-  }
-  if (anchor == nullptr) lam += w.bw;
-  if (nw > 0) w.schur.solveInPlace(lam);
-  v_.head(nV) = -q_;
-  if (nw > 0) simd.matvec(nV, nw, w.X.data(), w.X.rows(), lam.data(), v_.data(), true);
-  if (anchor != nullptr) {
-    v_.head(nV) += anchor->u0;
-    lam += anchor->lam0;
-  }
-}
-
-void WorkingSetMaps::map_value(const Map& map, const Eigen::Ref<const Vector>& s) {
-  value(map, s, map.anchored ? &map : nullptr);
-}
-
-void WorkingSetMaps::point_value(const Eigen::Ref<const Vector>& s) { value(system_, s, nullptr); }
-
-void WorkingSetMaps::insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s) {
-  insert_assembled(key);  // system_ is this key's: predict() assembled it
-  Map& map = maps_.front();
-  const Eigen::Index nV = qp_.Hinv->rows();
-  map.s0 = s;
-  map.u0 = v_.head(nV);
-  map.lam0 = v_.tail(v_.size() - nV);
-  map.anchored = true;
 }
 
 namespace {
@@ -346,64 +372,64 @@ const WorkingSetKey* WorkingSetMaps::solve(const Eigen::Ref<const Vector>& s, co
 const WorkingSetKey* WorkingSetMaps::predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps,
                                              Vector& u, Matrix& states, Matrix& inputs) {
   if (maps_.empty()) return nullptr;
+  const Matrix& HinvG = *qp_.HinvG;
+  qs_ = *qp_.Hinv_gc;  // H⁻¹ g(s), shared by every working set the steps visit
+  kernels::active().matvec(qs_.size(), HinvG.cols(), HinvG.data(), HinvG.rows(), s.data(), qs_.data(), true);
   evaluate(maps_.front(), s, boxes);  // v_, x_: the newest working set's solution at s
+  load(maps_.front());
   current_key_ = maps_.front().key;
-  if (const WorkingSetKey* key = active_set_steps(maps_.front(), s, boxes, steps, u, states, inputs)) return key;
+  if (const WorkingSetKey* key = active_set_steps(s, boxes, steps, u, states, inputs)) return key;
   // From the newest working set the steps can cycle or run out; from the empty one (the
   // unconstrained optimum) they often take another path to the answer.
-  const Eigen::Index nV = qp_.Hinv->rows(), nC = qp_.Gamma->rows();
   if (std::none_of(maps_.front().key.begin(), maps_.front().key.end(), [](signed char k) { return k != 0; }))
     return nullptr;  // that is where they started
-  current_key_.assign(static_cast<size_t>(nV + nC), 0);
-  if (!assemble(current_key_)) return nullptr;
-  point_value(s);
+  current_key_.assign(maps_.front().key.size(), 0);
+  work_.active.clear();
+  work_.sign.clear();
+  factor_.clear();
+  work_value();
   roll_out(boxes, false);
-  return active_set_steps(system_, s, boxes, steps, u, states, inputs);
+  return active_set_steps(s, boxes, steps, u, states, inputs);
 }
 
-const WorkingSetKey* WorkingSetMaps::active_set_steps(const Constraints& start, const Eigen::Ref<const Vector>& s,
-                                                      const AgentBoxes& boxes, int steps, Vector& u, Matrix& states,
-                                                      Matrix& inputs) {
+const WorkingSetKey* WorkingSetMaps::active_set_steps(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes,
+                                                      int steps, Vector& u, Matrix& states, Matrix& inputs) {
   const Eigen::Index nV = qp_.Hinv->rows();
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
   const AgentModel& a = *boxes.agent;
   const int n = a.state_dim();
-  const Constraints* current = &start;
   for (int step = 0; step < steps; ++step) {
     next_key_ = current_key_;
-    for (size_t k = 0; k < current->active.size(); ++k)  // wrongly signed multipliers leave
-      if (current->sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) next_key_[current->active[k]] = 0;
-    for (Eigen::Index i = 0; i < nV; ++i) {  // violated bounds join
+    for (int k = static_cast<int>(work_.active.size()) - 1; k >= 0; --k)  // wrongly signed multipliers leave
+      if (work_.sign[k] * v_[nV + k] < -kTolerance) {
+        next_key_[work_.active[k]] = 0;
+        leave(k);
+      }
+    // Violated constraints join; one that depends on those in (a velocity bound at two
+    // consecutive steps and the input between them) stays out: the others imply it.
+    for (Eigen::Index i = 0; i < nV; ++i) {
       if (current_key_[i] != 0) continue;
-      if (v_[i] < lb[i] - kTolerance) next_key_[i] = -1;
-      if (v_[i] > ub[i] + kTolerance) next_key_[i] = 1;
+      const signed char side = v_[i] < lb[i] - kTolerance ? -1 : (v_[i] > ub[i] + kTolerance ? 1 : 0);
+      if (side != 0 && join(static_cast<int>(i), side)) next_key_[i] = side;
     }
-    for (int t = 0; t < boxes.horizon; ++t)  // violated state rows join
+    for (int t = 0; t < boxes.horizon; ++t)
       for (int j = 0; j < n; ++j) {
         const Eigen::Index r = nV + static_cast<Eigen::Index>(t) * n + j;
         if (current_key_[r] != 0) continue;
         const double x = x_(j, t + 1);
-        if (x < a.x_min[j] - kTolerance) next_key_[r] = -1;
-        if (x > a.x_max[j] + kTolerance) next_key_[r] = 1;
+        const signed char side = x < a.x_min[j] - kTolerance ? -1 : (x > a.x_max[j] + kTolerance ? 1 : 0);
+        if (side != 0 && join(static_cast<int>(r), side)) next_key_[r] = side;
       }
     // No new working set, or one whose map already failed at s: a cycle.
     if (next_key_ == current_key_ || contains(next_key_)) return nullptr;
-    // Violated constraints joining together can be dependent (a velocity bound at two
-    // consecutive steps and the input between them): keep an independent subset.
-    if (!assemble(next_key_)) {
-      if (drop_dependent(next_key_) == 0 || next_key_ == current_key_ || contains(next_key_) ||
-          !assemble(next_key_))
-        return nullptr;
-    }
-    point_value(s);
-    if (certified(system_, boxes)) {
-      insert_predicted(next_key_, s);
+    work_value();
+    if (certified(work_, boxes)) {
+      insert_work(next_key_, &s);
       write(boxes, u, states, inputs);
       return &maps_.front().key;
     }
     roll_out(boxes, false);  // the whole of x_, for the next step's joins
     current_key_.swap(next_key_);
-    current = &system_;
   }
   return nullptr;
 }

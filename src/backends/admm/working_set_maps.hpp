@@ -18,10 +18,10 @@
 // KKT point is the optimum), whatever working set qpOASES holds. The maps of the last few
 // working sets are kept, newest first: ADMM's iterates move between a handful of them.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
+#include "backends/admm/updatable_cholesky.hpp"
 #include "turboadmm/problem/problem.hpp"
 
 namespace turboadmm::detail {
@@ -89,7 +89,9 @@ class WorkingSetMaps {
   // When no map answers: up to `steps` primal-dual active-set steps from the newest map's
   // answer at s (Hintermüller, Ito & Kunisch 2002): constraints violated there join the working
   // set, active ones with wrongly signed multipliers leave it, and the new working set's
-  // solution at s alone is computed and tried (O(nV·nw), no map). Only the working set that
+  // solution at s alone is computed and tried: the working set's factor of S is updated one
+  // constraint at a time (UpdatableCholesky, O(nw²) each) and its solution read from the cached
+  // columns H⁻¹a (O(nV·nw)), no X built. Only the working set that
   // answers gets a map, anchored at s. Same certificate as solve() (an answer is the exact
   // optimum), so a step can only save a qpOASES call, never change a result; nullptr when none
   // answered.
@@ -98,43 +100,43 @@ class WorkingSetMaps {
 
  private:
   struct Constraints {
-    std::vector<int> active; // the active constraints' indices in [bounds; rows]
-    std::vector<int> sign;   // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
+    std::vector<int> active;  // the active constraints' indices in [bounds; rows], in factor order
+    std::vector<int> sign;    // per active constraint: +1 needs λ ≥ 0, −1 needs λ ≤ 0, 0 equality
   };
-  // A working set's KKT system: X = H⁻¹Awᵀ, S = Aw X (factored), bw.
+  // A working set's KKT system: X = H⁻¹Awᵀ, the lower Cholesky factor L of S = Aw X, bw.
   struct System : Constraints {
-    std::vector<int> bounds, rows;  // the active ones
-    Matrix X, S;
+    Matrix X, L;
     Vector bw;
-    Eigen::LLT<Matrix> schur;
   };
   struct Map : System {
     WorkingSetKey key;
     bool anchored = false;
     Vector s0, u0, lam0;  // a known solution: evaluated as the change from it
   };
-  // system_ for a working set; false when its active constraints are linearly dependent.
-  bool assemble(const WorkingSetKey& key);
-  int drop_dependent(WorkingSetKey& key);  // after a failed assemble(key): see the .cpp
-  // predict()'s steps from current_key_, whose constraints are `start` and solution at s v_ and
-  // x_ (whole rollout).
-  const WorkingSetKey* active_set_steps(const Constraints& start, const Eigen::Ref<const Vector>& s,
-                                        const AgentBoxes& boxes, int steps, Vector& u, Matrix& states, Matrix& inputs);
+  // The working set of the active-set steps (work_, its bw in work_bw_), factored in factor_
+  // and changed one constraint at a time.
+  const double* column(int id);                // H⁻¹ a_id (a row's is computed at its first use)
+  double gram(int a, int b) const;             // a_aᵀ H⁻¹ a_b, both columns ready
+  bool join(int id, signed char side);          // false (nothing changes) when id depends on the others
+  void leave(int k);                            // drops work_'s k-th constraint
+  void load(const Map& map);                    // work_ := the map's working set
+  bool load(const WorkingSetKey& key);          // false when its constraints are dependent
+  void work_value();                            // v_ = [u; λ] of work_ at qs_ (H⁻¹ g(s))
+  // A new map, in front, of work_ (its key `key`); drops the oldest beyond the capacity.
+  // Anchored at s with v_ as the solution there when s is given.
+  void insert_work(const WorkingSetKey& key, const Eigen::Ref<const Vector>* s);
+  // predict()'s steps from current_key_ (work_), whose solution at s is v_ and x_ (whole rollout).
+  const WorkingSetKey* active_set_steps(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps,
+                                        Vector& u, Matrix& states, Matrix& inputs);
   void anchor_map(Map& map, const Anchor& anchor);  // v(s0) by the map's own system
   // v_ = [u; λ] of system w at s, as the change from `anchor` when given.
   void value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor);
   void map_value(const Map& map, const Eigen::Ref<const Vector>& s);  // v_
-  void point_value(const Eigen::Ref<const Vector>& s);               // v_ of system_ at s
   bool roll_out(const AgentBoxes& boxes, bool check);                 // x_ from v_
   void evaluate(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);  // v_, x_
   void write(const AgentBoxes& boxes, Vector& u, Matrix& states, Matrix& inputs);
   bool certified(const Constraints& c, const AgentBoxes& boxes);      // v_ (and x_) is the optimum
   bool answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes);
-  // A new map, in front, of system_ (assembled for `key`, not among the maps); drops the oldest
-  // beyond the capacity.
-  void insert_assembled(const WorkingSetKey& key);
-  // The predicted working set's key and point solution v_ at s become a map anchored there.
-  void insert_predicted(const WorkingSetKey& key, const Eigen::Ref<const Vector>& s);
 
   int capacity_;
   CondensedQpView qp_;
@@ -143,13 +145,13 @@ class WorkingSetMaps {
   Vector v_, ds_;          // scratch: [u; λ], s − s0
   Matrix x_;               // scratch: rolled-out states
   WorkingSetKey next_key_, current_key_;  // scratch of predict()
-  System system_;            // scratch of assemble()
-  Matrix chol_;              // scratch of drop_dependent()
-  std::vector<int> kept_;    // scratch of drop_dependent()
-  Vector q_;                 // scratch: H⁻¹ g(s), or H⁻¹G (s − s0)
+  Constraints work_;
+  std::vector<double> work_bw_, gram_column_;
+  UpdatableCholesky factor_;
+  Vector q_, qs_;            // scratch: H⁻¹ g(s) or H⁻¹G (s − s0); predict()'s H⁻¹ g(s)
   // H⁻¹Γ_rᵀ per row r of Γ, computed the first time a working set holds r (until the next
-  // reset: a new Hessian): the active-set steps assemble several working sets per call that
-  // share most of their rows, and each row's product costs as much as the rest of assemble().
+  // reset: a new Hessian): the active-set steps visit several working sets per call that
+  // share most of their rows.
   Matrix row_columns_;
   std::vector<unsigned char> row_column_ready_;
 };
