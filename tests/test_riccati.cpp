@@ -188,9 +188,16 @@ TEST(AgentQp, InfeasibleBoxesAreReportedNotSolved) {
 namespace turboadmm {
 namespace {
 
-TEST(AgentQp, WorkingSetReuseIsExactOrDeclines) {
+// The maps alone (no active-set steps, no dual method) reuse a kept working set or decline; with
+// the dual method (the default) they answer even a reversed gradient, and still equal qpOASES.
+void expect_reuse_exact_or_declined(bool maps_only) {
   const AgentCase c = make_case(false, 9);
-  AgentQp qp(c.agent, c.T, c.H), reference(c.agent, c.T, c.H);
+  AgentQpOptions o;
+  if (maps_only) {
+    o.predicted_working_sets = 0;
+    o.dual_active_set = false;
+  }
+  AgentQp qp(c.agent, c.T, c.H, o), reference(c.agent, c.T, c.H);
   const int n = c.agent.state_dim();
   // The gradient's model: h_t = 0 + I s_t, so s is the state gradient itself.
   qp.set_gradient_model(Matrix::Zero(n, c.T), Matrix::Identity(n, n));
@@ -212,17 +219,25 @@ TEST(AgentQp, WorkingSetReuseIsExactOrDeclines) {
     const Vector g2 = scale * g;
     ASSERT_EQ(reference.solve_cold(g2).status, Status::Solved);
     const Matrix h2 = scale * c.h;
-    const AgentQpOutcome o = qp.solve_by_working_set(h2.reshaped());
-    if (o.status == Status::Solved) {
+    const AgentQpOutcome out = qp.solve_by_working_set(h2.reshaped());
+    if (out.status == Status::Solved) {
       ++reused;
       EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-8) << scale;
     } else {
       ++declined;
-      EXPECT_EQ(o.status, Status::Unsolved) << scale;
+      EXPECT_EQ(out.status, Status::Unsolved) << scale;
     }
   }
-  EXPECT_GE(reused, 1);    // small changes keep the working set
-  EXPECT_GE(declined, 1);  // a reversed gradient cannot
+  EXPECT_GE(reused, 1);  // small changes keep the working set
+  if (maps_only)
+    EXPECT_GE(declined, 1);  // a reversed gradient cannot
+  else
+    EXPECT_EQ(declined, 0);  // the dual method finds its working set
+}
+
+TEST(AgentQp, WorkingSetReuseIsExactOrDeclines) {
+  expect_reuse_exact_or_declined(true);
+  expect_reuse_exact_or_declined(false);
 }
 
 }  // namespace
@@ -337,13 +352,14 @@ namespace {
 // step the maps either decline or answer with qpOASES's own solution of the same QP solved cold
 // (relative 1e-9); where they decline, a qpOASES hotstart solves and its working set joins the
 // maps. The path must make both happen, over several working sets.
-// Run with and without the active-set steps on the maps (AgentQpOptions::predicted_working_sets):
-// the steps may only replace qpOASES calls, never change an answer.
+// Run with and without the active-set steps on the maps (AgentQpOptions::predicted_working_sets)
+// and the dual active-set method after them (dual_active_set): both may only replace qpOASES
+// calls, never change an answer.
 struct MapPathCounts {
   int by_map = 0, by_qpoases = 0, working_sets = 0, maps = 0;
 };
 
-MapPathCounts follow_map_path(int predicted_steps) {
+MapPathCounts follow_map_path(int predicted_steps, bool dual) {
   const AgentCase c = make_case(false, 12);
   const int n = c.agent.state_dim(), d = static_cast<int>(c.agent.C.rows());
   const double rho = 5.0;
@@ -351,6 +367,7 @@ MapPathCounts follow_map_path(int predicted_steps) {
   const Matrix h0 = 0.2 * c.h;
   AgentQpOptions o;
   o.predicted_working_sets = predicted_steps;
+  o.dual_active_set = dual;
   AgentQp qp(c.agent, c.T, c.H, o), reference(c.agent, c.T, c.H);
   qp.set_gradient_model(h0, P);
   std::mt19937_64 rng(12);
@@ -395,54 +412,70 @@ MapPathCounts follow_map_path(int predicted_steps) {
 }
 
 TEST(AgentQp, WorkingSetMapsEqualQpoasesAcrossWorkingSetChanges) {
-  const MapPathCounts plain = follow_map_path(0), predicted = follow_map_path(8);
-  for (const MapPathCounts& c : {plain, predicted}) {
+  const MapPathCounts plain = follow_map_path(0, false), predicted = follow_map_path(8, false);
+  const MapPathCounts dual = follow_map_path(0, true), both = follow_map_path(4, true);
+  for (const MapPathCounts& c : {plain, predicted, dual, both}) {
     EXPECT_GE(c.by_map, 30);
     EXPECT_GE(c.working_sets, 5);  // the path does change the working set
     EXPECT_GE(c.maps, 2);
   }
   EXPECT_GE(plain.by_qpoases, 5);
   EXPECT_LT(predicted.by_qpoases, plain.by_qpoases);  // the active-set steps replaced qpOASES calls
+  EXPECT_LT(dual.by_qpoases, plain.by_qpoases);       // and so did the dual method
+  EXPECT_LE(both.by_qpoases, predicted.by_qpoases);
 }
 
 // Jumps instead of a path: each parameter a large random step from the last (a random walk with
 // tight velocity boxes), so the active-set steps start far from the answer, join many bounds at
-// once (dependent sets among them: velocity bounds at consecutive steps and the inputs between;
-// ~940 dependent sets dropped in this run, counted in a scratch build) and often cycle or run
-// out, then restart from the empty working set (74 times). Whatever they return must be
-// qpOASES's cold answer (relative 1e-9); where every map and step declines, qpOASES solves.
-// Both must happen (75 and 75 here).
-TEST(AgentQp, WorkingSetMapsEqualQpoasesAfterJumps) {
+// once (dependent sets among them: velocity bounds at consecutive steps and the inputs between)
+// and often cycle or run out. Whatever the maps return must be qpOASES's cold answer (relative
+// 1e-9); where they decline, qpOASES solves. Without the dual active-set method both happen
+// (42 by the maps, 108 by qpOASES when counted); with it, the maps answer every jump here (150:
+// the dual method does not cycle), and still must equal qpOASES.
+struct JumpCounts {
+  int by_map = 0, by_qpoases = 0;
+};
+
+JumpCounts follow_jumps(bool dual) {
   AgentCase c = make_case(false, 14);
   c.agent.x_min.tail(2).setConstant(-0.6);  // velocity boxes that the jumps hit at many steps
   c.agent.x_max.tail(2).setConstant(0.6);
   const int d = static_cast<int>(c.agent.C.rows());
   const Matrix P = 5.0 * c.agent.C.transpose();
   const Matrix h0 = 0.2 * c.h;
-  AgentQp qp(c.agent, c.T, c.H), reference(c.agent, c.T, c.H);
+  AgentQpOptions o;
+  o.dual_active_set = dual;
+  AgentQp qp(c.agent, c.T, c.H, o), reference(c.agent, c.T, c.H);
   qp.set_gradient_model(h0, P);
   std::mt19937_64 rng(14);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> size(0.0, 2.0);
-  int by_map = 0, by_qpoases = 0;
+  JumpCounts counts;
   Vector s = Vector::Zero(d * c.T);
   for (int k = 0; k < 150; ++k) {
     s = 0.7 * s + size(rng) * Vector(Vector::NullaryExpr(d * c.T, [&] { return noise(rng); }));
     const Vector g = model_gradient(c, h0, P, s);
-    ASSERT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
+    EXPECT_EQ(reference.solve_cold(g).status, Status::Solved) << k;
     const AgentQpOutcome mapped = qp.solve_by_working_set(s);
     if (mapped.status == Status::Solved) {
-      ++by_map;
+      ++counts.by_map;
     } else {
-      ASSERT_EQ(mapped.status, Status::Unsolved) << k;
-      ASSERT_EQ(qp.solve_hot(g).status, Status::Solved) << k;
-      ++by_qpoases;
+      EXPECT_EQ(mapped.status, Status::Unsolved) << k;
+      EXPECT_EQ(qp.solve_hot(g).status, Status::Solved) << k;
+      ++counts.by_qpoases;
     }
     const double scale = std::max(1.0, reference.primal().lpNorm<Eigen::Infinity>());
     EXPECT_LE((qp.primal() - reference.primal()).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << k;
   }
-  EXPECT_GE(by_map, 20);
-  EXPECT_GE(by_qpoases, 1);
+  return counts;
+}
+
+TEST(AgentQp, WorkingSetMapsEqualQpoasesAfterJumps) {
+  const JumpCounts steps_only = follow_jumps(false), dual = follow_jumps(true);
+  EXPECT_GE(steps_only.by_map, 20);
+  EXPECT_GE(steps_only.by_qpoases, 20);
+  EXPECT_GE(dual.by_map, 140);  // every jump, bar the odd one the certificate's rounding refuses
+  EXPECT_LT(dual.by_qpoases, steps_only.by_qpoases);
 }
 
 }  // namespace

@@ -158,7 +158,8 @@ void bind_settings(py::module_& m) {
       .def_readwrite("init_max_iterations", &AgentQpOptions::init_max_iterations)
       .def_readwrite("hotstart_max_iterations", &AgentQpOptions::hotstart_max_iterations)
       .def_readwrite("working_set_maps", &AgentQpOptions::working_set_maps)
-      .def_readwrite("predicted_working_sets", &AgentQpOptions::predicted_working_sets);
+      .def_readwrite("predicted_working_sets", &AgentQpOptions::predicted_working_sets)
+      .def_readwrite("dual_active_set", &AgentQpOptions::dual_active_set);
   py::class_<AdmmSettings>(m, "AdmmSettings", "TurboADMM settings (keyword arguments; C++ defaults for the rest).")
       .def(init_from_keywords<AdmmSettings>())
       .def_readwrite("variant", &AdmmSettings::variant)

@@ -231,6 +231,7 @@ class AgentQpOptions:
     hotstart_max_iterations: int
     working_set_maps: int
     predicted_working_sets: int
+    dual_active_set: bool
     def __init__(self, **settings: object) -> None: ...
 
 class AdmmSettings:

@@ -157,6 +157,8 @@ OptionTable<AdmmSettings> admm_options() {
                  "turbo: explicit solution maps kept per agent (the last working sets)"),
       integer<S>("qp.predicted_working_sets", qp(&AgentQpOptions::predicted_working_sets),
                  "turbo: active-set steps on the maps before qpOASES runs (0: none)"),
+      flag<S>("qp.dual_active_set", qp(&AgentQpOptions::dual_active_set),
+              "turbo: then the dual active-set method on the maps before qpOASES runs"),
   };
 }
 

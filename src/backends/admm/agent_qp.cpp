@@ -444,7 +444,8 @@ struct AgentQp::Impl {
     const detail::AgentBoxes boxes{&agent, T};
     const WorkingSetKey* key = maps.solve(s_param, boxes, w, states, inputs);
     const int steps = options.predicted_working_sets;
-    if (key == nullptr && steps > 0) key = maps.predict(s_param, boxes, steps, w, states, inputs);
+    if (key == nullptr && (steps > 0 || options.dual_active_set))
+      key = maps.predict(s_param, boxes, steps, options.dual_active_set, w, states, inputs);
     out.maps_built = static_cast<int>(maps.built() - built_before);
     if (key == nullptr) return out;
     last_key = *key;
@@ -554,7 +555,14 @@ struct AgentQp::Impl {
       warm_primal.segment(x_index(t + 1), n) = guess.states.col(t + 1);
       warm_dual.segment(nV + t * n, n) = guess.costates.col(t);  // row block t holds x_t+1
     }
-    return init(g_z, warm_primal.data(), warm_dual.data());
+    AgentQpOutcome out = init(g_z, warm_primal.data(), warm_dual.data());
+    if (out.status == Status::Solved) return out;
+    // qpOASES's homotopy from a guess can fail where its own start succeeds (an agent at its
+    // velocity box with large gradients): start afresh, and say so.
+    AgentQpOutcome fresh = init_prepared(nullptr, nullptr);
+    fresh.iterations += out.iterations;
+    fresh.fell_back = true;
+    return fresh;
   }
 };
 

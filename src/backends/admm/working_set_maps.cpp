@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <limits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -32,6 +33,10 @@ void WorkingSetMaps::reset(const CondensedQpView& qp) {
     work_.active.reserve(nV);
     work_.sign.reserve(nV);
     work_bw_.assign(static_cast<size_t>(nV) + 1, 0.0);
+    lam_.assign(static_cast<size_t>(nV) + 1, 0.0);
+    r_.resize(nV);
+    z_.resize(nV);
+    u_.resize(nV);
     gram_column_.assign(static_cast<size_t>(nV) + 1, 0.0);
   }
   factor_.clear();
@@ -146,7 +151,7 @@ void WorkingSetMaps::insert_work(const WorkingSetKey& key, const Eigen::Ref<cons
   if (s != nullptr) {
     map.s0 = *s;
     map.u0 = v_.head(nV);
-    map.lam0 = v_.tail(nw);
+    map.lam0 = v_.segment(nV, nw);
     map.anchored = true;
   }
   ++built_;
@@ -340,7 +345,23 @@ bool WorkingSetMaps::certified(const Constraints& c, const AgentBoxes& boxes) {
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
   for (Eigen::Index i = 0; i < nV; ++i)
     if (v_[i] < lb[i] - kTolerance || v_[i] > ub[i] + kTolerance) return false;
-  return roll_out(boxes, true);
+  if (!roll_out(boxes, true)) return false;
+  // Complementarity: an active constraint holds with equality. It does by construction when S
+  // is well conditioned; with nearly dependent constraints (multipliers ~1e12 at the largest
+  // elastic weight) the solve with S can leave one slack while its multiplier acts.
+  const int n = boxes.agent->state_dim();
+  for (size_t k = 0; k < c.active.size(); ++k) {
+    const int id = c.active[k];
+    const bool lower = c.sign[k] >= 0;  // equalities (sign 0) have lb = ub
+    if (id < nV) {
+      if (std::abs(v_[id] - (lower ? lb[id] : ub[id])) > kTolerance) return false;
+    } else {
+      const int r = id - static_cast<int>(nV), j = r % n, t = r / n + 1;
+      const double b = lower ? boxes.agent->x_min[j] : boxes.agent->x_max[j];
+      if (std::abs(x_(j, t) - b) > kTolerance) return false;
+    }
+  }
+  return true;
 }
 
 bool WorkingSetMaps::answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
@@ -370,7 +391,7 @@ const WorkingSetKey* WorkingSetMaps::solve(const Eigen::Ref<const Vector>& s, co
 }
 
 const WorkingSetKey* WorkingSetMaps::predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps,
-                                             Vector& u, Matrix& states, Matrix& inputs) {
+                                             bool dual, Vector& u, Matrix& states, Matrix& inputs) {
   if (maps_.empty()) return nullptr;
   const Matrix& HinvG = *qp_.HinvG;
   qs_ = *qp_.Hinv_gc;  // H⁻¹ g(s), shared by every working set the steps visit
@@ -379,17 +400,131 @@ const WorkingSetKey* WorkingSetMaps::predict(const Eigen::Ref<const Vector>& s, 
   load(maps_.front());
   current_key_ = maps_.front().key;
   if (const WorkingSetKey* key = active_set_steps(s, boxes, steps, u, states, inputs)) return key;
-  // From the newest working set the steps can cycle or run out; from the empty one (the
-  // unconstrained optimum) they often take another path to the answer.
-  if (std::none_of(maps_.front().key.begin(), maps_.front().key.end(), [](signed char k) { return k != 0; }))
-    return nullptr;  // that is where they started
-  current_key_.assign(maps_.front().key.size(), 0);
-  work_.active.clear();
-  work_.sign.clear();
-  factor_.clear();
+  // The steps can cycle or run out: the dual method cannot (each of its changes raises the
+  // dual objective), and needs no more changes than the answer's working set differs by.
+  if (!dual) return nullptr;
+  const int changes = 4 * static_cast<int>(qp_.Hinv->rows());
+  return dual_active_set(s, boxes, changes, u, states, inputs);
+}
+
+void WorkingSetMaps::make_dual_feasible() {
+  const Eigen::Index nV = qp_.Hinv->rows();
+  for (;;) {
+    int worst = -1;
+    double most = -kTolerance;
+    for (size_t k = 0; k < work_.active.size(); ++k) {
+      const double signed_lambda = work_.sign[k] * v_[nV + static_cast<Eigen::Index>(k)];
+      if (signed_lambda < most) most = signed_lambda, worst = static_cast<int>(k);
+    }
+    if (worst < 0) return;
+    current_key_[work_.active[worst]] = 0;
+    leave(worst);
+    work_value();
+  }
+}
+
+int WorkingSetMaps::most_violated(const AgentBoxes& boxes, signed char& side, double& gap) const {
+  const Eigen::Index nV = qp_.Hinv->rows();
+  const Vector &lb = *qp_.lb, &ub = *qp_.ub;
+  const AgentModel& a = *boxes.agent;
+  const int n = a.state_dim();
+  int worst = -1;
+  gap = kTolerance;
+  const auto consider = [&](int id, double value, double lo, double hi) {
+    if (current_key_[id] != 0) return;
+    if (lo - value > gap) gap = lo - value, worst = id, side = -1;
+    if (value - hi > gap) gap = value - hi, worst = id, side = 1;
+  };
+  for (Eigen::Index i = 0; i < nV; ++i) consider(static_cast<int>(i), u_[i], lb[i], ub[i]);
+  for (int t = 0; t < boxes.horizon; ++t)
+    for (int j = 0; j < n; ++j) consider(static_cast<int>(nV) + t * n + j, x_(j, t + 1), a.x_min[j], a.x_max[j]);
+  return worst;
+}
+
+// One change of the dual method: raise p's multiplier μ ≥ 0 (on the normal n_p = ±a_p that
+// points into its feasible side) while u moves along the null space of the working set's normals
+// (z = H⁻¹n_p − X r, r = S⁻¹ Aw H⁻¹n_p) and the active multipliers change by −μ r; stop where p
+// holds (p joins) or where an active multiplier reaches zero first (it leaves, and p is tried
+// again). Goldfarb & Idnani, Math. Programming 27 (1983), in the H⁻¹ form of our columns.
+bool WorkingSetMaps::dual_step(int p, signed char side, int& changes, int max_changes) {
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  const Vector &lo = p < nV ? *qp_.lb : *qp_.lbA, &hi = p < nV ? *qp_.ub : *qp_.ubA;
+  const int i = p < nV ? p : p - nV;
+  const double sigma = side < 0 ? 1.0 : -1.0;  // n_p = σ a_p, feasible side σ a_pᵀu ≥ σ b_p
+  const double b = side < 0 ? lo[i] : hi[i];
+  const double* col_p = column(p);
+  double mu = 0.0;
+  const auto a_dot = [&](const Vector& v) {
+    if (p < nV) return v[p];
+    const int len = row_length(qp_, nV, i);
+    return qp_.Gamma->row(i).head(len).dot(v.head(len));
+  };
+  while (changes++ < max_changes) {
+    const int nw = static_cast<int>(work_.active.size());
+    for (int k = 0; k < nw; ++k) gram_column_[k] = gram(work_.active[k], p);
+    gram_column_[nw] = gram(p, p);
+    for (int k = 0; k < nw; ++k) r_[k] = sigma * gram_column_[k];
+    factor_.solve_in_place(r_.data());
+    z_ = sigma * Eigen::Map<const Vector>(col_p, nV);
+    for (int k = 0; k < nw; ++k) z_ -= r_[k] * Eigen::Map<const Vector>(column(work_.active[k]), nV);
+    double curvature = gram_column_[nw];  // n_pᵀz = a_pᵀH⁻¹a_p − σ Σ r_k a_kᵀH⁻¹a_p
+    for (int k = 0; k < nw; ++k) curvature -= sigma * r_[k] * gram_column_[k];
+    const double gap = sigma * (b - a_dot(u_));
+    const bool joins_fully = curvature > 1e-12 * gram_column_[nw];
+    const double full = joins_fully ? std::max(gap, 0.0) / curvature : std::numeric_limits<double>::infinity();
+    double partial = std::numeric_limits<double>::infinity();
+    int blocking = -1;
+    for (int k = 0; k < nw; ++k) {
+      if (work_.sign[k] == 0 || work_.sign[k] * r_[k] <= 0.0) continue;
+      const double t = std::max(lam_[k] / r_[k], 0.0);
+      if (t < partial) partial = t, blocking = k;
+    }
+    if (blocking < 0 && !joins_fully) return false;  // no step helps: the QP is infeasible
+    const double t = std::min(full, partial);
+    u_ += t * z_;
+    for (int k = 0; k < nw; ++k) lam_[k] -= t * r_[k];
+    mu += t;
+    if (full <= partial) {
+      if (!factor_.append(gram_column_.data(), 1e-9)) return false;
+      work_.active.push_back(p);
+      work_.sign.push_back(lo[i] == hi[i] ? 0 : (side < 0 ? 1 : -1));
+      work_bw_[nw] = b;
+      lam_[nw] = sigma * mu;
+      current_key_[p] = side;
+      return true;
+    }
+    current_key_[work_.active[blocking]] = 0;
+    leave(blocking);
+    for (int k = blocking; k + 1 < nw; ++k) lam_[k] = lam_[k + 1];
+  }
+  return false;
+}
+
+const WorkingSetKey* WorkingSetMaps::dual_active_set(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes,
+                                                     int iterations, Vector& u, Matrix& states, Matrix& inputs) {
+  const Eigen::Index nV = qp_.Hinv->rows();
+  load(maps_.front());
+  current_key_ = maps_.front().key;
   work_value();
-  roll_out(boxes, false);
-  return active_set_steps(s, boxes, steps, u, states, inputs);
+  make_dual_feasible();  // a working set whose solution's multipliers have the right signs
+  u_ = v_.head(nV);
+  for (size_t k = 0; k < work_.active.size(); ++k) lam_[k] = v_[nV + static_cast<Eigen::Index>(k)];
+  int changes = 0;
+  for (;;) {
+    v_.head(nV) = u_;
+    roll_out(boxes, false);
+    signed char side = 0;
+    double gap = 0.0;
+    const int p = most_violated(boxes, side, gap);
+    if (p < 0) break;
+    if (!dual_step(p, side, changes, iterations)) return nullptr;
+  }
+  if (contains(current_key_)) return nullptr;  // a map that failed at s (rounding)
+  work_value();  // the final working set's exact solution, free of the steps' rounding
+  if (!certified(work_, boxes)) return nullptr;
+  insert_work(current_key_, &s);
+  write(boxes, u, states, inputs);
+  return &maps_.front().key;
 }
 
 const WorkingSetKey* WorkingSetMaps::active_set_steps(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes,

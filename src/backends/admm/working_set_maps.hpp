@@ -95,8 +95,9 @@ class WorkingSetMaps {
   // answers gets a map, anchored at s. Same certificate as solve() (an answer is the exact
   // optimum), so a step can only save a qpOASES call, never change a result; nullptr when none
   // answered.
-  const WorkingSetKey* predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps, Vector& u,
-                               Matrix& states, Matrix& inputs);
+  // With `dual`, then Goldfarb & Idnani's dual active-set method (AgentQpOptions::dual_active_set).
+  const WorkingSetKey* predict(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps, bool dual,
+                               Vector& u, Matrix& states, Matrix& inputs);
 
  private:
   struct Constraints {
@@ -125,6 +126,17 @@ class WorkingSetMaps {
   // A new map, in front, of work_ (its key `key`); drops the oldest beyond the capacity.
   // Anchored at s with v_ as the solution there when s is given.
   void insert_work(const WorkingSetKey& key, const Eigen::Ref<const Vector>* s);
+  // predict()'s last resort: Goldfarb & Idnani's dual active-set method from the newest map's
+  // working set (less its wrongly signed constraints), up to `iterations` changes.
+  const WorkingSetKey* dual_active_set(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int iterations,
+                                       Vector& u, Matrix& states, Matrix& inputs);
+  void make_dual_feasible();  // drops work_'s most wrongly signed constraint until none is (v_ follows)
+  // The most violated constraint outside work_ at v_'s u (states x_): its index, or −1; `side`
+  // −1 (below its lower bound) or +1, `gap` the violation.
+  int most_violated(const AgentBoxes& boxes, signed char& side, double& gap) const;
+  // The dual method's step towards constraint p (side ±1) violated by `gap`: false when the QP
+  // is infeasible along it or p depends on work_ (v_, work_ are then unusable).
+  bool dual_step(int p, signed char side, int& changes, int max_changes);
   // predict()'s steps from current_key_ (work_), whose solution at s is v_ and x_ (whole rollout).
   const WorkingSetKey* active_set_steps(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps,
                                         Vector& u, Matrix& states, Matrix& inputs);
@@ -147,6 +159,8 @@ class WorkingSetMaps {
   WorkingSetKey next_key_, current_key_;  // scratch of predict()
   Constraints work_;
   std::vector<double> work_bw_, gram_column_;
+  Vector r_, z_, u_;         // scratch of the dual method: S⁻¹Aw H⁻¹n_p, the primal direction, u
+  std::vector<double> lam_;  // the dual method's multipliers of work_ (signed as in v_)
   UpdatableCholesky factor_;
   Vector q_, qs_;            // scratch: H⁻¹ g(s) or H⁻¹G (s − s0); predict()'s H⁻¹ g(s)
   // H⁻¹Γ_rᵀ per row r of Γ, computed the first time a working set holds r (until the next

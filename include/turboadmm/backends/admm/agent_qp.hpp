@@ -46,7 +46,13 @@ struct AgentQpOptions {
   // certificate, so this only saves qpOASES calls. 0: qpOASES at once. crossing-14, 3 seeds:
   // 8 steps cut qpOASES's working-set iterations 2,145 → 550 and the agents' time 126 → 80 µs
   // per ADMM iteration (12 steps: 479, no faster).
-  int predicted_working_sets = 8;
+  int predicted_working_sets = 4;
+  // When the steps do not answer either: Goldfarb & Idnani's dual active-set method on the
+  // maps' factor, from the newest working set less its wrongly signed constraints (violated
+  // constraints join one at a time, blocking multipliers leave; it cannot cycle), up to 4·mT
+  // changes. Same certificate. crossing-14 x 5 seeds, 1 thread: 1,443 M -> 1,150 M instructions
+  // (qpOASES's calls ~25 -> ~0 per run).
+  bool dual_active_set = true;
 };
 
 // What one solve did. qpOASES counts an iteration for every working-set change and one for
