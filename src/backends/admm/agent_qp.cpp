@@ -114,8 +114,9 @@ struct AgentQp::Impl {
   bool has_last_s = false, anchored = false;
   bool maps_dirty = false;  // G, g_c and the maps belong to an old Hessian or model
   Vector key_scratch_b, key_scratch_r;
-  Matrix low_rank_u;  // update_condensed(): the change's factors ΔHc = U D Uᵀ
+  Matrix low_rank_u;  // update_condensed(): the change's factors ΔHc = U D Uᵀ, first low_rank columns
   Vector low_rank_d;
+  Eigen::Index low_rank = 0;
   Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
@@ -230,17 +231,20 @@ struct AgentQp::Impl {
   // by the Woodbury identity when the change has low rank (a copy joining or leaving at a few
   // steps: rank d_p each), else by a new factorization.
   void update_condensed(const std::vector<Matrix>& state_hessians) {
-    low_rank_u.resize(nV, 0);
-    low_rank_d.resize(0);
+    low_rank_u.resize(nV, static_cast<Eigen::Index>(n) * T);  // allocates only the first time
+    low_rank_d.resize(static_cast<Eigen::Index>(n) * T);
+    low_rank = 0;
     for (int t = 0; t < T; ++t) {
       const Matrix dH = state_hessians[t] - Hx[t];
       if (dH.isZero(0.0)) continue;
       const int k = (t + 1) * m;
-      const auto G_t = Gamma.block(t * n, 0, n, k);
-      Hc.topLeftCorner(k, k).noalias() += G_t.transpose() * dH * G_t;
       Hphi.segment(t * n, n).noalias() += dH * phi.segment(t * n, n);
-      append_low_rank(dH, G_t);
+      append_low_rank(dH, Gamma.block(t * n, 0, n, k));
     }
+    // Σ_t Γ_tᵀ ΔH_t Γ_t = U D Uᵀ: one product (ΔH_t's eigenvalues below 1e-12 of its largest
+    // are left out of both, so Hc and its inverse stay consistent).
+    const auto U = low_rank_u.leftCols(low_rank);
+    Hc.noalias() += U * low_rank_d.head(low_rank).asDiagonal() * U.transpose();
     Hc = 0.5 * (Hc + Hc.transpose()).eval();
     Hc_qpoases = Hc;  // same size: qpOASES's pointer stays valid
     if (!woodbury_update()) refactor();
@@ -250,16 +254,24 @@ struct AgentQp::Impl {
   // ΔH_t = V Λ Vᵀ: its nonzero eigenpairs, as columns Γ_tᵀ v of U and entries λ of D
   // (ΔHc = U D Uᵀ).
   void append_low_rank(const Matrix& dH, const Eigen::Block<RowMajorMatrix>& G_t) {
+    if (dH.isDiagonal(0.0)) {  // a copy joining or leaving with C a selector: ρ·Δdegree on the positions
+      for (int r = 0; r < n; ++r) {
+        if (dH(r, r) == 0.0) continue;
+        const Eigen::Index R = low_rank++;
+        low_rank_u.col(R).setZero();
+        low_rank_u.col(R).head(G_t.cols()) = G_t.row(r).transpose();
+        low_rank_d[R] = dH(r, r);
+      }
+      return;
+    }
     const Eigen::SelfAdjointEigenSolver<Matrix> eig(dH);
     const double scale = eig.eigenvalues().cwiseAbs().maxCoeff();
     for (int r = 0; r < n; ++r) {
       const double lambda = eig.eigenvalues()[r];
       if (std::abs(lambda) <= 1e-12 * scale) continue;
-      const Eigen::Index R = low_rank_u.cols();
-      low_rank_u.conservativeResize(nV, R + 1);
+      const Eigen::Index R = low_rank++;
       low_rank_u.col(R).setZero();
       low_rank_u.col(R).head(G_t.cols()).noalias() = G_t.transpose() * eig.eigenvectors().col(r);
-      low_rank_d.conservativeResize(R + 1);
       low_rank_d[R] = lambda;
     }
   }
@@ -269,12 +281,13 @@ struct AgentQp::Impl {
   // refresh, or a capacitance matrix K that is numerically singular.
   bool woodbury_update() {
     constexpr int kWoodburyRefresh = 8;
-    const Eigen::Index R = low_rank_u.cols();
+    const Eigen::Index R = low_rank;
+    const auto U = low_rank_u.leftCols(R);
     if (R == 0) return true;
     if (2 * R > nV || ++woodbury_updates >= kWoodburyRefresh) return false;
-    const Matrix W = Hinv * low_rank_u;
-    Matrix K = low_rank_u.transpose() * W;
-    K.diagonal() += low_rank_d.cwiseInverse();
+    const Matrix W = Hinv * U;
+    Matrix K = U.transpose() * W;
+    K.diagonal() += low_rank_d.head(R).cwiseInverse();
     const Eigen::FullPivLU<Matrix> lu(K);
     if (lu.rank() < R || lu.rcond() < 1e-10) return false;
     Hinv.noalias() -= W * lu.solve(W.transpose());
@@ -282,7 +295,7 @@ struct AgentQp::Impl {
     if (model_dirty || hinv_g_dirty || HinvG.size() == 0) {
       hinv_g_dirty = true;  // recomputed from Hinv when the maps are next reset
     } else {
-      const Matrix UtHinvG = low_rank_u.transpose() * HinvG;
+      const Matrix UtHinvG = U.transpose() * HinvG;
       HinvG.noalias() -= W * lu.solve(UtHinvG);
     }
     return true;
