@@ -20,22 +20,39 @@ Vector relative_reference_velocity(const AgentModel& ai, const AgentModel& aj, i
 // their midpoint at their closest approach — passes on the side of its references' offset
 // there, the cheap local optimum (offset references keep their order). Pairs that meet in a
 // crowd all take +1: a consistent rotation, where offset signs would conflict.
-double passing_side(const Problem& problem, int i, int j) {
+// C x_t of every agent at every step t = 0..T, each column as C * x.col(t) (the values the pair
+// loops used to compute per pair and step).
+std::vector<Matrix> agent_positions(const Problem& problem, const std::vector<Matrix>& states) {
+  std::vector<Matrix> positions(problem.agents.size());
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const Matrix& C = problem.agents[i].C;
+    positions[i].resize(C.rows(), states[i].cols());
+    for (Eigen::Index t = 0; t < states[i].cols(); ++t) positions[i].col(t).noalias() = C * states[i].col(t);
+  }
+  return positions;
+}
+
+std::vector<Matrix> reference_positions(const Problem& problem) {
+  std::vector<Matrix> references(problem.agents.size());
+  for (size_t i = 0; i < references.size(); ++i) references[i] = problem.agents[i].reference;
+  return agent_positions(problem, references);
+}
+
+// `refs`: reference_positions(problem).
+double passing_side(const Problem& problem, const std::vector<Matrix>& refs, int i, int j) {
   const AgentModel& ai = problem.agents[i];
   const AgentModel& aj = problem.agents[j];
   const int horizon = problem.horizon;
   int closest = 0;
   double best = std::numeric_limits<double>::infinity();
   for (int t = 0; t <= horizon; ++t) {
-    const double d = (ai.C * ai.reference.col(t) - aj.C * aj.reference.col(t)).norm();
+    const double d = (refs[i].col(t) - refs[j].col(t)).norm();
     if (d < best) best = d, closest = t;
   }
-  const Vector pi = ai.C * ai.reference.col(closest), pj = aj.C * aj.reference.col(closest);
-  const Vector mid = 0.5 * (pi + pj);
+  const auto pi = refs[i].col(closest), pj = refs[j].col(closest);
   for (int k = 0; k < problem.num_agents(); ++k) {
     if (k == i || k == j) continue;
-    const AgentModel& ak = problem.agents[k];
-    if ((ak.C * ak.reference.col(closest) - mid).norm() < 2.0 * problem.d_safe) return 1.0;  // a crowd
+    if ((refs[k].col(closest) - 0.5 * (pi + pj)).norm() < 2.0 * problem.d_safe) return 1.0;  // a crowd
   }
   const Vector v = relative_reference_velocity(ai, aj, std::min(closest, horizon), horizon);
   if (v.size() < 2) return 1.0;
@@ -65,7 +82,7 @@ Vector tie_break_normal(const AgentModel& ai, const AgentModel& aj, int t, int h
 
 Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t) {
   return tie_break_normal(problem.agents[pair.i], problem.agents[pair.j], t, problem.horizon,
-                          passing_side(problem, pair.i, pair.j));
+                          passing_side(problem, reference_positions(problem), pair.i, pair.j));
 }
 
 Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
@@ -73,18 +90,21 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
   Linearization lin;
   const int T = problem.horizon;
   lin.normals.reserve(problem.pairs.size());
+  const std::vector<Matrix> positions = agent_positions(problem, around.states);
+  std::vector<Matrix> refs;  // reference positions, for the first tie-break
   for (const auto& pair : problem.pairs) {
     const auto& ai = problem.agents[pair.i];
     const auto& aj = problem.agents[pair.j];
     double side = 0.0;  // computed on first use: most pairs never need the tie-break
     Matrix normals(problem.position_dim(), T);
     for (int t = 1; t <= T; ++t) {
-      const Vector gap = ai.C * around.states[pair.i].col(t) - aj.C * around.states[pair.j].col(t);
+      const auto gap = positions[pair.i].col(t) - positions[pair.j].col(t);
       const double distance = gap.norm();
       if (distance > options.tie_break_distance && distance > 0.0) {
         normals.col(t - 1) = gap / distance;
       } else {
-        if (side == 0.0) side = passing_side(problem, pair.i, pair.j);
+        if (refs.empty()) refs = reference_positions(problem);
+        if (side == 0.0) side = passing_side(problem, refs, pair.i, pair.j);
         normals.col(t - 1) = tie_break_normal(ai, aj, t, T, side);
         ++lin.tie_breaks;
       }

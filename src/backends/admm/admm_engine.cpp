@@ -70,12 +70,14 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   for (int i = 0; i < N; ++i) {
     const AgentModel& a = p.agents[i];
     const std::vector<Matrix> H = state_hessians(a, s.rho, built_degree_[i]);
-    riccati_.emplace_back(a.A, a.B, a.R, H);
+    riccati_.emplace_back();  // built at first use: with the maps answering, many agents never need it
     Matrix track(a.state_dim(), T);
     for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
     tracking_.push_back(std::move(track));
     agents_.emplace_back(AgentQp(a, T, H, s.qp));  // qpOASES objects: built in one thread
     AgentData& d = agents_.back();
+    d.hessian_degree = built_degree_[i];
+    d.riccati_stale = true;
     d.qp.set_gradient_model(tracking_[i], s.rho * a.C.transpose());  // h = −Q r + ρ Cᵀ Σ(y − w)
     d.g.setZero(d.qp.num_variables());
     d.h.setZero(a.state_dim(), T);
@@ -225,10 +227,10 @@ RiccatiRecursion& AdmmEngine::riccati(int i) {
   AgentData& d = agents_[i];
   if (d.riccati_stale) {
     const AgentModel& a = problem_->agents[i];
-    riccati_[i] = RiccatiRecursion(a.A, a.B, a.R, state_hessians(a, settings_.rho, d.hessian_degree));
+    riccati_[i].emplace(a.A, a.B, a.R, state_hessians(a, settings_.rho, d.hessian_degree));
     d.riccati_stale = false;
   }
-  return riccati_[i];
+  return *riccati_[i];
 }
 
 int AdmmEngine::update_active_copies(double join, double leave) {

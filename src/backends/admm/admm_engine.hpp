@@ -6,6 +6,7 @@
 // Agent updates write only their AgentData and pair updates only their PairConsensus, so the
 // callers run them in OpenMP loops; everything else here is serial.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -196,7 +197,8 @@ class AdmmEngine {
   const Problem* problem_;
   AdmmSettings settings_;
   int threads_ = 1;
-  std::vector<RiccatiRecursion> riccati_;  // riccati_[i]: rebuilt only by update_agent(i) (riccati())
+  // riccati_[i]: built at first use and rebuilt after a Hessian change, only by update_agent(i) (riccati())
+  std::vector<std::optional<RiccatiRecursion>> riccati_;
   std::vector<Matrix> tracking_;           // −Q_t r_t, n × T: the constant part of h
   std::vector<AgentData> agents_;
   std::vector<PairConsensus> pairs_;
