@@ -40,6 +40,7 @@ add_library(turboadmm SHARED
   io/qps.cpp
   io/report.cpp
   common/vector_kernels.cpp
+  common/spd_inverse.cpp
 )
 add_library(turboadmm::turboadmm ALIAS turboadmm)
 # The AVX2 + FMA kernel set (common/vector_kernels.hpp), picked at run time where the processor

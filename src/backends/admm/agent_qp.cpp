@@ -8,6 +8,7 @@
 #include <qpOASES.hpp>
 
 #include "backends/admm/condensing.hpp"
+#include "common/spd_inverse.hpp"
 #include "backends/admm/working_set_maps.hpp"
 #include "turboadmm/errors.hpp"
 
@@ -117,6 +118,7 @@ struct AgentQp::Impl {
   Matrix low_rank_u;  // update_condensed(): the change's factors ΔHc = U D Uᵀ, first low_rank columns
   Vector low_rank_d;
   Eigen::Index low_rank = 0;
+  Matrix inverse_work;  // spd_inverse's scratch
   Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
@@ -209,7 +211,7 @@ struct AgentQp::Impl {
       Hphi.segment(t * n, n).noalias() = state_hessians[t] * phi.segment(t * n, n);
     }
     Hc = 0.5 * (Hc + Hc.transpose()).eval();
-    Hinv = Hc.llt().solve(Matrix::Identity(nV, nV));
+    invert_hessian();
     box_bounds(a, lb, ub, true);
     box_bounds(a, lbA, ubA, false);
     for (int r = 0; r < T * n; ++r) {  // the state boxes on Γu, shifted by φ (infinite stays infinite)
@@ -301,10 +303,15 @@ struct AgentQp::Impl {
     return true;
   }
 
+  // Hinv = Hc⁻¹. Hc = R̄ + Σ Γ_tᵀ H_t Γ_t is positive definite (R is); should rounding say
+  // otherwise, the LDLᵀ solve Eigen offers for semidefinite matrices.
+  void invert_hessian() {
+    if (!detail::spd_inverse(Hc, Hinv, inverse_work)) Hinv = Hc.ldlt().solve(Matrix::Identity(nV, nV));
+  }
+
   void refactor() {
     woodbury_updates = 0;
-    Hinv.setIdentity();
-    Hc.llt().solveInPlace(Hinv);
+    invert_hessian();
     hinv_g_dirty = true;
   }
 

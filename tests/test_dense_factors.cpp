@@ -1,14 +1,20 @@
-// The working set's updatable Cholesky factor (src/backends/admm/updatable_cholesky.hpp,
-// internal): after any sequence of appends and removals its L Lᵀ equals the Gram matrix of the
-// rows it holds, it solves with that matrix, and it refuses a row that depends on the others.
+// The agent QPs' small dense factors (internal): the working set's updatable Cholesky factor
+// (src/backends/admm/updatable_cholesky.hpp) — after any sequence of appends and removals its
+// L Lᵀ equals the Gram matrix of the rows it holds, it solves with that matrix, and it refuses
+// a row that depends on the others — and the condensed Hessian's inverse
+// (src/common/spd_inverse.hpp) against H·H⁻¹ = I, for both storage orders, and its refusal of
+// an indefinite matrix.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <cmath>
 #include <algorithm>
 #include <random>
 #include <vector>
 
 #include "backends/admm/updatable_cholesky.hpp"
+#include "common/spd_inverse.hpp"
 
 namespace turboadmm::detail {
 namespace {
@@ -104,6 +110,39 @@ TEST(UpdatableCholesky, RefusesRowsBeyondItsCapacityAndRankOfTheSpace) {
     if (append(f, rows, held, id)) held.push_back(id);
   EXPECT_EQ(held.size(), 3u);
   expect_factors(f, rows, held);
+}
+
+// A random SPD matrix with condition number ~1e6 (eigenvalues 1e-3 .. 1e3).
+Matrix random_spd(int n, unsigned seed) {
+  const Rows q = random_rows(n, n, seed);
+  const Eigen::HouseholderQR<Matrix> qr(q.E);
+  const Matrix Q = qr.householderQ();
+  Vector eig(n);
+  for (int i = 0; i < n; ++i) eig[i] = std::pow(10.0, -3.0 + 6.0 * i / (n - 1));
+  return Q * eig.asDiagonal() * Q.transpose();
+}
+
+TEST(SpdInverse, InvertsSymmetricPositiveDefiniteMatricesInBothStorageOrders) {
+  for (int n : {1, 2, 7, 40, 61}) {
+    const Matrix H = n == 1 ? Matrix::Constant(1, 1, 2.5) : random_spd(n, 20 + n);
+    Matrix Hinv, work;
+    ASSERT_TRUE(spd_inverse(H, Hinv, work)) << n;
+    EXPECT_LE((H * Hinv - Matrix::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-8) << n;  // cond ~1e6
+    EXPECT_LE((Hinv - Hinv.transpose()).cwiseAbs().maxCoeff(), 0.0) << n;              // exactly symmetric
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Hr = H;
+    Matrix Hinv_r;
+    ASSERT_TRUE(spd_inverse(Hr, Hinv_r, work)) << n;
+    EXPECT_EQ((Hinv_r - Hinv).cwiseAbs().maxCoeff(), 0.0) << n;  // reads the same entries
+  }
+}
+
+TEST(SpdInverse, RefusesAMatrixThatIsNotPositiveDefinite) {
+  Matrix H = random_spd(6, 3);
+  Matrix Hinv, work;
+  H(4, 4) = -1.0;  // a negative diagonal: no Cholesky factor
+  EXPECT_FALSE(spd_inverse(H, Hinv, work));
+  const Matrix singular = Matrix::Ones(5, 5);  // rank one
+  EXPECT_FALSE(spd_inverse(singular, Hinv, work));
 }
 
 }  // namespace
