@@ -65,6 +65,24 @@ TEST(NonconvexAdmm, IsTheDefaultLoopOfTheAdmmSolversOnly) {
   test::expect_invalid([] { outer_loop_from_string("newton"); }, "sqp.outer", "unknown outer loop");
 }
 
+// At an absurd ρ (1e23) an agent's Riccati recursion cannot be built (R + BᵀPB is not
+// numerically positive definite). It is built when first needed, inside the agents' parallel
+// phase, where an exception ends the program (make fuzz-cli found it): it must only take away
+// the shortcut and the warm start, and the solve end with a labelled status.
+TEST(NonconvexAdmm, ARiccatiRecursionThatCannotBeBuiltEndsInALabelledStatus) {
+  SqpSettings s = admm_loop();
+  s.admm_loop.max_iterations = 400;
+  Solver solver("turbo:rho=1e23", s);
+  const Problem p = make_crossing(3, 0);
+  solver.setup(p);
+  const SqpResult r = solver.solve();  // an abort would end the test program here
+  EXPECT_NE(r.status, Status::Unsolved);
+  if (r.status == Status::Solved)
+    expect_feasible(p, r);  // a promise checked against the problem
+  else
+    EXPECT_FALSE(r.message.empty());  // numerical_failure here: said, with why
+}
+
 TEST(NonconvexAdmm, SolvesTheSwapWhoseFirstQpIsInfeasible) {
   // 2.2 m apart: the first convexified QP with hard rows is infeasible (the SQP loop's QP says so);
   // both staying at rest is feasible, so the problem is not.

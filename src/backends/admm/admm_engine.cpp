@@ -2,6 +2,7 @@
 
 #include "common/iteration_team.hpp"
 #include "common/position_columns.hpp"
+#include "turboadmm/errors.hpp"
 #include "turboadmm/problem/reachability.hpp"
 
 #include <omp.h>
@@ -163,7 +164,9 @@ bool AdmmEngine::try_working_set(AgentData& d) {
 bool AdmmEngine::try_riccati(int i) {
   AgentData& d = agents_[i];
   const AgentModel& a = problem_->agents[i];
-  riccati(i).solve(a.x0, d.h, d.lqr);
+  const RiccatiRecursion* lqr = riccati(i);
+  if (lqr == nullptr) return false;
+  lqr->solve(a.x0, d.h, d.lqr);
   d.lqr_fresh = true;
   if (!within_boxes(a, d.lqr)) return false;
   d.by_riccati = true;
@@ -181,8 +184,9 @@ void AdmmEngine::solve_with_qpoases(int i, bool first_of_fresh_solve) {
   } else if (v == AdmmVariant::Base || (first_of_fresh_solve && v == AdmmVariant::Hotstart)) {
     d.outcome = d.qp.solve_cold(d.g);
   } else if (v == AdmmVariant::Turbo && (first_of_fresh_solve || !d.qp.is_initialized())) {
-    if (!d.lqr_fresh) riccati(i).solve(problem_->agents[i].x0, d.h, d.lqr);
-    d.outcome = d.qp.solve_warm(d.g, d.lqr);
+    const RiccatiRecursion* lqr = d.lqr_fresh ? nullptr : riccati(i);
+    if (lqr != nullptr) lqr->solve(problem_->agents[i].x0, d.h, d.lqr);
+    d.outcome = d.lqr_fresh || lqr != nullptr ? d.qp.solve_warm(d.g, d.lqr) : d.qp.solve_cold(d.g);
   } else {
     d.outcome = d.qp.solve_hot(d.g);
   }
@@ -223,14 +227,21 @@ void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
   agents_[i].riccati_stale = true;  // rebuilt when next used: with the maps answering, rarely
 }
 
-RiccatiRecursion& AdmmEngine::riccati(int i) {
+const RiccatiRecursion* AdmmEngine::riccati(int i) {
   AgentData& d = agents_[i];
   if (d.riccati_stale) {
-    const AgentModel& a = problem_->agents[i];
-    riccati_[i].emplace(a.A, a.B, a.R, state_hessians(a, settings_.rho, d.hessian_degree));
     d.riccati_stale = false;
+    riccati_[i].reset();
+    const AgentModel& a = problem_->agents[i];
+    // This runs in the agents' parallel phase, where an exception would end the program: a
+    // recursion that cannot be built (R + BᵀPB not numerically positive definite, at an
+    // extreme ρ) only takes away the shortcut and the warm start (qpOASES starts cold).
+    try {
+      riccati_[i].emplace(a.A, a.B, a.R, state_hessians(a, settings_.rho, d.hessian_degree));
+    } catch (const InvalidInputError&) {
+    }
   }
-  return *riccati_[i];
+  return riccati_[i] ? &*riccati_[i] : nullptr;
 }
 
 int AdmmEngine::update_active_copies(double join, double leave) {

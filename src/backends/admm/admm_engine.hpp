@@ -189,7 +189,8 @@ class AdmmEngine {
   void solve_with_qpoases(int i, bool first_of_fresh_solve);
   // The agent QP for H_t = Q_t + ρ·degree_t·CᵀC (and its Riccati recursion, lazily).
   void build_agent_hessians(int i, const Eigen::VectorXi& degree);
-  RiccatiRecursion& riccati(int i);  // agent i's recursion, rebuilt first if its Hessian changed
+  // Agent i's recursion, rebuilt first if its Hessian changed; nullptr when it cannot be built.
+  const RiccatiRecursion* riccati(int i);
   // After active_ changed: the runs, the count, and the agents whose degrees changed.
   void follow_active_copies();
   std::vector<Eigen::VectorXi> copy_degrees() const;  // per agent, per step: its active copies
