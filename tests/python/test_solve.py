@@ -87,12 +87,17 @@ def test_active_set_steps_on_the_maps_replace_qpoases_calls():
     problem = turboadmm.make_crossing(10, seed=0)
     default = turboadmm.solve(problem, "turbo")
     plain = turboadmm.solve(problem, "turbo", admm=turboadmm.AdmmSettings(
-        qp=turboadmm.AgentQpOptions(predicted_working_sets=0)))
-    for r in (default, plain):
+        qp=turboadmm.AgentQpOptions(predicted_working_sets=0, dual_active_set=False)))
+    steps_only = turboadmm.solve(problem, "turbo", admm=turboadmm.AdmmSettings(
+        qp=turboadmm.AgentQpOptions(dual_active_set=False)))
+    for r in (default, plain, steps_only):
         assert r.solved and r.min_separation.distance >= problem.d_safe - 1e-6
-    # Same certified answers, so the same local optimum; fewer qpOASES iterations with the steps.
-    assert abs(default.objective - plain.objective) <= 1e-6 * abs(plain.objective)
-    assert default.admm[0].qp_iterations < plain.admm[0].qp_iterations
+    # Same certified answers, so the same local optimum; fewer qpOASES iterations with the steps,
+    # fewer still with the dual active-set method after them.
+    for r in (default, steps_only):
+        assert abs(r.objective - plain.objective) <= 1e-6 * abs(plain.objective)
+    assert steps_only.admm[0].qp_iterations < plain.admm[0].qp_iterations
+    assert default.admm[0].qp_iterations <= steps_only.admm[0].qp_iterations
     assert sum(h.maps_built for h in default.admm[0].history) > 0
     with pytest.raises(turboadmm.InvalidInputError, match="predicted_working_sets"):
         turboadmm.Solver("turbo", admm=turboadmm.AdmmSettings(
