@@ -7,7 +7,6 @@
 
 #include <cstdio>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -178,13 +177,13 @@ TEST(IterationTeam, AnotherTaskOnTheTeamsCoresMakesItGoSolo) {
 }
 
 // A balanced team stays a team: if its start looks like waiting (a new thread placed on a busy
-// core for its first milliseconds), the team is tried again and stays. In most iterations
-// thread 1 runs an agent (the agents are handed out one at a time: either of the two).
+// core for its first milliseconds), the team is tried again and stays. Most iterations of
+// agent 1 (thread 1's share) run on thread 1.
 TEST(IterationTeam, ABalancedTeamStaysATeam) {
   if (omp_get_num_procs() < 2) GTEST_SKIP() << "one core: a team of two always waits";
   const int iterations = 400;
   std::atomic<long> sink{0};
-  std::vector<char> thread_1_worked(iterations + 1, 0);  // written by thread 1 only
+  int on_thread_1 = 0;
   // Other processes' CPU time during the run (the machine's busy time from /proc/stat minus this
   // process's): a test running beside this one (ctest -j2) crowds the team, which then rightly
   // goes solo; "stays a team" is asserted only on a machine the others left quiet.
@@ -192,17 +191,16 @@ TEST(IterationTeam, ABalancedTeamStaysATeam) {
   const auto wall_start = std::chrono::steady_clock::now();
   run_iterations(
       2, 2, [] { return 2; }, [](int) {},
-      [&](int i, int k) {
+      [&](int i, int) {
         double x = 1.0 + i;  // ~0.2 ms of latency-bound work per agent, both threads alike
         for (int r = 0; r < 20000; ++r) x = std::sqrt(x + r);
         sink += static_cast<long>(x);
-        if (omp_get_thread_num() == 1) thread_1_worked[k] = 1;
+        if (i == 1 && omp_get_thread_num() == 1) ++on_thread_1;
       },
       [] {}, [](int, int) {}, [&](int k) { return k == iterations; });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  const int on_thread_1 = static_cast<int>(std::count(thread_1_worked.begin(), thread_1_worked.end(), 1));
   const double others = (machine_busy_seconds() - busy_start) - (process_cpu_seconds() - own_start);
-  std::printf("other processes: %.2f cores; thread 1 worked in %d of %d iterations\n", others / wall, on_thread_1, iterations);
+  std::printf("other processes: %.2f cores; agent 1 on thread 1: %d of %d\n", others / wall, on_thread_1, iterations);
   if (busy_start < 0.0 || others / wall < 0.3) {
     EXPECT_GE(on_thread_1, iterations * 3 / 4);
   }

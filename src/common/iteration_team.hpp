@@ -9,12 +9,10 @@
 // microseconds, the wait of a quiet machine, then yields the core to whoever is runnable,
 // which is the thread it waits for.
 //
-// One iteration: thread 0 runs before(k); the threads draw agents one at a time and run
-// agent(i, k); barrier; thread 0 runs agents_done(); every thread runs its share of pair(e, k);
-// barrier; thread 0 runs after(k), which returns true to stop; barrier. Three barriers. Which
-// thread runs an agent depends on timing, but an agent's update reads and writes only its own
-// data and the last phase's results, and the pairs' partition never depends on timing, so
-// results are bitwise identical for any thread count. before(k) has no
+// One iteration: thread 0 runs before(k); every thread runs its share of agent(i, k); barrier;
+// thread 0 runs agents_done(); every thread runs its share of pair(e, k); barrier; thread 0 runs
+// after(k), which returns true to stop; barrier. Three barriers, and the partition never
+// depends on timing, so results are bitwise identical for any thread count. before(k) has no
 // barrier of its own: the other threads start their agents meanwhile, so it may only read
 // what the agent updates read (the ADMM loop's Anderson start() gathers the pair state).
 // agents_done() likewise runs beside the other threads' pair updates.
@@ -253,13 +251,6 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
   // then the epoch, which the others watch. A thread may see a change late (descheduled):
   // the epoch tells it that one happened, members and rejoin_at what holds now.
   std::atomic<int> epoch{0}, members{1}, rejoin_at{0};
-  // The agent phase hands out agents one at a time (their costs differ tenfold when a few
-  // change working set or Hessian): iteration k draws from next_agent[k % 2], which thread 0
-  // resets for k + 1 during k (nobody draws from it between k − 1's agent barrier and k + 1).
-  struct alignas(64) AgentCounter {
-    std::atomic<int> next{0};
-  };
-  AgentCounter next_agent[2];
   int full = 1, solo_after = 0;
   std::vector<TeamClock> clocks;
   const int cores = omp_get_num_procs();
@@ -278,7 +269,9 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
     const int tid = omp_get_thread_num();
     const int m0 = members.load(std::memory_order_relaxed);
     int team = tid == 0 || m0 > 1 ? m0 : 0, seen = 0;  // team 0: parked
-    int e0 = 0, e1 = 0;
+    int a0 = 0, a1 = 0, e0 = 0, e1 = 0;
+    const auto share = [&] { static_share(num_agents, tid, team, a0, a1); };
+    if (team > 0) share();
     Clock::time_point mark = Clock::now(), cpu_wall_mark = mark;
     long long cpu_mark = thread_cpu_ns();
     // Once per iteration (team members only): the wall time this thread spent off its core.
@@ -317,6 +310,7 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
             team = m;
             k = std::max(k, rejoin_at.load(std::memory_order_relaxed));  // perhaps after a solo stretch it never saw
           }
+          if (team > 0) share();
           mark = cpu_wall_mark = Clock::now();
           cpu_mark = thread_cpu_ns();
         }
@@ -332,14 +326,8 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
         for (int e = e0; e < e1; ++e) prepare(e, k);
         timed_wait();
       }
-      if (tid == 0) {
-        before(k);
-        next_agent[(k + 1) % 2].next.store(0, std::memory_order_relaxed);  // published by the barriers below
-      }
-      std::atomic<int>& next = next_agent[k % 2].next;
-      for (int i = next.fetch_add(1, std::memory_order_relaxed); i < num_agents;
-           i = next.fetch_add(1, std::memory_order_relaxed))
-        agent(i, k);
+      if (tid == 0) before(k);
+      for (int i = a0; i < a1; ++i) agent(i, k);
       timed_wait();
       if (tid == 0) agents_done();
       static_share(pair_count(), tid, team, e0, e1);
