@@ -15,6 +15,7 @@ namespace turboadmm::detail {
 namespace {
 
 constexpr double kTolerance = 1e-9;  // primal feasibility and multiplier signs, absolute
+constexpr double kRelativePivot = 1e-9;  // a joining constraint's pivot below: implied by the others
 
 // Row r of Γ (the state component r % n at step r / n + 1) is zero past its first
 // (r / n + 1)·m_u columns: its products stop there.
@@ -68,6 +69,27 @@ const double* WorkingSetMaps::column(int id) {
   return row_columns_.col(r).data();
 }
 
+double WorkingSetMaps::constraint_dot(int id, const Vector& v) const {
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  if (id < nV) return v[id];
+  const int len = row_length(qp_, nV, id - nV);
+  return qp_.Gamma->row(id - nV).head(len).dot(v.head(len));
+}
+
+double WorkingSetMaps::constraint_bound(int id, signed char side) const {
+  const int nV = static_cast<int>(qp_.Hinv->rows());
+  if (id < nV) return side < 0 ? (*qp_.lb)[id] : (*qp_.ub)[id];
+  return side < 0 ? (*qp_.lbA)[id - nV] : (*qp_.ubA)[id - nV];
+}
+
+void WorkingSetMaps::push_active(int id, signed char side) {
+  const int nw = static_cast<int>(work_.active.size());
+  const double lo = constraint_bound(id, -1), hi = constraint_bound(id, 1);
+  work_.active.push_back(id);
+  work_.sign.push_back(lo == hi ? 0 : (side < 0 ? 1 : -1));
+  work_bw_[nw] = side < 0 ? lo : hi;
+}
+
 // Bounds pick entries of H⁻¹ or of a row's column; two rows, Γ_a (zero past its length) times
 // the other's column.
 double WorkingSetMaps::gram(int a, int b) const {
@@ -80,19 +102,17 @@ double WorkingSetMaps::gram(int a, int b) const {
   return qp_.Gamma->row(r).head(len).dot(row_columns_.col(b - nV).head(len));
 }
 
-bool WorkingSetMaps::join(int id, signed char side) {
-  constexpr double kRelativePivot = 1e-9;  // below: the constraint is implied by the others
-  const int nV = static_cast<int>(qp_.Hinv->rows());
+void WorkingSetMaps::fill_gram_column(int id) {
   column(id);
   const int nw = static_cast<int>(work_.active.size());
   for (int k = 0; k < nw; ++k) gram_column_[k] = gram(work_.active[k], id);
   gram_column_[nw] = gram(id, id);
+}
+
+bool WorkingSetMaps::join(int id, signed char side) {
+  fill_gram_column(id);
   if (!factor_.append(gram_column_.data(), kRelativePivot)) return false;
-  const Vector &lo = id < nV ? *qp_.lb : *qp_.lbA, &hi = id < nV ? *qp_.ub : *qp_.ubA;
-  const int i = id < nV ? id : id - nV;
-  work_.active.push_back(id);
-  work_.sign.push_back(lo[i] == hi[i] ? 0 : (side < 0 ? 1 : -1));
-  work_bw_[nw] = side < 0 ? lo[i] : hi[i];
+  push_active(id, side);
   return true;
 }
 
@@ -126,13 +146,7 @@ void WorkingSetMaps::work_value() {
   const int nw = static_cast<int>(work_.active.size());
   v_.resize(nV + nw);
   double* lam = v_.data() + nV;
-  for (int k = 0; k < nw; ++k) {
-    const int id = work_.active[k];
-    const double aq = id < nV ? qs_[id]
-                              : qp_.Gamma->row(id - nV).head(row_length(qp_, static_cast<int>(nV), id - static_cast<int>(nV)))
-                                    .dot(qs_.head(row_length(qp_, static_cast<int>(nV), id - static_cast<int>(nV))));
-    lam[k] = work_bw_[k] + aq;
-  }
+  for (int k = 0; k < nw; ++k) lam[k] = work_bw_[k] + constraint_dot(work_.active[k], qs_);
   factor_.solve_in_place(lam);
   v_.head(nV) = -qs_;
   for (int k = 0; k < nw; ++k) v_.head(nV) += lam[k] * Eigen::Map<const Vector>(column(work_.active[k]), nV);
@@ -175,7 +189,6 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
 // λ(s) = S⁻¹(bw + Aw H⁻¹g(s)), u(s) = Xλ(s) − H⁻¹g(s); anchored: the same for the change
 // from s0 (bw drops out), added to (u0, λ0).
 void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor) {
-  const RowMajorMatrix& Gamma = *qp_.Gamma;
   const int nV = static_cast<int>(qp_.Hinv->rows());
   const int nw = static_cast<int>(w.active.size());
   const Matrix& HinvG = *qp_.HinvG;
@@ -190,15 +203,7 @@ void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, c
   }
   v_.resize(nV + nw);
   auto lam = v_.tail(nw);
-  for (int k = 0; k < nw; ++k) {
-    const int id = w.active[k];
-    if (id < nV) {
-      lam[k] = q_[id];
-    } else {
-      const int len = row_length(qp_, nV, id - nV);
-      lam[k] = Gamma.row(id - nV).head(len).dot(q_.head(len));
-    }
-  }
+  for (int k = 0; k < nw; ++k) lam[k] = constraint_dot(w.active[k], q_);
   if (anchor == nullptr) lam += w.bw;
   if (nw > 0) {
     w.L.triangularView<Eigen::Lower>().solveInPlace(lam);
@@ -423,13 +428,13 @@ void WorkingSetMaps::make_dual_feasible() {
   }
 }
 
-int WorkingSetMaps::most_violated(const AgentBoxes& boxes, signed char& side, double& gap) const {
+int WorkingSetMaps::most_violated(const AgentBoxes& boxes, signed char& side) const {
   const Eigen::Index nV = qp_.Hinv->rows();
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
   const AgentModel& a = *boxes.agent;
   const int n = a.state_dim();
   int worst = -1;
-  gap = kTolerance;
+  double gap = kTolerance;
   const auto consider = [&](int id, double value, double lo, double hi) {
     if (current_key_[id] != 0) return;
     if (lo - value > gap) gap = lo - value, worst = id, side = -1;
@@ -448,28 +453,20 @@ int WorkingSetMaps::most_violated(const AgentBoxes& boxes, signed char& side, do
 // again). Goldfarb & Idnani, Math. Programming 27 (1983), in the H⁻¹ form of our columns.
 bool WorkingSetMaps::dual_step(int p, signed char side, int& changes, int max_changes) {
   const int nV = static_cast<int>(qp_.Hinv->rows());
-  const Vector &lo = p < nV ? *qp_.lb : *qp_.lbA, &hi = p < nV ? *qp_.ub : *qp_.ubA;
-  const int i = p < nV ? p : p - nV;
   const double sigma = side < 0 ? 1.0 : -1.0;  // n_p = σ a_p, feasible side σ a_pᵀu ≥ σ b_p
-  const double b = side < 0 ? lo[i] : hi[i];
+  const double b = constraint_bound(p, side);
   const double* col_p = column(p);
   double mu = 0.0;
-  const auto a_dot = [&](const Vector& v) {
-    if (p < nV) return v[p];
-    const int len = row_length(qp_, nV, i);
-    return qp_.Gamma->row(i).head(len).dot(v.head(len));
-  };
   while (changes++ < max_changes) {
     const int nw = static_cast<int>(work_.active.size());
-    for (int k = 0; k < nw; ++k) gram_column_[k] = gram(work_.active[k], p);
-    gram_column_[nw] = gram(p, p);
+    fill_gram_column(p);
     for (int k = 0; k < nw; ++k) r_[k] = sigma * gram_column_[k];
     factor_.solve_in_place(r_.data());
     z_ = sigma * Eigen::Map<const Vector>(col_p, nV);
     for (int k = 0; k < nw; ++k) z_ -= r_[k] * Eigen::Map<const Vector>(column(work_.active[k]), nV);
     double curvature = gram_column_[nw];  // n_pᵀz = a_pᵀH⁻¹a_p − σ Σ r_k a_kᵀH⁻¹a_p
     for (int k = 0; k < nw; ++k) curvature -= sigma * r_[k] * gram_column_[k];
-    const double gap = sigma * (b - a_dot(u_));
+    const double gap = sigma * (b - constraint_dot(p, u_));
     const bool joins_fully = curvature > 1e-12 * gram_column_[nw];
     const double full = joins_fully ? std::max(gap, 0.0) / curvature : std::numeric_limits<double>::infinity();
     double partial = std::numeric_limits<double>::infinity();
@@ -485,10 +482,8 @@ bool WorkingSetMaps::dual_step(int p, signed char side, int& changes, int max_ch
     for (int k = 0; k < nw; ++k) lam_[k] -= t * r_[k];
     mu += t;
     if (full <= partial) {
-      if (!factor_.append(gram_column_.data(), 1e-9)) return false;
-      work_.active.push_back(p);
-      work_.sign.push_back(lo[i] == hi[i] ? 0 : (side < 0 ? 1 : -1));
-      work_bw_[nw] = b;
+      if (!factor_.append(gram_column_.data(), kRelativePivot)) return false;
+      push_active(p, side);
       lam_[nw] = sigma * mu;
       current_key_[p] = side;
       return true;
@@ -514,8 +509,7 @@ const WorkingSetKey* WorkingSetMaps::dual_active_set(const Eigen::Ref<const Vect
     v_.head(nV) = u_;
     roll_out(boxes, false);
     signed char side = 0;
-    double gap = 0.0;
-    const int p = most_violated(boxes, side, gap);
+    const int p = most_violated(boxes, side);
     if (p < 0) break;
     if (!dual_step(p, side, changes, iterations)) return nullptr;
   }

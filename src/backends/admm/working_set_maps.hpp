@@ -118,6 +118,10 @@ class WorkingSetMaps {
   // and changed one constraint at a time.
   const double* column(int id);                // H⁻¹ a_id (a row's is computed at its first use)
   double gram(int a, int b) const;             // a_aᵀ H⁻¹ a_b, both columns ready
+  void fill_gram_column(int id);               // gram_column_: a_idᵀH⁻¹ against work_'s, then its own
+  double constraint_dot(int id, const Vector& v) const;        // a_idᵀ v (a bound's entry or Γ_r v)
+  double constraint_bound(int id, signed char side) const;     // its lower (side −1) or upper bound
+  void push_active(int id, signed char side);  // id into work_ (sign, bw) once the factor took it
   bool join(int id, signed char side);          // false (nothing changes) when id depends on the others
   void leave(int k);                            // drops work_'s k-th constraint
   void load(const Map& map);                    // work_ := the map's working set
@@ -131,11 +135,11 @@ class WorkingSetMaps {
   const WorkingSetKey* dual_active_set(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int iterations,
                                        Vector& u, Matrix& states, Matrix& inputs);
   void make_dual_feasible();  // drops work_'s most wrongly signed constraint until none is (v_ follows)
-  // The most violated constraint outside work_ at v_'s u (states x_): its index, or −1; `side`
-  // −1 (below its lower bound) or +1, `gap` the violation.
-  int most_violated(const AgentBoxes& boxes, signed char& side, double& gap) const;
-  // The dual method's step towards constraint p (side ±1) violated by `gap`: false when the QP
-  // is infeasible along it or p depends on work_ (v_, work_ are then unusable).
+  // The most violated constraint outside work_ at u_ (states x_): its index, or −1; `side` −1
+  // (below its lower bound) or +1.
+  int most_violated(const AgentBoxes& boxes, signed char& side) const;
+  // The dual method's changes until constraint p (side ±1) holds: false when the QP is
+  // infeasible along it, p depends on work_, or max_changes ran out (work_ is then unusable).
   bool dual_step(int p, signed char side, int& changes, int max_changes);
   // predict()'s steps from current_key_ (work_), whose solution at s is v_ and x_ (whole rollout).
   const WorkingSetKey* active_set_steps(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, int steps,
