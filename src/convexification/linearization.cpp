@@ -15,29 +15,29 @@ Vector relative_reference_velocity(const AgentModel& ai, const AgentModel& aj, i
   return vi - vj;
 }
 
-// The side on which agent i passes agent j, +1 (rotated +90°: a roundabout when many agents
-// meet) or −1. A pair whose references meet in isolation — no third agent within 2·d_safe of
-// their midpoint at their closest approach — passes on the side of its references' offset
-// there, the cheap local optimum (offset references keep their order). Pairs that meet in a
-// crowd all take +1: a consistent rotation, where offset signs would conflict.
-// C x_t of every agent at every step t = 0..T, each column as C * x.col(t) (the values the pair
-// loops used to compute per pair and step).
-std::vector<Matrix> agent_positions(const Problem& problem, const std::vector<Matrix>& states) {
+// C x_t of every agent at every step, each column as C * x.col(t) (the values the pair loops
+// used to compute per pair and step); `states_of(i)` is agent i's n × (T+1) matrix.
+template <class StatesOf>
+std::vector<Matrix> agent_positions(const Problem& problem, StatesOf states_of) {
   std::vector<Matrix> positions(problem.agents.size());
   for (size_t i = 0; i < positions.size(); ++i) {
     const Matrix& C = problem.agents[i].C;
-    positions[i].resize(C.rows(), states[i].cols());
-    for (Eigen::Index t = 0; t < states[i].cols(); ++t) positions[i].col(t).noalias() = C * states[i].col(t);
+    const Matrix& x = states_of(i);
+    positions[i].resize(C.rows(), x.cols());
+    for (Eigen::Index t = 0; t < x.cols(); ++t) positions[i].col(t).noalias() = C * x.col(t);
   }
   return positions;
 }
 
 std::vector<Matrix> reference_positions(const Problem& problem) {
-  std::vector<Matrix> references(problem.agents.size());
-  for (size_t i = 0; i < references.size(); ++i) references[i] = problem.agents[i].reference;
-  return agent_positions(problem, references);
+  return agent_positions(problem, [&](size_t i) -> const Matrix& { return problem.agents[i].reference; });
 }
 
+// The side on which agent i passes agent j, +1 (rotated +90°: a roundabout when many agents
+// meet) or −1. A pair whose references meet in isolation — no third agent within 2·d_safe of
+// their midpoint at their closest approach — passes on the side of its references' offset
+// there, the cheap local optimum (offset references keep their order). Pairs that meet in a
+// crowd all take +1: a consistent rotation, where offset signs would conflict.
 // `refs`: reference_positions(problem).
 double passing_side(const Problem& problem, const std::vector<Matrix>& refs, int i, int j) {
   const AgentModel& ai = problem.agents[i];
@@ -90,7 +90,8 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
   Linearization lin;
   const int T = problem.horizon;
   lin.normals.reserve(problem.pairs.size());
-  const std::vector<Matrix> positions = agent_positions(problem, around.states);
+  const std::vector<Matrix> positions =
+      agent_positions(problem, [&](size_t i) -> const Matrix& { return around.states[i]; });
   std::vector<Matrix> refs;  // reference positions, for the first tie-break
   for (const auto& pair : problem.pairs) {
     const auto& ai = problem.agents[pair.i];

@@ -8,8 +8,8 @@
 #include <qpOASES.hpp>
 
 #include "backends/admm/condensing.hpp"
-#include "common/spd_inverse.hpp"
 #include "backends/admm/working_set_maps.hpp"
+#include "common/spd_inverse.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
