@@ -159,6 +159,7 @@ class TeamRule {
   static constexpr int kFirstProbe = 128;  // without /proc/loadavg: iterations alone before a try (then doubling)
   static constexpr long long kOffCoreShare = 4;  // crowded: members off their cores ≥ 1/4 of their time
   static constexpr long long kLongWindowNs = 4000000;  // a long window: 4 ms of each member's time
+  static constexpr long long kSoloLookNs = 1000000;    // alone: the load figure at most every 1 ms
   explicit TeamRule(int cores) : cores_(cores) {}
   void joined(int k, std::vector<TeamClock>& clocks) {
     start_ = k;
@@ -179,10 +180,17 @@ class TeamRule {
       wait += c.wait.exchange(0, std::memory_order_relaxed);
       off += c.off.exchange(0, std::memory_order_relaxed);
     }
-    const int running = runnable_tasks();
+    // The load figure costs a file read (~10 µs on a VM: a fifth of a quiet iteration), so it
+    // is read only where it decides: when the team's own clocks look crowded, and alone at
+    // most once per kSoloLookNs.
+    int running = kNotRead;
+    const auto load = [&] {
+      if (running == kNotRead) running = runnable_tasks();
+      return running;
+    };
     // Our own threads are runnable now: the team's members spin at the barrier; alone, only
     // thread 0 (the parked ones sleep).
-    const int others = running - (team > 1 ? team : 1);
+    const auto others = [&] { return load() - (team > 1 ? team : 1); };
     bool change = false;
     if (team > 1) {
       // A team that waited more than it worked while another task was runnable on its cores.
@@ -193,21 +201,26 @@ class TeamRule {
       // Waiting is what the others see of a member kept off its core; the member itself sees
       // its core taken (the thread that shares a core with the other task works slowly and
       // hardly waits, so waiting alone can miss it when that member is thread 0).
+      // Not crowded, neither rule changes anything (wait > work is crowded): no load figure needed.
       const bool crowded = wait > work || off * kOffCoreShare > work + wait;
-      change = running >= 0 ? crowded && others > cores_ - team : k - start_ > kWindow && wait > work;
+      if (crowded) change = load() >= 0 ? others() > cores_ - team : k - start_ > kWindow && wait > work;
       // The scheduler shares a core in slices of milliseconds, far longer than two iterations:
       // a member kept off its core for one slice in every few leaves most short windows clean
       // (never two crowded ones in a row). A long window (≥ kLongWindowNs per member) sees it.
       long_work_ += work, long_wait_ += wait, long_off_ += off;
       if (long_work_ + long_wait_ >= team * kLongWindowNs) {
         const bool long_crowded = long_wait_ > long_work_ || long_off_ * kOffCoreShare > long_work_ + long_wait_;
-        if (running >= 0 && long_crowded && others > cores_ - team) strikes_ = 1, change = true;  // decides now
+        if (long_crowded && load() >= 0 && others() > cores_ - team) strikes_ = 1, change = true;  // decides now
         long_work_ = long_wait_ = long_off_ = 0;
       }
-    } else if (running >= 0) {
-      change = others <= cores_ - full;  // cores free for the whole team again
     } else {
-      change = k >= probe_at_;  // no load figure: try the team again now and then
+      const Clock::time_point now = Clock::now();
+      if (now - last_solo_look_ < std::chrono::nanoseconds(kSoloLookNs)) return team;  // strikes kept
+      last_solo_look_ = now;
+      if (load() >= 0)
+        change = others() <= cores_ - full;  // cores free for the whole team again
+      else
+        change = k >= probe_at_;  // no load figure: try the team again now and then
     }
     strikes_ = change ? strikes_ + 1 : 0;
     if (strikes_ < 2) return team;
@@ -224,8 +237,11 @@ class TeamRule {
   }
 
  private:
+  using Clock = std::chrono::steady_clock;
+  static constexpr int kNotRead = -2;  // runnable_tasks() gives −1 where it cannot read
   int cores_;
   int start_ = 0, strikes_ = 0, backoff_ = kFirstProbe, probe_at_ = 0;
+  Clock::time_point last_solo_look_{};
   long long long_work_ = 0, long_wait_ = 0, long_off_ = 0;  // the long window so far
 };
 
@@ -274,9 +290,10 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
     if (team > 0) share();
     Clock::time_point mark = Clock::now(), cpu_wall_mark = mark;
     long long cpu_mark = thread_cpu_ns();
-    // Once per iteration (team members only): the wall time this thread spent off its core.
-    const auto clock_off_core = [&] {
-      if (team <= 1) return;
+    // Once per window (team members only): the wall time this thread spent off its core since
+    // the last look (a thread's CPU clock is a system call, ~1.4 µs on a VM).
+    const auto clock_off_core = [&](int k) {
+      if (team <= 1 || k % TeamRule::kWindow != 0) return;
       const Clock::time_point now = Clock::now();
       const long long cpu = thread_cpu_ns();
       const long long wall = std::chrono::duration_cast<std::chrono::nanoseconds>(now - cpu_wall_mark).count();
@@ -346,7 +363,7 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
         }
         if (done) parking.announce([&] { stop.store(true, std::memory_order_release); });
       }
-      clock_off_core();  // before the last wait: thread 0 reads the clocks in the next after()
+      clock_off_core(k);  // before the last wait: thread 0 reads the clocks in the next after()
       timed_wait();  // every thread sees `stop`, the team change and what after() changed
     }
   }
