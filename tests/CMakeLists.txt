@@ -20,6 +20,7 @@ set(TURBOADMM_TESTS
   test_elastic
   test_allocation
   test_reachability
+  test_trajectory_measures
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)
