@@ -186,6 +186,26 @@ bool WorkingSetMaps::insert(const WorkingSetKey& key, const Anchor& anchor) {
   return true;
 }
 
+namespace {
+
+// x ← (L Lᵀ)⁻¹ x for a dense lower-triangular L (nw × nw, nw the few active constraints): plain
+// loops, where Eigen's dynamic-size triangular solves cost ~10× their flops at these sizes.
+void solve_with_factor(const Matrix& L, double* x) {
+  const Eigen::Index nw = L.rows();
+  for (Eigen::Index i = 0; i < nw; ++i) {  // L y = x
+    double v = x[i];
+    for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * x[k];
+    x[i] = v / L(i, i);
+  }
+  for (Eigen::Index i = nw - 1; i >= 0; --i) {  // Lᵀ x = y
+    x[i] /= L(i, i);
+    const double xi = x[i];
+    for (Eigen::Index k = 0; k < i; ++k) x[k] -= L(i, k) * xi;
+  }
+}
+
+}  // namespace
+
 // λ(s) = S⁻¹(bw + Aw H⁻¹g(s)), u(s) = Xλ(s) − H⁻¹g(s); anchored: the same for the change
 // from s0 (bw drops out), added to (u0, λ0).
 void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, const Map* anchor) {
@@ -205,10 +225,7 @@ void WorkingSetMaps::value(const System& w, const Eigen::Ref<const Vector>& s, c
   auto lam = v_.tail(nw);
   for (int k = 0; k < nw; ++k) lam[k] = constraint_dot(w.active[k], q_);
   if (anchor == nullptr) lam += w.bw;
-  if (nw > 0) {
-    w.L.triangularView<Eigen::Lower>().solveInPlace(lam);
-    w.L.transpose().triangularView<Eigen::Upper>().solveInPlace(lam);
-  }
+  solve_with_factor(w.L, lam.data());
   v_.head(nV) = -q_;
   if (nw > 0) simd.matvec(nV, nw, w.X.data(), w.X.rows(), lam.data(), v_.data(), true);
   if (anchor != nullptr) {
