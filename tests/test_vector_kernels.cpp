@@ -4,6 +4,7 @@
 // without accumulation, for every column count the sweeps take at compile time.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -124,6 +125,46 @@ TEST(VectorKernels, AbsorbAndProposeEqualTheScalarSweeps) {
             ASSERT_EQ(in_place[i], out[i]);
           }
         }
+  }
+}
+
+// The AVX2 set's rollout against the scalar recursion: every state to 1e-12, and with the box
+// check, false exactly when some state leaves [lo, hi], the states up to that one written.
+TEST(VectorKernels, RollOutEqualsTheScalarRecursionAndStopsAtTheFirstStateOutside) {
+  std::mt19937_64 rng(9);
+  for (const Kernels* k : sets()) {
+    SCOPED_TRACE(k->name);
+    if (k->roll_out_4x2 == nullptr) continue;  // the portable set: the maps' own rollout
+    for (int trial = 0; trial < 50; ++trial) {
+      const int T = 1 + trial % 23;
+      std::vector<double> A = random_vector(rng, 16), B = random_vector(rng, 8), x0 = random_vector(rng, 4),
+                          u = random_vector(rng, 2 * T);
+      for (double& a : A) a *= 0.5;  // keep the states of order one
+      std::vector<double> expected(4 * (T + 1));
+      for (int r = 0; r < 4; ++r) expected[r] = x0[r];
+      for (int t = 0; t < T; ++t)
+        for (int r = 0; r < 4; ++r) {
+          double v = 0.0;
+          for (int c = 0; c < 4; ++c) v += A[4 * c + r] * expected[4 * t + c];
+          for (int c = 0; c < 2; ++c) v += B[4 * c + r] * u[2 * t + c];
+          expected[4 * (t + 1) + r] = v;
+        }
+      // Boxes that the trajectory leaves at some step on odd trials, never on even ones.
+      const double wide = 1e9, narrow = trial % 2 == 1 ? 0.5 : wide;
+      const std::vector<double> lo(4, -narrow), hi(4, narrow);
+      int first_outside = T + 1;
+      for (int t = 1; t <= T && first_outside > T; ++t)
+        for (int r = 0; r < 4; ++r)
+          if (std::abs(expected[4 * t + r]) > narrow) first_outside = t;
+      std::vector<double> x(4 * (T + 1), 0.0);
+      const bool inside = k->roll_out_4x2(T, A.data(), B.data(), x0.data(), lo.data(), hi.data(), u.data(), x.data(), true);
+      EXPECT_EQ(inside, first_outside > T) << "trial " << trial;
+      const int written = std::min(first_outside, T);
+      for (int i = 0; i < 4 * (written + 1); ++i) ASSERT_TRUE(close(x[i], expected[i])) << "trial " << trial << " entry " << i;
+      // Unchecked: every state, whatever the boxes.
+      k->roll_out_4x2(T, A.data(), B.data(), x0.data(), lo.data(), hi.data(), u.data(), x.data(), false);
+      for (int i = 0; i < 4 * (T + 1); ++i) ASSERT_TRUE(close(x[i], expected[i])) << "trial " << trial << " entry " << i;
+    }
   }
 }
 

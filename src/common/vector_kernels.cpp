@@ -47,7 +47,7 @@ bool processor_has_avx2() {
 }  // namespace
 
 const Kernels& portable() {
-  static const Kernels k{"portable", &eigen_matvec, &absorb<kPortableWidth>, &propose<kPortableWidth>};
+  static const Kernels k{"portable", &eigen_matvec, &absorb<kPortableWidth>, &propose<kPortableWidth>, nullptr};
   return k;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // The few long or dense vector loops that dominate an ADMM iteration, on raw arrays (internal):
-// the working-set maps' products (y = A x, A dense and small) and Anderson's two sweeps. Built
+// the working-set maps' products (y = A x, A dense and small), the double integrator's rollout
+// and Anderson's two sweeps. Built
 // twice: portable (the build's own flags; two-double lanes on x86-64) and, on x86-64, with AVX2
 // and FMA (four-double lanes) in a translation unit of their own; active() picks the AVX2 set
 // at run time where the processor has it. A portable build is then as fast here as a
@@ -34,6 +35,12 @@ struct Kernels {
   void (*absorb)(const AbsorbStreams& streams, int columns, double* sums);
   // out = tz − Σ_{j<columns} γ_j cols[j]; out may alias tz. columns ≤ kSweptColumns.
   void (*propose)(long n, int columns, const double* const* cols, const double* gamma, const double* tz, double* out);
+  // The 2-D double integrator's rollout (n = 4, m = 2): x_t+1 = A x_t + B u_t from x0 into x
+  // (4 × (T + 1), column-major; A 4 × 4 and B 4 × 2 column-major); with `check`, false at the
+  // first state outside [lo, hi] (the rest not rolled out). nullptr in the portable set (the
+  // working-set maps have their own, bitwise equal to Eigen's fixed-size product).
+  bool (*roll_out_4x2)(int T, const double* A, const double* B, const double* x0, const double* lo,
+                       const double* hi, const double* u, double* x, bool check);
 };
 
 const Kernels& active();    // the set in use

@@ -344,6 +344,13 @@ bool WorkingSetMaps::roll_out(const AgentBoxes& boxes, bool check) {
   const int T = boxes.horizon, n = a.state_dim(), m = a.input_dim();
   x_.resize(n, T + 1);
   const double* u = v_.data();
+  if (n == 4 && m == 2) {  // 2-D double integrator: the AVX2 + FMA kernel where there is one
+    if (const auto kernel = kernels::active().roll_out_4x2) {
+      double lo[4], hi[4];
+      for (int k = 0; k < 4; ++k) lo[k] = a.x_min[k] - kTolerance, hi[k] = a.x_max[k] + kTolerance;
+      return kernel(T, a.A.data(), a.B.data(), a.x0.data(), lo, hi, u, x_.data(), check);
+    }
+  }
 #if defined(__SSE2__)
   if (n == 4 && m == 2) return roll_out_states_2d(a, T, u, x_, check);  // 2-D double integrator
 #else
