@@ -129,8 +129,8 @@ TEST(VectorKernels, AbsorbAndProposeEqualTheScalarSweeps) {
 }
 
 // The AVX2 set's rollout against the scalar recursion: every state to 1e-12, and with the box
-// check, false exactly when some state leaves [lo, hi], the states up to that one written.
-TEST(VectorKernels, RollOutEqualsTheScalarRecursionAndStopsAtTheFirstStateOutside) {
+// check, false exactly when some state leaves [lo, hi].
+TEST(VectorKernels, RollOutEqualsTheScalarRecursionAndItsCheckTheBoxes) {
   std::mt19937_64 rng(9);
   for (const Kernels* k : sets()) {
     SCOPED_TRACE(k->name);
@@ -159,8 +159,7 @@ TEST(VectorKernels, RollOutEqualsTheScalarRecursionAndStopsAtTheFirstStateOutsid
       std::vector<double> x(4 * (T + 1), 0.0);
       const bool inside = k->roll_out_4x2(T, A.data(), B.data(), x0.data(), lo.data(), hi.data(), u.data(), x.data(), true);
       EXPECT_EQ(inside, first_outside > T) << "trial " << trial;
-      const int written = std::min(first_outside, T);
-      for (int i = 0; i < 4 * (written + 1); ++i) ASSERT_TRUE(close(x[i], expected[i])) << "trial " << trial << " entry " << i;
+      for (int i = 0; i < 4 * (T + 1); ++i) ASSERT_TRUE(close(x[i], expected[i])) << "trial " << trial << " entry " << i;
       // Unchecked: every state, whatever the boxes.
       k->roll_out_4x2(T, A.data(), B.data(), x0.data(), lo.data(), hi.data(), u.data(), x.data(), false);
       for (int i = 0; i < 4 * (T + 1); ++i) ASSERT_TRUE(close(x[i], expected[i])) << "trial " << trial << " entry " << i;

@@ -36,8 +36,8 @@ struct Kernels {
   // out = tz − Σ_{j<columns} γ_j cols[j]; out may alias tz. columns ≤ kSweptColumns.
   void (*propose)(long n, int columns, const double* const* cols, const double* gamma, const double* tz, double* out);
   // The 2-D double integrator's rollout (n = 4, m = 2): x_t+1 = A x_t + B u_t from x0 into x
-  // (4 × (T + 1), column-major; A 4 × 4 and B 4 × 2 column-major); with `check`, false at the
-  // first state outside [lo, hi] (the rest not rolled out). nullptr in the portable set (the
+  // (4 × (T + 1), column-major; A 4 × 4 and B 4 × 2 column-major), every state; with `check`,
+  // false when some state x_1..x_T is outside [lo, hi]. nullptr in the portable set (the
   // working-set maps have their own, bitwise equal to Eigen's fixed-size product).
   bool (*roll_out_4x2)(int T, const double* A, const double* B, const double* x0, const double* lo,
                        const double* hi, const double* u, double* x, bool check);

@@ -150,25 +150,25 @@ void propose_sweep(long n, const double* const* columns, const double* weights, 
 
 // One state in one lane of four doubles: A's columns and B's stay in registers, x_t's entries are
 // broadcast; B u_t (independent of x_t) and the two halves of A x_t are separate chains, so a
-// step waits on two multiply-adds instead of six.
+// step waits on two multiply-adds instead of six. The box test is one mask ORed over the steps
+// and read once at the end (every state is written either way).
 inline bool roll_out_4x2(int T, const double* A, const double* B, const double* x0, const double* lo,
                          const double* hi, const double* u, double* x, bool check) {
   using L = Lanes<4>;
   using Lane = L::Lane;
+  using Mask = decltype(Lane{} < Lane{});
   const Lane a0 = L::load(A), a1 = L::load(A + 4), a2 = L::load(A + 8), a3 = L::load(A + 12);
   const Lane b0 = L::load(B), b1 = L::load(B + 4), low = L::load(lo), high = L::load(hi);
   Lane xt = L::load(x0);
   L::store(x, xt);
+  Mask outside = {};
   for (int t = 0; t < T; ++t) {
-    const Lane bu = b0 * L::splat(u[2 * t]) + b1 * L::splat(u[2 * t + 1]);
-    xt = (a0 * L::splat(xt[0]) + a1 * L::splat(xt[1])) + (a2 * L::splat(xt[2]) + a3 * L::splat(xt[3]) + bu);
+    const Lane bu = b0 * u[2 * t] + b1 * u[2 * t + 1];  // scalar operands: broadcast
+    xt = (a0 * xt[0] + a1 * xt[1]) + (a2 * xt[2] + a3 * xt[3] + bu);
     L::store(x + 4 * (t + 1), xt);
-    if (check) {
-      const auto outside = (xt > high) | (xt < low);
-      if ((outside[0] | outside[1] | outside[2] | outside[3]) != 0) return false;
-    }
+    outside |= (xt > high) | (xt < low);
   }
-  return true;
+  return !check || (outside[0] | outside[1] | outside[2] | outside[3]) == 0;
 }
 
 // The sweeps' column count as a compile-time constant.

@@ -337,8 +337,8 @@ bool roll_out_dynamic(const AgentModel& a, int T, const double* u, Matrix& x, bo
 
 }  // namespace
 
-// The states from x0 and the inputs of v_; with `check`, false at the first state out of its
-// box (the rest is then not rolled out).
+// The states from x0 and the inputs of v_; with `check`, false when a state is out of its box
+// (the states after it may then not be rolled out).
 bool WorkingSetMaps::roll_out(const AgentBoxes& boxes, bool check) {
   const AgentModel& a = *boxes.agent;
   const int T = boxes.horizon, n = a.state_dim(), m = a.input_dim();
