@@ -248,6 +248,35 @@ namespace {
 
 // The active pair copies change an agent's Hessian (ρCᵀC per copy at a step): the QP with the
 // new Hessian, started from the old working set, is the QP built anew and solved cold.
+// An agent QP built from a twin (the same A, B, R and state Hessians: identical agents) is the
+// same QP as one built alone, for an agent of its own x0 and boxes; a would-be twin whose
+// Hessians differ is not used. Both by qpOASES and by the working-set maps.
+TEST(AgentQp, ATwinsHessianGivesTheSameQp) {
+  const AgentCase c = make_case(false, 7);
+  AgentCase other = make_case(false, 8);  // another crossing agent: the same model, its own x0
+  other.agent = make_crossing(4, 8).agents[2];
+  ASSERT_GT((other.agent.x0 - c.agent.x0).norm(), 1.0);
+  std::vector<Matrix> H_different = c.H;
+  H_different[4] *= 1.5;
+  const AgentQp twin(c.agent, c.T, c.H, {});
+  const std::vector<Matrix>* hessians[] = {&c.H, &H_different};
+  for (const std::vector<Matrix>* H : hessians) {
+    AgentQp alone(other.agent, other.T, *H, {}), copied(other.agent, other.T, *H, {}, &twin);
+    const Vector g = gradient(other);
+    ASSERT_EQ(alone.solve_cold(g).status, Status::Solved);
+    ASSERT_EQ(copied.solve_cold(g).status, Status::Solved);
+    EXPECT_LE((alone.primal() - copied.primal()).lpNorm<Eigen::Infinity>(), 1e-12);
+    // The maps (H⁻¹ copied too) answer alike at a nearby parameter.
+    const Matrix h0 = other.h, P = 15.0 * other.agent.C.transpose();
+    alone.set_gradient_model(h0, P);
+    copied.set_gradient_model(h0, P);
+    const Vector s = Vector::Constant(2 * other.T, 0.01);
+    const AgentQpOutcome a = alone.solve_by_working_set(s), b = copied.solve_by_working_set(s);
+    EXPECT_EQ(a.status, b.status);
+    if (a.status == Status::Solved) EXPECT_LE((alone.primal() - copied.primal()).lpNorm<Eigen::Infinity>(), 1e-12);
+  }
+}
+
 TEST(AgentQp, ChangedHessiansGiveTheFreshQpsSolution) {
   const AgentCase c = make_case(false, 10);
   const Vector g = gradient(c);

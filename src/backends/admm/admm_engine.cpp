@@ -68,14 +68,32 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   active_.assign(p.pairs.size(), std::vector<unsigned char>(T, 1));
   reachable_ = active_;
   built_degree_ = copy_degrees();
+  // Agents with the same A, B, R and state Hessians (a fleet of identical agents: every copy
+  // active, so the same degrees) share one condensed Hessian and inverse: the first of each
+  // kind is built, the others copy it (AgentQp's twin).
+  struct Kind {
+    int agent;
+    std::vector<Matrix> H;
+  };
+  std::vector<Kind> kinds;
+  agents_.reserve(static_cast<size_t>(N));
   for (int i = 0; i < N; ++i) {
     const AgentModel& a = p.agents[i];
-    const std::vector<Matrix> H = state_hessians(a, s.rho, built_degree_[i]);
+    std::vector<Matrix> H = state_hessians(a, s.rho, built_degree_[i]);
+    const AgentQp* twin = nullptr;
+    for (const Kind& k : kinds) {
+      const AgentModel& b = p.agents[k.agent];
+      if (a.A.rows() == b.A.rows() && a.B.cols() == b.B.cols() && a.A == b.A && a.B == b.B && a.R == b.R && H == k.H) {
+        twin = &agents_[k.agent].qp;
+        break;
+      }
+    }
+    if (twin == nullptr) kinds.push_back({i, H});
     riccati_.emplace_back();  // built at first use: with the maps answering, many agents never need it
     Matrix track(a.state_dim(), T);
     for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
     tracking_.push_back(std::move(track));
-    agents_.emplace_back(AgentQp(a, T, H, s.qp));  // qpOASES objects: built in one thread
+    agents_.emplace_back(AgentQp(a, T, H, s.qp, twin));  // qpOASES objects: built in one thread
     AgentData& d = agents_.back();
     d.hessian_degree = built_degree_[i];
     d.riccati_stale = true;

@@ -121,7 +121,8 @@ struct AgentQp::Impl {
   Matrix inverse_work;  // spd_inverse's scratch
   Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
-  Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o)
+  Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o,
+       const Impl* twin = nullptr)
       : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
         nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o),
         qp(nV, nC), guessed_bounds(nV), guessed_rows(nC), kept_bounds(nV), kept_rows(nC), agent(a),
@@ -131,7 +132,7 @@ struct AgentQp::Impl {
     if (o.form == AgentQpForm::Sparse)
       build_sparse(a, state_hessians);
     else
-      build_condensed(a, state_hessians);
+      build_condensed(a, state_hessians, twin != nullptr && twin->same_hessian(a, state_hessians) ? twin : nullptr);
     Hx = state_hessians;
     qp.setOptions(quiet_options(o.preset));  // sets qpOASES's global print level: call outside parallel regions
     guessed_bounds.setupAllFree();
@@ -196,22 +197,44 @@ struct AgentQp::Impl {
     E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nz, E.innerIndexPtr(), E.outerIndexPtr(), E.valuePtr());
   }
 
-  void build_condensed(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
-    detail::condense_dynamics(a, T, Gamma, phi);
-    // Hc = R̄ + Σ_t Γ_tᵀ H_t Γ_t step by step (Γ_t, the rows of x_t, is nonzero in its first
-    // (t + 1)·m columns only): O(T³ n m²) instead of the dense Γᵀ H̄ Γ's O(T³ n² m).
-    Hc = RowMajorMatrix::Zero(nV, nV);
-    Hphi.resize(T * n);
-    for (int t = 0; t < T; ++t) {
-      Hc.block(t * m, t * m, m, m) = a.R;
-      const int k = (t + 1) * m;
-      const auto G_t = Gamma.block(t * n, 0, n, k);
-      const Matrix HG = state_hessians[t] * G_t;
-      Hc.topLeftCorner(k, k).noalias() += G_t.transpose() * HG;
-      Hphi.segment(t * n, n).noalias() = state_hessians[t] * phi.segment(t * n, n);
+  // Whether an agent with dynamics and costs `a` and these state Hessians has this QP's condensed
+  // Hessian: the same A, B, R and H_t, exactly (a fleet of identical agents, before their
+  // copies differ).
+  bool same_hessian(const AgentModel& a, const std::vector<Matrix>& state_hessians) const {
+    if (options.form != AgentQpForm::Condensed || a.state_dim() != n || a.input_dim() != m ||
+        static_cast<int>(state_hessians.size()) != T || Hinv.rows() != nV)
+      return false;
+    if (a.A != agent.A || a.B != agent.B || a.R != agent.R) return false;
+    for (int t = 0; t < T; ++t)
+      if (state_hessians[t] != Hx[t]) return false;
+    return true;
+  }
+
+  // With a twin (same_hessian): its Γ, Hc and Hc⁻¹ copied instead of built (~600 k
+  // instructions an agent at T = 20); φ and the bounds are this agent's own (they depend on x0).
+  void build_condensed(const AgentModel& a, const std::vector<Matrix>& state_hessians, const Impl* twin) {
+    if (twin != nullptr) {
+      Gamma = twin->Gamma;
+      detail::free_response(a, T, phi);
+      Hc = twin->Hc;
+      Hinv = twin->Hinv;
+    } else {
+      detail::condense_dynamics(a, T, Gamma, phi);
+      // Hc = R̄ + Σ_t Γ_tᵀ H_t Γ_t step by step (Γ_t, the rows of x_t, is nonzero in its first
+      // (t + 1)·m columns only): O(T³ n m²) instead of the dense Γᵀ H̄ Γ's O(T³ n² m).
+      Hc = RowMajorMatrix::Zero(nV, nV);
+      for (int t = 0; t < T; ++t) {
+        Hc.block(t * m, t * m, m, m) = a.R;
+        const int k = (t + 1) * m;
+        const auto G_t = Gamma.block(t * n, 0, n, k);
+        const Matrix HG = state_hessians[t] * G_t;
+        Hc.topLeftCorner(k, k).noalias() += G_t.transpose() * HG;
+      }
+      Hc = 0.5 * (Hc + Hc.transpose()).eval();
+      invert_hessian();
     }
-    Hc = 0.5 * (Hc + Hc.transpose()).eval();
-    invert_hessian();
+    Hphi.resize(T * n);
+    for (int t = 0; t < T; ++t) Hphi.segment(t * n, n).noalias() = state_hessians[t] * phi.segment(t * n, n);
     box_bounds(a, lb, ub, true);
     box_bounds(a, lbA, ubA, false);
     for (int r = 0; r < T * n; ++r) {  // the state boxes on Γu, shifted by φ (infinite stays infinite)
@@ -221,8 +244,12 @@ struct AgentQp::Impl {
     gx.setZero(T * n);
     Hc_qpoases = Hc;
     H_qp = std::make_unique<qpOASES::SymDenseMat>(nV, nV, nV, Hc_qpoases.data());
-    Gamma_sparse = Gamma.sparseView();
-    Gamma_sparse.makeCompressed();
+    if (twin != nullptr) {
+      Gamma_sparse = twin->Gamma_sparse;
+    } else {
+      Gamma_sparse = Gamma.sparseView();
+      Gamma_sparse.makeCompressed();
+    }
     E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Gamma_sparse.innerIndexPtr(), Gamma_sparse.outerIndexPtr(),
                                                    Gamma_sparse.valuePtr());
   }
@@ -587,8 +614,9 @@ struct AgentQp::Impl {
 };
 
 AgentQp::AgentQp(const AgentModel& agent, int horizon, const std::vector<Matrix>& state_hessians,
-                 const AgentQpOptions& options)
-    : impl_(std::make_unique<Impl>(agent, horizon, state_hessians, options)) {}
+                 const AgentQpOptions& options, const AgentQp* twin)
+    : impl_(std::make_unique<Impl>(agent, horizon, state_hessians, options,
+                                   twin != nullptr ? twin->impl_.get() : nullptr)) {}
 AgentQp::~AgentQp() = default;
 AgentQp::AgentQp(AgentQp&&) noexcept = default;
 AgentQp& AgentQp::operator=(AgentQp&&) noexcept = default;

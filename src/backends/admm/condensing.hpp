@@ -7,21 +7,28 @@
 
 namespace turboadmm::detail {
 
-// Γ (nT × mT, block lower triangular: block (t, s) = A^{t−s} B for x_{t+1} ← u_s) and
-// φ = [A x0; A² x0; …; A^T x0].
+// φ = [A x0; A² x0; …; A^T x0]: the states with every input zero.
+inline void free_response(const AgentModel& a, int horizon, Vector& phi) {
+  const int n = a.state_dim();
+  phi.resize(static_cast<Eigen::Index>(horizon) * n);
+  Vector Ak_x0 = a.A * a.x0;
+  for (int k = 0; k < horizon; ++k) {
+    phi.segment(k * n, n) = Ak_x0;
+    Ak_x0 = a.A * Ak_x0;
+  }
+}
+
+// Γ (nT × mT, block lower triangular: block (t, s) = A^{t−s} B for x_{t+1} ← u_s) and φ.
 template <class GammaMatrix>
 void condense_dynamics(const AgentModel& a, int horizon, GammaMatrix& Gamma, Vector& phi) {
   const int T = horizon, n = a.state_dim(), m = a.input_dim();
   // x_t = A^t x0 + Σ_{s<t} A^{t−1−s} B u_s.
   Gamma.setZero(T * n, T * m);
-  phi.resize(T * n);
+  free_response(a, T, phi);
   Matrix Ak_B = a.B;  // A^k B
-  Vector Ak_x0 = a.A * a.x0;
   for (int k = 0; k < T; ++k) {
-    phi.segment(k * n, n) = Ak_x0;
     for (int s = 0; s + k < T; ++s) Gamma.block((s + k) * n, s * m, n, m) = Ak_B;  // x_{s+k+1} ← u_s
     Ak_B = a.A * Ak_B;
-    Ak_x0 = a.A * Ak_x0;
   }
 }
 

@@ -68,8 +68,11 @@ struct AgentQpOutcome {
 class AgentQp {
  public:
   // state_hessians[t−1] = H_t (t = 1..T). The boxes, A, B, R and x0 come from `agent`.
+  // `twin` (optional): an agent QP of the same form; where its A, B, R and state Hessians equal
+  // these exactly (identical agents), its condensed Hessian and inverse are copied instead of
+  // built. The result is the same QP either way.
   AgentQp(const AgentModel& agent, int horizon, const std::vector<Matrix>& state_hessians,
-          const AgentQpOptions& options = {});
+          const AgentQpOptions& options = {}, const AgentQp* twin = nullptr);
   ~AgentQp();
   AgentQp(AgentQp&&) noexcept;
   AgentQp& operator=(AgentQp&&) noexcept;
