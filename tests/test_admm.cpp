@@ -287,6 +287,7 @@ TEST(PairConsensusUpdate, TwoDimensionalStepEqualsTheGeneralOneBitwise) {
   for (int t = 0; t < T; ++t) n2.col(t).normalize();
   std::vector<unsigned char> active(T, 1);
   for (int t : {0, 5, 6, 13}) active[t] = 0;
+  const std::vector<StepRun> runs{{1, 4}, {7, 6}, {14, T - 14}};  // the active steps
   const int stepped = T - 4;
   const auto embed = [](const Matrix& m) {
     Matrix e = Matrix::Zero(3, m.cols());
@@ -302,9 +303,9 @@ TEST(PairConsensusUpdate, TwoDimensionalStepEqualsTheGeneralOneBitwise) {
       std::vector<double> before(8 * stepped), after(8 * stepped);
       const PairConsensus::StepRecord record{before.data(), after.data()};
       const Matrix a_before = flat.a, ya_before = flat.ya;
-      flat.update(n2, pi, pj, 1.5, 1.8, PairProjection::HalfSpace, k % 2 == 0, max_move, active.data(), &record);
+      flat.update(n2, pi, pj, 1.5, 1.8, PairProjection::HalfSpace, k % 2 == 0, max_move, &runs, &record);
       deep.update(embed(n2), embed(pi), embed(pj), 1.5, 1.8, PairProjection::HalfSpace, k % 2 == 0, max_move,
-                  active.data());
+                  &runs);
       for (const auto& [f, d] : {std::pair{&flat.a, &deep.a}, {&flat.b, &deep.b}, {&flat.ya, &deep.ya},
                                  {&flat.yb, &deep.yb}}) {
         ASSERT_EQ(*f, d->topRows(2)) << "step " << k;
@@ -317,13 +318,24 @@ TEST(PairConsensusUpdate, TwoDimensionalStepEqualsTheGeneralOneBitwise) {
         EXPECT_EQ(flat.position, deep.position);
         EXPECT_EQ(flat.dual, deep.dual);
       }
-      for (int t = 0, c = 0; t < T; ++t) {  // the record: copies in step order, (a, b, y_a, y_b) each
-        if (!active[t]) continue;
-        EXPECT_EQ(before[8 * c], a_before(0, t));
-        EXPECT_EQ(before[8 * c + 5], ya_before(1, t));
-        EXPECT_EQ(after[8 * c + 2], flat.b(0, t));
-        EXPECT_EQ(after[8 * c + 7], flat.yb(1, t));
-        ++c;
+      // The record: per run of active steps, the blocks a, b, y_a, y_b (2 × run length each).
+      for (int t = 0, offset = 0; t < T;) {
+        if (!active[t]) {
+          ++t;
+          continue;
+        }
+        int end = t;
+        while (end < T && active[end]) ++end;
+        const int len = 2 * (end - t);
+        for (int s = t; s < end; ++s) {
+          const int r = 2 * (s - t);
+          EXPECT_EQ(before[offset + r], a_before(0, s));
+          EXPECT_EQ(before[offset + 2 * len + r + 1], ya_before(1, s));
+          EXPECT_EQ(after[offset + len + r], flat.b(0, s));
+          EXPECT_EQ(after[offset + 3 * len + r + 1], flat.yb(1, s));
+        }
+        offset += 4 * len;
+        t = end;
       }
     }
   }

@@ -47,7 +47,8 @@ bool processor_has_avx2() {
 }  // namespace
 
 const Kernels& portable() {
-  static const Kernels k{"portable", &eigen_matvec, &absorb<kPortableWidth>, &propose<kPortableWidth>, nullptr};
+  static const Kernels k{"portable", &eigen_matvec, &absorb<kPortableWidth>, &propose<kPortableWidth>, nullptr,
+                              &pair_step_2d<2>};
   return k;
 }
 

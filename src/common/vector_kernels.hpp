@@ -1,7 +1,7 @@
 #pragma once
 // The few long or dense vector loops that dominate an ADMM iteration, on raw arrays (internal):
-// the working-set maps' products (y = A x, A dense and small), the double integrator's rollout
-// and Anderson's two sweeps. Built
+// the working-set maps' products (y = A x, A dense and small), the double integrator's rollout,
+// the 2-D pair step and Anderson's two sweeps. Built
 // twice: portable (the build's own flags; two-double lanes on x86-64) and, on x86-64, with AVX2
 // and FMA (four-double lanes) in a translation unit of their own; active() picks the AVX2 set
 // at run time where the processor has it. A portable build is then as fast here as a
@@ -14,6 +14,8 @@
 // TURBOADMM_KERNELS=portable in the environment (read once) forces the portable set, e.g. to
 // compare the two on one machine.
 
+#include "turboadmm/backends/admm/step_run.hpp"
+
 namespace turboadmm::detail::kernels {
 
 // Anderson's absorb sweep (anderson.cpp): see AndersonAccelerator::absorb.
@@ -24,6 +26,22 @@ struct AbsorbStreams {
   double *g, *tz_prev;                // g_prev in, g out; T z of the last step in, this step's out
   double *dg, *df;                    // the new difference columns (nullptr: no column this step)
   const double* cols[kSweptColumns];  // the difference columns to dot with Δg (the new one among them)
+};
+
+// One pair's ADMM step, 2-D positions and the half-space set (consensus.cpp:
+// PairConsensus::update), over its runs of consecutive active steps. Arrays are 2 × T
+// column-major from step 0; before/after (either may be nullptr) receive each run's state as
+// four blocks of 2·count doubles (a, b, y_a, y_b), run after run.
+struct PairArrays {
+  const double *n, *pi, *pj;
+  double *a, *b, *ya, *yb;
+  double *before, *after;
+  double d, alpha, max_move;
+};
+// Running maxima over the runs of one pair step (the residual pieces; position and dual only
+// when the step is `relative`).
+struct PairMaxima {
+  double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
 };
 
 struct Kernels {
@@ -41,6 +59,9 @@ struct Kernels {
   // working-set maps have their own, bitwise equal to Eigen's fixed-size product).
   bool (*roll_out_4x2)(int T, const double* A, const double* B, const double* x0, const double* lo,
                        const double* hi, const double* u, double* x, bool check);
+  // x̂ = α p + (1 − α) w, w ← the (clipped) projection of x̂ + y onto nᵀ(a − b) ≥ d, y ← y + x̂ − w,
+  // on the steps of `runs`, the residual pieces' maxima into `maxima`.
+  void (*pair_step_2d)(const PairArrays& pair, const StepRun* runs, int run_count, bool relative, PairMaxima& maxima);
 };
 
 const Kernels& active();    // the set in use

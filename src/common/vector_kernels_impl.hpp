@@ -171,6 +171,110 @@ inline bool roll_out_4x2(int T, const double* A, const double* B, const double* 
   return !check || (outside[0] | outside[1] | outside[2] | outside[3]) == 0;
 }
 
+// The 2-D half-space pair step, W/2 steps per lane group (W = 2: one step, the portable set's;
+// W = 4: two, an odd last step of a run on two-double lanes), branch-free: where a copy already
+// satisfies its half-space the move is 0. Each lane's gap n·(v_a − v_b) is its step's two
+// products added (the same sum in both lanes of a step). The record blocks are plain stores:
+// a run's arrays are contiguous. The maxima stay in lanes across the runs.
+// Without multiply-add contraction: the step is then operation for operation the scalar one
+// of consensus.cpp (the 3-D and exact paths), so 2-D and embedded 3-D runs agree bitwise in
+// either kernel set.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+#endif
+template <int W>
+struct PairStepper {
+  using L = Lanes<W>;
+  using Lane = typename L::Lane;
+  using Bits = decltype(Lane{} < Lane{});
+  const double *n, *pi, *pj;  // locals: stores through a, b, … cannot move them
+  double *a, *b, *ya, *yb;
+  Lane al, bl, d, mm;
+  Lane primal{}, change{}, position{}, dual{}, shortfall{};
+  explicit PairStepper(const PairArrays& p)
+      : n(p.n), pi(p.pi), pj(p.pj), a(p.a), b(p.b), ya(p.ya), yb(p.yb), al(L::splat(p.alpha)),
+        bl(L::splat(1.0 - p.alpha)), d(L::splat(p.d)), mm(L::splat(p.max_move)) {}
+  static Lane abs(Lane v) {
+    const Bits magnitude = ~(Bits{} + (static_cast<long long>(1) << 63));  // every bit but the sign
+    return reinterpret_cast<Lane>(reinterpret_cast<Bits>(v) & magnitude);
+  }
+  static Lane max(Lane x, Lane y) { return x > y ? x : y; }
+  // Entries [o, o + W) of the arrays; the record blocks (len entries each) at before/after + r.
+  template <bool kRelative>
+  void step(long o, double* before, double* after, long r, long len) {
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#endif
+    const Lane A = L::load(a + o), B = L::load(b + o), YA = L::load(ya + o), YB = L::load(yb + o);
+    const Lane PI = L::load(pi + o), PJ = L::load(pj + o), N = L::load(n + o);
+    if (before != nullptr) {
+      L::store(before + r, A), L::store(before + len + r, B);
+      L::store(before + 2 * len + r, YA), L::store(before + 3 * len + r, YB);
+    }
+    const Lane HA = al * PI + bl * A, HB = al * PJ + bl * B;  // over-relaxed C x
+    Lane VA = HA + YA, VB = HB + YB;
+    const Lane D = N * (VA - VB);
+    Lane swapped;  // each step's two products in swapped order
+    for (int k = 0; k < W; ++k) swapped[k] = D[k ^ 1];
+    const Lane gap = D + swapped;
+    const Lane wanted = 0.5 * (d - gap), clipped = wanted < mm ? wanted : mm;
+    const Lane half = gap < d ? clipped : Lane{};
+    const Lane move = half * N;
+    VA += move;
+    VB -= move;
+    shortfall = max(shortfall, d - gap - 2.0 * half);
+    const Lane NYA = YA + (HA - VA), NYB = YB + (HB - VB);
+    change = max(change, max(abs(VA - A), abs(VB - B)));
+    primal = max(primal, max(abs(PI - VA), abs(PJ - VB)));
+    if (kRelative) {
+      position = max(position, max(max(abs(PI), abs(PJ)), max(abs(VA), abs(VB))));
+      dual = max(dual, max(abs(NYA), abs(NYB)));
+    }
+    L::store(a + o, VA), L::store(b + o, VB), L::store(ya + o, NYA), L::store(yb + o, NYB);
+    if (after != nullptr) {
+      L::store(after + r, VA), L::store(after + len + r, VB);
+      L::store(after + 2 * len + r, NYA), L::store(after + 3 * len + r, NYB);
+    }
+  }
+  void into(PairMaxima& out) const {
+    for (int k = 0; k < W; ++k) {
+      out.primal = out.primal > primal[k] ? out.primal : primal[k];
+      out.change = out.change > change[k] ? out.change : change[k];
+      out.position = out.position > position[k] ? out.position : position[k];
+      out.dual = out.dual > dual[k] ? out.dual : dual[k];
+      out.shortfall = out.shortfall > shortfall[k] ? out.shortfall : shortfall[k];
+    }
+  }
+};
+
+template <int W, bool kRelative>
+void pair_step_2d_runs(const PairArrays& p, const StepRun* runs, int run_count, PairMaxima& out) {
+  PairStepper<W> wide(p);
+  PairStepper<2> narrow(p);  // odd last steps (W = 4)
+  double *before = p.before, *after = p.after;
+  for (int k = 0; k < run_count; ++k) {
+    const long o = 2L * runs[k].first, len = 2L * runs[k].count, paired = W == 4 ? len - len % 4 : len;
+    for (long r = 0; r < paired; r += W) wide.template step<kRelative>(o + r, before, after, r, len);
+    if (paired < len) narrow.template step<kRelative>(o + paired, before, after, paired, len);
+    if (before != nullptr) before += 4 * len;
+    if (after != nullptr) after += 4 * len;
+  }
+  wide.into(out);
+  if (W == 4) narrow.into(out);
+}
+
+template <int W>
+void pair_step_2d(const PairArrays& p, const StepRun* runs, int run_count, bool relative, PairMaxima& out) {
+  if (relative)
+    pair_step_2d_runs<W, true>(p, runs, run_count, out);
+  else
+    pair_step_2d_runs<W, false>(p, runs, run_count, out);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
+
 // The sweeps' column count as a compile-time constant.
 template <int W>
 void absorb(const AbsorbStreams& a, int columns, double* sums) {

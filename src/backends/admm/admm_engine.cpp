@@ -236,7 +236,7 @@ void AdmmEngine::update_pair(int e, const Linearization& lin, const PairConsensu
   const AgentPair& p = problem_->pairs[e];
   pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(),
                    settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin),
-                   active_[e].data(), record);
+                   &active_runs_[e], record);
 }
 
 void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
@@ -475,19 +475,18 @@ void AdmmEngine::index_active_runs() {
 
 namespace {
 
-// A state segment's 4·d_p entries per copy → the copy's (a, b, y_a, y_b), for the steps of
-// `runs`: element loops, d_p fixed at compile time for 2-D positions (a library copy per
-// d_p-entry piece costs more than the piece).
-template <int DP, class Runs>
-void scatter_state(const Runs& runs, int dp_runtime, const double* segment, PairConsensus& c) {
-  const int dp = DP > 0 ? DP : dp_runtime;
-  double *a = c.a.data(), *b = c.b.data(), *ya = c.ya.data(), *yb = c.yb.data();
-  for (const auto& r : runs)
-    for (int o = dp * r.first; o < dp * (r.first + r.count); o += dp, segment += 4 * dp)
-      for (int k = 0; k < dp; ++k) {
-        a[o + k] = segment[k], b[o + k] = segment[dp + k];
-        ya[o + k] = segment[2 * dp + k], yb[o + k] = segment[3 * dp + k];
-      }
+// A state segment (StepRecord's layout: per run, the blocks a, b, y_a, y_b of d_p·count
+// entries) → the pair's copies, for the steps of `runs`: four contiguous copies per run.
+template <class Runs>
+void scatter_state(const Runs& runs, int dp, const double* segment, PairConsensus& c) {
+  double* to[4] = {c.a.data(), c.b.data(), c.ya.data(), c.yb.data()};
+  for (const auto& r : runs) {
+    const int o = dp * r.first, len = dp * r.count;
+    for (double* array : to) {
+      std::copy(segment, segment + len, array + o);
+      segment += len;
+    }
+  }
 }
 
 }  // namespace
@@ -495,10 +494,7 @@ void scatter_state(const Runs& runs, int dp_runtime, const double* segment, Pair
 void AdmmEngine::scatter_pair(int slot, const double* segment) {
   const int e = active_pairs_[slot];
   const int dp = problem_->position_dim();
-  if (dp == 2)
-    scatter_state<2>(active_runs_[e], dp, segment, pairs_[e]);
-  else
-    scatter_state<0>(active_runs_[e], dp, segment, pairs_[e]);
+  scatter_state(active_runs_[e], dp, segment, pairs_[e]);
 }
 
 int AdmmEngine::relinearize(Linearization& lin) const {

@@ -166,8 +166,8 @@ class AdmmEngine {
   bool copy_would_rejoin(double join) const;
 
   // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration),
-  // one segment per active pair slot, in slot order, each copy's 4·d_p entries together in step
-  // order (PairConsensus::StepRecord's layout); its size with every copy active is the capacity.
+  // one segment per active pair slot, in slot order, laid out as PairConsensus::StepRecord's
+  // (per run of active steps: a, b, y_a, y_b blocks); its size with every copy active is the capacity.
   // The pair step writes a slot's segment (update_active_pair's record); scatter_pair sets the
   // slot's copies from one (any thread, its own slots).
   Eigen::Index state_size() const;
@@ -206,9 +206,6 @@ class AdmmEngine {
   std::vector<std::vector<unsigned char>> active_;  // per pair, per step: copy in the consensus
   // Per pair, the runs [first, first + count) of consecutive active steps: gather/scatter copy
   // whole column blocks (column-major storage) instead of testing every column.
-  struct StepRun {
-    int first, count;
-  };
   std::vector<std::vector<StepRun>> active_runs_;
   Eigen::Index active_copies_ = 0;  // their total, set with them
   std::vector<int> active_pairs_;   // pairs with a copy in the consensus, set with them

@@ -5,10 +5,8 @@
 #include <string>
 #include <type_traits>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
+#include "common/vector_kernels.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
@@ -109,127 +107,52 @@ namespace {
 // Positions are at most 3-D (validate() enforces it); the pair step keeps them on the stack.
 constexpr int kMaxPositionDim = 3;
 
-// The pair step on raw column-major d_p × T storage, d_p fixed at compile time for the usual
-// 2D and 3D cases: this loop runs for every (pair, step) in every ADMM iteration. Each copy is
-// read into locals, computed, and written back once: through the raw pointers (which could
-// alias, for all the compiler knows) every store would otherwise force the next reads again.
-// `record` (optional) receives each active copy's (a, b, y_a, y_b) before and after the step.
+// The pair step on raw column-major d_p × T storage for one run of steps [first, first + count),
+// d_p fixed at compile time for the usual 2D and 3D cases. Each copy is read into locals,
+// computed, and written back once: through the raw pointers (which could alias, for all the
+// compiler knows) every store would otherwise force the next reads again. `before`/`after`
+// (optional) receive the run's (a, b, y_a, y_b) as four blocks of d_p·count entries.
 template <int DP, bool kRelative>
-void update_columns(int dp_runtime, int T, const double* n, const double* pi, const double* pj, double d, double alpha,
-                    PairProjection mode, double max_move, const unsigned char* active, double* a, double* b,
-                    double* ya, double* yb, const PairConsensus::StepRecord* record, PairConsensus& out) {
+void update_run(int dp_runtime, int first, int count, const double* n, const double* pi, const double* pj, double d,
+                double alpha, PairProjection mode, double max_move, double* a, double* b, double* ya, double* yb,
+                double* before, double* after, detail::kernels::PairMaxima& out) {
   constexpr int kDim = DP > 0 ? DP : kMaxPositionDim;
   const int dp = DP > 0 ? DP : dp_runtime;
-  double primal = 0.0, change = 0.0, position = 0.0, dual = 0.0, shortfall = 0.0;
-  double* before = record != nullptr ? record->before : nullptr;
-  double* after = record != nullptr ? record->after : nullptr;
-  for (int t = 0; t < T; ++t) {
-    if (active != nullptr && active[t] == 0) continue;  // a copy out of the consensus: stays 0
-    const int o = t * dp;
+  const int len = dp * count;  // a record block
+  for (int t = first; t < first + count; ++t) {
+    const int o = t * dp, r = (t - first) * dp;
     double A[kDim], B[kDim], YA[kDim], YB[kDim], PI[kDim], PJ[kDim], VA[kDim], VB[kDim], HA[kDim], HB[kDim];
     for (int k = 0; k < dp; ++k) {
       A[k] = a[o + k], B[k] = b[o + k], YA[k] = ya[o + k], YB[k] = yb[o + k];
       PI[k] = pi[o + k], PJ[k] = pj[o + k];
     }
-    if (before != nullptr) {
+    if (before != nullptr)
       for (int k = 0; k < dp; ++k)
-        before[k] = A[k], before[dp + k] = B[k], before[2 * dp + k] = YA[k], before[3 * dp + k] = YB[k];
-      before += 4 * dp;
-    }
+        before[r + k] = A[k], before[len + r + k] = B[k], before[2 * len + r + k] = YA[k], before[3 * len + r + k] = YB[k];
     for (int k = 0; k < dp; ++k) {
       HA[k] = alpha * PI[k] + (1.0 - alpha) * A[k];  // over-relaxed C x
       HB[k] = alpha * PJ[k] + (1.0 - alpha) * B[k];
       VA[k] = HA[k] + YA[k];
       VB[k] = HB[k] + YB[k];
     }
-    shortfall = std::max(shortfall, project_copy<DP>(dp, n + o, d, mode, max_move, VA, VB));
+    out.shortfall = std::max(out.shortfall, project_copy<DP>(dp, n + o, d, mode, max_move, VA, VB));
     for (int k = 0; k < dp; ++k) {
       YA[k] += HA[k] - VA[k];
       YB[k] += HB[k] - VB[k];
-      change = std::max(change, std::max(std::abs(VA[k] - A[k]), std::abs(VB[k] - B[k])));
-      primal = std::max(primal, std::max(std::abs(PI[k] - VA[k]), std::abs(PJ[k] - VB[k])));
+      out.change = std::max(out.change, std::max(std::abs(VA[k] - A[k]), std::abs(VB[k] - B[k])));
+      out.primal = std::max(out.primal, std::max(std::abs(PI[k] - VA[k]), std::abs(PJ[k] - VB[k])));
       if (kRelative) {  // the next two only enter the eps_rel part of the tolerances
-        position = std::max(position, std::max(std::max(std::abs(PI[k]), std::abs(PJ[k])),
-                                               std::max(std::abs(VA[k]), std::abs(VB[k]))));
-        dual = std::max(dual, std::max(std::abs(YA[k]), std::abs(YB[k])));
+        out.position = std::max(out.position, std::max(std::max(std::abs(PI[k]), std::abs(PJ[k])),
+                                                       std::max(std::abs(VA[k]), std::abs(VB[k]))));
+        out.dual = std::max(out.dual, std::max(std::abs(YA[k]), std::abs(YB[k])));
       }
       a[o + k] = VA[k], b[o + k] = VB[k], ya[o + k] = YA[k], yb[o + k] = YB[k];
     }
-    if (after != nullptr) {
+    if (after != nullptr)
       for (int k = 0; k < dp; ++k)
-        after[k] = VA[k], after[dp + k] = VB[k], after[2 * dp + k] = YA[k], after[3 * dp + k] = YB[k];
-      after += 4 * dp;
-    }
+        after[r + k] = VA[k], after[len + r + k] = VB[k], after[2 * len + r + k] = YA[k], after[3 * len + r + k] = YB[k];
   }
-  out.primal = primal;
-  out.change = change;
-  out.position = position;
-  out.dual = dual;
-  out.shortfall = shortfall;
 }
-
-#if defined(__SSE2__)
-// The same step for 2-D positions and the half-space set, one SSE2 register per position:
-// operation for operation the scalar one's (bitwise equal results: max is order-free, the gap's
-// two products are added in the same order), a third of its instructions.
-template <bool kRelative>
-void update_columns_2d_half_space(int T, const double* n, const double* pi, const double* pj, double d, double alpha,
-                                  double max_move, const unsigned char* active, double* a, double* b, double* ya,
-                                  double* yb, const PairConsensus::StepRecord* record, PairConsensus& out) {
-  const __m128d al = _mm_set1_pd(alpha), bl = _mm_set1_pd(1.0 - alpha);
-  const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
-  const auto abs = [&](__m128d v) { return _mm_and_pd(v, abs_mask); };
-  __m128d primal = _mm_setzero_pd(), change = primal, position = primal, dual = primal;
-  double shortfall = 0.0;
-  double* before = record != nullptr ? record->before : nullptr;
-  double* after = record != nullptr ? record->after : nullptr;
-  for (int t = 0; t < T; ++t) {
-    if (active != nullptr && active[t] == 0) continue;  // a copy out of the consensus: stays 0
-    const int o = 2 * t;
-    const __m128d A = _mm_loadu_pd(a + o), B = _mm_loadu_pd(b + o), YA = _mm_loadu_pd(ya + o),
-                  YB = _mm_loadu_pd(yb + o), PI = _mm_loadu_pd(pi + o), PJ = _mm_loadu_pd(pj + o),
-                  N = _mm_loadu_pd(n + o);
-    if (before != nullptr) {
-      _mm_storeu_pd(before, A), _mm_storeu_pd(before + 2, B), _mm_storeu_pd(before + 4, YA),
-          _mm_storeu_pd(before + 6, YB);
-      before += 8;
-    }
-    const __m128d HA = _mm_add_pd(_mm_mul_pd(al, PI), _mm_mul_pd(bl, A));  // over-relaxed C x
-    const __m128d HB = _mm_add_pd(_mm_mul_pd(al, PJ), _mm_mul_pd(bl, B));
-    __m128d VA = _mm_add_pd(HA, YA), VB = _mm_add_pd(HB, YB);
-    const __m128d D = _mm_mul_pd(N, _mm_sub_pd(VA, VB));
-    const double gap = _mm_cvtsd_f64(D) + _mm_cvtsd_f64(_mm_unpackhi_pd(D, D));
-    double copy_shortfall = d - gap;
-    if (gap < d) {
-      const double half = std::min(0.5 * (d - gap), max_move);
-      const __m128d move = _mm_mul_pd(_mm_set1_pd(half), N);
-      VA = _mm_add_pd(VA, move);
-      VB = _mm_sub_pd(VB, move);
-      copy_shortfall = d - gap - 2.0 * half;
-    }
-    shortfall = std::max(shortfall, copy_shortfall);
-    const __m128d NYA = _mm_add_pd(YA, _mm_sub_pd(HA, VA)), NYB = _mm_add_pd(YB, _mm_sub_pd(HB, VB));
-    change = _mm_max_pd(_mm_max_pd(abs(_mm_sub_pd(VA, A)), abs(_mm_sub_pd(VB, B))), change);
-    primal = _mm_max_pd(_mm_max_pd(abs(_mm_sub_pd(PI, VA)), abs(_mm_sub_pd(PJ, VB))), primal);
-    if (kRelative) {  // only for the eps_rel part of the tolerances
-      position = _mm_max_pd(_mm_max_pd(_mm_max_pd(abs(PI), abs(PJ)), _mm_max_pd(abs(VA), abs(VB))), position);
-      dual = _mm_max_pd(_mm_max_pd(abs(NYA), abs(NYB)), dual);
-    }
-    _mm_storeu_pd(a + o, VA), _mm_storeu_pd(b + o, VB), _mm_storeu_pd(ya + o, NYA), _mm_storeu_pd(yb + o, NYB);
-    if (after != nullptr) {
-      _mm_storeu_pd(after, VA), _mm_storeu_pd(after + 2, VB), _mm_storeu_pd(after + 4, NYA),
-          _mm_storeu_pd(after + 6, NYB);
-      after += 8;
-    }
-  }
-  const auto lanes_max = [](__m128d v) { return std::max(_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))); };
-  out.primal = lanes_max(primal);
-  out.change = lanes_max(change);
-  out.position = lanes_max(position);
-  out.dual = lanes_max(dual);
-  out.shortfall = shortfall;
-}
-#endif
 
 // Calls f(std::integral_constant<int, DP>) with DP = dp for 2-D and 3-D positions, 0 (runtime) else.
 template <class F>
@@ -247,23 +170,37 @@ void with_position_dim(int dp, F&& f) {
 }  // namespace
 
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
-                           PairProjection mode, bool relative, double max_move, const unsigned char* active,
+                           PairProjection mode, bool relative, double max_move, const std::vector<StepRun>* runs,
                            const StepRecord* record) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
-#if defined(__SSE2__)
-  if (dp == 2 && mode == PairProjection::HalfSpace) {
-    const auto step = relative ? update_columns_2d_half_space<true> : update_columns_2d_half_space<false>;
-    step(T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, max_move, active, a.data(), b.data(), ya.data(),
-         yb.data(), record, *this);
-    return;
+  const StepRun every_step{0, T};
+  const StepRun* run = runs != nullptr ? runs->data() : &every_step;
+  const int run_count = runs != nullptr ? static_cast<int>(runs->size()) : 1;
+  detail::kernels::PairMaxima maxima;
+  double* before = record != nullptr ? record->before : nullptr;
+  double* after = record != nullptr ? record->after : nullptr;
+  if (dp == 2 && mode == PairProjection::HalfSpace) {  // the kernel set's (vector_kernels.hpp)
+    const detail::kernels::PairArrays arrays{normals.data(), pos_i.data(), pos_j.data(), a.data(), b.data(),
+                                             ya.data(),      yb.data(),    before,       after,    d,
+                                             alpha,          max_move};
+    detail::kernels::active().pair_step_2d(arrays, run, run_count, relative, maxima);
+  } else {
+    with_position_dim(dp, [&](auto tag) {
+      constexpr int DP = decltype(tag)::value;
+      const auto step = relative ? update_run<DP, true> : update_run<DP, false>;
+      for (int k = 0; k < run_count; ++k) {
+        step(dp, run[k].first, run[k].count, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, max_move,
+             a.data(), b.data(), ya.data(), yb.data(), before, after, maxima);
+        if (before != nullptr) before += 4 * dp * run[k].count;
+        if (after != nullptr) after += 4 * dp * run[k].count;
+      }
+    });
   }
-#endif
-  with_position_dim(dp, [&](auto tag) {
-    constexpr int DP = decltype(tag)::value;
-    const auto step = relative ? update_columns<DP, true> : update_columns<DP, false>;
-    step(dp, T, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, max_move, active, a.data(), b.data(),
-         ya.data(), yb.data(), record, *this);
-  });
+  primal = maxima.primal;
+  change = maxima.change;
+  position = maxima.position;
+  dual = maxima.dual;
+  shortfall = maxima.shortfall;
 }
 
 }  // namespace turboadmm

@@ -6,7 +6,9 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <vector>
 
+#include "turboadmm/backends/admm/step_run.hpp"
 #include "turboadmm/problem/problem.hpp"
 
 namespace turboadmm {
@@ -46,18 +48,20 @@ struct PairConsensus {
   // w = Proj(C x + y) with y = 0: the start of a fresh solve.
   void reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, PairProjection mode,
              double max_move = kHardPairSet);
-  // Where a step writes each stepped copy's state (a, b, y_a, y_b: 4·d_p entries per copy, the
-  // copies in step order) before and after it (either may be nullptr): acceleration reads them.
+  // Where a step writes the stepped copies' state before and after it (either may be nullptr):
+  // acceleration reads them. Per maximal run of consecutive stepped steps, in step order, four
+  // blocks of d_p·(run length) entries: a, b, y_a, y_b, each as stored (column-major d_p × run).
   struct StepRecord {
     double* before = nullptr;
     double* after = nullptr;
   };
   // One ADMM pair step: x̂ = α C x + (1 − α) w, w ← Proj(x̂ + y), y ← y + x̂ − w; fills the
-  // residual pieces (position and dual only if `relative`: they scale eps_rel). `active`, if
-  // given, has one flag per step: steps flagged 0 are out of the consensus and left untouched.
+  // residual pieces (position and dual only if `relative`: they scale eps_rel). `runs`, if
+  // given, are the steps in the consensus (in step order, disjoint, not adjacent: maximal
+  // runs); the others are left untouched. nullptr: every step.
   void update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
               PairProjection mode, bool relative = true, double max_move = kHardPairSet,
-              const unsigned char* active = nullptr, const StepRecord* record = nullptr);
+              const std::vector<StepRun>* runs = nullptr, const StepRecord* record = nullptr);
 };
 
 }  // namespace turboadmm
