@@ -57,6 +57,17 @@ const char* to_string(QpoasesPreset preset) {
   return "unknown";
 }
 
+namespace {
+
+// M ← (M + Mᵀ)/2 in place (no temporary).
+template <class M>
+void symmetrize(M& A) {
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = j + 1; i < A.rows(); ++i) A(i, j) = A(j, i) = 0.5 * (A(i, j) + A(j, i));
+}
+
+}  // namespace
+
 struct AgentQp::Impl {
   int n, m, T, nz;  // nz = (n+m)T: variables of the sparse form (z order)
   int nV, nC;        // what qpOASES sees
@@ -119,6 +130,8 @@ struct AgentQp::Impl {
   Vector low_rank_d;
   Eigen::Index low_rank = 0;
   Matrix inverse_work;  // spd_inverse's scratch
+  // update_condensed()'s and woodbury_update()'s scratch (sized at the first change).
+  Matrix dH_scratch, UD_scratch, W_scratch, Z_scratch, ZG_scratch;
   Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o,
@@ -264,17 +277,18 @@ struct AgentQp::Impl {
     low_rank_d.resize(static_cast<Eigen::Index>(n) * T);
     low_rank = 0;
     for (int t = 0; t < T; ++t) {
-      const Matrix dH = state_hessians[t] - Hx[t];
-      if (dH.isZero(0.0)) continue;
+      if (state_hessians[t] == Hx[t]) continue;  // most steps keep their copies
+      dH_scratch = state_hessians[t] - Hx[t];
       const int k = (t + 1) * m;
-      Hphi.segment(t * n, n).noalias() += dH * phi.segment(t * n, n);
-      append_low_rank(dH, Gamma.block(t * n, 0, n, k));
+      Hphi.segment(t * n, n).noalias() += dH_scratch * phi.segment(t * n, n);
+      append_low_rank(dH_scratch, Gamma.block(t * n, 0, n, k));
     }
     // Σ_t Γ_tᵀ ΔH_t Γ_t = U D Uᵀ: one product (ΔH_t's eigenvalues below 1e-12 of its largest
     // are left out of both, so Hc and its inverse stay consistent).
     const auto U = low_rank_u.leftCols(low_rank);
-    Hc.noalias() += U * low_rank_d.head(low_rank).asDiagonal() * U.transpose();
-    Hc = 0.5 * (Hc + Hc.transpose()).eval();
+    UD_scratch.noalias() = U * low_rank_d.head(low_rank).asDiagonal();
+    Hc.noalias() += UD_scratch * U.transpose();
+    symmetrize(Hc);
     Hc_qpoases = Hc;  // same size: qpOASES's pointer stays valid
     if (!woodbury_update()) refactor();
     invalidate_maps();
@@ -314,19 +328,22 @@ struct AgentQp::Impl {
     const auto U = low_rank_u.leftCols(R);
     if (R == 0) return true;
     if (2 * R > nV || ++woodbury_updates >= kWoodburyRefresh) return false;
-    const Matrix W = Hinv * U;
+    Matrix& W = W_scratch;
+    W.noalias() = Hinv * U;
     Matrix K = U.transpose() * W;
     K.diagonal() += low_rank_d.head(R).cwiseInverse();
     const Eigen::FullPivLU<Matrix> lu(K);
     if (lu.rank() < R || lu.rcond() < 1e-10) return false;
-    Hinv.noalias() -= W * lu.solve(W.transpose());
-    Hinv = 0.5 * (Hinv + Hinv.transpose()).eval();
-    if (model_dirty || hinv_g_dirty || HinvG.size() == 0) {
+    // Z = K⁻¹ Wᵀ once: Hinv −= W Z, and HinvG −= W (Z G) (= W K⁻¹ Uᵀ Hinv G).
+    Z_scratch = lu.solve(W.transpose());
+    const bool follow_hinv_g = !(model_dirty || hinv_g_dirty || HinvG.size() == 0);
+    if (follow_hinv_g) ZG_scratch.noalias() = Z_scratch * G;
+    Hinv.noalias() -= W * Z_scratch;
+    symmetrize(Hinv);
+    if (follow_hinv_g)
+      HinvG.noalias() -= W * ZG_scratch;
+    else
       hinv_g_dirty = true;  // recomputed from Hinv when the maps are next reset
-    } else {
-      const Matrix UtHinvG = U.transpose() * HinvG;
-      HinvG.noalias() -= W * lu.solve(UtHinvG);
-    }
     return true;
   }
 
