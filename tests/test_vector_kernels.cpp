@@ -167,5 +167,28 @@ TEST(VectorKernels, RollOutEqualsTheScalarRecursionAndItsCheckTheBoxes) {
   }
 }
 
+// within: true exactly when every entry lies in its box (ends included), for every length's
+// lane remainder, one entry out (below, above, NaN) at every position.
+TEST(VectorKernels, WithinIsTheScalarBoxTest) {
+  std::mt19937_64 rng(11);
+  for (const Kernels* k : sets()) {
+    SCOPED_TRACE(k->name);
+    for (long n = 0; n <= 13; ++n) {
+      std::vector<double> lo = random_vector(rng, n), v(static_cast<size_t>(n)), hi(static_cast<size_t>(n));
+      for (long i = 0; i < n; ++i) {
+        hi[i] = lo[i] + 1.0;
+        v[i] = i % 3 == 0 ? lo[i] : (i % 3 == 1 ? hi[i] : lo[i] + 0.5);  // the ends count as inside
+      }
+      EXPECT_TRUE(k->within(n, v.data(), lo.data(), hi.data())) << n;
+      for (long bad = 0; bad < n; ++bad)
+        for (const double out : {-1e-12, 1.0 + 1e-12, std::nan("")}) {
+          std::vector<double> w = v;
+          w[bad] = std::isnan(out) ? out : lo[bad] + out;
+          EXPECT_FALSE(k->within(n, w.data(), lo.data(), hi.data())) << n << " " << bad << " " << out;
+        }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace turboadmm::detail::kernels

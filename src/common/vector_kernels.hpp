@@ -62,6 +62,8 @@ struct Kernels {
   // x̂ = α p + (1 − α) w, w ← the (clipped) projection of x̂ + y onto nᵀ(a − b) ≥ d, y ← y + x̂ − w,
   // on the steps of `runs`, the residual pieces' maxima into `maxima`.
   void (*pair_step_2d)(const PairArrays& pair, const StepRun* runs, int run_count, bool relative, PairMaxima& maxima);
+  // Whether lo[i] ≤ v[i] ≤ hi[i] for every i < n (false where any of them is NaN).
+  bool (*within)(long n, const double* v, const double* lo, const double* hi);
 };
 
 const Kernels& active();    // the set in use

@@ -275,6 +275,24 @@ void pair_step_2d(const PairArrays& p, const StepRun* runs, int run_count, bool 
 #pragma GCC pop_options
 #endif
 
+// Lanes of W compared at once, one mask ORed over them (read once at the end).
+template <int W>
+bool within(long n, const double* v, const double* lo, const double* hi) {
+  using L = Lanes<W>;
+  using Lane = typename L::Lane;
+  using Bits = decltype(Lane{} < Lane{});
+  Bits outside{};
+  long i = 0;
+  for (; i + W <= n; i += W) {
+    const Lane x = L::load(v + i);
+    outside |= ~((x >= L::load(lo + i)) & (x <= L::load(hi + i)));  // NaN: both false
+  }
+  bool ok = true;
+  for (int k = 0; k < W; ++k) ok &= outside[k] == 0;
+  for (; i < n; ++i) ok &= (v[i] >= lo[i]) & (v[i] <= hi[i]);
+  return ok;
+}
+
 // The sweeps' column count as a compile-time constant.
 template <int W>
 void absorb(const AbsorbStreams& a, int columns, double* sums) {

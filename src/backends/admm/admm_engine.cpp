@@ -149,14 +149,16 @@ void positions_from_states(const Matrix& C, const Matrix& states, Matrix& positi
 void AdmmEngine::sum_consensus(int i) {
   AgentData& d = agents_[i];
   d.consensus_sum.setZero();
-  const Eigen::Index size = d.consensus_sum.size();
+  const Eigen::Index dp = d.consensus_sum.rows();
   double* sum = d.consensus_sum.data();
-  Eigen::Map<Vector> total(sum, size);
   for (const Incidence& inc : d.active_incidences) {  // a pair without active copies adds 0
     const PairConsensus& c = pairs_[inc.pair];
     const double* y = inc.side == 0 ? c.ya.data() : c.yb.data();
     const double* w = inc.side == 0 ? c.a.data() : c.b.data();
-    total += Eigen::Map<const Vector>(y, size) - Eigen::Map<const Vector>(w, size);  // vectorized: no alias doubt
+    // Only the pair's active steps: the others are 0 (y = w = 0 out of the consensus), and most
+    // of a pair's steps are out.
+    for (const StepRun& run : active_runs_[inc.pair])  // plain loops: runs are a few entries long
+      for (Eigen::Index k = dp * run.first; k < dp * (run.first + run.count); ++k) sum[k] += y[k] - w[k];
   }
 }
 

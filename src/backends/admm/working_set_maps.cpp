@@ -26,6 +26,8 @@ int row_length(const CondensedQpView& qp, int nV, int r) { return std::min(nV, (
 void WorkingSetMaps::reset(const CondensedQpView& qp) {
   qp_ = qp;
   maps_.clear();
+  input_lo_ = qp.lb->array() - kTolerance;  // the certificate's input boxes, tolerance included
+  input_hi_ = qp.ub->array() + kTolerance;
   row_columns_.resize(qp.Hinv->rows(), qp.Gamma->rows());  // allocates only for a new size
   row_column_ready_.assign(static_cast<size_t>(qp.Gamma->rows()), 0);
   const int nV = static_cast<int>(qp.Hinv->rows());
@@ -372,8 +374,8 @@ bool WorkingSetMaps::certified(const Constraints& c, const AgentBoxes& boxes) {
   for (size_t k = 0; k < c.sign.size(); ++k)
     if (c.sign[k] * v_[nV + static_cast<Eigen::Index>(k)] < -kTolerance) return false;
   const Vector &lb = *qp_.lb, &ub = *qp_.ub;
-  for (Eigen::Index i = 0; i < nV; ++i)
-    if (v_[i] < lb[i] - kTolerance || v_[i] > ub[i] + kTolerance) return false;
+  // Vectorized (every answer of every agent passes here).
+  if (!kernels::active().within(nV, v_.data(), input_lo_.data(), input_hi_.data())) return false;
   if (!roll_out(boxes, true)) return false;
   // Complementarity: an active constraint holds with equality. It does by construction when S
   // is well conditioned; with nearly dependent constraints (multipliers ~1e12 at the largest

@@ -159,6 +159,7 @@ class WorkingSetMaps {
   std::vector<Map> maps_;  // newest first
   long built_ = 0;
   Vector v_, ds_;          // scratch: [u; λ], s − s0
+  Vector input_lo_, input_hi_;  // the input boxes less / plus the certificate's tolerance
   Matrix x_;               // scratch: rolled-out states
   WorkingSetKey next_key_, current_key_;  // scratch of predict()
   Constraints work_;
