@@ -69,6 +69,42 @@ TEST(IterationTeam, MoreThreadsThanItemsLeavesSomeIdle) {
   EXPECT_EQ(log.agent_step[0], 500);
 }
 
+// after()'s loops on the task board: every item of every task runs exactly once, after the
+// iteration's pairs and before the next iteration's agents, whatever the team size; with a
+// team, the waiting members take shares (thread 1 runs some).
+TEST(IterationTeam, TheTaskBoardRunsEveryShareOnceInsideTheSerialPart) {
+  for (int threads : {1, 2, 3}) {
+    TaskBoard board;
+    constexpr int kItems = 37, kIterations = 300;
+    std::vector<int> runs(kItems, 0), last_iteration(kItems, 0);
+    std::atomic<int> violations{0}, on_other_threads{0};
+    run_iterations(
+        threads, 3, [] { return 2; }, [](int) {}, [](int, int) {}, [] {}, [](int, int) {},
+        [&](int k) {
+          board.run(kItems, [&](int share, int first, int last) {
+            int begin = 0, end = 0;
+            share_bounds(kItems, share, loop_shares(kItems), begin, end);
+            violations += begin != first || end != last;
+            for (int e = first; e < last; ++e) {
+              violations += last_iteration[e] != k - 1;
+              last_iteration[e] = k;
+              ++runs[e];
+            }
+            if (omp_get_thread_num() != 0) ++on_other_threads;
+          });
+          for (int e = 0; e < kItems; ++e) violations += last_iteration[e] != k;  // all done on return
+          return k == kIterations;
+        },
+        NoPreparation{}, NoPreparation{}, &board);
+    EXPECT_EQ(violations.load(), 0) << threads << " threads";
+    for (int e = 0; e < kItems; ++e) EXPECT_EQ(runs[e], kIterations) << "item " << e;
+    if (threads == 1) {
+      EXPECT_EQ(on_other_threads.load(), 0);
+    }
+    std::printf("%d threads: %d shares ran on other threads than 0\n", threads, on_other_threads.load());
+  }
+}
+
 TEST(IterationTeam, StaticShareCoversEveryItemOnce) {
   for (int team = 1; team <= 5; ++team)
     for (int count : {0, 1, 4, 13}) {

@@ -47,6 +47,8 @@
 #include <immintrin.h>
 #endif
 
+#include "common/loop_runner.hpp"
+
 namespace turboadmm::detail {
 
 // Where parked threads sleep: on a condition variable, woken by thread 0 when the team changes
@@ -76,10 +78,22 @@ class Parking {
   std::condition_variable wake_;
 };
 
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+
 class SpinYieldBarrier {
  public:
   void reset(int members) { members_ = members; }
   void wait() {
+    wait([] { return false; });
+  }
+  // … calling poll() while it waits (the task board's help); poll() returns whether it worked,
+  // which starts the spin count afresh.
+  template <class Poll>
+  void wait(Poll poll) {
     if (members_ <= 1) return;
     const unsigned generation = generation_.load(std::memory_order_acquire);
     if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == members_) {
@@ -88,8 +102,10 @@ class SpinYieldBarrier {
       return;
     }
     for (int spin = 0; generation_.load(std::memory_order_acquire) == generation; ++spin) {
-      if (spin < kSpins) {
-        relax();
+      if (poll()) {
+        spin = 0;
+      } else if (spin < kSpins) {
+        cpu_relax();
       } else {
         std::this_thread::yield();
       }
@@ -98,14 +114,53 @@ class SpinYieldBarrier {
 
  private:
   static constexpr int kSpins = 2000;  // pause instructions: ~5-20 µs, longer than a quiet phase skew
-  static void relax() {
-#if defined(__x86_64__) || defined(__i386__)
-    _mm_pause();
-#endif
-  }
   int members_ = 1;
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<unsigned> generation_{0};
+};
+
+// Loops of the serial part (after()) handed to the team's members while they wait at the
+// iteration's last barrier (LoopRunner, common/loop_runner.hpp): thread t < team runs shares
+// t, t + team, … of the task; thread 0 returns once every member reported its shares done, and
+// posts no new task before, so a member that sees a task late still reads that task. Alone (a
+// team of 1, or a solo stretch), every share runs on thread 0.
+class TaskBoard : public LoopRunner {
+ public:
+  // Thread 0, before after(): the members waiting at the last barrier from now on.
+  void set_team(int team) { team_ = team; }
+  void run(int count, FunctionRef<void(int, int, int)> body) override {
+    if (team_ <= 1 || loop_shares(count) <= 1) {
+      run_shares(count, 0, 1, body);
+      return;
+    }
+    count_ = count;
+    body_ = &body;
+    done_.store(0, std::memory_order_relaxed);
+    epoch_.fetch_add(1, std::memory_order_release);  // publishes count_, body_ and the caller's writes
+    run_shares(count, 0, team_, body);
+    for (int spin = 0; done_.load(std::memory_order_acquire) < team_ - 1; ++spin) {
+      if (spin < 2000)
+        cpu_relax();
+      else
+        std::this_thread::yield();
+    }
+  }
+  // Member tid ≥ 1 of the team, while waiting: its shares of a task it has not run yet.
+  bool help(int tid, unsigned& seen) {
+    const unsigned e = epoch_.load(std::memory_order_acquire);
+    if (e == seen) return false;
+    seen = e;
+    run_shares(count_, tid, team_, *body_);
+    done_.fetch_add(1, std::memory_order_release);  // publishes the shares' writes
+    return true;
+  }
+  unsigned epoch() const { return epoch_.load(std::memory_order_acquire); }
+
+ private:
+  int team_ = 1, count_ = 0;
+  const FunctionRef<void(int, int, int)>* body_ = nullptr;
+  alignas(64) std::atomic<unsigned> epoch_{0};
+  alignas(64) std::atomic<int> done_{0};
 };
 
 // [begin, end) of `count` items for thread `tid` of `team`: contiguous blocks, as schedule(static).
@@ -254,11 +309,12 @@ struct NoPreparation {
 };
 
 // pair_count() is read at every pair phase: after() may change it (the active pairs).
+// `board` (optional): after() may hand loops to the waiting members through it.
 template <class Before, class Agent, class AgentsDone, class PairCount, class Pair, class After,
           class PreparePending = NoPreparation, class Prepare = NoPreparation>
 int run_iterations(int threads, int num_agents, PairCount pair_count, Before before, Agent agent,
                    AgentsDone agents_done, Pair pair, After after, PreparePending prepare_pending = {},
-                   Prepare prepare = {}) {
+                   Prepare prepare = {}, TaskBoard* board = nullptr) {
   using Clock = std::chrono::steady_clock;
   SpinYieldBarrier barrier;
   Parking parking;
@@ -301,13 +357,27 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
       cpu_wall_mark = now;
       cpu_mark = cpu;
     };
-    const auto timed_wait = [&] {
+    unsigned board_seen = board != nullptr ? board->epoch() : 0;  // tasks posted before this thread ran: none
+    // A wait, with `help`: the last barrier's, where the member runs its shares of thread 0's
+    // tasks (their time counts as work, not as waiting, for the team rule).
+    const auto timed_wait = [&](bool help) {
       if (team <= 1) return;
       const Clock::time_point arrived = Clock::now();
-      barrier.wait();
+      long long helped_ns = 0;
+      if (help && board != nullptr && tid > 0) {
+        barrier.wait([&] {
+          if (board->epoch() == board_seen) return false;
+          const Clock::time_point start = Clock::now();
+          board->help(tid, board_seen);
+          helped_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+          return true;
+        });
+      } else {
+        barrier.wait();
+      }
       const Clock::time_point left = Clock::now();
-      clocks[tid].add(std::chrono::duration_cast<std::chrono::nanoseconds>(arrived - mark).count(),
-                      std::chrono::duration_cast<std::chrono::nanoseconds>(left - arrived).count());
+      clocks[tid].add(std::chrono::duration_cast<std::chrono::nanoseconds>(arrived - mark).count() + helped_ns,
+                      std::chrono::duration_cast<std::chrono::nanoseconds>(left - arrived).count() - helped_ns);
       mark = left;
     };
     // Before iteration k: follow the team's changes; parked threads sleep (not spin: the core is
@@ -341,16 +411,17 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
       if (prepare_pending()) {
         static_share(pair_count(), tid, team, e0, e1);
         for (int e = e0; e < e1; ++e) prepare(e, k);
-        timed_wait();
+        timed_wait(false);
       }
       if (tid == 0) before(k);
       for (int i = a0; i < a1; ++i) agent(i, k);
-      timed_wait();
+      timed_wait(false);
       if (tid == 0) agents_done();
       static_share(pair_count(), tid, team, e0, e1);
       for (int e = e0; e < e1; ++e) pair(e, k);
-      timed_wait();
+      timed_wait(false);
       if (tid == 0) {
+        if (board != nullptr) board->set_team(team);
         const bool done = after(k);
         const int next = done || full == 1 ? team : rule.decide(k, team, full, clocks);
         if (next != team) {
@@ -364,7 +435,7 @@ int run_iterations(int threads, int num_agents, PairCount pair_count, Before bef
         if (done) parking.announce([&] { stop.store(true, std::memory_order_release); });
       }
       clock_off_core(k);  // before the last wait: thread 0 reads the clocks in the next after()
-      timed_wait();  // every thread sees `stop`, the team change and what after() changed
+      timed_wait(true);  // every thread sees `stop`, the team change and what after() changed
     }
   }
   return solo_after;

@@ -279,7 +279,7 @@ class LoopRun {
           if (probe_) probe_(k);
           return stop;
         },
-        [&] { return anderson_.pending(); }, [&](int c, int) { anderson_.prepare_chunk(w_, c); });
+        [&] { return anderson_.pending(); }, [&](int c, int) { anderson_.prepare_chunk(w_, c); }, &board_);
     if (solo_after > 0 && info_.single_thread_from == 0) info_.single_thread_from = first_iteration_ + solo_after;
     finish();
     return std::move(r_);
@@ -528,7 +528,7 @@ class LoopRun {
     const double d_safe = p_.d_safe;
     const bool escalated = lin_.elastic_weight > initial_elastic_weight_;
     const int changed = w_.update_active_copies(loop_.pair_join_distance * d_safe,
-                                                escalated ? kInf : leave * d_safe);
+                                                escalated ? kInf : leave * d_safe, board_);
     info_.copy_changes += changed;
     return changed > 0;
   }
@@ -567,7 +567,8 @@ class LoopRun {
   void close_period(int k, Status qp_status) {
     SqpIterationInfo it;
     it.iteration = static_cast<int>(r_.history.size()) + 1;
-    detail::measure_iterate(p_, polished_.accepted ? polished_.trajectory : w_.agent_trajectory(), f_prev_, it);
+    detail::measure_iterate(p_, polished_.accepted ? polished_.trajectory : w_.agent_trajectory(), f_prev_, it,
+                            board_);
     f_prev_ = it.objective;
     it.tie_breaks = tie_breaks_;
     it.linearization_separation = linearized_at_;
@@ -597,6 +598,8 @@ class LoopRun {
   }
 
   const std::function<void(int)>& probe_;
+  // The team's waiting members take the period ends' loops over every pair (run_iterations).
+  detail::TaskBoard board_;
   // The solver's polish, built here at its first use: most runs never stall, and its setup
   // (every agent's condensed QP without the ADMM term) would be a cost of every solve.
   const detail::ActiveSetPolish& polisher() {

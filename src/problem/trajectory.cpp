@@ -1,5 +1,7 @@
 #include "turboadmm/problem/trajectory.hpp"
 
+#include "problem/separation.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -175,9 +177,9 @@ double bound_violation(const Problem& problem, const Trajectory& traj) {
   return v;
 }
 
-Separation min_separation(const Problem& problem, const Trajectory& traj) {
-  Separation best;
-  best.distance = std::numeric_limits<double>::infinity();
+namespace detail {
+
+Separation min_separation(const Problem& problem, const Trajectory& traj, LoopRunner& runner) {
   const int dp = problem.position_dim(), steps = problem.horizon + 1;
   // C x_t, t = 0..T, once per agent, into one array (agent i at i · dp · steps).
   std::vector<double> positions(problem.agents.size() * static_cast<size_t>(dp) * steps);
@@ -196,16 +198,38 @@ Separation min_separation(const Problem& problem, const Trajectory& traj) {
         }
     });
   }
-  // Squared distances, one square root at the end (sqrt is monotone: the same minimum).
-  double best2 = std::numeric_limits<double>::infinity();
-  with_rows(dp, [&](auto tag) {
-    for (const auto& pair : problem.pairs)
-      closest_step<decltype(tag)::value>(positions.data() + static_cast<size_t>(pair.i) * dp * steps,
-                                         positions.data() + static_cast<size_t>(pair.j) * dp * steps, dp, steps,
-                                         pair, best2, best);
+  // Squared distances, one square root at the end (sqrt is monotone: the same minimum). The
+  // pairs in shares (O(N² T)); each share's closest, then the first closest in share order: the
+  // serial loop's (the first pair and step at the minimum), whatever ran the shares.
+  const double inf = std::numeric_limits<double>::infinity();
+  double best2_in[kLoopShares];
+  Separation best_in[kLoopShares];
+  runner.run(static_cast<int>(problem.pairs.size()), [&](int share, int first, int last) {
+    double best2 = inf;
+    Separation best;
+    with_rows(dp, [&](auto tag) {
+      for (int e = first; e < last; ++e) {
+        const AgentPair& pair = problem.pairs[e];
+        closest_step<decltype(tag)::value>(positions.data() + static_cast<size_t>(pair.i) * dp * steps,
+                                           positions.data() + static_cast<size_t>(pair.j) * dp * steps, dp, steps,
+                                           pair, best2, best);
+      }
+    });
+    best2_in[share] = best2;
+    best_in[share] = best;
   });
+  double best2 = inf;
+  Separation best;
+  for (int s = 0; s < loop_shares(static_cast<int>(problem.pairs.size())); ++s)
+    if (best2_in[s] < best2) best2 = best2_in[s], best = best_in[s];
   best.distance = std::sqrt(best2);
   return best;
+}
+
+}  // namespace detail
+
+Separation min_separation(const Problem& problem, const Trajectory& traj) {
+  return detail::min_separation(problem, traj, detail::serial_runner());
 }
 
 double mean_terminal_error(const Problem& problem, const Trajectory& traj) {

@@ -25,10 +25,11 @@ void measure(const Problem& problem, SqpResult& r) {
   r.bound_violation = bound_violation(problem, r.trajectory);
 }
 
-void measure_iterate(const Problem& problem, const Trajectory& trajectory, double f_prev, SqpIterationInfo& it) {
+void measure_iterate(const Problem& problem, const Trajectory& trajectory, double f_prev, SqpIterationInfo& it,
+                     LoopRunner& runner) {
   it.objective = objective(problem, trajectory);
   it.objective_change = relative_change(it.objective, f_prev);
-  it.min_separation = min_separation(problem, trajectory).distance;
+  it.min_separation = min_separation(problem, trajectory, runner).distance;
   it.max_violation = std::max({0.0, problem.d_safe - it.min_separation, bound_violation(problem, trajectory),
                                dynamics_residual(problem, trajectory)});
 }

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "common/loop_runner.hpp"
+#include "problem/separation.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 
 namespace turboadmm::detail {
@@ -14,7 +16,10 @@ double relative_change(double f, double f_prev);
 void measure(const Problem& problem, SqpResult& r);
 // An outer iteration's measures of `trajectory`: objective, its relative change from f_prev,
 // min separation, and the largest violation (collision shortfall, box excess, dynamics residual).
-void measure_iterate(const Problem& problem, const Trajectory& trajectory, double f_prev, SqpIterationInfo& it);
+// The pairs' distances on `runner`'s shares (the thread team's, in the ADMM loop).
+void measure_iterate(const Problem& problem, const Trajectory& trajectory, double f_prev, SqpIterationInfo& it,
+                     LoopRunner& runner = serial_runner());
+
 std::string qp_failure_message(int iteration, const QpSolveInfo& qp, const std::string& backend);
 SqpResult invalid_result(const std::string& backend, const std::string& message);
 // Empty when the trajectory has the problem's agents and shapes, finite.

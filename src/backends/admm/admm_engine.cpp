@@ -105,7 +105,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   }
   pairs_.resize(p.pairs.size());
   for (PairConsensus& c : pairs_) c.resize(p.position_dim(), T);
-  squared_distance_scratch_.setZero(T);
+  squared_distance_scratch_.assign(static_cast<size_t>(kLoopShares) * T, 0.0);
   index_active_runs();  // every copy active: the agents' incidence lists at their longest
 }
 
@@ -264,42 +264,49 @@ const RiccatiRecursion* AdmmEngine::riccati(int i) {
   return riccati_[i] ? &*riccati_[i] : nullptr;
 }
 
-int AdmmEngine::update_active_copies(double join, double leave) {
+int AdmmEngine::update_active_copies(double join, double leave, LoopRunner& runner) {
   constexpr unsigned char kInactive = 0, kActive = 1;
   constexpr double kNegligibleMultiplier = 1e-8;  // objective units per metre
   const int T = problem_->horizon;
   const double d = pair_distance();
-  int changed = 0;
   const int dp = problem_->position_dim();
   const double leave2 = (d + leave) * (d + leave), join2 = (d + join) * (d + join);
-  double* distance2 = squared_distance_scratch_.data();
-  for (int e = 0; e < num_pairs(); ++e) {
-    const Matrix& pi = agents_[problem_->pairs[e].i].positions;
-    const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-    PairConsensus& c = pairs_[e];
-    squared_distances(pi.data(), pj.data(), dp, T, distance2);
-    for (int t = 0; t < T; ++t) {
-      if (!reachable_[e][t]) continue;  // out for good
-      unsigned char& on = active_[e][t];
-      // Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents
-      // can have copies in contact, early on or at a large elastic weight, and dropping such a
-      // copy's force makes the agents jump.
-      if (on && distance2[t] > leave2 &&
-          settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
-              kNegligibleMultiplier) {
-        clear_copy(c, t);
-        on = kInactive;
-        ++changed;
-      } else if (!on && distance2[t] < join2) {
-        c.a.col(t) = pi.col(t);
-        c.b.col(t) = pj.col(t);
-        c.ya.col(t).setZero();
-        c.yb.col(t).setZero();
-        on = kActive;
-        ++changed;
+  // Every pair and step: O(N² T), in shares (each writes only its pairs; counts per share).
+  int changed_in[kLoopShares] = {};
+  runner.run(num_pairs(), [&](int share, int first, int last) {
+    int changed = 0;
+    double* distance2 = squared_distance_scratch_.data() + static_cast<size_t>(share) * T;
+    for (int e = first; e < last; ++e) {
+      const Matrix& pi = agents_[problem_->pairs[e].i].positions;
+      const Matrix& pj = agents_[problem_->pairs[e].j].positions;
+      PairConsensus& c = pairs_[e];
+      squared_distances(pi.data(), pj.data(), dp, T, distance2);
+      for (int t = 0; t < T; ++t) {
+        if (!reachable_[e][t]) continue;  // out for good
+        unsigned char& on = active_[e][t];
+        // Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents
+        // can have copies in contact, early on or at a large elastic weight, and dropping such a
+        // copy's force makes the agents jump.
+        if (on && distance2[t] > leave2 &&
+            settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
+                kNegligibleMultiplier) {
+          clear_copy(c, t);
+          on = kInactive;
+          ++changed;
+        } else if (!on && distance2[t] < join2) {
+          c.a.col(t) = pi.col(t);
+          c.b.col(t) = pj.col(t);
+          c.ya.col(t).setZero();
+          c.yb.col(t).setZero();
+          on = kActive;
+          ++changed;
+        }
       }
     }
-  }
+    changed_in[share] = changed;
+  });
+  int changed = 0;
+  for (const int c : changed_in) changed += c;
   if (changed > 0) follow_active_copies();
   return changed;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/loop_runner.hpp"
 #include "common/stopwatch.hpp"
 #include "turboadmm/backends/admm/admm_backend.hpp"
 
@@ -151,7 +152,8 @@ class AdmmEngine {
   // at some step get a new Riccati recursion and their QP's Hessian changed (serial). Returns
   // the copies that changed. Every copy is active after construction and after
   // activate_all_copies().
-  int update_active_copies(double join, double leave);
+  // The loop over every pair and step runs on `runner`'s shares (the thread team's, in the loop).
+  int update_active_copies(double join, double leave, LoopRunner& runner = serial_runner());
   void activate_all_copies();  // … every reachable one (exclude_unreachable_copies)
   // Copies whose agents provably cannot come within pair_distance() + join of each other at
   // that step (reachable_positions: dynamics, x0, boxes) leave the consensus for good:
@@ -212,8 +214,8 @@ class AdmmEngine {
   std::vector<Eigen::Index> segment_offsets_;  // per active slot, + the end: the state's segments
   std::vector<std::vector<unsigned char>> reachable_;  // per pair, per step (exclude_unreachable_copies)
   Eigen::Index unreachable_copies_ = 0;
-  // Per step, a pair's squared agent distances: scratch of update_active_copies (serial).
-  Vector squared_distance_scratch_;
+  // Per loop share, a pair's squared agent distances per step: update_active_copies' scratch.
+  std::vector<double> squared_distance_scratch_;
   void index_active_runs();
   // f(e, t) for every copy in the consensus (pair e, step index t), in pair and step order.
   template <class F>
