@@ -190,5 +190,41 @@ TEST(VectorKernels, WithinIsTheScalarBoxTest) {
   }
 }
 
+// inverse_cholesky_factor: L Lᵀ reproduces the matrix, L M = I (M lower triangular), for sizes
+// around the lane widths; a matrix that is not positive definite is refused.
+TEST(VectorKernels, InverseCholeskyFactorIsTheFactorsInverse) {
+  std::mt19937_64 rng(13);
+  for (const Kernels* k : sets()) {
+    SCOPED_TRACE(k->name);
+    for (long n : {1L, 2L, 3L, 5L, 8L, 13L, 40L}) {
+      const std::vector<double> r = random_vector(rng, n * n);
+      std::vector<double> A(static_cast<size_t>(n * n), 0.0);  // A = R Rᵀ + n I
+      for (long i = 0; i < n; ++i)
+        for (long j = 0; j < n; ++j) {
+          double v = i == j ? static_cast<double>(n) : 0.0;
+          for (long c = 0; c < n; ++c) v += r[i + c * n] * r[j + c * n];
+          A[i + j * n] = v;
+        }
+      std::vector<double> L = A, M(static_cast<size_t>(n * n), -1.0);
+      ASSERT_TRUE(k->inverse_cholesky_factor(n, L.data(), M.data())) << n;
+      for (long i = 0; i < n; ++i)
+        for (long j = 0; j <= i; ++j) {
+          double llt = 0.0, lm = 0.0;
+          for (long c = 0; c <= j; ++c) llt += L[i + c * n] * L[j + c * n];
+          for (long c = j; c <= i; ++c) lm += L[i + c * n] * M[c + j * n];
+          EXPECT_NEAR(llt, A[i + j * n], 1e-12 * n * n) << n << " (" << i << ", " << j << ")";
+          EXPECT_NEAR(lm, i == j ? 1.0 : 0.0, 1e-12 * n) << n << " (" << i << ", " << j << ")";
+          if (j < i) {
+            EXPECT_EQ(M[j + i * n], 0.0);  // above the diagonal
+          }
+        }
+      std::vector<double> indefinite = A;
+      indefinite[(n - 1) + (n - 1) * n] = -1.0;  // a negative last pivot
+      std::vector<double> M2(static_cast<size_t>(n * n));
+      EXPECT_FALSE(k->inverse_cholesky_factor(n, indefinite.data(), M2.data())) << n;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace turboadmm::detail::kernels

@@ -48,7 +48,7 @@ bool processor_has_avx2() {
 
 const Kernels& portable() {
   static const Kernels k{"portable", &eigen_matvec, &absorb<kPortableWidth>, &propose<kPortableWidth>, nullptr,
-                              &pair_step_2d<2>, &within<kPortableWidth>};
+                              &pair_step_2d<2>, &within<kPortableWidth>, &inverse_cholesky_factor};
   return k;
 }
 

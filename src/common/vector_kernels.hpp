@@ -64,9 +64,22 @@ struct Kernels {
   void (*pair_step_2d)(const PairArrays& pair, const StepRun* runs, int run_count, bool relative, PairMaxima& maxima);
   // Whether lo[i] ≤ v[i] ≤ hi[i] for every i < n (false where any of them is NaN).
   bool (*within)(long n, const double* v, const double* lo, const double* hi);
+  // L ← the Cholesky factor of the n × n column-major matrix in L's lower triangle (in place),
+  // then M ← L⁻¹ (n × n column-major, zero above the diagonal). False at a pivot ≤ 0 (M unset).
+  bool (*inverse_cholesky_factor)(long n, double* L, double* M);
 };
 
 const Kernels& active();    // the set in use
+
+// C = A B, or C += A B when `accumulate`: A rows × inner (leading dimension lda), B inner × cols
+// (ldb), C rows × cols (ldc), all column-major; one matvec of the active set per column of B.
+// For the agent QPs' products of a few dozen rows (H⁻¹G, the Woodbury updates), where Eigen's
+// general product (packing, blocking; SSE2 only in a portable build) costs several times more.
+inline void multiply(long rows, long inner, long cols, const double* A, long lda, const double* B, long ldb, double* C,
+                     long ldc, bool accumulate) {
+  const Kernels& k = active();
+  for (long j = 0; j < cols; ++j) k.matvec(rows, inner, A, lda, B + j * ldb, C + j * ldc, accumulate);
+}
 const Kernels& portable();  // always there
 const Kernels* avx2();      // nullptr where not built or not supported by this processor
 

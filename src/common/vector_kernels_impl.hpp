@@ -293,6 +293,36 @@ bool within(long n, const double* v, const double* lo, const double* hi) {
   return ok;
 }
 
+// Right-looking Cholesky (each update an axpy down a column), then L⁻¹ column by column (L m = e_j
+// from row j on): loops the compiler vectorizes at the set's width (restrict: the columns of L
+// and M never overlap).
+inline bool inverse_cholesky_factor(long n, double* L, double* M) {
+  for (long k = 0; k < n; ++k) {
+    double* __restrict lk = L + k * n;
+    if (!(lk[k] > 0.0)) return false;
+    const double d = __builtin_sqrt(lk[k]);
+    lk[k] = d;
+    const double inv = 1.0 / d;
+    for (long i = k + 1; i < n; ++i) lk[i] *= inv;
+    for (long j = k + 1; j < n; ++j) {
+      double* __restrict lj = L + j * n;
+      const double ljk = lk[j];
+      for (long i = j; i < n; ++i) lj[i] -= lk[i] * ljk;
+    }
+  }
+  for (long j = 0; j < n; ++j) {
+    double* __restrict m = M + j * n;
+    for (long i = 0; i < n; ++i) m[i] = i == j ? 1.0 : 0.0;
+    for (long k = j; k < n; ++k) {
+      const double* __restrict lk = L + k * n;
+      m[k] /= lk[k];
+      const double mk = m[k];
+      for (long i = k + 1; i < n; ++i) m[i] -= mk * lk[i];
+    }
+  }
+  return true;
+}
+
 // The sweeps' column count as a compile-time constant.
 template <int W>
 void absorb(const AbsorbStreams& a, int columns, double* sums) {

@@ -10,6 +10,7 @@
 #include "backends/admm/condensing.hpp"
 #include "backends/admm/working_set_maps.hpp"
 #include "common/spd_inverse.hpp"
+#include "common/vector_kernels.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
@@ -58,6 +59,13 @@ const char* to_string(QpoasesPreset preset) {
 }
 
 namespace {
+
+// C = A B or C += A B (column-major, C sized here when not accumulating) by the vector kernels.
+void multiply_into(const Matrix& A, const Matrix& B, Matrix& C, bool accumulate = false) {
+  if (!accumulate) C.resize(A.rows(), B.cols());
+  detail::kernels::multiply(A.rows(), A.cols(), B.cols(), A.data(), A.rows(), B.data(), B.rows(), C.data(), C.rows(),
+                            accumulate);
+}
 
 // M ← (M + Mᵀ)/2 in place (no temporary).
 template <class M>
@@ -131,7 +139,7 @@ struct AgentQp::Impl {
   Eigen::Index low_rank = 0;
   Matrix inverse_work;  // spd_inverse's scratch
   // update_condensed()'s and woodbury_update()'s scratch (sized at the first change).
-  Matrix dH_scratch, UD_scratch, W_scratch, Z_scratch, ZG_scratch;
+  Matrix dH_scratch, UD_scratch, Ut_scratch, dHc_scratch, U_scratch, W_scratch, Z_scratch, ZG_scratch;
   Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o,
@@ -287,7 +295,9 @@ struct AgentQp::Impl {
     // are left out of both, so Hc and its inverse stay consistent).
     const auto U = low_rank_u.leftCols(low_rank);
     UD_scratch.noalias() = U * low_rank_d.head(low_rank).asDiagonal();
-    Hc.noalias() += UD_scratch * U.transpose();
+    Ut_scratch = U.transpose();
+    multiply_into(UD_scratch, Ut_scratch, dHc_scratch);
+    Hc += dHc_scratch;  // (row-major += column-major: Eigen adds entry by entry)
     symmetrize(Hc);
     Hc_qpoases = Hc;  // same size: qpOASES's pointer stays valid
     if (!woodbury_update()) refactor();
@@ -329,19 +339,20 @@ struct AgentQp::Impl {
     if (R == 0) return true;
     if (2 * R > nV || ++woodbury_updates >= kWoodburyRefresh) return false;
     Matrix& W = W_scratch;
-    W.noalias() = Hinv * U;
+    U_scratch = U;
+    multiply_into(Hinv, U_scratch, W);
     Matrix K = U.transpose() * W;
     K.diagonal() += low_rank_d.head(R).cwiseInverse();
     const Eigen::FullPivLU<Matrix> lu(K);
     if (lu.rank() < R || lu.rcond() < 1e-10) return false;
-    // Z = K⁻¹ Wᵀ once: Hinv −= W Z, and HinvG −= W (Z G) (= W K⁻¹ Uᵀ Hinv G).
-    Z_scratch = lu.solve(W.transpose());
+    // Z = −K⁻¹ Wᵀ once: Hinv += W Z, and HinvG += W (Z G) (= −W K⁻¹ Uᵀ Hinv G).
+    Z_scratch = -lu.solve(W.transpose());
     const bool follow_hinv_g = !(model_dirty || hinv_g_dirty || HinvG.size() == 0);
-    if (follow_hinv_g) ZG_scratch.noalias() = Z_scratch * G;
-    Hinv.noalias() -= W * Z_scratch;
+    if (follow_hinv_g) multiply_into(Z_scratch, G, ZG_scratch);
+    multiply_into(W, Z_scratch, Hinv, true);
     symmetrize(Hinv);
     if (follow_hinv_g)
-      HinvG.noalias() -= W * ZG_scratch;
+      multiply_into(W, ZG_scratch, HinvG, true);
     else
       hinv_g_dirty = true;  // recomputed from Hinv when the maps are next reset
     return true;
@@ -388,7 +399,7 @@ struct AgentQp::Impl {
       G.resize(nV, d * T);
       for (int t = 0; t < T; ++t) G.middleCols(t * d, d).noalias() = Gamma.middleRows(t * n, n).transpose() * model_P;
     }
-    if (model_dirty || hinv_g_dirty) HinvG.noalias() = Hinv * G;
+    if (model_dirty || hinv_g_dirty) multiply_into(Hinv, G, HinvG);
     model_dirty = hinv_g_dirty = false;
     Vector gx_c = model_h0.reshaped();
     gx_c += Hphi;
