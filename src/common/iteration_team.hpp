@@ -84,6 +84,16 @@ inline void cpu_relax() {
 #endif
 }
 
+// One step of a wait: pause instructions for the first kSpinsBeforeYield steps (~5-20 µs, longer
+// than a quiet phase skew), then yield the core to whoever is runnable.
+constexpr int kSpinsBeforeYield = 2000;
+inline void spin_or_yield(int spin) {
+  if (spin < kSpinsBeforeYield)
+    cpu_relax();
+  else
+    std::this_thread::yield();
+}
+
 class SpinYieldBarrier {
  public:
   void reset(int members) { members_ = members; }
@@ -102,18 +112,14 @@ class SpinYieldBarrier {
       return;
     }
     for (int spin = 0; generation_.load(std::memory_order_acquire) == generation; ++spin) {
-      if (poll()) {
+      if (poll())
         spin = 0;
-      } else if (spin < kSpins) {
-        cpu_relax();
-      } else {
-        std::this_thread::yield();
-      }
+      else
+        spin_or_yield(spin);
     }
   }
 
  private:
-  static constexpr int kSpins = 2000;  // pause instructions: ~5-20 µs, longer than a quiet phase skew
   int members_ = 1;
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<unsigned> generation_{0};
@@ -138,12 +144,7 @@ class TaskBoard : public LoopRunner {
     done_.store(0, std::memory_order_relaxed);
     epoch_.fetch_add(1, std::memory_order_release);  // publishes count_, body_ and the caller's writes
     run_shares(count, 0, team_, body);
-    for (int spin = 0; done_.load(std::memory_order_acquire) < team_ - 1; ++spin) {
-      if (spin < 2000)
-        cpu_relax();
-      else
-        std::this_thread::yield();
-    }
+    for (int spin = 0; done_.load(std::memory_order_acquire) < team_ - 1; ++spin) spin_or_yield(spin);
   }
   // Member tid ≥ 1 of the team, while waiting: its shares of a task it has not run yet.
   bool help(int tid, unsigned& seen) {
@@ -165,8 +166,7 @@ class TaskBoard : public LoopRunner {
 
 // [begin, end) of `count` items for thread `tid` of `team`: contiguous blocks, as schedule(static).
 inline void static_share(int count, int tid, int team, int& begin, int& end) {
-  begin = static_cast<int>(static_cast<long>(count) * tid / team);
-  end = static_cast<int>(static_cast<long>(count) * (tid + 1) / team);
+  share_bounds(count, tid, team, begin, end);
 }
 
 // Per thread: its work and barrier-wait time in the current window (ns), one cache line each.
