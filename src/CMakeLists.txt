@@ -4,6 +4,7 @@ add_library(turboadmm SHARED
   problem/status.cpp
   problem/validate.cpp
   problem/trajectory.cpp
+  problem/parameters.cpp
   problem/diagnostics.cpp
   problem/reachability.cpp
   scenarios/crossing.cpp

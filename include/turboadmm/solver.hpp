@@ -30,8 +30,16 @@ class Solver {
   Solver& operator=(const Solver&) = delete;
 
   void setup(const Problem& problem);  // as SqpSolver::setup
+  // A control step's new parameters (x0, references) for the same structure: as
+  // SqpSolver::update / NonconvexAdmmSolver::update (InvalidInputError, nothing changed, on bad
+  // parameters or before setup()).
+  void update(const ProblemParameters& parameters);
   SqpResult solve();                   // from the reference
   SqpResult solve(const Trajectory& initial_guess);
+  // … with the duals of the last solve (the ADMM loop; DualStart). The SQP loop starts each
+  // QP from its backend's own warm start and takes DualStart::Zero only (other values: an
+  // invalid_input result).
+  SqpResult solve(const Trajectory& initial_guess, DualStart duals);
 
   OuterLoop outer_loop() const;  // the loop that runs (Sqp or Admm, never Auto)
   std::string backend_name() const;

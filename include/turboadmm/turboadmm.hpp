@@ -19,6 +19,7 @@
 #include "turboadmm/io/report.hpp"
 #include "turboadmm/io/scenario_file.hpp"
 #include "turboadmm/problem/diagnostics.hpp"
+#include "turboadmm/problem/parameters.hpp"
 #include "turboadmm/problem/problem.hpp"
 #include "turboadmm/problem/reachability.hpp"
 #include "turboadmm/problem/status.hpp"

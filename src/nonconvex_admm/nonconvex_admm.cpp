@@ -189,23 +189,35 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   setup_time_s_ = t0.seconds();
 }
 
+void NonconvexAdmmSolver::update(const ProblemParameters& parameters) {
+  const detail::Stopwatch t0;
+  if (!engine_) throw InvalidInputError("update", "called before a successful setup()");
+  apply_parameters(problem_, parameters);  // checked first: throws with problem_ unchanged
+  warnings_ = diagnose(problem_);
+  engine_->update_parameters();  // the unreachable copies too, from the new starts
+  polish_.reset();  // its condensed QPs hold x0 and the references: rebuilt at its next use
+  setup_time_s_ = t0.seconds();
+}
+
 SqpResult NonconvexAdmmSolver::solve() {
   if (!engine_) return detail::invalid_result(name(), "solve() called before a successful setup()");
   return solve(reference_trajectory(problem_));
 }
 
-SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess) {
+SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess) { return solve(initial_guess, DualStart::Zero); }
+
+SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess, DualStart duals) {
   const detail::Stopwatch t0;
   if (!engine_) return detail::invalid_result(name(), "solve() called before a successful setup()");
   if (const std::string e = detail::trajectory_shape_error(problem_, initial_guess); !e.empty())
     return detail::invalid_result(name(), "initial_guess: " + e);
   info_ = AdmmInfo{};
   info_.threads = engine_->threads();
-  SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight);
+  SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight, duals);
   const bool retry = settings_.admm_loop.rest_fallback && !is_solved(r.status) &&
                      r.status != Status::PrimalInfeasible && rest_witness_failure(problem_).empty();
   if (retry) {
-    SqpResult from_rest = run(rest_trajectory(problem_), /*hard=*/true, kInf);
+    SqpResult from_rest = run(rest_trajectory(problem_), /*hard=*/true, kInf, DualStart::Zero);
     from_rest.history.insert(from_rest.history.begin(), r.history.begin(), r.history.end());
     for (size_t k = 0; k < from_rest.history.size(); ++k) from_rest.history[k].iteration = static_cast<int>(k) + 1;
     from_rest.iterations = static_cast<int>(from_rest.history.size());
@@ -237,7 +249,7 @@ struct Period {
 class LoopRun {
  public:
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
-          const Trajectory& start, double elastic_weight, const std::function<void(int)>& probe,
+          const Trajectory& start, double elastic_weight, DualStart duals, const std::function<void(int)>& probe,
           std::unique_ptr<detail::ActiveSetPolish>& polish)
       : probe_(probe),
         polish_(polish),
@@ -257,7 +269,7 @@ class LoopRun {
     tie_breaks_ = lin_.tie_breaks;
     linearized_at_ = min_separation(p_, start).distance;
     w_.activate_all_copies();
-    w_.reset_consensus(lin_, start);
+    w_.reset_consensus(lin_, start, duals);
     anderson_.reset(w_);
     // The residual history grows by one record per iteration: no reallocation inside the loop.
     if (admm_.record_history) info_.history.reserve(info_.history.size() + loop_.max_iterations);
@@ -640,8 +652,8 @@ class LoopRun {
 
 }  // namespace
 
-SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight) {
-  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, probe_, polish_);
+SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals) {
+  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, duals, probe_, polish_);
   SqpResult r = loop.run(name());
   multipliers_ = loop.multipliers();
   return r;

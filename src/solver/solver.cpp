@@ -2,6 +2,7 @@
 
 #include "turboadmm/backends/registry.hpp"
 #include "turboadmm/errors.hpp"
+#include "sqp/outer_loop_common.hpp"
 
 namespace turboadmm {
 
@@ -37,8 +38,15 @@ void Solver::build(std::unique_ptr<QpBackend> backend, SqpSettings settings) {
 }
 
 void Solver::setup(const Problem& problem) { sqp_ ? sqp_->setup(problem) : admm_->setup(problem); }
+void Solver::update(const ProblemParameters& parameters) { sqp_ ? sqp_->update(parameters) : admm_->update(parameters); }
 SqpResult Solver::solve() { return sqp_ ? sqp_->solve() : admm_->solve(); }
 SqpResult Solver::solve(const Trajectory& guess) { return sqp_ ? sqp_->solve(guess) : admm_->solve(guess); }
+SqpResult Solver::solve(const Trajectory& guess, DualStart duals) {
+  if (!sqp_) return admm_->solve(guess, duals);
+  if (duals != DualStart::Zero)
+    return detail::invalid_result(sqp_->backend_name(), "duals: the SQP loop carries no duals between solves (DualStart::Zero only)");
+  return sqp_->solve(guess);
+}
 OuterLoop Solver::outer_loop() const { return sqp_ ? OuterLoop::Sqp : OuterLoop::Admm; }
 std::string Solver::backend_name() const { return sqp_ ? sqp_->backend_name() : admm_->name(); }
 const Problem& Solver::problem() const { return sqp_ ? sqp_->problem() : admm_->problem(); }

@@ -121,6 +121,15 @@ void SqpSolver::setup(const Problem& problem) {
   setup_time_s_ = t0.seconds();
 }
 
+void SqpSolver::update(const ProblemParameters& parameters) {
+  const detail::Stopwatch t0;
+  if (!is_setup_) throw InvalidInputError("update", "called before a successful setup()");
+  apply_parameters(problem_, parameters);  // checked first: throws with problem_ unchanged
+  warnings_ = diagnose(problem_);
+  backend_->update(problem_);
+  setup_time_s_ = t0.seconds();  // what this step's solve paid before its iterations
+}
+
 SqpResult SqpSolver::solve() {
   return solve(reference_trajectory(problem_));  // solve(guess) rejects a solver that is not set up
 }

@@ -40,6 +40,10 @@ class QpBackend {
   virtual std::string name() const = 0;
   // Called once per problem, after validation. The problem outlives the backend's use of it.
   virtual void setup(const Problem& problem) = 0;
+  // The problem set up last (the same object) has new parameters — x0, references
+  // (problem/parameters.hpp) — and the same structure: keep whatever does not depend on them.
+  // The default sets up again (correct for any backend; those that can keep more override it).
+  virtual void update(const Problem& problem) { setup(problem); }
   // Solve the QP convexified by `linearization`; `linearization_point` may serve as a warm start.
   virtual QpSolveResult solve(const Linearization& linearization,
                               const Trajectory& linearization_point) = 0;

@@ -48,8 +48,17 @@ class NonconvexAdmmSolver {
   std::string name() const;  // the ADMM variant's name
   // Same contract as SqpSolver::setup: validation, memory estimate, diagnostics, qpOASES setup.
   void setup(const Problem& problem);
+  // A control step: new parameters (x0 and/or references), the same structure; as
+  // SqpSolver::update. The engine keeps the agents' qpOASES objects and working sets, condensed
+  // Hessians and inverses, working-set maps and Riccati recursions; a solve after update()
+  // solves the same problem as a fresh setup() with these parameters would.
+  void update(const ProblemParameters& parameters);
   SqpResult solve();                                // from the reference
   SqpResult solve(const Trajectory& initial_guess);
+  // … with the pair copies' scaled duals from the last solve (DualStart; the retry from rest,
+  // if any, starts from zero). MPC: after update() with shifted references,
+  // solve(shift_trajectory(problem(), last.trajectory), DualStart::ShiftedPrevious).
+  SqpResult solve(const Trajectory& initial_guess, DualStart duals);
 
   const Problem& problem() const { return problem_; }
   const SqpSettings& settings() const { return settings_; }
@@ -67,7 +76,7 @@ class NonconvexAdmmSolver {
 
  private:
   struct Attempt;
-  SqpResult run(const Trajectory& start, bool hard, double elastic_weight);
+  SqpResult run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals);
 
   AdmmSettings admm_;
   SqpSettings settings_;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "turboadmm/backends/qp_backend.hpp"
+#include "turboadmm/problem/parameters.hpp"
 #include "turboadmm/problem/diagnostics.hpp"
 
 namespace turboadmm {
@@ -162,6 +163,11 @@ class SqpSolver {
   // and sets up the backend.
   void setup(const Problem& problem);
   // Solves from the reference trajectory, or from `initial_guess` when given.
+  // A control step: new parameters (x0 and/or references, problem/parameters.hpp), the same
+  // structure. Checked first (InvalidInputError naming the entry; nothing changes then), then
+  // written into problem() and passed to the backend's update(), which keeps its factorizations
+  // and working sets where it can. Throws InvalidInputError before a successful setup().
+  void update(const ProblemParameters& parameters);
   SqpResult solve();
   SqpResult solve(const Trajectory& initial_guess);
 

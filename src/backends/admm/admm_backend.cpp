@@ -23,6 +23,11 @@ void AdmmBackend::setup(const Problem& problem) {
   info_.threads = work_->threads();
 }
 
+void AdmmBackend::update(const Problem& problem) {
+  if (!work_ || &work_->problem() != &problem) return setup(problem);
+  work_->update_parameters();
+}
+
 QpSolveResult AdmmBackend::solve(const Linearization& lin, const Trajectory& point) {
   const detail::Stopwatch t_total;
   QpSolveResult result;

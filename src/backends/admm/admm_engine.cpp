@@ -60,6 +60,13 @@ int effective_threads(int requested, const Problem& p) {
   return std::max(1, std::min({requested, omp_get_num_procs(), work_items}));
 }
 
+// h0 = −Q_t r_t, n × T (Q_T at t = T): the constant part of the agent QP's state gradient.
+Matrix tracking_term(const AgentModel& a, int T) {
+  Matrix track(a.state_dim(), T);
+  for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
+  return track;
+}
+
 }  // namespace
 
 AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
@@ -90,9 +97,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     }
     if (twin == nullptr) kinds.push_back({i, H});
     riccati_.emplace_back();  // built at first use: with the maps answering, many agents never need it
-    Matrix track(a.state_dim(), T);
-    for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
-    tracking_.push_back(std::move(track));
+    tracking_.push_back(tracking_term(a, T));
     agents_.emplace_back(AgentQp(a, T, H, s.qp, twin));  // qpOASES objects: built in one thread
     AgentData& d = agents_.back();
     d.hessian_degree = built_degree_[i];
@@ -316,7 +321,21 @@ void AdmmEngine::activate_all_copies() {
   follow_active_copies();
 }
 
+void AdmmEngine::update_parameters() {
+  const int T = problem_->horizon;
+  for (int i = 0; i < num_agents(); ++i) {
+    const AgentModel& a = problem_->agents[i];
+    tracking_[i] = tracking_term(a, T);
+    AgentData& d = agents_[i];
+    d.qp.update_parameters(a.x0, tracking_[i]);
+    d.lqr_fresh = false;
+  }
+  last_solution_ = Trajectory{};
+  if (exclusion_join_ >= 0.0) exclude_unreachable_copies(exclusion_join_);
+}
+
 Eigen::Index AdmmEngine::exclude_unreachable_copies(double join) {
+  exclusion_join_ = join;
   const PositionBoxes boxes = reachable_positions(*problem_);
   reachable_ = reachable_pair_steps(*problem_, boxes, pair_distance() + join);
   unreachable_copies_ = 0;
@@ -363,14 +382,27 @@ bool AdmmEngine::copy_would_rejoin(double join) const {
   return false;
 }
 
-void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& point) {
+void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& point, DualStart duals) {
   const int T = problem_->horizon;
   for (size_t e = 0; e < pairs_.size(); ++e) {
     const AgentPair& p = problem_->pairs[e];
     const Matrix pi = problem_->agents[p.i].C * point.states[p.i].rightCols(T);
     const Matrix pj = problem_->agents[p.j].C * point.states[p.j].rightCols(T);
     PairConsensus& c = pairs_[e];
+    if (duals != DualStart::Zero) {
+      dual_scratch_a_ = c.ya;
+      dual_scratch_b_ = c.yb;
+    }
     c.reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin));
+    if (duals == DualStart::Previous) {
+      c.ya = dual_scratch_a_;
+      c.yb = dual_scratch_b_;
+    } else if (duals == DualStart::ShiftedPrevious && T > 1) {  // column t ← t + 1, the last held
+      c.ya.leftCols(T - 1) = dual_scratch_a_.rightCols(T - 1);
+      c.yb.leftCols(T - 1) = dual_scratch_b_.rightCols(T - 1);
+      c.ya.col(T - 1) = dual_scratch_a_.col(T - 1);
+      c.yb.col(T - 1) = dual_scratch_b_.col(T - 1);
+    }
     for (int t = 0; t < T; ++t)
       if (!active_[e][t]) clear_copy(c, t);
   }

@@ -13,6 +13,7 @@
 #include "common/loop_runner.hpp"
 #include "common/stopwatch.hpp"
 #include "turboadmm/backends/admm/admm_backend.hpp"
+#include "turboadmm/problem/parameters.hpp"
 
 namespace turboadmm::detail {
 
@@ -117,8 +118,16 @@ class AdmmEngine {
   }
 
   // Serial parts.
-  // A fresh start: consensus at the projected positions of `point`, duals 0.
-  void reset_consensus(const Linearization& lin, const Trajectory& point);
+  // The problem's parameters (x0, references; problem/parameters.hpp) changed in place: the
+  // agents' QPs follow them and keep their structure (qpOASES objects and working sets,
+  // condensed Hessians and inverses, maps, Riccati recursions); copies left out as unreachable
+  // are recomputed from the new starts; the SQP loop's carry-over is dropped.
+  void update_parameters();
+  // Serial parts.
+  // A fresh start: consensus at the projected positions of `point`, duals 0 — or, with
+  // `duals`, the scaled duals the pairs hold now (the last run's), as they are or shifted one
+  // step (problem/parameters.hpp). Copies out of the consensus keep zeros either way.
+  void reset_consensus(const Linearization& lin, const Trajectory& point, DualStart duals = DualStart::Zero);
   AgentTally tally_agents() const;
   AdmmConvergence reduce_residuals() const;
   std::string agent_failure_message(int agent, int iteration) const;
@@ -214,6 +223,8 @@ class AdmmEngine {
   std::vector<Eigen::Index> segment_offsets_;  // per active slot, + the end: the state's segments
   std::vector<std::vector<unsigned char>> reachable_;  // per pair, per step (exclude_unreachable_copies)
   Eigen::Index unreachable_copies_ = 0;
+  Matrix dual_scratch_a_, dual_scratch_b_;  // reset_consensus: a pair's duals while it is reset
+  double exclusion_join_ = -1.0;  // exclude_unreachable_copies' join (< 0: never called)
   // Per loop share, a pair's squared agent distances per step: update_active_copies' scratch.
   std::vector<double> squared_distance_scratch_;
   void index_active_runs();

@@ -133,6 +133,7 @@ struct AgentQp::Impl {
   Vector last_s, anchor_s, anchor_g;
   bool has_last_s = false, anchored = false;
   bool maps_dirty = false;  // G, g_c and the maps belong to an old Hessian or model
+  bool parameters_dirty = false;  // g_c and the maps' constraint values belong to an old x0 or h0
   Vector key_scratch_b, key_scratch_r;
   Matrix low_rank_u;  // update_condensed(): the change's factors ΔHc = U D Uᵀ, first low_rank columns
   Vector low_rank_d;
@@ -393,7 +394,7 @@ struct AgentQp::Impl {
   // solution's working set goes back in first (map_pending): after a small change of H it is
   // usually still optimal.
   void reset_maps() {
-    maps_dirty = false;
+    maps_dirty = parameters_dirty = false;
     if (model_dirty) {
       const Eigen::Index d = model_P.cols();
       G.resize(nV, d * T);
@@ -406,6 +407,42 @@ struct AgentQp::Impl {
     g_c.noalias() = Gamma.transpose() * gx_c;
     Hinv_gc.noalias() = Hinv * g_c;
     maps.reset(detail::CondensedQpView{&Hinv, &HinvG, &Hinv_gc, &Gamma, &lb, &ub, &lbA, &ubA, n, m});
+  }
+
+  // A new start x0 and tracking term h0 (a control step): the structure — Γ, the Hessian and its
+  // inverse, H⁻¹G, qpOASES's matrices and working set, the maps' factorizations — stays; what
+  // depends on x0 (φ, H̄φ, the state boxes on Γu) follows now, g_c and the maps' constraint
+  // values at the next map solve (follow_parameters).
+  void update_parameters(const Vector& x0, const Matrix& h0) {
+    if (x0.size() != n) throw InvalidInputError("agent_qp.x0", "must have n entries");
+    if (has_model && (h0.rows() != n || h0.cols() != T))
+      throw InvalidInputError("agent_qp.h0", "must be n x T");
+    agent.x0 = x0;
+    if (options.form == AgentQpForm::Sparse) {
+      lbA.head(n) = agent.A * x0;
+      ubA.head(n) = lbA.head(n);
+    } else {
+      detail::free_response(agent, T, phi);
+      for (int t = 0; t < T; ++t) Hphi.segment(t * n, n).noalias() = Hx[t] * phi.segment(t * n, n);
+      box_bounds(agent, lbA, ubA, false);
+      for (int r = 0; r < T * n; ++r) {  // as build_condensed
+        if (lbA[r] > -qpOASES::INFTY) lbA[r] -= phi[r];
+        if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
+      }
+    }
+    if (has_model) model_h0 = h0;
+    parameters_dirty = has_model;
+    anchored = has_last_s = false;  // solutions of the old parameters
+  }
+
+  // After update_parameters(): g_c and H⁻¹g_c anew, the kept maps' active constraint values.
+  void follow_parameters() {
+    parameters_dirty = false;
+    Vector gx_c = model_h0.reshaped();
+    gx_c += Hphi;
+    g_c.noalias() = Gamma.transpose() * gx_c;
+    Hinv_gc.noalias() = Hinv * g_c;
+    maps.follow_bounds();
   }
 
   // qpOASES solved at g(last_s) (the engine's qpOASES calls follow a failed map attempt at the
@@ -502,6 +539,7 @@ struct AgentQp::Impl {
     if (!has_model) return out;
     const long built_before = maps.built();
     if (maps_dirty) reset_maps();
+    if (parameters_dirty) follow_parameters();
     if (s_param.size() != G.cols())
       throw InvalidInputError("agent_qp.parameter", "size must match the gradient model (d x T)");
     if (map_pending) {
@@ -663,6 +701,7 @@ AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
 AgentQpOutcome AgentQp::solve_warm(const Vector& g, const RiccatiSolution& guess) { return impl_->warm(g, guess); }
 
 void AgentQp::set_gradient_model(const Matrix& h0, const Matrix& P) { impl_->set_gradient_model(h0, P); }
+void AgentQp::update_parameters(const Vector& x0, const Matrix& h0) { impl_->update_parameters(x0, h0); }
 AgentQpOutcome AgentQp::solve_by_working_set(const Eigen::Ref<const Vector>& s) {
   return impl_->by_working_set(s, impl_->map_states, impl_->map_inputs);
 }

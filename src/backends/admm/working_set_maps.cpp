@@ -45,6 +45,16 @@ void WorkingSetMaps::reset(const CondensedQpView& qp) {
   factor_.clear();
 }
 
+void WorkingSetMaps::follow_bounds() {
+  for (Map& map : maps_) {
+    for (size_t k = 0; k < map.active.size(); ++k) {
+      const int id = map.active[k];
+      map.bw[static_cast<Eigen::Index>(k)] = constraint_bound(id, map.key[static_cast<size_t>(id)]);
+    }
+    map.anchored = false;
+  }
+}
+
 bool WorkingSetMaps::contains(const WorkingSetKey& key) const {
   return std::any_of(maps_.begin(), maps_.end(), [&](const Map& m) { return m.key == key; });
 }

@@ -66,6 +66,10 @@ class WorkingSetMaps {
 
   // A new Hessian or gradient model: forget every map.
   void reset(const CondensedQpView& qp);
+  // The QP's bounds (lb, ub, lbA, ubA of the view) changed, its Hessian and constraint matrix
+  // not (a new x0 moves the state boxes on Γu; the gradient's g_c is the owner's): every map
+  // keeps its factored system and takes its constraints' new values; anchors are dropped.
+  void follow_bounds();
   // A parameter s0 to anchor the map at (where qpOASES just solved): the map is then evaluated
   // as v(s0) + F (s − s0), whose rounding scales with |s − s0| instead of |s| (large gradients
   // at a high elastic weight). v(s0) is the working set's own KKT solution at s0, not qpOASES's

@@ -126,6 +126,8 @@ class AdmmBackend final : public QpBackend {
   std::string name() const override;  // the variant: "turbo", "hotstart" or "base"
   // Builds the per-agent qpOASES QPs and Riccati gains (the Hessian is fixed for a given ρ).
   void setup(const Problem& problem) override;
+  // Keeps the agents' qpOASES objects, condensed Hessians, maps and Riccati recursions.
+  void update(const Problem& problem) override;
   QpSolveResult solve(const Linearization& linearization, const Trajectory& linearization_point) override;
 
   const AdmmSettings& settings() const { return settings_; }

@@ -102,6 +102,12 @@ class AgentQp {
   // state. Without a model (or in the sparse form) it always declines. Before any working set
   // is known (the first solve) the steps start from the empty one (the unconstrained optimum).
   void set_gradient_model(const Matrix& h0, const Matrix& P);
+  // A control step's new start x0 and gradient offset h0 (n × T, the model's; ignored without a
+  // model): everything the structure determines is kept — qpOASES's matrices and working set
+  // (the next hotstart moves along the new bounds), the condensed Hessian and its inverse, the
+  // working-set maps' factorizations. The QP is then the one an AgentQp built for this x0 and
+  // h0 would solve.
+  void update_parameters(const Vector& x0, const Matrix& h0);
   AgentQpOutcome solve_by_working_set(const Eigen::Ref<const Vector>& s);
   // … writing a Solved answer's states (n × (T+1), column 0 = x0) and inputs (m × T) straight
   // into the caller's matrices, as unpack() would (the ADMM engine's path: no copies).
