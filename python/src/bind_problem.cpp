@@ -10,6 +10,7 @@
 #include "turboadmm/io/scenario_file.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
 #include "turboadmm/scenarios/families.hpp"
+#include "turboadmm/problem/parameters.hpp"
 #include "turboadmm/problem/trajectory.hpp"
 
 namespace py = pybind11;
@@ -203,6 +204,9 @@ void bind_trajectory(py::module_& m) {
 
   m.def("reference_trajectory", &reference_trajectory, "problem"_a);
   m.def("rollout", &rollout, "problem"_a, "inputs"_a, "States simulated from x0 with the given inputs.");
+  m.def("shift_trajectory", &shift_trajectory, "problem"_a, "trajectory"_a,
+        "The receding-horizon shift: states and inputs one step earlier, the last input held and the last state "
+        "by the dynamics (the next control step's initial guess).");
   m.def("objective", &objective, "problem"_a, "trajectory"_a);
   m.def("dynamics_residual", &dynamics_residual, "problem"_a, "trajectory"_a);
   m.def("bound_violation", &bound_violation, "problem"_a, "trajectory"_a);

@@ -26,6 +26,7 @@ class RecordingBackend final : public QpBackend {
       : inner_(std::move(inner)), admm_(dynamic_cast<AdmmBackend*>(inner_.get())), log_(std::move(log)) {}
   std::string name() const override { return inner_->name(); }
   void setup(const Problem& problem) override { inner_->setup(problem); }
+  void update(const Problem& problem) override { inner_->update(problem); }
   QpSolveResult solve(const Linearization& linearization, const Trajectory& point) override {
     QpSolveResult result = inner_->solve(linearization, point);
     if (admm_) log_->push_back(admm_->last_info());
@@ -63,10 +64,17 @@ class PySolver {
 
   void setup(const Problem& problem) { solver_->setup(problem); }
 
-  Result solve(const std::optional<Trajectory>& initial_guess) {
+  void update(std::vector<Vector> x0, std::vector<Matrix> reference) {
+    solver_->update(ProblemParameters{std::move(x0), std::move(reference)});
+  }
+
+  Result solve(const std::optional<Trajectory>& initial_guess, DualStart duals) {
     log_->clear();
     Result r;
-    static_cast<SqpResult&>(r) = initial_guess ? solver_->solve(*initial_guess) : solver_->solve();
+    if (duals != DualStart::Zero)
+      static_cast<SqpResult&>(r) = solver_->solve(initial_guess ? *initial_guess : reference_trajectory(solver_->problem()), duals);
+    else
+      static_cast<SqpResult&>(r) = initial_guess ? solver_->solve(*initial_guess) : solver_->solve();
     r.admm = *log_;
     if (const AdmmInfo* info = solver_->admm_loop_info()) r.admm = {*info};
     r.problem = solver_->problem();
@@ -95,6 +103,10 @@ void bind_enums(py::module_& m) {
       .value("InvalidInput", Status::InvalidInput)
       .value("NumericalFailure", Status::NumericalFailure)
       .def("__str__", [](Status s) { return std::string(to_string(s)); });
+  py::enum_<DualStart>(m, "DualStart", "Where a solve's duals start (the ADMM loop's pair duals).")
+      .value("Zero", DualStart::Zero)
+      .value("Previous", DualStart::Previous)
+      .value("ShiftedPrevious", DualStart::ShiftedPrevious);
   py::enum_<AdmmVariant>(m, "AdmmVariant", "The ablation variants of the ADMM backend.")
       .value("Base", AdmmVariant::Base)
       .value("Hotstart", AdmmVariant::Hotstart)
@@ -289,8 +301,16 @@ void bind_solver_class(py::module_& m) {
            "settings"_a = SqpSettings{}, "admm"_a = py::none())
       .def("setup", &PySolver::setup, "problem"_a, py::call_guard<py::gil_scoped_release>(),
            "Validates (raises InvalidInputError naming the field) and sets up the backend.")
-      .def("solve", &PySolver::solve, "initial_guess"_a = py::none(), py::call_guard<py::gil_scoped_release>(),
-           "Solves from the reference trajectory, or from initial_guess.")
+      .def("update", &PySolver::update, "x0"_a = std::vector<Vector>{}, "reference"_a = std::vector<Matrix>{},
+           py::call_guard<py::gil_scoped_release>(),
+           "A control step: new starts x0 (one n-vector per agent) and/or references (one n × (T+1) array per "
+           "agent; an empty list keeps them), the same structure. Keeps the backend's factorizations and working "
+           "sets where it can (the ADMM solvers: all of them). Raises InvalidInputError naming the entry "
+           "(nothing changes then), or before setup().")
+      .def("solve", &PySolver::solve, "initial_guess"_a = py::none(), "duals"_a = DualStart::Zero,
+           py::call_guard<py::gil_scoped_release>(),
+           "Solves from the reference trajectory, or from initial_guess; duals (ADMM loop): DualStart.Zero, "
+           "Previous or ShiftedPrevious (the receding-horizon step after shift_trajectory).")
       .def_property_readonly("settings", &PySolver::settings)
       .def_property_readonly("problem", &PySolver::problem)
       .def_property_readonly("outer_loop", &PySolver::outer_loop, "The loop that runs (sqp or admm).");
