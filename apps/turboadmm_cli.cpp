@@ -1,5 +1,6 @@
 // turboadmm: command-line front end.
 //   turboadmm solve [--agents N | --scenario FILE] [--seed S] [--solver SPEC] [--threads K] [--json OUT] …
+//   turboadmm mpc [--agents N | --scenario FILE] [--steps K] [--disturbance S] [--solver SPEC] [--json OUT] …
 //   turboadmm scenario [--family F] --agents N [--seed S] [--density D] --out FILE
 //   turboadmm solvers [NAME]
 //   turboadmm --version
@@ -196,10 +197,8 @@ struct SolveOptions {
   }
 };
 
-int run_solve(const ProblemSource& source, const SolveOptions& o) {
-  const std::string spec = o.spec();  // usage errors before any work
-  require_writable(o.json_out, "--json");
-  require_writable(o.qps_out, "--export-qp");
+// The outer loop's settings from the command line (solve and mpc).
+SqpSettings outer_settings(const SolveOptions& o, const std::string& spec) {
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
   settings.elastic_weight = o.elastic_weight;
@@ -211,6 +210,15 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;
   if (settings.outer == OuterLoop::Admm && !admm_spec)
     throw UsageError("--outer admm needs an ADMM solver (turbo, hotstart or base), not " + o.solver);
+  return settings;
+}
+
+int run_solve(const ProblemSource& source, const SolveOptions& o) {
+  const std::string spec = o.spec();  // usage errors before any work
+  require_writable(o.json_out, "--json");
+  require_writable(o.qps_out, "--export-qp");
+  const SqpSettings settings = outer_settings(o, spec);
+  const bool admm_spec = backend_info(parse_backend_spec(spec).solver).kind == BackendKind::Admm;
   Solver solver(spec, settings);
   const Problem problem = source.load();
   solver.setup(problem);
@@ -232,6 +240,39 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
     write_qps_file(build_centralized_qp(problem, linearize_pairs(problem, point)), o.qps_out);
   }
   return is_solved(result.status) ? kSolved : kSolveFailed;
+}
+
+struct MpcOptions {
+  MpcSettings mpc;
+  std::string seed = "0";
+  bool history = false;
+  void add_to(CLI::App& cmd) {
+    cmd.add_option("--steps", mpc.steps, "control steps (default 30)")->check(integer_in<int>(1, 1000000));
+    cmd.add_option("--disturbance", mpc.disturbance,
+                   "std dev of the plant's additive state noise per step (default 0)")
+        ->check(CLI::Range(0.0, 1e6));
+    cmd.add_option("--disturbance-seed", seed, "seed of the disturbance (default 0)")
+        ->check(integer_in<std::uint64_t>(0, std::numeric_limits<std::uint64_t>::max()));
+    cmd.add_flag("--steps-table", history, "print one line per control step");
+  }
+};
+
+int run_mpc(const ProblemSource& source, const SolveOptions& o, MpcOptions m) {
+  const std::string spec = o.spec();
+  require_writable(o.json_out, "--json");
+  m.mpc.seed = *parse_unsigned<std::uint64_t>(m.seed, 0, std::numeric_limits<std::uint64_t>::max());
+  const MpcSimulation sim(spec, outer_settings(o, spec), m.mpc);
+  const Problem problem = source.load();
+  const MpcResult r = sim.run(problem);
+  if (!o.quiet && m.history)
+    for (const MpcStepRecord& s : r.steps)
+      std::cout << "step " << s.step << ": " << to_string(s.status) << (s.fallback ? " (fallback)" : "") << ", "
+                << 1e3 * s.step_time_s << " ms, " << s.outer_iterations << " outer / " << s.admm_iterations
+                << " ADMM iterations, plant separation " << s.min_separation << " m"
+                << (s.fallback ? " — " + s.message : std::string()) << '\n';
+  if (!o.quiet) std::cout << mpc_summary_text(r);
+  if (!o.json_out.empty()) write_text(o.json_out, mpc_result_to_json(problem, r));
+  return r.summary.fallbacks == 0 && r.summary.collisions == 0 ? kSolved : kSolveFailed;
 }
 
 int run_scenario(const ProblemSource& source, const std::string& out) {
@@ -301,6 +342,15 @@ int main(int argc, char** argv) {
   solve_source.add_to(*solve, /*with_file=*/true);
   solve_options.add_to(*solve);
 
+  ProblemSource mpc_source;
+  SolveOptions mpc_solve_options;
+  MpcOptions mpc_options;
+  auto* mpc = app.add_subcommand("mpc", "closed-loop MPC on the scenario's plant: a solve per control step, "
+                                        "warm-started; prints the closed-loop summary");
+  mpc_source.add_to(*mpc, /*with_file=*/true);
+  mpc_solve_options.add_to(*mpc);
+  mpc_options.add_to(*mpc);
+
   ProblemSource scenario_source;
   std::string scenario_out;
   auto* scenario = app.add_subcommand("scenario", "write a built-in scenario (crossing, swap, corridor, grid, random3d, "
@@ -318,6 +368,7 @@ int main(int argc, char** argv) {
   try {
     if (*solve) return run_solve(solve_source, solve_options);
     if (*scenario) return run_scenario(scenario_source, scenario_out);
+    if (*mpc) return run_mpc(mpc_source, mpc_solve_options, mpc_options);
     if (*solvers) return run_solvers(solver_name);
   } catch (const UsageError& e) {
     std::cerr << "error: " << e.what() << " (see turboadmm --help)\n";

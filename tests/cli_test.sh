@@ -114,4 +114,9 @@ json.dump(s, open(sys.argv[2], "w"))
 PY
 "$cli" solve --scenario "$work/rank.json" --max-sqp-iterations 1 >/dev/null 2>"$work/err.txt"
 grep -q "^warning: agents\[0\].C: rank 1 < 2 rows" "$work/err.txt" || fail "no rank warning: $(cat "$work/err.txt")"
+# Closed-loop MPC: every goal reached, no collision at the samples, the JSON log per step.
+"$cli" mpc --agents 4 --steps 25 --json "$work/mpc.json" >"$work/mpc.txt" || fail "mpc exit $?"
+grep -q "^goals reached:    4 / 4" "$work/mpc.txt" && grep -q "^collisions:       0" "$work/mpc.txt" || fail "mpc summary: $(cat "$work/mpc.txt")"
+"$py" -c "import json; r=json.load(open('$work/mpc.json')); assert len(r['steps'])==25 and r['summary']['fallbacks']==0 and len(r['executed'][0]['states'])==26" || fail "mpc JSON"
+usage_error "--steps: must be an integer in [1, " mpc -n 2 --steps 0
 echo "cli_test: all checks passed"

@@ -26,6 +26,7 @@
 #include "turboadmm/problem/trajectory.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
 #include "turboadmm/scenarios/families.hpp"
+#include "turboadmm/mpc/mpc_simulation.hpp"
 #include "turboadmm/nonconvex_admm/nonconvex_admm.hpp"
 #include "turboadmm/solver.hpp"
 #include "turboadmm/sqp/sqp.hpp"

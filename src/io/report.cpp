@@ -80,6 +80,42 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
   return j.dump(2);
 }
 
+std::string mpc_result_to_json(const Problem& problem, const MpcResult& r) {
+  const MpcSummary& s = r.summary;
+  json j;
+  j["num_agents"] = problem.num_agents();
+  j["horizon"] = problem.horizon;
+  j["d_safe"] = problem.d_safe;
+  j["summary"] = {{"steps", s.steps},
+                  {"solved_steps", s.solved_steps},
+                  {"fallbacks", s.fallbacks},
+                  {"median_step_time_s", s.median_step_time_s},
+                  {"p99_step_time_s", s.p99_step_time_s},
+                  {"max_step_time_s", s.max_step_time_s},
+                  {"control_rate_hz", s.control_rate_hz},
+                  {"collisions", s.collisions},
+                  {"min_separation", finite_or_null(s.min_separation)},
+                  {"goals_reached", s.goals_reached}};
+  j["steps"] = json::array();
+  for (const MpcStepRecord& k : r.steps)
+    j["steps"].push_back({{"step", k.step},
+                          {"status", to_string(k.status)},
+                          {"message", k.message},
+                          {"fallback", k.fallback},
+                          {"step_time_s", k.step_time_s},
+                          {"outer_iterations", k.outer_iterations},
+                          {"admm_iterations", k.admm_iterations},
+                          {"min_separation", finite_or_null(k.min_separation)},
+                          {"plan_min_separation", finite_or_null(k.plan_min_separation)}});
+  json agents = json::array();
+  for (int i = 0; i < problem.num_agents(); ++i)
+    agents.push_back({{"name", problem.agents[i].name},
+                      {"states", columns_of(r.executed.states[i])},
+                      {"inputs", columns_of(r.executed.inputs[i])}});
+  j["executed"] = std::move(agents);
+  return j.dump(2);
+}
+
 std::string history_table(const SqpResult& r) {
   std::ostringstream s;
   char line[256];

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "turboadmm/mpc/mpc_simulation.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 
 namespace turboadmm {
@@ -12,6 +13,11 @@ namespace turboadmm {
 // per-iteration history and,
 // when `with_trajectories`, every agent's states and inputs (arrays of per-step vectors).
 std::string result_to_json(const Problem& problem, const SqpResult& result, bool with_trajectories = true);
+
+// A closed-loop MPC run (mpc/mpc_simulation.hpp) as JSON: the summary, one record per control
+// step (status, fallback, step time, iterations, the plant's separation) and the plant's states
+// and inputs per agent.
+std::string mpc_result_to_json(const Problem& problem, const MpcResult& result);
 
 // One line per SQP iteration: objective, change, min separation, violation, QP status and time.
 std::string history_table(const SqpResult& result);

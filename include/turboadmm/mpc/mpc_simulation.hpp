@@ -1,0 +1,78 @@
+#pragma once
+// Closed-loop MPC on the problem's own plant (issue "closed-loop MPC"): at every control step
+// the solver gets the plant's state as x0 and the references advanced one step (update()),
+// solves from its previous plan shifted one step (with the shifted duals, ADMM loop), and the
+// plant applies the first input of each agent's plan. A step whose solve is not `solved`
+// applies the previous plan's next input instead and is labelled a fallback; what the plant
+// did — separation at the samples, goals reached — is recomputed from its states, never taken
+// from a solver.
+//
+//   turboadmm::MpcSimulation sim("turbo", turboadmm::SqpSettings{}, turboadmm::MpcSettings{});
+//   turboadmm::MpcResult r = sim.run(turboadmm::make_crossing(14));
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "turboadmm/problem/parameters.hpp"
+#include "turboadmm/problem/status.hpp"
+#include "turboadmm/sqp/sqp.hpp"
+
+namespace turboadmm {
+
+struct MpcSettings {
+  int steps = 30;                 // control steps
+  double disturbance = 0.0;       // std dev of the plant's additive state noise per step (0: none)
+  std::uint64_t seed = 0;         // of the disturbance
+  bool shift_references = true;   // references advance one step per control step (the last held)
+  // The ADMM loop's duals at each step after the first; the SQP loop takes Zero only.
+  DualStart duals = DualStart::ShiftedPrevious;
+  double goal_tolerance = 0.1;    // m: an agent ends within this of its last reference position
+  void validate() const;          // throws InvalidInputError
+};
+
+struct MpcStepRecord {
+  int step = 0;                     // 0-based
+  Status status = Status::Unsolved; // of the solve
+  std::string message;              // the solve's, for a step that was not solved
+  bool fallback = false;            // not solved: the previous plan's next input was applied
+  double step_time_s = 0.0;         // update() + solve(), wall
+  int outer_iterations = 0;         // SQP iterations or ADMM-loop periods
+  long admm_iterations = 0;         // ADMM loop: its iterations (0 for the SQP loop)
+  double min_separation = 0.0;      // the plant's, at the step's end (min over pairs)
+  double plan_min_separation = 0.0; // of the plan the solve returned
+};
+
+struct MpcSummary {
+  int steps = 0, solved_steps = 0, fallbacks = 0;
+  double median_step_time_s = 0.0, p99_step_time_s = 0.0, max_step_time_s = 0.0;
+  double control_rate_hz = 0.0;     // 1 / p99 step time
+  int collisions = 0;               // plant samples (pair, step) closer than d_safe − collision_tolerance
+  double min_separation = 0.0;      // the plant's, over all samples
+  int goals_reached = 0;            // agents ending within goal_tolerance of their last reference position
+  int agents = 0;
+};
+
+struct MpcResult {
+  std::vector<MpcStepRecord> steps;
+  Trajectory executed;  // the plant: per agent n × (steps + 1) states, m × steps inputs
+  MpcSummary summary;
+};
+
+class MpcSimulation {
+ public:
+  // `spec`, `settings`: as Solver's; throws InvalidInputError on bad settings.
+  MpcSimulation(std::string spec, SqpSettings settings, MpcSettings mpc);
+  // Validates `problem` (InvalidInputError) and runs the closed loop from its x0.
+  MpcResult run(const Problem& problem) const;
+
+ private:
+  std::string spec_;
+  SqpSettings settings_;
+  MpcSettings mpc_;
+};
+
+// A few lines for a terminal: steps, solved, fallbacks, step times, rate, collisions, goals.
+std::string mpc_summary_text(const MpcResult& result);
+
+}  // namespace turboadmm

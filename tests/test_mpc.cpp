@@ -1,0 +1,79 @@
+// Closed-loop MPC on the problem's plant (mpc/mpc_simulation.hpp): facts recomputed from the
+// plant's states, never the solver's word.
+#include "test_helpers.hpp"
+
+namespace turboadmm {
+namespace {
+
+MpcSettings steps(int k) {
+  MpcSettings m;
+  m.steps = k;
+  return m;
+}
+
+TEST(MpcSimulation, CrossingSixReachesEveryGoalWithoutCollision) {
+  const Problem p = make_crossing(6, 1);
+  const MpcResult r = MpcSimulation("turbo", SqpSettings{}, steps(28)).run(p);
+  ASSERT_EQ(r.steps.size(), 28u);
+  EXPECT_EQ(r.summary.solved_steps, 28);
+  EXPECT_EQ(r.summary.fallbacks, 0);
+  EXPECT_EQ(r.summary.collisions, 0);
+  EXPECT_EQ(r.summary.goals_reached, 6);
+  // The plant: x_k+1 = A x_k + B u_k exactly (no disturbance), from x0; separation recomputed.
+  double min_sep = 1e300;
+  for (int i = 0; i < p.num_agents(); ++i) {
+    const AgentModel& a = p.agents[i];
+    const Matrix& x = r.executed.states[i];
+    ASSERT_EQ(x.cols(), 29);
+    EXPECT_EQ(x.col(0), a.x0);
+    for (int k = 0; k < 28; ++k) {
+      EXPECT_LE((x.col(k + 1) - a.A * x.col(k) - a.B * r.executed.inputs[i].col(k)).lpNorm<Eigen::Infinity>(), 1e-12);
+      EXPECT_LE(((r.executed.inputs[i].col(k) - a.u_max).array()).maxCoeff(), 1e-7);  // the plan's boxes held
+      EXPECT_LE(((a.u_min - r.executed.inputs[i].col(k)).array()).maxCoeff(), 1e-7);
+    }
+    EXPECT_LE((a.C * x.col(28) - a.C * a.reference.col(p.horizon)).norm(), 0.1);
+  }
+  for (int k = 0; k <= 28; ++k)
+    for (const AgentPair& e : p.pairs)
+      min_sep = std::min(min_sep, (p.agents[e.i].C * r.executed.states[e.i].col(k) -
+                                   p.agents[e.j].C * r.executed.states[e.j].col(k)).norm());
+  EXPECT_GE(min_sep, p.d_safe - SqpSettings{}.collision_tolerance);
+  EXPECT_DOUBLE_EQ(min_sep, r.summary.min_separation);
+  // Warm-started steps: each far cheaper than the cold first one.
+  for (size_t k = 1; k < r.steps.size(); ++k) EXPECT_LT(3 * r.steps[k].admm_iterations, r.steps[0].admm_iterations) << k;
+}
+
+TEST(MpcSimulation, EveryStepIsLabelledAndTheSummaryAddsUp) {
+  MpcSettings m = steps(12);
+  m.disturbance = 0.05;  // the plans touch d_safe: noise pushes agents within it, later steps fail
+  m.seed = 3;
+  const MpcResult r = MpcSimulation("turbo", SqpSettings{}, m).run(make_crossing(6, 0));
+  int solved = 0, fallbacks = 0;
+  for (const MpcStepRecord& s : r.steps) {
+    EXPECT_NE(s.status, Status::Unsolved);
+    EXPECT_EQ(s.fallback, s.status != Status::Solved);
+    if (s.fallback) EXPECT_FALSE(s.message.empty());
+    solved += s.status == Status::Solved;
+    fallbacks += s.fallback;
+  }
+  EXPECT_EQ(r.summary.solved_steps, solved);
+  EXPECT_EQ(r.summary.fallbacks, fallbacks);
+  EXPECT_GE(r.summary.p99_step_time_s, r.summary.median_step_time_s);
+  EXPECT_GE(r.summary.max_step_time_s, r.summary.p99_step_time_s);
+}
+
+TEST(MpcSimulation, BadSettingsAreRejected) {
+  MpcSettings m;
+  m.steps = 0;
+  test::expect_invalid([&] { MpcSimulation("turbo", SqpSettings{}, m); }, "mpc.steps", "must be in");
+  m = MpcSettings{};
+  m.disturbance = -1.0;
+  test::expect_invalid([&] { MpcSimulation("turbo", SqpSettings{}, m); }, "mpc.disturbance", ">= 0");
+  Problem bad = make_crossing(3, 0);
+  bad.agents[1].x0 = bad.agents[0].x0;
+  test::expect_invalid([&] { MpcSimulation("turbo", SqpSettings{}, MpcSettings{}).run(bad); }, "agents[1].x0",
+                       "infeasible start");
+}
+
+}  // namespace
+}  // namespace turboadmm
