@@ -268,7 +268,10 @@ class LoopRun {
     initial_elastic_weight_ = elastic_weight;
     tie_breaks_ = lin_.tie_breaks;
     linearized_at_ = min_separation(p_, start).distance;
-    w_.activate_all_copies();
+    if (duals == DualStart::Zero)
+      w_.activate_all_copies();
+    else
+      w_.keep_active_copies(duals == DualStart::ShiftedPrevious);
     w_.reset_consensus(lin_, start, duals);
     anderson_.reset(w_);
     // The residual history grows by one record per iteration: no reallocation inside the loop.

@@ -8,23 +8,32 @@ namespace turboadmm::detail {
 
 namespace {
 
-// The worst offence of one check, as the ratio amount / tolerance (> 1 fails).
+// Where an offence is: agent, step, field and entry (words only when it is reported).
+struct Place {
+  int agent = 0, step = 0;
+  const char* field = "";
+  Eigen::Index entry = 0;
+};
+
+Place at(int agent, int step, const char* field, Eigen::Index entry) { return {agent, step, field, entry}; }
+
+// The worst offence of one check, as the ratio amount / tolerance (> 1 fails). Every entry of
+// every agent is offered (each SQP iteration and period end): no strings until describe().
 struct Worst {
   double ratio = 0.0;
   double amount = 0.0;
   double tolerance = 0.0;
-  std::string where;
+  Place where;
 
-  void offer(double amount_, double tolerance_, const std::string& where_) {
+  void offer(double amount_, double tolerance_, const Place& where_) {
     const double r = amount_ / tolerance_;
     if (r > ratio || std::isnan(amount_)) *this = {std::isnan(amount_) ? INFINITY : r, amount_, tolerance_, where_};
   }
+  std::string place() const {
+    return "agent " + std::to_string(where.agent) + ", step " + std::to_string(where.step) + ", " + where.field + "[" +
+           std::to_string(where.entry) + "]";
+  }
 };
-
-std::string at(int agent, int step, const char* field, Eigen::Index entry) {
-  return "agent " + std::to_string(agent) + ", step " + std::to_string(step) + ", " + field + "[" +
-         std::to_string(entry) + "]";
-}
 
 // Boxes: a value may leave its bound by tolerance·max(1, |bound|): relative to the bound as
 // QP solvers' own feasibility tolerances are (eps_abs + eps_rel·|value|), absolute near 0.
@@ -47,8 +56,10 @@ void check_dynamics(const AgentModel& a, const Matrix& x, const Matrix& u, int a
                     Worst& worst) {
   for (Eigen::Index k = 0; k < x.rows(); ++k)
     worst.offer(std::abs(x(k, 0) - a.x0(k)), tolerance * std::max(1.0, std::abs(a.x0(k))), at(agent, 0, "x0", k));
+  Vector ax(x.rows()), bu(x.rows());
   for (Eigen::Index t = 0; t + 1 < x.cols(); ++t) {
-    const Vector ax = a.A * x.col(t), bu = a.B * u.col(t);
+    ax.noalias() = a.A * x.col(t);
+    bu.noalias() = a.B * u.col(t);
     for (Eigen::Index k = 0; k < x.rows(); ++k) {
       const double scale = std::max({1.0, std::abs(x(k, t + 1)), std::abs(ax(k)), std::abs(bu(k))});
       worst.offer(std::abs(x(k, t + 1) - ax(k) - bu(k)), tolerance * scale, at(agent, int(t + 1), "x", k));
@@ -59,7 +70,7 @@ void check_dynamics(const AgentModel& a, const Matrix& x, const Matrix& u, int a
 std::string describe(const char* check, const Worst& w) {
   std::ostringstream s;
   s.precision(3);
-  s << check << " " << w.amount << " > tolerance " << w.tolerance << " (" << w.where << ")";
+  s << check << " " << w.amount << " > tolerance " << w.tolerance << " (" << w.place() << ")";
   return s.str();
 }
 

@@ -334,6 +334,20 @@ void AdmmEngine::update_parameters() {
   if (exclusion_join_ >= 0.0) exclude_unreachable_copies(exclusion_join_);
 }
 
+void AdmmEngine::keep_active_copies(bool shift) {
+  const int T = problem_->horizon;
+  for (size_t e = 0; e < active_.size(); ++e) {
+    std::vector<unsigned char>& a = active_[e];
+    if (shift && T > 1) {
+      const unsigned char last = a[T - 1];
+      std::rotate(a.begin(), a.begin() + 1, a.end());
+      a[T - 1] = last;
+    }
+    for (int t = 0; t < T; ++t) a[t] = a[t] && reachable_[e][t];
+  }
+  follow_active_copies();
+}
+
 Eigen::Index AdmmEngine::exclude_unreachable_copies(double join) {
   exclusion_join_ = join;
   const PositionBoxes boxes = reachable_positions(*problem_);

@@ -164,6 +164,11 @@ class AdmmEngine {
   // The loop over every pair and step runs on `runner`'s shares (the thread team's, in the loop).
   int update_active_copies(double join, double leave, LoopRunner& runner = serial_runner());
   void activate_all_copies();  // … every reachable one (exclude_unreachable_copies)
+  // A warm start (DualStart::Previous / ShiftedPrevious): the copies active at the end of the
+  // last run stay active — shifted one step with `shift` (the last step's kept) — less the
+  // unreachable ones. The agents' Hessians then change little or not at all, where
+  // activate_all_copies() would change every agent's back to all copies.
+  void keep_active_copies(bool shift);
   // Copies whose agents provably cannot come within pair_distance() + join of each other at
   // that step (reachable_positions: dynamics, x0, boxes) leave the consensus for good:
   // activation and the join rule skip them (the join rule, at that distance, could never take
