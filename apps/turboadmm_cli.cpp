@@ -114,6 +114,7 @@ struct SolveOptions {
   std::string solver = "turbo", json_out, qps_out, outer = "auto";
   int max_sqp = SqpSettings{}.max_iterations;
   double elastic_weight = SqpSettings{}.elastic_weight;
+  double time_limit = SqpSettings{}.time_limit_s;
   AdmmLoopSettings admm_loop;
   bool quiet = false, no_trajectories = false, show_history = false, keep_unreachable = false, no_stall_polish = false;
   std::vector<SpecSugar> sugar = {
@@ -163,6 +164,10 @@ struct SolveOptions {
     cmd.add_option("--elastic-weight", elastic_weight,
                    "first penalty of the elastic pair rows, raised ×10 up to 1e6 while converged but colliding "
                    "(default 100; inf: hard rows, the paper's loop)");  // > 0: SqpSettings::validate
+    cmd.add_option("--time-limit", time_limit,
+                   "wall time of a whole solve, s (default inf): at the limit the best iterate that passes the "
+                   "problem's checks is returned, labelled time_limit")
+        ->check(CLI::PositiveNumber);
     cmd.add_option("--json", json_out, "write the result (and trajectories) as JSON");
     cmd.add_flag("--no-trajectories", no_trajectories, "leave trajectories out of the JSON");
     cmd.add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
@@ -202,6 +207,7 @@ SqpSettings outer_settings(const SolveOptions& o, const std::string& spec) {
   SqpSettings settings;
   settings.max_iterations = o.max_sqp;
   settings.elastic_weight = o.elastic_weight;
+  settings.time_limit_s = o.time_limit;
   if (std::isfinite(o.elastic_weight)) settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
   settings.outer = outer_loop_from_string(o.outer);
   settings.admm_loop = o.admm_loop;

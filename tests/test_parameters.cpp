@@ -1,7 +1,9 @@
 // A control step's parameters (x0, references; problem/parameters.hpp): checked before they
 // change anything, the receding-horizon shift, and update() on the solvers — the same solution
 // as a fresh setup with the new parameters, and with the shifted duals far fewer iterations.
+#include <chrono>
 #include <limits>
+#include <thread>
 
 #include "test_helpers.hpp"
 
@@ -221,6 +223,78 @@ TEST(Parameters, UpdateNeedsASetupAndKeepsTheSolverOnBadInput) {
   sqp.setup(p);
   const SqpResult refused = sqp.solve(reference_trajectory(p), DualStart::ShiftedPrevious);
   EXPECT_EQ(refused.status, Status::InvalidInput);
+}
+
+}  // namespace
+}  // namespace turboadmm
+
+namespace turboadmm {
+namespace {
+
+// The whole-solve time limit (SqpSettings::time_limit_s): a TimeLimit status whose trajectory,
+// when the message says it is the best checked iterate, passes the problem's checks
+// (recomputed here), and otherwise is labelled as failing them. The iteration probe sleeps so
+// that the limit falls after a few ADMM periods whatever the machine's speed.
+void expect_honest_time_limit(const Problem& p, const SqpResult& r, const SqpSettings& s) {
+  ASSERT_EQ(r.status, Status::TimeLimit) << r.message;
+  ASSERT_NE(r.message.find("time limit ("), std::string::npos) << r.message;
+  const bool best = r.message.find("the best iterate that passes") != std::string::npos;
+  const bool none = r.message.find("no iterate passed") != std::string::npos;
+  ASSERT_TRUE(best != none) << r.message;
+  if (best) {
+    EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - s.collision_tolerance);
+    EXPECT_LE(bound_violation(p, r.trajectory), s.bound_tolerance);
+    EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-6);
+  }
+}
+
+// The probe sleeps past the limit after iteration `at`: the solve stops at iteration at + 1,
+// whatever the machine's (or a sanitizer's) speed.
+void sleep_after(NonconvexAdmmSolver& solver, int at, double seconds) {
+  solver.set_iteration_probe([at, seconds](int k) {
+    if (k == at) std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  });
+}
+
+TEST(TimeLimit, TheAdmmLoopReturnsItsBestCheckedIterateOrSaysThereIsNone) {
+  SqpSettings s;
+  s.time_limit_s = 1.0;
+  const Problem p = make_crossing(6, 0);
+  NonconvexAdmmSolver solver(AdmmSettings{}, s);
+  solver.setup(p);
+  // Stopped at the first iteration: the agents still follow their references through the
+  // centre (copies at the reference), so no iterate passes.
+  SqpSettings at_once = s;
+  at_once.time_limit_s = 1e-9;
+  NonconvexAdmmSolver first(AdmmSettings{}, at_once);
+  first.setup(p);
+  const SqpResult early = first.solve();
+  expect_honest_time_limit(p, early, at_once);
+  EXPECT_EQ(first.last_info().iterations, 1);
+  EXPECT_NE(early.message.find("no iterate passed"), std::string::npos) << early.message;
+  // Stopped at iteration 225 of ~256: the period ends before include collision-free ones (the
+  // 22nd); the lowest objective among them is returned, labelled.
+  sleep_after(solver, 224, 1.2);
+  const SqpResult late = solver.solve();
+  expect_honest_time_limit(p, late, s);
+  EXPECT_EQ(solver.last_info().iterations, 225);
+  EXPECT_NE(late.message.find("the best iterate that passes"), std::string::npos) << late.message;
+  EXPECT_NEAR(late.objective, objective(p, late.trajectory), 1e-9 * late.objective);
+}
+
+TEST(TimeLimit, TheSqpLoopStopsBetweenQps) {
+  SqpSettings s;
+  s.outer = OuterLoop::Sqp;
+  s.time_limit_s = 1e-9;  // over after the first QP
+  const Problem p = make_crossing(4, 2);
+  Solver solver("osqp", s);
+  solver.setup(p);
+  const SqpResult r = solver.solve();
+  expect_honest_time_limit(p, r, s);
+  EXPECT_EQ(r.iterations, 1);
+  SqpSettings bad;
+  bad.time_limit_s = 0.0;
+  test::expect_invalid([&] { bad.validate(); }, "sqp.time_limit_s", "must be > 0");
 }
 
 }  // namespace

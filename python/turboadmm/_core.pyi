@@ -224,6 +224,7 @@ class SqpSettings:
     bound_tolerance: float
     dynamics_tolerance: float
     memory_limit_bytes: float
+    time_limit_s: float
     elastic_weight: float
     elastic_weight_max: float
     elastic_growth: float

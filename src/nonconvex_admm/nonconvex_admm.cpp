@@ -213,11 +213,12 @@ SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess, DualStart 
     return detail::invalid_result(name(), "initial_guess: " + e);
   info_ = AdmmInfo{};
   info_.threads = engine_->threads();
-  SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight, duals);
-  const bool retry = settings_.admm_loop.rest_fallback && !is_solved(r.status) &&
+  SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight, duals, settings_.time_limit_s);
+  const bool retry = settings_.admm_loop.rest_fallback && !is_solved(r.status) && r.status != Status::TimeLimit &&
                      r.status != Status::PrimalInfeasible && rest_witness_failure(problem_).empty();
   if (retry) {
-    SqpResult from_rest = run(rest_trajectory(problem_), /*hard=*/true, kInf, DualStart::Zero);
+    SqpResult from_rest =
+        run(rest_trajectory(problem_), /*hard=*/true, kInf, DualStart::Zero, settings_.time_limit_s - t0.seconds());
     from_rest.history.insert(from_rest.history.begin(), r.history.begin(), r.history.end());
     for (size_t k = 0; k < from_rest.history.size(); ++k) from_rest.history[k].iteration = static_cast<int>(k) + 1;
     from_rest.iterations = static_cast<int>(from_rest.history.size());
@@ -249,9 +250,11 @@ struct Period {
 class LoopRun {
  public:
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
-          const Trajectory& start, double elastic_weight, DualStart duals, const std::function<void(int)>& probe,
-          std::unique_ptr<detail::ActiveSetPolish>& polish)
-      : probe_(probe),
+          const Trajectory& start, double elastic_weight, DualStart duals, double time_left,
+          const std::function<void(int)>& probe, std::unique_ptr<detail::ActiveSetPolish>& polish)
+      : time_left_(std::min(time_left, admm.time_limit_s)),
+        best_(time_left_),
+        probe_(probe),
         polish_(polish),
         w_(engine),
         p_(engine.problem()),
@@ -319,7 +322,7 @@ class LoopRun {
     if (k >= loop_.max_iterations)
       return stop_with(k, Status::MaxIterations,
                        "ADMM iteration limit (" + std::to_string(loop_.max_iterations) + ") reached");
-    if (t0_.seconds() > admm_.time_limit_s) return stop_with(k, Status::TimeLimit, "ADMM time limit reached");
+    if (t0_.seconds() > time_left_) return stop_with(k, Status::TimeLimit, "time limit");  // finish() words it
     if (qp_by_qp_ ? conv_.converged() : k == next_period_end_) return (loop_.polish && polished(k)) || end_period(k);
     // Stalled (QP by QP), the polish is also tried at every K-th iteration: those QPs' ADMM
     // tails are the longest, and the stop waits for a period end only at their convergence.
@@ -582,8 +585,11 @@ class LoopRun {
   void close_period(int k, Status qp_status) {
     SqpIterationInfo it;
     it.iteration = static_cast<int>(r_.history.size()) + 1;
-    detail::measure_iterate(p_, polished_.accepted ? polished_.trajectory : w_.agent_trajectory(), f_prev_, it,
-                            board_);
+    const Trajectory point = polished_.accepted ? polished_.trajectory : w_.agent_trajectory();
+    detail::measure_iterate(p_, point, f_prev_, it, board_);
+    it.qp.primal_residual = conv_.primal;  // before the offer: the message quotes them
+    it.qp.dual_residual = conv_.dual;
+    best_.offer(p_, settings_, point, it);
     f_prev_ = it.objective;
     it.tie_breaks = tie_breaks_;
     it.linearization_separation = linearized_at_;
@@ -610,8 +616,12 @@ class LoopRun {
     r_.iterations = static_cast<int>(r_.history.size());
     r_.trajectory = polished_.accepted ? polished_.trajectory : w_.agent_trajectory();
     r_.qp_time_s = t0_.seconds();
+    if (r_.status == Status::TimeLimit)
+      best_.finish_time_limit(time_left_, std::to_string(info_.iterations - first_iteration_) + " ADMM iterations", r_);
   }
 
+  const double time_left_;              // s from this run's start: SqpSettings' or AdmmSettings' limit
+  detail::BestCheckedIterate best_;     // kept with a finite limit: what the run returns at it
   const std::function<void(int)>& probe_;
   // The team's waiting members take the period ends' loops over every pair (run_iterations).
   detail::TaskBoard board_;
@@ -655,8 +665,10 @@ class LoopRun {
 
 }  // namespace
 
-SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals) {
-  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, duals, probe_, polish_);
+SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals,
+                                   double time_left) {
+  LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, duals, time_left, probe_,
+               polish_);
   SqpResult r = loop.run(name());
   multipliers_ = loop.multipliers();
   return r;

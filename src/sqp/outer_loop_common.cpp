@@ -90,6 +90,34 @@ std::string solution_check_failure(const Problem& problem, const SqpSettings& se
                                {settings.collision_tolerance, settings.bound_tolerance, settings.dynamics_tolerance});
 }
 
+void BestCheckedIterate::offer(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory,
+                               const SqpIterationInfo& it) {
+  if (!active_ || (found_ && !(it.objective < info_.objective))) return;
+  if (!(it.min_separation >= problem.d_safe - settings.collision_tolerance)) return;  // cheap first
+  if (!solution_check_failure(problem, settings, trajectory).empty()) return;
+  found_ = true;
+  trajectory_ = trajectory;
+  info_ = it;
+}
+
+void BestCheckedIterate::finish_time_limit(double limit, const std::string& what, SqpResult& r) const {
+  std::ostringstream s;
+  s.precision(6);
+  s << "time limit (" << limit << " s) reached after " << what;
+  if (found_) {
+    s << ": the best iterate that passes the problem's checks is returned (outer iteration " << info_.iteration
+      << ", objective " << info_.objective << ", min separation " << info_.min_separation
+      << "; not a converged point: its QP's residuals were primal " << info_.qp.primal_residual << ", dual "
+      << info_.qp.dual_residual << ")";
+    r.trajectory = trajectory_;
+  } else {
+    s << "; no iterate passed the problem's checks yet: the last one is returned, not collision-free or "
+         "within its boxes";
+  }
+  r.status = Status::TimeLimit;
+  r.message = s.str();
+}
+
 std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, double tolerance, int max_pairs) {
   struct Offender {
     int i, j, first, last;

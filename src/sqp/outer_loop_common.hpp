@@ -2,6 +2,7 @@
 // What the two outer loops (SqpSolver, NonconvexAdmmSolver) share: argument checks, the
 // memory estimate, the solved gate and the quality measures of a result (internal).
 
+#include <cmath>
 #include <string>
 
 #include "common/loop_runner.hpp"
@@ -30,6 +31,25 @@ void check_memory(const Problem& problem, double limit_bytes);
 void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult& r);
 // The problem's own checks at the settings' tolerances: empty when `trajectory` passes.
 std::string solution_check_failure(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory);
+// The best iterate of a solve that passes the problem's checks (lowest objective), kept only
+// when the solve has a time limit: at the limit it is what the solve returns.
+class BestCheckedIterate {
+ public:
+  explicit BestCheckedIterate(double time_limit_s) : active_(std::isfinite(time_limit_s)) {}
+  // `it`: the iteration's measures of `trajectory` (measure_iterate); checked only if it could win.
+  void offer(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory,
+             const SqpIterationInfo& it);
+  // r stopped by the time limit (`limit` s) after `what` ("12 SQP iterations"): its trajectory
+  // becomes the best iterate and the message says so, or that none passed (r keeps its last).
+  void finish_time_limit(double limit, const std::string& what, SqpResult& r) const;
+
+ private:
+  bool active_;
+  bool found_ = false;
+  Trajectory trajectory_;
+  SqpIterationInfo info_;
+};
+
 // The pairs closer than d_safe − tolerance, worst first (at most `max_pairs`), each with its
 // first and last offending step and closest distance: "agents 0 and 1 at steps 9-12 stay
 // 0.976 m apart (d_safe 2)". For a locally_infeasible message.

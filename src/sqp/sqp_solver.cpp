@@ -64,6 +64,7 @@ void SqpSettings::validate() const {
     throw InvalidInputError("sqp.outer", "not an OuterLoop value");
   admm_loop.validate();
   if (max_iterations < 1) throw InvalidInputError("sqp.max_iterations", "must be >= 1");
+  if (!(time_limit_s > 0.0)) throw InvalidInputError("sqp.time_limit_s", "must be > 0 (inf: none)");
   if (!(objective_tolerance > 0.0)) throw InvalidInputError("sqp.objective_tolerance", "must be > 0");
   if (!(collision_tolerance >= 0.0)) throw InvalidInputError("sqp.collision_tolerance", "must be >= 0");
   if (!(linearization.tie_break_distance >= 0.0))
@@ -144,6 +145,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   Trajectory point = initial_guess;
   double f_prev = std::numeric_limits<double>::infinity();
   double elastic_weight = settings_.elastic_weight;  // μ, raised while converged but colliding
+  detail::BestCheckedIterate best(settings_.time_limit_s);
   for (int k = 1; k <= settings_.max_iterations; ++k) {
     Linearization lin = linearize_pairs(
         problem_, point, k == 1 ? settings_.first_linearization(problem_) : settings_.linearization);
@@ -167,6 +169,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
       break;
     }
     detail::measure_iterate(problem_, qp.trajectory, f_prev, it);
+    best.offer(problem_, settings_, qp.trajectory, it);
     r.history.push_back(it);
     r.trajectory = std::move(qp.trajectory);
     const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
@@ -198,6 +201,10 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     }
     f_prev = it.objective;
     point = r.trajectory;
+    if (t0.seconds() > settings_.time_limit_s) {
+      best.finish_time_limit(settings_.time_limit_s, std::to_string(k) + " SQP iterations", r);
+      break;
+    }
   }
   if (r.status == Status::Unsolved) {
     r.status = Status::MaxIterations;

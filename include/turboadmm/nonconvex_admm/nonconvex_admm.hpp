@@ -76,7 +76,7 @@ class NonconvexAdmmSolver {
 
  private:
   struct Attempt;
-  SqpResult run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals);
+  SqpResult run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals, double time_left);
 
   AdmmSettings admm_;
   SqpSettings settings_;

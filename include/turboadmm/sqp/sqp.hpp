@@ -107,6 +107,12 @@ struct SqpSettings {
   // naming the estimate), before allocating anything big. The estimate is rough: 32 doubles
   // per pair and step, plus each agent's dense condensed QP (solution_check.cpp). 0: no limit.
   double memory_limit_bytes = 8.0 * (1ull << 30);
+  // Wall time of a whole solve() (s; inf: none), checked after every QP (SQP loop) or ADMM
+  // iteration (ADMM loop). At the limit the status is TimeLimit and the trajectory the best
+  // iterate seen that passes the problem's checks above (lowest objective; SQP iterations or
+  // the ADMM loop's period ends), the message saying which and what it lacks (it is not a
+  // converged point); when none passed, the message says so and the last iterate is returned.
+  double time_limit_s = std::numeric_limits<double>::infinity();
   void validate() const;               // throws InvalidInputError
   // The linearization options of the first SQP iteration (tie-break widened as above).
   LinearizationOptions first_linearization(const Problem& problem) const;
