@@ -5,6 +5,7 @@ add_library(turboadmm SHARED
   problem/validate.cpp
   problem/trajectory.cpp
   problem/parameters.cpp
+  problem/between_samples.cpp
   mpc/mpc_simulation.cpp
   problem/diagnostics.cpp
   problem/reachability.cpp

@@ -39,6 +39,16 @@ TEST(MpcSimulation, CrossingSixReachesEveryGoalWithoutCollision) {
                                    p.agents[e.j].C * r.executed.states[e.j].col(k)).norm());
   EXPECT_GE(min_sep, p.d_safe - SqpSettings{}.collision_tolerance);
   EXPECT_DOUBLE_EQ(min_sep, r.summary.min_separation);
+  // Between the samples: recorded per step, the summary their minimum, along the exact motion.
+  EXPECT_TRUE(r.summary.between_exact);
+  double between = 1e300;
+  int close = 0;
+  for (const MpcStepRecord& s : r.steps) {
+    between = std::min(between, s.between_min_separation);
+    close += s.between_min_separation < p.d_safe - SqpSettings{}.collision_tolerance;
+  }
+  EXPECT_DOUBLE_EQ(between, r.summary.min_separation_between);
+  EXPECT_EQ(close, r.summary.collisions_between);
   // Warm-started steps: each far cheaper than the cold first one.
   for (size_t k = 1; k < r.steps.size(); ++k) EXPECT_LT(3 * r.steps[k].admm_iterations, r.steps[0].admm_iterations) << k;
 }
@@ -60,6 +70,43 @@ TEST(MpcSimulation, EveryStepIsLabelledAndTheSummaryAddsUp) {
   EXPECT_EQ(r.summary.fallbacks, fallbacks);
   EXPECT_GE(r.summary.p99_step_time_s, r.summary.median_step_time_s);
   EXPECT_GE(r.summary.max_step_time_s, r.summary.p99_step_time_s);
+}
+
+// Two agents 3 m apart at both samples that pass through each other in between (the issue's
+// |v| = 3 m/s, dt = 1 s): the samples see nothing, the between-sample check sees it.
+TEST(BetweenSamples, CatchesAPassThroughTheSamplesMiss) {
+  Problem p;
+  p.horizon = 1;
+  p.d_safe = 2.0;
+  for (double side : {-1.0, 1.0}) {
+    AgentModel a = test::double_integrator_2d(1.0);
+    a.Q = Matrix::Identity(4, 4);
+    a.R = Matrix::Identity(2, 2);
+    a.Q_T = a.Q;
+    a.x_min = Vector::Constant(4, -1e9);
+    a.x_max = Vector::Constant(4, 1e9);
+    a.u_min = Vector::Constant(2, -1e9);
+    a.u_max = Vector::Constant(2, 1e9);
+    a.x0 = Vector(4);
+    a.x0 << 1.5 * side, 0.0, -3.0 * side, 0.0;
+    a.reference = Matrix::Zero(4, 2);
+    p.agents.push_back(a);
+  }
+  p.pairs = all_pairs(2);
+  const Trajectory x = rollout(p, {Matrix::Zero(2, 1), Matrix::Zero(2, 1)});
+  EXPECT_NEAR(min_separation(p, x).distance, 3.0, 1e-12);  // both samples 3 m apart
+  EXPECT_GT(double_integrator_dt(p.agents[0]), 0.0);
+  const BetweenSamples b = min_separation_between_samples(p, x, 10);
+  EXPECT_TRUE(b.exact);
+  EXPECT_LT(b.closest.distance, 0.3);  // |3 − 6 s| at s = 5/11: 3/11
+  EXPECT_EQ(b.closest.step, 0);
+  EXPECT_EQ(b.closest.agent_i, 0);
+  EXPECT_EQ(b.closest.agent_j, 1);
+  Problem other = p;
+  other.agents[0].B *= 1.5;  // no longer a double integrator: the chord, labelled an estimate
+  EXPECT_EQ(double_integrator_dt(other.agents[0]), 0.0);
+  EXPECT_FALSE(min_separation_between_samples(other, rollout(other, {Matrix::Zero(2, 1), Matrix::Zero(2, 1)})).exact);
+  test::expect_invalid([&] { min_separation_between_samples(p, x, 0); }, "subsamples", ">= 1");
 }
 
 TEST(MpcSimulation, BadSettingsAreRejected) {

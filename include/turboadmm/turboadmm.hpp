@@ -18,6 +18,7 @@
 #include "turboadmm/io/qps.hpp"
 #include "turboadmm/io/report.hpp"
 #include "turboadmm/io/scenario_file.hpp"
+#include "turboadmm/problem/between_samples.hpp"
 #include "turboadmm/problem/diagnostics.hpp"
 #include "turboadmm/problem/parameters.hpp"
 #include "turboadmm/problem/problem.hpp"

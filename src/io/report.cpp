@@ -95,7 +95,10 @@ std::string mpc_result_to_json(const Problem& problem, const MpcResult& r) {
                   {"control_rate_hz", s.control_rate_hz},
                   {"collisions", s.collisions},
                   {"min_separation", finite_or_null(s.min_separation)},
-                  {"goals_reached", s.goals_reached}};
+                  {"goals_reached", s.goals_reached},
+                  {"collisions_between", s.collisions_between},
+                  {"min_separation_between", finite_or_null(s.min_separation_between)},
+                  {"between_exact", s.between_exact}};
   j["steps"] = json::array();
   for (const MpcStepRecord& k : r.steps)
     j["steps"].push_back({{"step", k.step},
@@ -106,6 +109,7 @@ std::string mpc_result_to_json(const Problem& problem, const MpcResult& r) {
                           {"outer_iterations", k.outer_iterations},
                           {"admm_iterations", k.admm_iterations},
                           {"min_separation", finite_or_null(k.min_separation)},
+                          {"between_min_separation", finite_or_null(k.between_min_separation)},
                           {"plan_min_separation", finite_or_null(k.plan_min_separation)}});
   json agents = json::array();
   for (int i = 0; i < problem.num_agents(); ++i)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -107,7 +108,12 @@ MpcResult MpcSimulation::run(const Problem& problem) const {
     out.executed.states[i].col(0) = x[i];
   }
   const double collision_limit = problem.d_safe - settings_.collision_tolerance;
-  int collisions = 0;
+  int collisions = 0, collisions_between = 0;
+  double between = std::numeric_limits<double>::infinity();
+  bool between_exact = true;
+  Trajectory interval;  // the plant's last step: 2 states and 1 input per agent
+  interval.states.resize(static_cast<size_t>(N));
+  interval.inputs.resize(static_cast<size_t>(N));
   double min_separation = plant_separation(problem, x);
   Trajectory plan;  // the last plan, shifted to start at the current step
   for (int k = 0; k < K; ++k) {
@@ -152,12 +158,24 @@ MpcResult MpcSimulation::run(const Problem& problem) const {
       out.executed.states[i].col(k + 1) = x[i];
     }
     rec.min_separation = plant_separation(problem, x);
+    for (int i = 0; i < N; ++i) {
+      interval.states[i] = out.executed.states[i].middleCols(k, 2);
+      interval.inputs[i] = out.executed.inputs[i].col(k);
+    }
+    const BetweenSamples b = min_separation_between_samples(problem, interval);
+    rec.between_min_separation = b.closest.distance;
+    between = std::min(between, b.closest.distance);
+    between_exact = between_exact && b.exact;
+    collisions_between += b.closest.distance < collision_limit;
     min_separation = std::min(min_separation, rec.min_separation);
     collisions += count_close_pairs(problem, x, collision_limit);
     plan = shift_trajectory(solver.problem(), plan);
     out.steps.push_back(std::move(rec));
   }
   out.summary = summarize(problem, out, mpc_, collisions, min_separation);
+  out.summary.collisions_between = collisions_between;
+  out.summary.min_separation_between = between;
+  out.summary.between_exact = between_exact;
   return out;
 }
 
@@ -175,6 +193,8 @@ std::string mpc_summary_text(const MpcResult& r) {
   o.precision(4);
   o << "min separation:   " << s.min_separation << " m (plant, at the samples)\n";
   o << "collisions:       " << s.collisions << " (pair samples closer than d_safe)\n";
+  o << "between samples:  min separation " << s.min_separation_between << " m, " << s.collisions_between
+    << " steps closer than d_safe (" << (s.between_exact ? "exact motion" : "straight-line estimate") << ")\n";
   o << "goals reached:    " << s.goals_reached << " / " << s.agents << '\n';
   return o.str();
 }

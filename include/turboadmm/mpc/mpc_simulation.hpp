@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "turboadmm/problem/between_samples.hpp"
 #include "turboadmm/problem/parameters.hpp"
 #include "turboadmm/problem/status.hpp"
 #include "turboadmm/sqp/sqp.hpp"
@@ -40,6 +41,7 @@ struct MpcStepRecord {
   int outer_iterations = 0;         // SQP iterations or ADMM-loop periods
   long admm_iterations = 0;         // ADMM loop: its iterations (0 for the SQP loop)
   double min_separation = 0.0;      // the plant's, at the step's end (min over pairs)
+  double between_min_separation = 0.0;  // the plant's, between this step's two samples (between_samples.hpp)
   double plan_min_separation = 0.0; // of the plan the solve returned
 };
 
@@ -49,6 +51,9 @@ struct MpcSummary {
   double control_rate_hz = 0.0;     // 1 / p99 step time
   int collisions = 0;               // plant samples (pair, step) closer than d_safe − collision_tolerance
   double min_separation = 0.0;      // the plant's, over all samples
+  int collisions_between = 0;       // steps whose interval has a pair closer than that between the samples
+  double min_separation_between = 0.0;  // the plant's, between the samples
+  bool between_exact = false;       // along the exact motion (double integrators), else an estimate
   int goals_reached = 0;            // agents ending within goal_tolerance of their last reference position
   int agents = 0;
 };

@@ -1,0 +1,74 @@
+#include "turboadmm/problem/between_samples.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "turboadmm/errors.hpp"
+
+namespace turboadmm {
+
+namespace {
+
+bool near(const Matrix& a, const Matrix& b) {
+  return (a - b).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+// The position of agent i at fraction s ∈ (0, 1) of interval t.
+Vector position_between(const AgentModel& a, double dt, const Matrix& x, const Matrix& u, Eigen::Index t, double s) {
+  if (dt > 0.0) {
+    const Eigen::Index d = a.position_dim();
+    const double tau = s * dt;
+    return x.col(t).head(d) + tau * x.col(t).segment(d, d) + 0.5 * tau * tau * u.col(t);
+  }
+  return (1.0 - s) * (a.C * x.col(t)) + s * (a.C * x.col(t + 1));
+}
+
+}  // namespace
+
+double double_integrator_dt(const AgentModel& a) {
+  const Eigen::Index d = a.position_dim(), n = a.state_dim(), m = a.input_dim();
+  if (d < 1 || n != 2 * d || m != d || a.A.rows() != n || a.A.cols() != n || a.B.rows() != n) return 0.0;
+  const double dt = a.A(0, d);
+  if (!(dt > 0.0) || !std::isfinite(dt)) return 0.0;
+  Matrix A = Matrix::Identity(n, n), B = Matrix::Zero(n, m), C = Matrix::Zero(d, n);
+  A.topRightCorner(d, d) = dt * Matrix::Identity(d, d);
+  B.topRows(d) = 0.5 * dt * dt * Matrix::Identity(d, d);
+  B.bottomRows(d) = dt * Matrix::Identity(d, d);
+  C.leftCols(d).setIdentity();
+  return near(a.A, A) && near(a.B, B) && near(a.C, C) ? dt : 0.0;
+}
+
+BetweenSamples min_separation_between_samples(const Problem& p, const Trajectory& traj, int subsamples) {
+  if (subsamples < 1) throw InvalidInputError("subsamples", "must be >= 1");
+  const int N = p.num_agents();
+  if (static_cast<int>(traj.states.size()) != N || static_cast<int>(traj.inputs.size()) != N)
+    throw InvalidInputError("trajectory", "expected " + std::to_string(N) + " agents");
+  const Eigen::Index K = traj.inputs.empty() ? 0 : traj.inputs[0].cols();
+  std::vector<double> dt(static_cast<size_t>(N));
+  BetweenSamples out;
+  out.exact = true;
+  for (int i = 0; i < N; ++i) {
+    const AgentModel& a = p.agents[i];
+    if (traj.states[i].rows() != a.state_dim() || traj.states[i].cols() != K + 1 ||
+        traj.inputs[i].rows() != a.input_dim() || traj.inputs[i].cols() != K)
+      throw InvalidInputError("trajectory[" + std::to_string(i) + "]",
+                              "expected " + std::to_string(K + 1) + " states and " + std::to_string(K) + " inputs");
+    dt[i] = double_integrator_dt(a);
+    out.exact = out.exact && dt[i] > 0.0;
+  }
+  out.closest.distance = std::numeric_limits<double>::infinity();
+  for (Eigen::Index t = 0; t < K; ++t)
+    for (int k = 1; k <= subsamples; ++k) {
+      const double s = static_cast<double>(k) / (subsamples + 1);
+      for (const AgentPair& e : p.pairs) {
+        const double d = (position_between(p.agents[e.i], dt[e.i], traj.states[e.i], traj.inputs[e.i], t, s) -
+                          position_between(p.agents[e.j], dt[e.j], traj.states[e.j], traj.inputs[e.j], t, s))
+                             .norm();
+        if (d < out.closest.distance) out.closest = {d, e.i, e.j, static_cast<int>(t)};
+      }
+    }
+  return out;
+}
+
+}  // namespace turboadmm
