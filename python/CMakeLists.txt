@@ -8,6 +8,7 @@ pybind11_add_module(_core MODULE
   src/bind_errors.cpp
   src/bind_problem.cpp
   src/bind_solver.cpp
+  src/bind_mpc.cpp
   src/agent_views.cpp)
 target_link_libraries(_core PRIVATE turboadmm::turboadmm)
 target_compile_options(_core PRIVATE -Wall -Wextra)

@@ -16,6 +16,7 @@ namespace turboadmm::python {
 void bind_errors(pybind11::module_& m);
 void bind_problem(pybind11::module_& m);
 void bind_solver(pybind11::module_& m);
+void bind_mpc(pybind11::module_& m);
 
 }  // namespace turboadmm::python
 

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   turboadmm::python::bind_errors(m);
   turboadmm::python::bind_problem(m);
   turboadmm::python::bind_solver(m);
+  turboadmm::python::bind_mpc(m);
 }

@@ -382,3 +382,59 @@ class BackendInfo:
 
 def backend_infos() -> List[BackendInfo]: ...
 def backend_info(name: str) -> BackendInfo: ...
+
+
+class MpcSettings:
+    def __init__(self, **kwargs: object) -> None: ...
+    steps: int
+    disturbance: float
+    seed: int
+    shift_references: bool
+    duals: DualStart
+    goal_tolerance: float
+
+class MpcStepRecord:
+    step: int
+    status: Status
+    message: str
+    fallback: bool
+    step_time_s: float
+    outer_iterations: int
+    admm_iterations: int
+    min_separation: float
+    between_min_separation: float
+    plan_min_separation: float
+
+class MpcSummary:
+    steps: int
+    solved_steps: int
+    fallbacks: int
+    median_step_time_s: float
+    p99_step_time_s: float
+    max_step_time_s: float
+    control_rate_hz: float
+    collisions: int
+    min_separation: float
+    collisions_between: int
+    min_separation_between: float
+    between_exact: bool
+    goals_reached: int
+    agents: int
+
+class MpcResult:
+    steps: List[MpcStepRecord]
+    executed: Trajectory
+    summary: MpcSummary
+    def summary_text(self) -> str: ...
+    def to_json(self, problem: Problem) -> str: ...
+
+class MpcSimulation:
+    def __init__(self, backend: str = "turbo", settings: SqpSettings = ..., mpc: MpcSettings = ...) -> None: ...
+    def run(self, problem: Problem) -> MpcResult: ...
+
+class BetweenSamples:
+    closest: Separation
+    exact: bool
+
+def min_separation_between_samples(problem: Problem, trajectory: Trajectory, subsamples: int = 10) -> BetweenSamples: ...
+def double_integrator_dt(agent: AgentModel) -> float: ...

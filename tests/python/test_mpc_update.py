@@ -60,3 +60,21 @@ def test_bad_update_raises_and_changes_nothing(crossing4):
     np.testing.assert_array_equal(solver.problem.agents[2].x0, crossing4.agents[2].x0)
     with pytest.raises(turboadmm.InvalidInputError, match="expected 4 entries"):
         solver.update(x0=[np.zeros(2)] * 4)
+
+
+def test_closed_loop_from_python_reaches_every_goal(crossing4):
+    sim = turboadmm.MpcSimulation("turbo", turboadmm.SqpSettings(), turboadmm.MpcSettings(steps=25))
+    r = sim.run(crossing4)
+    s = r.summary
+    assert s.steps == 25 == len(r.steps) and s.fallbacks == 0 and s.collisions == 0
+    assert s.goals_reached == 4
+    states = r.executed.states
+    assert states[0].shape == (4, 26)
+    np.testing.assert_array_equal(states[0][:, 0], crossing4.agents[0].x0)
+    a = crossing4.agents[1]
+    x, u = r.executed.states[1], r.executed.inputs[1]
+    np.testing.assert_allclose(x[:, 1:], a.A @ x[:, :-1] + a.B @ u, atol=1e-12)  # the plant
+    assert s.min_separation_between == min(k.between_min_separation for k in r.steps)
+    assert "goals reached:    4 / 4" in r.summary_text()
+    with pytest.raises(turboadmm.InvalidInputError, match="mpc.steps"):
+        turboadmm.MpcSimulation("turbo", turboadmm.SqpSettings(), turboadmm.MpcSettings(steps=0))

@@ -1,0 +1,71 @@
+// Closed-loop MPC from Python: MpcSettings, MpcSimulation and what a run records.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "turboadmm/io/report.hpp"
+#include "turboadmm/mpc/mpc_simulation.hpp"
+#include "turboadmm/problem/between_samples.hpp"
+
+namespace turboadmm::python {
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+void bind_mpc(py::module_& m) {
+  py::class_<MpcSettings>(m, "MpcSettings", "Closed-loop settings (keyword arguments; C++ defaults for the rest).")
+      .def(init_from_keywords<MpcSettings>())
+      .def_readwrite("steps", &MpcSettings::steps)
+      .def_readwrite("disturbance", &MpcSettings::disturbance)
+      .def_readwrite("seed", &MpcSettings::seed)
+      .def_readwrite("shift_references", &MpcSettings::shift_references)
+      .def_readwrite("duals", &MpcSettings::duals)
+      .def_readwrite("goal_tolerance", &MpcSettings::goal_tolerance);
+  py::class_<MpcStepRecord>(m, "MpcStepRecord", "One control step: the solve's status, time, iterations, separations.")
+      .def_readonly("step", &MpcStepRecord::step)
+      .def_readonly("status", &MpcStepRecord::status)
+      .def_readonly("message", &MpcStepRecord::message)
+      .def_readonly("fallback", &MpcStepRecord::fallback)
+      .def_readonly("step_time_s", &MpcStepRecord::step_time_s)
+      .def_readonly("outer_iterations", &MpcStepRecord::outer_iterations)
+      .def_readonly("admm_iterations", &MpcStepRecord::admm_iterations)
+      .def_readonly("min_separation", &MpcStepRecord::min_separation)
+      .def_readonly("between_min_separation", &MpcStepRecord::between_min_separation)
+      .def_readonly("plan_min_separation", &MpcStepRecord::plan_min_separation);
+  py::class_<MpcSummary>(m, "MpcSummary", "A closed-loop run at a glance, recomputed from the plant's states.")
+      .def_readonly("steps", &MpcSummary::steps)
+      .def_readonly("solved_steps", &MpcSummary::solved_steps)
+      .def_readonly("fallbacks", &MpcSummary::fallbacks)
+      .def_readonly("median_step_time_s", &MpcSummary::median_step_time_s)
+      .def_readonly("p99_step_time_s", &MpcSummary::p99_step_time_s)
+      .def_readonly("max_step_time_s", &MpcSummary::max_step_time_s)
+      .def_readonly("control_rate_hz", &MpcSummary::control_rate_hz)
+      .def_readonly("collisions", &MpcSummary::collisions)
+      .def_readonly("min_separation", &MpcSummary::min_separation)
+      .def_readonly("collisions_between", &MpcSummary::collisions_between)
+      .def_readonly("min_separation_between", &MpcSummary::min_separation_between)
+      .def_readonly("between_exact", &MpcSummary::between_exact)
+      .def_readonly("goals_reached", &MpcSummary::goals_reached)
+      .def_readonly("agents", &MpcSummary::agents);
+  py::class_<MpcResult>(m, "MpcResult", "steps (one record each), executed (the plant's Trajectory), summary.")
+      .def_readonly("steps", &MpcResult::steps)
+      .def_readonly("executed", &MpcResult::executed)
+      .def_readonly("summary", &MpcResult::summary)
+      .def("summary_text", &mpc_summary_text)
+      .def("to_json", [](const MpcResult& r, const Problem& p) { return mpc_result_to_json(p, r); }, "problem"_a);
+  py::class_<MpcSimulation>(m, "MpcSimulation",
+                            "Closed-loop MPC on the problem's own plant: per step update() with the plant's state and "
+                            "the references one step on, a warm solve, the first inputs applied (a step that is not "
+                            "solved applies the previous plan's next input: a fallback).")
+      .def(py::init<std::string, SqpSettings, MpcSettings>(), "backend"_a = "turbo", "settings"_a = SqpSettings{},
+           "mpc"_a = MpcSettings{})
+      .def("run", &MpcSimulation::run, "problem"_a, py::call_guard<py::gil_scoped_release>());
+  py::class_<BetweenSamples>(m, "BetweenSamples", "Closest approach between the samples; exact for double integrators.")
+      .def_readonly("closest", &BetweenSamples::closest)
+      .def_readonly("exact", &BetweenSamples::exact);
+  m.def("min_separation_between_samples", &min_separation_between_samples, "problem"_a, "trajectory"_a,
+        "subsamples"_a = 10);
+  m.def("double_integrator_dt", &double_integrator_dt, "agent"_a);
+}
+
+}  // namespace turboadmm::python
