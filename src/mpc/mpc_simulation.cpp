@@ -54,6 +54,19 @@ int count_close_pairs(const Problem& p, const std::vector<Vector>& x, double lim
   return n;
 }
 
+// A plan the plant may follow: collision-free at the samples, within its boxes and dynamics, by
+// the problem's own measures (a time-limited solve's best checked iterate, checked again here).
+bool plan_passes_checks(const Problem& p, const SqpSettings& s, const Trajectory& plan) {
+  if (plan.empty()) return false;
+  double bound_scale = 1.0;
+  for (const AgentModel& a : p.agents)
+    for (const Vector* v : {&a.x_min, &a.x_max, &a.u_min, &a.u_max})
+      for (Eigen::Index k = 0; k < v->size(); ++k)
+        if (std::isfinite((*v)(k))) bound_scale = std::max(bound_scale, std::abs((*v)(k)));
+  return min_separation(p, plan).distance >= p.d_safe - s.collision_tolerance &&
+         bound_violation(p, plan) <= s.bound_tolerance * bound_scale && dynamics_residual(p, plan) <= 1e-6;
+}
+
 double percentile(std::vector<double> v, double q) {  // nearest rank
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -139,9 +152,11 @@ MpcResult MpcSimulation::run(const Problem& problem) const {
     rec.status = r.status;
     rec.outer_iterations = r.iterations;
     if (admm_loop && solver.admm_loop_info() != nullptr) rec.admm_iterations = solver.admm_loop_info()->iterations;
-    rec.fallback = r.status != Status::Solved;
+    // A time-limited solve's plan is followed when it passes the checks (the real-time mode).
+    rec.fallback = !(r.status == Status::Solved ||
+                     (r.status == Status::TimeLimit && plan_passes_checks(solver.problem(), settings_, r.trajectory)));
+    if (r.status != Status::Solved) rec.message = r.message;
     if (rec.fallback) {
-      rec.message = r.message;
       if (plan.empty()) plan = reference_trajectory(solver.problem());  // nothing better: zero inputs
     } else {
       plan = r.trajectory;

@@ -2,8 +2,10 @@
 // Closed-loop MPC on the problem's own plant (issue "closed-loop MPC"): at every control step
 // the solver gets the plant's state as x0 and the references advanced one step (update()),
 // solves from its previous plan shifted one step (with the shifted duals, ADMM loop), and the
-// plant applies the first input of each agent's plan. A step whose solve is not `solved`
-// applies the previous plan's next input instead and is labelled a fallback; what the plant
+// plant applies the first input of each agent's plan. A step whose solve is not `solved` —
+// unless it stopped at SqpSettings::time_limit_s with a plan that passes the problem's checks
+// (the real-time mode: that plan is followed, labelled time_limit) — applies the previous
+// plan's next input instead and is labelled a fallback; what the plant
 // did — separation at the samples, goals reached — is recomputed from its states, never taken
 // from a solver.
 //
@@ -36,7 +38,7 @@ struct MpcStepRecord {
   int step = 0;                     // 0-based
   Status status = Status::Unsolved; // of the solve
   std::string message;              // the solve's, for a step that was not solved
-  bool fallback = false;            // not solved: the previous plan's next input was applied
+  bool fallback = false;            // the previous plan's next input was applied (no usable plan)
   double step_time_s = 0.0;         // update() + solve(), wall
   int outer_iterations = 0;         // SQP iterations or ADMM-loop periods
   long admm_iterations = 0;         // ADMM loop: its iterations (0 for the SQP loop)
