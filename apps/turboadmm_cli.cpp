@@ -259,6 +259,10 @@ struct MpcOptions {
         ->check(CLI::Range(0.0, 1e6));
     cmd.add_option("--disturbance-seed", seed, "seed of the disturbance (default 0)")
         ->check(integer_in<std::uint64_t>(0, std::numeric_limits<std::uint64_t>::max()));
+    cmd.add_option("--first-time-limit", mpc.first_solve_time_limit_s,
+                   "time limit of the first, cold solve, s (default inf: plan before moving); --time-limit "
+                   "bounds every later step's solve")
+        ->check(CLI::PositiveNumber);
     cmd.add_flag("--steps-table", history, "print one line per control step");
   }
 };

@@ -109,6 +109,28 @@ TEST(BetweenSamples, CatchesAPassThroughTheSamplesMiss) {
   test::expect_invalid([&] { min_separation_between_samples(p, x, 0); }, "subsamples", ">= 1");
 }
 
+// A per-step time limit that no warm step can meet (the real-time mode at its harshest): the
+// cold first solve, unlimited, plans; every later step is labelled time_limit and either follows
+// a plan that passed the checks or keeps to the last plan — which, with no disturbance, keeps the
+// plant collision-free at the samples for the horizon.
+TEST(MpcSimulation, TimeLimitedStepsAreLabelledAndKeepToACheckedPlan) {
+  SqpSettings s;
+  s.time_limit_s = 1e-9;
+  const Problem p = make_crossing(6, 2);
+  const MpcResult r = MpcSimulation("turbo", s, steps(12)).run(p);
+  ASSERT_EQ(r.steps.size(), 12u);
+  EXPECT_EQ(r.steps[0].status, Status::Solved);
+  for (size_t k = 1; k < r.steps.size(); ++k) {
+    EXPECT_EQ(r.steps[k].status, Status::TimeLimit) << k;
+    EXPECT_NE(r.steps[k].message.find("time limit"), std::string::npos) << r.steps[k].message;
+  }
+  EXPECT_EQ(r.summary.collisions, 0);
+  EXPECT_GE(r.summary.min_separation, p.d_safe - s.collision_tolerance);
+  MpcSettings bad;
+  bad.first_solve_time_limit_s = 0.0;
+  test::expect_invalid([&] { MpcSimulation("turbo", s, bad); }, "mpc.first_solve_time_limit_s", "> 0");
+}
+
 TEST(MpcSimulation, BadSettingsAreRejected) {
   MpcSettings m;
   m.steps = 0;

@@ -45,6 +45,7 @@ class Solver {
   std::string backend_name() const;
   const Problem& problem() const;
   const SqpSettings& settings() const;
+  void set_time_limit(double seconds);  // the next solves' SqpSettings::time_limit_s (> 0, inf: none)
   // The ADMM loop's info over its whole last solve; nullptr for the SQP loop.
   const AdmmInfo* admm_loop_info() const;
   // ADMM solvers: threads requested (AdmmSettings::threads) and running after setup()'s cap.

@@ -20,7 +20,8 @@ void bind_mpc(py::module_& m) {
       .def_readwrite("seed", &MpcSettings::seed)
       .def_readwrite("shift_references", &MpcSettings::shift_references)
       .def_readwrite("duals", &MpcSettings::duals)
-      .def_readwrite("goal_tolerance", &MpcSettings::goal_tolerance);
+      .def_readwrite("goal_tolerance", &MpcSettings::goal_tolerance)
+      .def_readwrite("first_solve_time_limit_s", &MpcSettings::first_solve_time_limit_s);
   py::class_<MpcStepRecord>(m, "MpcStepRecord", "One control step: the solve's status, time, iterations, separations.")
       .def_readonly("step", &MpcStepRecord::step)
       .def_readonly("status", &MpcStepRecord::status)

@@ -392,6 +392,7 @@ class MpcSettings:
     shift_references: bool
     duals: DualStart
     goal_tolerance: float
+    first_solve_time_limit_s: float
 
 class MpcStepRecord:
     step: int

@@ -18,6 +18,7 @@ void MpcSettings::validate() const {
     throw InvalidInputError("mpc.disturbance", "must be finite and >= 0");
   if (!(goal_tolerance > 0.0) || !std::isfinite(goal_tolerance))
     throw InvalidInputError("mpc.goal_tolerance", "must be finite and > 0");
+  if (!(first_solve_time_limit_s > 0.0)) throw InvalidInputError("mpc.first_solve_time_limit_s", "must be > 0 (inf: none)");
 }
 
 MpcSimulation::MpcSimulation(std::string spec, SqpSettings settings, MpcSettings mpc)
@@ -136,7 +137,9 @@ MpcResult MpcSimulation::run(const Problem& problem) const {
     SqpResult r;
     try {
       if (k == 0) {
+        solver.set_time_limit(mpc_.first_solve_time_limit_s);
         r = solver.solve();
+        solver.set_time_limit(settings_.time_limit_s);
       } else {
         ProblemParameters q;
         q.x0 = x;

@@ -189,6 +189,11 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   setup_time_s_ = t0.seconds();
 }
 
+void NonconvexAdmmSolver::set_time_limit(double seconds) {
+  if (!(seconds > 0.0)) throw InvalidInputError("sqp.time_limit_s", "must be > 0 (inf: none)");
+  settings_.time_limit_s = seconds;
+}
+
 void NonconvexAdmmSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;
   if (!engine_) throw InvalidInputError("update", "called before a successful setup()");

@@ -13,6 +13,7 @@
 //   turboadmm::MpcResult r = sim.run(turboadmm::make_crossing(14));
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct MpcSettings {
   // The ADMM loop's duals at each step after the first; the SQP loop takes Zero only.
   DualStart duals = DualStart::ShiftedPrevious;
   double goal_tolerance = 0.1;    // m: an agent ends within this of its last reference position
+  // The first, cold solve's time limit (s; inf: none): a controller plans before the agents move.
+  // The steps after it take SqpSettings::time_limit_s.
+  double first_solve_time_limit_s = std::numeric_limits<double>::infinity();
   void validate() const;          // throws InvalidInputError
 };
 

@@ -62,6 +62,8 @@ class NonconvexAdmmSolver {
 
   const Problem& problem() const { return problem_; }
   const SqpSettings& settings() const { return settings_; }
+  // The next solves' SqpSettings::time_limit_s (> 0, inf: none; InvalidInputError otherwise).
+  void set_time_limit(double seconds);
   const AdmmSettings& admm_settings() const { return admm_; }
   // The ADMM info of the last solve, over all its iterations (residual history included).
   const AdmmInfo& last_info() const { return info_; }

@@ -179,6 +179,8 @@ class SqpSolver {
 
   const Problem& problem() const { return problem_; }
   const SqpSettings& settings() const { return settings_; }
+  // The next solves' SqpSettings::time_limit_s (> 0, inf: none; InvalidInputError otherwise).
+  void set_time_limit(double seconds);
   std::string backend_name() const { return backend_->name(); }
 
  private:
