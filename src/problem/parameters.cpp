@@ -1,9 +1,8 @@
 #include "turboadmm/problem/parameters.hpp"
 
-#include <cmath>
-#include <sstream>
 #include <string>
 
+#include "problem/input_checks.hpp"
 #include "turboadmm/errors.hpp"
 
 namespace turboadmm {
@@ -19,20 +18,6 @@ void require_count(size_t count, const Problem& p, const char* field) {
                                 " agents (one per agent, or none to keep every agent's)");
 }
 
-void require_finite(const Matrix& m, const std::string& field) {
-  for (Eigen::Index c = 0; c < m.cols(); ++c)
-    for (Eigen::Index r = 0; r < m.rows(); ++r)
-      if (!std::isfinite(m(r, c))) {
-        std::ostringstream s;
-        s << "entry (" << r << ", " << c << ") is " << m(r, c) << "; all entries must be finite";
-        throw InvalidInputError(field, s.str());
-      }
-}
-
-const Vector& start_of(const Problem& p, const ProblemParameters& q, int i) {
-  return q.x0.empty() ? p.agents[i].x0 : q.x0[i];
-}
-
 void check(const Problem& p, const ProblemParameters& q) {
   require_count(q.x0.size(), p, "x0");
   require_count(q.reference.size(), p, "reference");
@@ -41,7 +26,7 @@ void check(const Problem& p, const ProblemParameters& q) {
     if (q.x0[i].size() != n)
       throw InvalidInputError(entry("x0", i), "expected " + std::to_string(n) + " entries (the agent's states), got " +
                                                   std::to_string(q.x0[i].size()));
-    require_finite(q.x0[i], entry("x0", i));
+    detail::require_finite(q.x0[i], entry("x0", i));
   }
   for (int i = 0; i < p.num_agents() && !q.reference.empty(); ++i) {
     const Matrix& r = q.reference[i];
@@ -50,18 +35,12 @@ void check(const Problem& p, const ProblemParameters& q) {
       throw InvalidInputError(entry("reference", i), "expected " + std::to_string(p.horizon + 1) + " states of " +
                                                          std::to_string(n) + " (T+1 columns), got " +
                                                          std::to_string(r.cols()) + " of " + std::to_string(r.rows()));
-    require_finite(r, entry("reference", i));
+    detail::require_finite(r, entry("reference", i));
   }
   if (q.x0.empty()) return;
-  for (const AgentPair& pair : p.pairs) {
-    const double d = (p.agents[pair.i].C * start_of(p, q, pair.i) - p.agents[pair.j].C * start_of(p, q, pair.j)).norm();
-    if (d < p.d_safe) {
-      std::ostringstream s;
-      s << "infeasible start: agents " << pair.i << " and " << pair.j << " start " << d
-        << " m apart, closer than d_safe = " << p.d_safe;
-      throw InvalidInputError(entry("x0", pair.j), s.str());
-    }
-  }
+  std::vector<const Vector*> x0;
+  for (const Vector& v : q.x0) x0.push_back(&v);
+  detail::require_start_separation(p, x0, [](int j) { return entry("x0", j); });
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <utility>
 
+#include "problem/input_checks.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/problem/problem.hpp"
 
@@ -40,16 +41,6 @@ void require_size(const Vector& v, Eigen::Index size, const std::string& field) 
   if (v.size() != size)
     throw InvalidInputError(field, "expected " + std::to_string(size) + " entries, got " +
                                        std::to_string(v.size()));
-}
-
-void require_finite(const Matrix& m, const std::string& field) {
-  for (Eigen::Index c = 0; c < m.cols(); ++c)
-    for (Eigen::Index r = 0; r < m.rows(); ++r)
-      if (!std::isfinite(m(r, c))) {
-        std::ostringstream s;
-        s << "entry (" << r << ", " << c << ") is " << m(r, c) << "; all entries must be finite";
-        throw InvalidInputError(field, s.str());
-      }
 }
 
 double scale_of(const Matrix& m) { return std::max(1.0, m.cwiseAbs().maxCoeff()); }
@@ -116,8 +107,8 @@ void validate_agent(const AgentModel& a, int k, int horizon, int position_dim, c
 
   const std::pair<const Matrix*, const char*> finite[] = {
       {&a.A, "A"}, {&a.B, "B"}, {&a.C, "C"}, {&a.Q, "Q"}, {&a.R, "R"}, {&a.Q_T, "Q_T"}, {&a.reference, "reference"}};
-  for (const auto& [mat, name] : finite) require_finite(*mat, agent_field(k, name));
-  require_finite(a.x0, agent_field(k, "x0"));
+  for (const auto& [mat, name] : finite) detail::require_finite(*mat, agent_field(k, name));
+  detail::require_finite(a.x0, agent_field(k, "x0"));
 
   require_symmetric(a.Q, agent_field(k, "Q"), opt.symmetry_tolerance);
   require_symmetric(a.R, agent_field(k, "R"), opt.symmetry_tolerance);
@@ -143,20 +134,33 @@ void validate_pairs(const Problem& p) {
 }
 
 void validate_start_separation(const Problem& p) {
-  for (const auto& pair : p.pairs) {
-    const auto& ai = p.agents[pair.i];
-    const auto& aj = p.agents[pair.j];
-    const double d = (ai.C * ai.x0 - aj.C * aj.x0).norm();
-    if (d < p.d_safe) {
-      std::ostringstream s;
-      s << "infeasible start: agents " << pair.i << " and " << pair.j << " start " << d
-        << " m apart, closer than d_safe = " << p.d_safe;
-      throw InvalidInputError(agent_field(pair.j, "x0"), s.str());
-    }
-  }
+  std::vector<const Vector*> x0;
+  for (const AgentModel& a : p.agents) x0.push_back(&a.x0);
+  detail::require_start_separation(p, x0, [](int j) { return agent_field(j, "x0"); });
 }
 
 }  // namespace
+
+namespace detail {
+
+void require_finite(const Matrix& m, const std::string& field) {
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      if (!std::isfinite(m(r, c))) {
+        std::ostringstream s;
+        s << "entry (" << r << ", " << c << ") is " << m(r, c) << "; all entries must be finite";
+        throw InvalidInputError(field, s.str());
+      }
+}
+
+[[noreturn]] void throw_infeasible_start(const AgentPair& pair, double distance, double d_safe, const std::string& field) {
+  std::ostringstream s;
+  s << "infeasible start: agents " << pair.i << " and " << pair.j << " start " << distance
+    << " m apart, closer than d_safe = " << d_safe;
+  throw InvalidInputError(field, s.str());
+}
+
+}  // namespace detail
 
 void validate(const Problem& p, const ValidationOptions& options) {
   if (p.agents.empty()) throw InvalidInputError("agents", "the problem has no agents");
