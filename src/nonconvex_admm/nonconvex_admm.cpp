@@ -189,10 +189,7 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   setup_time_s_ = t0.seconds();
 }
 
-void NonconvexAdmmSolver::set_time_limit(double seconds) {
-  if (!(seconds > 0.0)) throw InvalidInputError("sqp.time_limit_s", "must be > 0 (inf: none)");
-  settings_.time_limit_s = seconds;
-}
+void NonconvexAdmmSolver::set_time_limit(double seconds) { settings_ = settings_.with_time_limit(seconds); }
 
 void NonconvexAdmmSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;

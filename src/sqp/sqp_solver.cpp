@@ -122,10 +122,14 @@ void SqpSolver::setup(const Problem& problem) {
   setup_time_s_ = t0.seconds();
 }
 
-void SqpSolver::set_time_limit(double seconds) {
-  if (!(seconds > 0.0)) throw InvalidInputError("sqp.time_limit_s", "must be > 0 (inf: none)");
-  settings_.time_limit_s = seconds;
+SqpSettings SqpSettings::with_time_limit(double seconds) const {
+  SqpSettings s = *this;
+  s.time_limit_s = seconds;
+  s.validate();
+  return s;
 }
+
+void SqpSolver::set_time_limit(double seconds) { settings_ = settings_.with_time_limit(seconds); }
 
 void SqpSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;

@@ -114,6 +114,8 @@ struct SqpSettings {
   // converged point); when none passed, the message says so and the last iterate is returned.
   double time_limit_s = std::numeric_limits<double>::infinity();
   void validate() const;               // throws InvalidInputError
+  // These settings with time_limit_s = seconds, validated (InvalidInputError, nothing changed).
+  SqpSettings with_time_limit(double seconds) const;
   // The linearization options of the first SQP iteration (tie-break widened as above).
   LinearizationOptions first_linearization(const Problem& problem) const;
 };
