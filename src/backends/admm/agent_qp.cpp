@@ -255,14 +255,8 @@ struct AgentQp::Impl {
       Hc = 0.5 * (Hc + Hc.transpose()).eval();
       invert_hessian();
     }
-    Hphi.resize(T * n);
-    for (int t = 0; t < T; ++t) Hphi.segment(t * n, n).noalias() = state_hessians[t] * phi.segment(t * n, n);
     box_bounds(a, lb, ub, true);
-    box_bounds(a, lbA, ubA, false);
-    for (int r = 0; r < T * n; ++r) {  // the state boxes on Γu, shifted by φ (infinite stays infinite)
-      if (lbA[r] > -qpOASES::INFTY) lbA[r] -= phi[r];
-      if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
-    }
+    follow_free_response(a, state_hessians);
     gx.setZero(T * n);
     Hc_qpoases = Hc;
     H_qp = std::make_unique<qpOASES::SymDenseMat>(nV, nV, nV, Hc_qpoases.data());
@@ -402,10 +396,7 @@ struct AgentQp::Impl {
     }
     if (model_dirty || hinv_g_dirty) multiply_into(Hinv, G, HinvG);
     model_dirty = hinv_g_dirty = false;
-    Vector gx_c = model_h0.reshaped();
-    gx_c += Hphi;
-    g_c.noalias() = Gamma.transpose() * gx_c;
-    Hinv_gc.noalias() = Hinv * g_c;
+    constant_gradient();
     maps.reset(detail::CondensedQpView{&Hinv, &HinvG, &Hinv_gc, &Gamma, &lb, &ub, &lbA, &ubA, n, m});
   }
 
@@ -423,12 +414,7 @@ struct AgentQp::Impl {
       ubA.head(n) = lbA.head(n);
     } else {
       detail::free_response(agent, T, phi);
-      for (int t = 0; t < T; ++t) Hphi.segment(t * n, n).noalias() = Hx[t] * phi.segment(t * n, n);
-      box_bounds(agent, lbA, ubA, false);
-      for (int r = 0; r < T * n; ++r) {  // as build_condensed
-        if (lbA[r] > -qpOASES::INFTY) lbA[r] -= phi[r];
-        if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
-      }
+      follow_free_response(agent, Hx);
     }
     if (has_model) model_h0 = h0;
     parameters_dirty = has_model;
@@ -438,11 +424,28 @@ struct AgentQp::Impl {
   // After update_parameters(): g_c and H⁻¹g_c anew, the kept maps' active constraint values.
   void follow_parameters() {
     parameters_dirty = false;
+    constant_gradient();
+    maps.follow_bounds();
+  }
+
+  // Condensed: what φ (the free response from x0) enters — H̄φ and the state boxes on Γu,
+  // shifted by φ (infinite stays infinite).
+  void follow_free_response(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
+    Hphi.resize(T * n);
+    for (int t = 0; t < T; ++t) Hphi.segment(t * n, n).noalias() = state_hessians[t] * phi.segment(t * n, n);
+    box_bounds(a, lbA, ubA, false);
+    for (int r = 0; r < T * n; ++r) {
+      if (lbA[r] > -qpOASES::INFTY) lbA[r] -= phi[r];
+      if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
+    }
+  }
+
+  // The gradient model's constant part g_c = Γᵀ(vec h0 + H̄φ) and H⁻¹g_c.
+  void constant_gradient() {
     Vector gx_c = model_h0.reshaped();
     gx_c += Hphi;
     g_c.noalias() = Gamma.transpose() * gx_c;
     Hinv_gc.noalias() = Hinv * g_c;
-    maps.follow_bounds();
   }
 
   // qpOASES solved at g(last_s) (the engine's qpOASES calls follow a failed map attempt at the
