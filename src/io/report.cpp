@@ -23,6 +23,16 @@ json columns_of(const Matrix& m) {
 
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// Per agent: its name, states and inputs (arrays of per-step vectors).
+json agent_trajectories(const Problem& problem, const Trajectory& t) {
+  json agents = json::array();
+  for (int i = 0; i < problem.num_agents(); ++i)
+    agents.push_back({{"name", problem.agents[i].name},
+                      {"states", columns_of(t.states[i])},
+                      {"inputs", columns_of(t.inputs[i])}});
+  return agents;
+}
+
 json iteration_json(const SqpIterationInfo& it) {
   return {{"iteration", it.iteration},
           {"objective", it.objective},
@@ -69,14 +79,7 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
   for (const Diagnostic& w : r.warnings) j["warnings"].push_back({{"field", w.field}, {"message", w.message}});
   j["history"] = json::array();
   for (const auto& it : r.history) j["history"].push_back(iteration_json(it));
-  if (with_trajectories && !r.trajectory.empty()) {
-    json agents = json::array();
-    for (int i = 0; i < problem.num_agents(); ++i)
-      agents.push_back({{"name", problem.agents[i].name},
-                        {"states", columns_of(r.trajectory.states[i])},
-                        {"inputs", columns_of(r.trajectory.inputs[i])}});
-    j["trajectories"] = std::move(agents);
-  }
+  if (with_trajectories && !r.trajectory.empty()) j["trajectories"] = agent_trajectories(problem, r.trajectory);
   return j.dump(2);
 }
 
@@ -111,12 +114,7 @@ std::string mpc_result_to_json(const Problem& problem, const MpcResult& r) {
                           {"min_separation", finite_or_null(k.min_separation)},
                           {"between_min_separation", finite_or_null(k.between_min_separation)},
                           {"plan_min_separation", finite_or_null(k.plan_min_separation)}});
-  json agents = json::array();
-  for (int i = 0; i < problem.num_agents(); ++i)
-    agents.push_back({{"name", problem.agents[i].name},
-                      {"states", columns_of(r.executed.states[i])},
-                      {"inputs", columns_of(r.executed.inputs[i])}});
-  j["executed"] = std::move(agents);
+  j["executed"] = agent_trajectories(problem, r.executed);
   return j.dump(2);
 }
 
