@@ -41,18 +41,20 @@ std::vector<Matrix> advanced_references(const Problem& p) {
   return refs;
 }
 
-// The plant's smallest pair distance at its current states.
-double plant_separation(const Problem& p, const std::vector<Vector>& x) {
-  double d = std::numeric_limits<double>::infinity();
-  for (const AgentPair& e : p.pairs)
-    d = std::min(d, (p.agents[e.i].C * x[e.i] - p.agents[e.j].C * x[e.j]).norm());
-  return d;
-}
+// The plant's pairs at its current states: the smallest distance and how many are below `limit`.
+struct PlantSample {
+  double closest = std::numeric_limits<double>::infinity();
+  int close_pairs = 0;
+};
 
-int count_close_pairs(const Problem& p, const std::vector<Vector>& x, double limit) {
-  int n = 0;
-  for (const AgentPair& e : p.pairs) n += (p.agents[e.i].C * x[e.i] - p.agents[e.j].C * x[e.j]).norm() < limit;
-  return n;
+PlantSample sample_pairs(const Problem& p, const std::vector<Vector>& x, double limit) {
+  PlantSample s;
+  for (const AgentPair& e : p.pairs) {
+    const double d = (p.agents[e.i].C * x[e.i] - p.agents[e.j].C * x[e.j]).norm();
+    s.closest = std::min(s.closest, d);
+    s.close_pairs += d < limit;
+  }
+  return s;
 }
 
 // A plan the plant may follow: collision-free at the samples, within its boxes and dynamics, by
@@ -75,23 +77,31 @@ double percentile(std::vector<double> v, double q) {  // nearest rank
   return v[std::clamp<size_t>(k, 1, v.size()) - 1];
 }
 
-MpcSummary summarize(const Problem& goals, const MpcResult& r, const MpcSettings& mpc, int collisions,
-                     double min_separation) {
+// The summary from the step records; `collisions`: close pair samples over the run (the records
+// keep each step's closest pair only), `start_separation`: the plant's at x0.
+MpcSummary summarize(const Problem& goals, const MpcResult& r, const MpcSettings& mpc, double collision_limit,
+                     int collisions, double start_separation) {
   MpcSummary s;
   s.steps = static_cast<int>(r.steps.size());
   s.agents = goals.num_agents();
+  s.min_separation = start_separation;
+  s.min_separation_between = std::numeric_limits<double>::infinity();
   std::vector<double> times;
   for (const MpcStepRecord& k : r.steps) {
     times.push_back(k.step_time_s);
     s.solved_steps += k.status == Status::Solved;
     s.fallbacks += k.fallback;
+    s.min_separation = std::min(s.min_separation, k.min_separation);
+    s.min_separation_between = std::min(s.min_separation_between, k.between_min_separation);
+    s.collisions_between += k.between_min_separation < collision_limit;
   }
+  s.between_exact = std::all_of(goals.agents.begin(), goals.agents.end(),
+                                [](const AgentModel& a) { return double_integrator_dt(a) > 0.0; });
   s.median_step_time_s = percentile(times, 0.5);
   s.p99_step_time_s = percentile(times, 0.99);
   s.max_step_time_s = times.empty() ? 0.0 : *std::max_element(times.begin(), times.end());
   s.control_rate_hz = s.p99_step_time_s > 0.0 ? 1.0 / s.p99_step_time_s : 0.0;
   s.collisions = collisions;
-  s.min_separation = min_separation;
   for (int i = 0; i < goals.num_agents(); ++i) {
     const AgentModel& a = goals.agents[i];
     const Vector end = a.C * r.executed.states[i].col(r.executed.states[i].cols() - 1);
@@ -122,13 +132,11 @@ MpcResult MpcSimulation::run(const Problem& problem) const {
     out.executed.states[i].col(0) = x[i];
   }
   const double collision_limit = problem.d_safe - settings_.collision_tolerance;
-  int collisions = 0, collisions_between = 0;
-  double between = std::numeric_limits<double>::infinity();
-  bool between_exact = true;
+  int collisions = 0;
   Trajectory interval;  // the plant's last step: 2 states and 1 input per agent
   interval.states.resize(static_cast<size_t>(N));
   interval.inputs.resize(static_cast<size_t>(N));
-  double min_separation = plant_separation(problem, x);
+  const double start_separation = sample_pairs(problem, x, collision_limit).closest;
   Trajectory plan;  // the last plan, shifted to start at the current step
   for (int k = 0; k < K; ++k) {
     MpcStepRecord rec;
@@ -175,25 +183,18 @@ MpcResult MpcSimulation::run(const Problem& problem) const {
       out.executed.inputs[i].col(k) = u;
       out.executed.states[i].col(k + 1) = x[i];
     }
-    rec.min_separation = plant_separation(problem, x);
+    const PlantSample sample = sample_pairs(problem, x, collision_limit);
+    rec.min_separation = sample.closest;
+    collisions += sample.close_pairs;
     for (int i = 0; i < N; ++i) {
       interval.states[i] = out.executed.states[i].middleCols(k, 2);
       interval.inputs[i] = out.executed.inputs[i].col(k);
     }
-    const BetweenSamples b = min_separation_between_samples(problem, interval);
-    rec.between_min_separation = b.closest.distance;
-    between = std::min(between, b.closest.distance);
-    between_exact = between_exact && b.exact;
-    collisions_between += b.closest.distance < collision_limit;
-    min_separation = std::min(min_separation, rec.min_separation);
-    collisions += count_close_pairs(problem, x, collision_limit);
+    rec.between_min_separation = min_separation_between_samples(problem, interval).closest.distance;
     plan = shift_trajectory(solver.problem(), plan);
     out.steps.push_back(std::move(rec));
   }
-  out.summary = summarize(problem, out, mpc_, collisions, min_separation);
-  out.summary.collisions_between = collisions_between;
-  out.summary.min_separation_between = between;
-  out.summary.between_exact = between_exact;
+  out.summary = summarize(problem, out, mpc_, collision_limit, collisions, start_separation);
   return out;
 }
 
