@@ -195,7 +195,7 @@ void NonconvexAdmmSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;
   if (!engine_) throw InvalidInputError("update", "called before a successful setup()");
   apply_parameters(problem_, parameters);  // checked first: throws with problem_ unchanged
-  warnings_ = diagnose(problem_);
+  // warnings_ stay: diagnose() looks at the structure only (A, B, C, Q, R, Q_T), not x0 or r.
   engine_->update_parameters();  // the unreachable copies too, from the new starts
   polish_.reset();  // its condensed QPs hold x0 and the references: rebuilt at its next use
   setup_time_s_ = t0.seconds();
