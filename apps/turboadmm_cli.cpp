@@ -11,10 +11,12 @@
 #include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <new>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include "turboadmm/turboadmm.hpp"
@@ -115,6 +117,8 @@ struct SolveOptions {
   int max_sqp = SqpSettings{}.max_iterations;
   double elastic_weight = SqpSettings{}.elastic_weight;
   double time_limit = SqpSettings{}.time_limit_s;
+  int progress_every = 0;
+  bool progress = false;
   AdmmLoopSettings admm_loop;
   bool quiet = false, no_trajectories = false, show_history = false, keep_unreachable = false, no_stall_polish = false;
   std::vector<SpecSugar> sugar = {
@@ -173,6 +177,10 @@ struct SolveOptions {
     cmd.add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
     cmd.add_flag("--quiet,-q", quiet, "print nothing");
     cmd.add_flag("--history", show_history, "print one line per SQP iteration");
+    cmd.add_flag("--progress", progress, "print each outer iteration to stderr as it ends (a live view)");
+    cmd.add_option("--progress-every", progress_every,
+                   "with --progress, also every K ADMM iterations of the ADMM outer loop (default 0: outer iterations only)")
+        ->check(integer_in<int>(0, std::numeric_limits<int>::max()));
     auto* g = cmd.add_option_group("ADMM", "shorthands for keys of the turbo / hotstart / base specs");
     for (SpecSugar& s : sugar) s.cli = g->add_option(s.option, s.value, s.help);
   }
@@ -208,6 +216,7 @@ SqpSettings outer_settings(const SolveOptions& o, const std::string& spec) {
   settings.max_iterations = o.max_sqp;
   settings.elastic_weight = o.elastic_weight;
   settings.time_limit_s = o.time_limit;
+  settings.observe_every = o.progress_every;
   if (std::isfinite(o.elastic_weight)) settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
   settings.outer = outer_loop_from_string(o.outer);
   settings.admm_loop = o.admm_loop;
@@ -219,6 +228,22 @@ SqpSettings outer_settings(const SolveOptions& o, const std::string& spec) {
   return settings;
 }
 
+// --progress: one line per observer call on stderr, flushed (a live view of a long solve).
+SolveObserver progress_printer() {
+  return [](const SolveProgress& p) {
+    std::ostringstream line;
+    line.setf(std::ios::scientific);
+    line.precision(2);
+    line << (p.event == ProgressEvent::OuterIteration ? "outer " : "  admm ") << std::setw(4) << p.outer_iteration
+         << "  ADMM its " << std::setw(6) << p.admm_iterations << "  t " << std::fixed << std::setprecision(1)
+         << std::setw(8) << 1e3 * p.elapsed_s << " ms  f " << std::setprecision(4) << p.objective << "  sep "
+         << p.min_separation << " m  viol " << std::scientific << std::setprecision(1) << p.max_violation
+         << "  r_prim " << p.primal_residual << "  r_dual " << p.dual_residual << '\n';
+    std::cerr << line.str() << std::flush;
+    return ObserverAction::Continue;
+  };
+}
+
 int run_solve(const ProblemSource& source, const SolveOptions& o) {
   const std::string spec = o.spec();  // usage errors before any work
   require_writable(o.json_out, "--json");
@@ -228,6 +253,7 @@ int run_solve(const ProblemSource& source, const SolveOptions& o) {
   Solver solver(spec, settings);
   const Problem problem = source.load();
   solver.setup(problem);
+  if (o.progress) solver.set_observer(progress_printer());
   if (solver.threads() < solver.requested_threads() && !o.quiet)
     std::cerr << "warning: " << solver.requested_threads() << " threads requested, running " << solver.threads()
               << " (cores: " << std::thread::hardware_concurrency() << ", agents: " << problem.num_agents() << ")\n";

@@ -23,6 +23,7 @@ set(TURBOADMM_TESTS
   test_trajectory_measures
   test_parameters
   test_mpc
+  test_observer
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

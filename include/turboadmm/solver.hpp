@@ -46,6 +46,9 @@ class Solver {
   const Problem& problem() const;
   const SqpSettings& settings() const;
   void set_time_limit(double seconds);  // the next solves' SqpSettings::time_limit_s (> 0, inf: none)
+  // The next solves' observer (sqp/observer.hpp: per outer iteration, and every
+  // SqpSettings::observe_every ADMM iterations of the ADMM loop; it can stop the solve). Empty: none.
+  void set_observer(SolveObserver observer);
   // The ADMM loop's info over its whole last solve; nullptr for the SQP loop.
   const AdmmInfo* admm_loop_info() const;
   // ADMM solvers: threads requested (AdmmSettings::threads) and running after setup()'s cap.

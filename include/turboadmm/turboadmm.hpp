@@ -30,5 +30,6 @@
 #include "turboadmm/mpc/mpc_simulation.hpp"
 #include "turboadmm/nonconvex_admm/nonconvex_admm.hpp"
 #include "turboadmm/solver.hpp"
+#include "turboadmm/sqp/observer.hpp"
 #include "turboadmm/sqp/sqp.hpp"
 #include "turboadmm/version.hpp"

@@ -18,27 +18,6 @@ using namespace py::literals;
 namespace turboadmm::python {
 namespace {
 
-// The ADMM backend keeps only its last QP's AdmmInfo; this wrapper keeps one per SQP
-// iteration so that residual histories and phase times of every iteration reach Python.
-class RecordingBackend final : public QpBackend {
- public:
-  RecordingBackend(std::unique_ptr<QpBackend> inner, std::shared_ptr<std::vector<AdmmInfo>> log)
-      : inner_(std::move(inner)), admm_(dynamic_cast<AdmmBackend*>(inner_.get())), log_(std::move(log)) {}
-  std::string name() const override { return inner_->name(); }
-  void setup(const Problem& problem) override { inner_->setup(problem); }
-  void update(const Problem& problem) override { inner_->update(problem); }
-  QpSolveResult solve(const Linearization& linearization, const Trajectory& point) override {
-    QpSolveResult result = inner_->solve(linearization, point);
-    if (admm_) log_->push_back(admm_->last_info());
-    return result;
-  }
-
- private:
-  std::unique_ptr<QpBackend> inner_;
-  AdmmBackend* admm_;
-  std::shared_ptr<std::vector<AdmmInfo>> log_;
-};
-
 // An SqpResult with what Python needs beside it: the ADMM info of each SQP iteration
 // (empty for centralized backends) and the solved problem, for reports and plots.
 struct Result : SqpResult {
@@ -46,21 +25,39 @@ struct Result : SqpResult {
   Problem problem;
 };
 
-// The front door (turboadmm::Solver) with, for the SQP loop, a RecordingBackend in between.
+// What a Python observer receives: SolveProgress with the history entry copied (the C++
+// pointers live only for the call).
+struct Progress : SolveProgress {
+  std::optional<SqpIterationInfo> entry;
+  explicit Progress(const SolveProgress& p) : SolveProgress(p) {
+    if (p.iteration) entry = *p.iteration;
+    iteration = nullptr;
+    admm = nullptr;
+  }
+};
+
+// A Python callable as a SolveObserver: called with the GIL (solve() releases it, and the ADMM
+// loop calls observers from a team thread); None or ObserverAction.Continue continue,
+// ObserverAction.Stop stops, anything else is a TypeError. An exception it raises stops the
+// solve and reaches the caller of solve() (the loops rethrow what an observer throws).
+ObserverAction call_python(const py::object& observer, const SolveProgress& p) {
+  py::gil_scoped_acquire gil;
+  const py::object answer = observer(Progress(p));
+  if (answer.is_none()) return ObserverAction::Continue;
+  if (py::isinstance<ObserverAction>(answer)) return answer.cast<ObserverAction>();
+  throw py::type_error("an observer returns None or ObserverAction, not " +
+                       py::repr(answer.get_type()).cast<std::string>());
+}
+
+// The front door (turboadmm::Solver). Its observer records the ADMM info of every SQP iteration
+// (what reaches Result.admm) and passes each call on to the caller's observer.
 class PySolver {
  public:
   // `admm`, when given, is the starting point of an ADMM spec's settings; with a centralized
   // spec it is an error (make_backend), never silently ignored.
-  PySolver(const std::string& backend, SqpSettings settings, const std::optional<AdmmSettings>& admm)
-      : log_(std::make_shared<std::vector<AdmmInfo>>()) {
-    std::unique_ptr<QpBackend> qp = admm ? make_backend(backend, *admm) : make_backend(backend);
-    const bool is_admm = dynamic_cast<const AdmmBackend*>(qp.get()) != nullptr;
-    if (resolve_outer_loop(settings.outer, is_admm) == OuterLoop::Sqp) {
-      settings.outer = OuterLoop::Sqp;  // the recording wrapper is not itself an ADMM backend
-      qp = std::make_unique<RecordingBackend>(std::move(qp), log_);
-    }
-    solver_ = std::make_unique<turboadmm::Solver>(std::move(qp), settings);
-  }
+  PySolver(const std::string& backend, const SqpSettings& settings, const std::optional<AdmmSettings>& admm)
+      : solver_(admm ? std::make_unique<turboadmm::Solver>(backend, *admm, settings)
+                     : std::make_unique<turboadmm::Solver>(backend, settings)) {}
 
   void setup(const Problem& problem) { solver_->setup(problem); }
 
@@ -68,14 +65,27 @@ class PySolver {
     solver_->update(ProblemParameters{std::move(x0), std::move(reference)});
   }
 
-  Result solve(const std::optional<Trajectory>& initial_guess, DualStart duals) {
-    log_->clear();
+  // Called with the GIL held; released while the solve runs.
+  Result solve(const std::optional<Trajectory>& initial_guess, DualStart duals, const py::object& observer) {
     Result r;
-    if (duals != DualStart::Zero)
-      static_cast<SqpResult&>(r) = solver_->solve(initial_guess ? *initial_guess : reference_trajectory(solver_->problem()), duals);
-    else
-      static_cast<SqpResult&>(r) = initial_guess ? solver_->solve(*initial_guess) : solver_->solve();
-    r.admm = *log_;
+    const bool sqp_loop = solver_->outer_loop() == OuterLoop::Sqp;
+    const bool user = !observer.is_none();
+    if (sqp_loop || user)
+      solver_->set_observer([&](const SolveProgress& p) {
+        if (sqp_loop && p.admm && p.event == ProgressEvent::OuterIteration) r.admm.push_back(*p.admm);
+        return user ? call_python(observer, p) : ObserverAction::Continue;
+      });
+    std::exception_ptr error;
+    {
+      py::gil_scoped_release release;
+      try {
+        static_cast<SqpResult&>(r) = run(initial_guess, duals);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      solver_->set_observer({});  // it refers to this call's locals
+    }
+    if (error) std::rethrow_exception(error);  // with the GIL: a Python error is restored as raised
     if (const AdmmInfo* info = solver_->admm_loop_info()) r.admm = {*info};
     r.problem = solver_->problem();
     return r;
@@ -86,7 +96,12 @@ class PySolver {
   OuterLoop outer_loop() const { return solver_->outer_loop(); }
 
  private:
-  std::shared_ptr<std::vector<AdmmInfo>> log_;
+  SqpResult run(const std::optional<Trajectory>& initial_guess, DualStart duals) {
+    if (duals != DualStart::Zero)
+      return solver_->solve(initial_guess ? *initial_guess : reference_trajectory(solver_->problem()), duals);
+    return initial_guess ? solver_->solve(*initial_guess) : solver_->solve();
+  }
+
   std::unique_ptr<turboadmm::Solver> solver_;
 };
 
@@ -97,12 +112,19 @@ void bind_enums(py::module_& m) {
       .value("Inaccurate", Status::Inaccurate)
       .value("MaxIterations", Status::MaxIterations)
       .value("TimeLimit", Status::TimeLimit)
+      .value("Interrupted", Status::Interrupted)
       .value("PrimalInfeasible", Status::PrimalInfeasible)
       .value("LocallyInfeasible", Status::LocallyInfeasible)
       .value("DualInfeasible", Status::DualInfeasible)
       .value("InvalidInput", Status::InvalidInput)
       .value("NumericalFailure", Status::NumericalFailure)
       .def("__str__", [](Status s) { return std::string(to_string(s)); });
+  py::enum_<ObserverAction>(m, "ObserverAction", "What an observer tells the solve.")
+      .value("Continue", ObserverAction::Continue)
+      .value("Stop", ObserverAction::Stop);
+  py::enum_<ProgressEvent>(m, "ProgressEvent", "Why an observer is called.")
+      .value("OuterIteration", ProgressEvent::OuterIteration)
+      .value("AdmmIterations", ProgressEvent::AdmmIterations);
   py::enum_<DualStart>(m, "DualStart", "Where a solve's duals start (the ADMM loop's pair duals).")
       .value("Zero", DualStart::Zero)
       .value("Previous", DualStart::Previous)
@@ -160,6 +182,7 @@ void bind_settings(py::module_& m) {
       .def_readwrite("dynamics_tolerance", &SqpSettings::dynamics_tolerance)
       .def_readwrite("memory_limit_bytes", &SqpSettings::memory_limit_bytes)
       .def_readwrite("time_limit_s", &SqpSettings::time_limit_s)
+      .def_readwrite("observe_every", &SqpSettings::observe_every)
       .def_readwrite("elastic_weight", &SqpSettings::elastic_weight)
       .def_readwrite("elastic_weight_max", &SqpSettings::elastic_weight_max)
       .def_readwrite("elastic_growth", &SqpSettings::elastic_growth)
@@ -217,6 +240,20 @@ void bind_infos(py::module_& m) {
       .def_readonly("linearization_separation", &SqpIterationInfo::linearization_separation)
       .def_readonly("qp", &SqpIterationInfo::qp)
       .def_readonly("qp_wall_time_s", &SqpIterationInfo::qp_wall_time_s);
+  py::class_<Progress>(m, "SolveProgress", "What an observer sees: the solve so far and its current iterate.")
+      .def_readonly("event", &Progress::event)
+      .def_readonly("loop", &Progress::loop)
+      .def_readonly("outer_iteration", &Progress::outer_iteration)
+      .def_readonly("admm_iterations", &Progress::admm_iterations)
+      .def_readonly("elapsed_s", &Progress::elapsed_s)
+      .def_readonly("objective", &Progress::objective)
+      .def_readonly("objective_change", &Progress::objective_change)
+      .def_readonly("min_separation", &Progress::min_separation)
+      .def_readonly("max_violation", &Progress::max_violation)
+      .def_readonly("primal_residual", &Progress::primal_residual)
+      .def_readonly("dual_residual", &Progress::dual_residual)
+      .def_readonly("elastic_weight", &Progress::elastic_weight)
+      .def_readonly("iteration", &Progress::entry, "The history entry just added (OuterIteration), else None.");
   py::class_<AdmmIterationRecord>(m, "AdmmIterationRecord")
       .def_readonly("primal_residual", &AdmmIterationRecord::primal_residual)
       .def_readonly("dual_residual", &AdmmIterationRecord::dual_residual)
@@ -309,9 +346,13 @@ void bind_solver_class(py::module_& m) {
            "sets where it can (the ADMM solvers: all of them). Raises InvalidInputError naming the entry "
            "(nothing changes then), or before setup().")
       .def("solve", &PySolver::solve, "initial_guess"_a = py::none(), "duals"_a = DualStart::Zero,
-           py::call_guard<py::gil_scoped_release>(),
+           "observer"_a = py::none(),
            "Solves from the reference trajectory, or from initial_guess; duals (ADMM loop): DualStart.Zero, "
-           "Previous or ShiftedPrevious (the receding-horizon step after shift_trajectory).")
+           "Previous or ShiftedPrevious (the receding-horizon step after shift_trajectory). observer: a "
+           "callable taking a SolveProgress, called after every outer iteration (and every "
+           "settings.observe_every ADMM iterations of the ADMM loop); it returns None to go on or "
+           "ObserverAction.Stop to stop (status interrupted, the best checked iterate); what it raises, "
+           "solve() raises.")
       .def_property_readonly("settings", &PySolver::settings)
       .def_property_readonly("problem", &PySolver::problem)
       .def_property_readonly("outer_loop", &PySolver::outer_loop, "The loop that runs (sqp or admm).");

@@ -14,7 +14,7 @@ Plots live in turboadmm.plot (matplotlib, no display needed).
 from __future__ import annotations
 
 import os
-from typing import Optional, Union
+from typing import Callable, Optional, Union
 
 from ._core import (
     AdmmInfo,
@@ -23,6 +23,9 @@ from ._core import (
     AdmmSettings,
     AdmmVariant,
     DualStart,
+    ObserverAction,
+    ProgressEvent,
+    SolveProgress,
     MpcSettings,
     MpcSimulation,
     MpcResult,
@@ -105,15 +108,16 @@ def solve(
     settings: Optional[SqpSettings] = None,
     admm: Optional[AdmmSettings] = None,
     initial_guess: Optional[Trajectory] = None,
+    observer: Optional[Callable[[SolveProgress], Optional[ObserverAction]]] = None,
 ) -> Result:
-    """Validates, sets up and solves in one call.
+    """Validates, sets up and solves in one call (observer: as Solver.solve's).
 
     Unlike C++ turboadmm::solve(), invalid input raises InvalidInputError (naming the
     field) instead of returning a result with status InvalidInput.
     """
     solver = Solver(backend, settings or SqpSettings(), admm)
     solver.setup(problem)
-    return solver.solve(initial_guess)
+    return solver.solve(initial_guess, observer=observer)
 
 
-__all__ = [name for name in dir() if not name.startswith("_") and name not in ("annotations", "os", "Optional", "Union")]
+__all__ = [name for name in dir() if not name.startswith("_") and name not in ("annotations", "os", "Callable", "Optional", "Union")]

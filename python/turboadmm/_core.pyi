@@ -1,5 +1,5 @@
 """Type hints of the compiled module turboadmm._core (python/src/*.cpp)."""
-from typing import ClassVar, Iterable, Iterator, List, Optional, Sequence, Tuple, overload
+from typing import Callable, ClassVar, Iterable, Iterator, List, Optional, Sequence, Tuple, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -155,6 +155,7 @@ class Status:
     Inaccurate: "Status"
     MaxIterations: "Status"
     TimeLimit: "Status"
+    Interrupted: "Status"
     PrimalInfeasible: "Status"
     LocallyInfeasible: "Status"
     DualInfeasible: "Status"
@@ -164,6 +165,29 @@ class Status:
     def name(self) -> str: ...
     @property
     def value(self) -> int: ...
+
+class ObserverAction:
+    Continue: "ObserverAction"
+    Stop: "ObserverAction"
+
+class ProgressEvent:
+    OuterIteration: "ProgressEvent"
+    AdmmIterations: "ProgressEvent"
+
+class SolveProgress:
+    event: ProgressEvent
+    loop: "OuterLoop"
+    outer_iteration: int
+    admm_iterations: int
+    elapsed_s: float
+    objective: float
+    objective_change: float
+    min_separation: float
+    max_violation: float
+    primal_residual: float
+    dual_residual: float
+    elastic_weight: float
+    iteration: Optional["SqpIterationInfo"]
 
 class DualStart:
     Zero: "DualStart"
@@ -225,6 +249,7 @@ class SqpSettings:
     dynamics_tolerance: float
     memory_limit_bytes: float
     time_limit_s: float
+    observe_every: int
     elastic_weight: float
     elastic_weight_max: float
     elastic_growth: float
@@ -348,7 +373,12 @@ class Solver:
     def __init__(self, backend: str = "turbo", settings: SqpSettings = ..., admm: Optional[AdmmSettings] = None) -> None: ...
     def setup(self, problem: Problem) -> None: ...
     def update(self, x0: Sequence[ArrayLike] = ..., reference: Sequence[ArrayLike] = ...) -> None: ...
-    def solve(self, initial_guess: Optional[Trajectory] = None, duals: DualStart = ...) -> Result: ...
+    def solve(
+        self,
+        initial_guess: Optional[Trajectory] = None,
+        duals: DualStart = ...,
+        observer: Optional[Callable[["SolveProgress"], Optional["ObserverAction"]]] = None,
+    ) -> Result: ...
     @property
     def settings(self) -> SqpSettings: ...
     @property

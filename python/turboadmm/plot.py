@@ -1,4 +1,5 @@
-"""Figures of a solve: trajectories, an animation (GIF), ADMM residuals and phase timings.
+"""Figures of a solve (trajectories, an animation, ADMM residuals, phase timings) and of a
+closed-loop MPC run (executed paths, step times, an animation).
 
 Every function draws on its own matplotlib Figure with the Agg canvas (no pyplot, no
 display, no global backend switch) and returns it; pass `path` to also save it.
@@ -18,6 +19,7 @@ from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
+from matplotlib.ticker import FuncFormatter
 
 PathLike = Union[str, "os.PathLike[str]"]
 _COLORS = [
@@ -92,7 +94,7 @@ def _finish(fig: Figure, path: Optional[PathLike], dpi: int = 130) -> Figure:
     return fig
 
 
-def _limits(data: TrajectoryData) -> Tuple[Tuple[float, float], Tuple[float, float]]:
+def _limits(data: Union[TrajectoryData, "MpcData"]) -> Tuple[Tuple[float, float], Tuple[float, float]]:
     """A square window around every position and goal, d_safe of margin."""
     points = np.vstack(data.positions + [np.vstack(data.goals)])
     centre = (points.max(axis=0) + points.min(axis=0)) / 2
@@ -100,7 +102,7 @@ def _limits(data: TrajectoryData) -> Tuple[Tuple[float, float], Tuple[float, flo
     return (centre[0] - half, centre[0] + half), (centre[1] - half, centre[1] + half)
 
 
-def _style_axes(ax, data: TrajectoryData, title: str) -> None:
+def _style_axes(ax, data: Union[TrajectoryData, "MpcData"], title: str) -> None:
     xlim, ylim = _limits(data)
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
@@ -252,3 +254,279 @@ def timings(result: Any, path: Optional[PathLike] = None) -> Figure:
     right.set_title(f"solve: {1e3 * result.solve_time_s:.1f} ms", fontsize=10)
     right.legend(fontsize=8)
     return _finish(fig, path)
+
+
+# --- Closed-loop MPC: the executed paths, the step times, an animation ---------------------
+
+# tab20 with its dark hues first: agents next to each other (by index, and so around the
+# crossing circle) never share a hue, as tab20's light/dark neighbours would.
+_MPC_COLORS = _COLORS[0::2] + _COLORS[1::2]
+
+
+def _agent_color(k: int) -> str:
+    return _MPC_COLORS[k % len(_MPC_COLORS)]
+
+
+@dataclass
+class MpcData:
+    """What the MPC figures need, from a turboadmm.MpcResult or a `turboadmm mpc --json` dict.
+    The geometry (positions, goals, names, d_safe) is empty when it cannot be had: an
+    MpcResult without its Problem, a JSON file without executed trajectories."""
+
+    positions: List[np.ndarray]  # per agent, (steps+1) × 2: the plant's positions, x-y
+    goals: List[np.ndarray]  # per agent, 2; the last executed position when goals_known is False
+    goals_known: bool
+    names: List[str]
+    d_safe: float
+    projected: bool  # positions have more than two coordinates (3-D): x-y drawn
+    status: List[str]  # per step, lower case as in JSON
+    fallback: np.ndarray  # per step, bool
+    step_time_s: np.ndarray
+    admm_iterations: np.ndarray
+    outer_iterations: np.ndarray
+    separation: np.ndarray  # per step k, the plant's min separation at sample k+1 (nan: no pairs)
+    min_separation: float  # the summary's, over every sample including sample 0 (nan: no pairs)
+
+    @property
+    def steps(self) -> int:
+        return len(self.status)
+
+
+def _number(value: Any) -> float:
+    """JSON writes non-finite separations (no pairs) as null."""
+    return float("nan") if value is None else float(value)
+
+
+def _step_fields(records: Sequence[Any], get: Any) -> dict:
+    """MpcData's per-step fields from records read through get(record, field name)."""
+    return dict(
+        status=[str(get(k, "status")) for k in records],  # str(turboadmm.Status) is the JSON name
+        fallback=np.array([bool(get(k, "fallback")) for k in records], dtype=bool),
+        step_time_s=np.array([float(get(k, "step_time_s")) for k in records]),
+        admm_iterations=np.array([int(get(k, "admm_iterations")) for k in records]),
+        outer_iterations=np.array([int(get(k, "outer_iterations")) for k in records]),
+        separation=np.array([_number(get(k, "min_separation")) for k in records]),
+    )
+
+
+def _mpc_from_result(result: Any, problem: Any) -> MpcData:
+    positions, goals, names = [], [], []
+    if problem is not None and len(result.executed):
+        for k, (agent, states) in enumerate(zip(problem.agents, result.executed.states)):
+            positions.append(_xy((agent.C @ states).T))
+            goals.append(_xy((agent.C @ agent.reference[:, -1]).reshape(1, -1))[0])
+            names.append(agent.name or f"agent {k}")
+    d_safe = problem.d_safe if problem is not None else float("nan")
+    projected = problem is not None and problem.position_dim > 2
+    return MpcData(positions, goals, True, names, d_safe, projected,
+                   min_separation=_number(result.summary.min_separation), **_step_fields(result.steps, getattr))
+
+
+def _scenario_selectors(scenario: dict) -> List[Tuple[Optional[np.ndarray], Optional[np.ndarray]]]:
+    """Per scenario agent, (C, last reference state), agent_defaults filling what is missing."""
+    defaults = scenario.get("agent_defaults", {})
+    out = []
+    for agent in scenario["agents"]:
+        C = agent.get("C", defaults.get("C"))
+        reference = agent.get("reference", defaults.get("reference"))
+        out.append((None if C is None else np.asarray(C, dtype=float),
+                    None if reference is None else np.asarray(reference, dtype=float)[-1]))
+    return out
+
+
+def _mpc_from_json(result: dict, scenario: Optional[dict]) -> MpcData:
+    """Without a scenario the positions are the first two state entries (as for the built-in
+    families) and the goals unknown: the last executed positions stand in for them."""
+    agents = result.get("executed") or []
+    selectors = _scenario_selectors(scenario) if scenario else [(None, None)] * len(agents)
+    if agents and len(selectors) != len(agents):
+        raise ValueError(f"the scenario has {len(selectors)} agents, the MPC JSON {len(agents)}")
+    positions, goals, projected = [], [], False
+    for agent, (C, last_reference) in zip(agents, selectors):
+        states = np.asarray(agent["states"], dtype=float)  # one row per sample
+        C = C if C is not None else np.eye(2, states.shape[1])
+        projected = projected or C.shape[0] > 2
+        positions.append(_xy(states @ C.T))
+        goals.append(positions[-1][-1] if last_reference is None else _xy((C @ last_reference).reshape(1, -1))[0])
+    known = bool(scenario) and all(r is not None for _, r in selectors)
+    names = [a.get("name") or f"agent {k}" for k, a in enumerate(agents)]
+    return MpcData(positions, goals, known, names, float(result["d_safe"]), projected,
+                   min_separation=_number(result.get("summary", {}).get("min_separation")),
+                   **_step_fields(result.get("steps", []), lambda k, f: k[f]))
+
+
+def mpc_data(result: Any, problem: Any = None) -> MpcData:
+    """MpcData of a turboadmm.MpcResult with its turboadmm.Problem, or of the CLI's
+    `mpc --json` output, parsed, with problem None or the parsed scenario file."""
+    if isinstance(result, dict):
+        return _mpc_from_json(result, problem)
+    if isinstance(problem, dict):
+        raise ValueError("an MpcResult takes its turboadmm.Problem, not a scenario dict")
+    return _mpc_from_result(result, problem)
+
+
+def _mpc_geometry(result: Any, problem: Any) -> MpcData:
+    """mpc_data for the figures that draw positions: those must be there."""
+    data = mpc_data(result, problem)
+    if data.positions:
+        return data
+    if isinstance(result, dict):
+        raise ValueError("the MPC JSON has no executed trajectories")
+    if problem is None:
+        raise ValueError("an MpcResult is drawn with its turboadmm.Problem (d_safe, positions C x, goals)")
+    raise ValueError("the MPC result has no executed trajectory")
+
+
+def _closest_sample(data: MpcData) -> Optional[Tuple[int, float]]:
+    """(sample, distance) of the plant's closest approach, None without pairs. The step records
+    hold samples 1 … steps; sample 0 is the closest when the summary's minimum is below theirs."""
+    seps = data.separation
+    if not len(seps) or np.all(np.isnan(seps)):
+        return None
+    k = int(np.nanargmin(seps))
+    if data.min_separation < seps[k]:  # False for nan
+        return 0, data.min_separation
+    return k + 1, float(seps[k])
+
+
+def _goal_marker(data: MpcData) -> str:
+    return "★ goal" if data.goals_known else "★ final position (no goals in the JSON)"
+
+
+def draw_mpc_trajectories(ax, data: MpcData) -> None:
+    """Executed paths (labelled by agent, gid path-k), starts (o), goals (★) and the discs of
+    radius d_safe/2 at the sample of closest approach."""
+    closest = _closest_sample(data)
+    for k, (path, goal) in enumerate(zip(data.positions, data.goals)):
+        c = _agent_color(k)
+        line, = ax.plot(path[:, 0], path[:, 1], "-", color=c, lw=1.5, label=data.names[k])
+        line.set_gid(f"path-{k}")
+        ax.plot(path[0, 0], path[0, 1], "o", color=c, ms=7, mfc="none", mew=2)
+        ax.plot(goal[0], goal[1], "*", color=c, ms=12, mec="black", mew=0.5)
+        if closest is not None:
+            ax.add_patch(Circle(tuple(path[closest[0]]), data.d_safe / 2, color=c, alpha=0.25))
+
+
+def mpc_trajectories(result: Any, problem: Any = None, path: Optional[PathLike] = None) -> Figure:
+    """The executed closed-loop paths of every agent (see draw_mpc_trajectories)."""
+    data = _mpc_geometry(result, problem)
+    fig = _new_figure((8, 7))
+    ax = fig.add_subplot()
+    draw_mpc_trajectories(ax, data)
+    closest = _closest_sample(data)
+    where = f"discs of radius d_safe/2 at t = {closest[0]}, closest approach {closest[1]:.3f} m" if closest else ""
+    plane = " (3-D: x-y projection)" if data.projected else ""
+    _style_axes(ax, data, f"closed loop, {len(data.positions)} agents, {data.steps} steps{plane}: "
+                          f"o start, {_goal_marker(data)}\n{where}")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1), ncol=1 + len(data.names) // 25)
+    return _finish(fig, path)
+
+
+def _log_scale(values: np.ndarray) -> bool:
+    """Whether values span more than a decade (all positive)."""
+    return len(values) > 0 and values.min() > 0 and values.max() / values.min() > 10
+
+
+def _plain_log_labels(axis) -> None:
+    """Log-axis labels as 0.3, 2, 5 rather than 3×10⁻¹: minor ticks at 2, 3 and 5 only."""
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "235" else ""))
+
+
+def _draw_step_histogram(ax, data: MpcData) -> None:
+    ms = 1e3 * data.step_time_s
+    warm = ms[1:]
+    log = _log_scale(ms)  # the whole range, cold step included, decides the axis
+    if log:
+        ax.set_xscale("log")
+        _plain_log_labels(ax.xaxis)
+    if len(warm):
+        count = int(np.clip(2 * np.sqrt(len(warm)), 5, 40))
+        low, high = warm.min(), warm.max()
+        if high == low:  # one distinct time: one bin around it
+            low, high = 0.9 * low, 1.1 * high + 1e-9
+        bins = np.geomspace(low, high, count + 1) if log else np.linspace(low, high, count + 1)
+        ax.hist(warm, bins=bins, color="#1f77b4", alpha=0.8, label=f"warm steps (≥ 1): {len(warm)}")
+        median, p99 = np.median(warm), np.percentile(warm, 99)
+        ax.axvline(median, color="#2ca02c", lw=2, label=f"warm median {median:.3g} ms")
+        ax.axvline(p99, color="#ff7f0e", lw=2, ls="--", label=f"warm p99 {p99:.3g} ms")
+    else:
+        ax.text(0.5, 0.5, "no warm steps", transform=ax.transAxes, ha="center")
+    if len(ms):
+        ax.axvline(ms[0], color="#d62728", lw=2, ls=":", label=f"cold step 0: {ms[0]:.3g} ms")  # widens the x range
+    ax.set_xlabel("step time (update + solve), ms")
+    ax.set_ylabel("steps")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+
+
+def _draw_step_series(ax, data: MpcData) -> None:
+    """Step time per step as bars, solved or not (fallbacks hatched); iterations on a twin axis."""
+    steps = np.arange(data.steps)
+    solved = np.array([s == "solved" for s in data.status], dtype=bool)
+    ms = 1e3 * data.step_time_s
+    ax.bar(steps[solved], ms[solved], color="#1f77b4", label="solved")
+    if not solved.all():  # an empty bar set would still take a (mis-coloured) legend entry
+        ax.bar(steps[~solved], ms[~solved], color="#d62728", label="not solved")
+    if data.fallback.any():
+        ax.bar(steps[data.fallback], ms[data.fallback], fill=False, hatch="//", edgecolor="black", label="fallback")
+    if _log_scale(ms):
+        ax.set_yscale("log")
+        _plain_log_labels(ax.yaxis)
+    ax.set_xlabel("control step")
+    ax.set_ylabel("step time, ms")
+    ax.grid(True, axis="y", alpha=0.3)
+    twin = ax.twinx()
+    # The SQP outer loop records no ADMM iterations (0): its SQP iterations stand in.
+    use_admm = data.admm_iterations.any() or not data.outer_iterations.any()
+    counts, name = (data.admm_iterations, "ADMM iterations") if use_admm else (data.outer_iterations, "SQP iterations")
+    twin.plot(steps, counts, "k.-", lw=1, ms=4, label=name)
+    twin.set_ylabel(name)
+    handles = ax.get_legend_handles_labels()[0] + twin.get_legend_handles_labels()[0]
+    ax.legend(handles, [h.get_label() for h in handles], fontsize=8, loc="upper right")
+
+
+def mpc_step_times(result: Any, path: Optional[PathLike] = None) -> Figure:
+    """Top: histogram of the warm steps' times (steps ≥ 1) with the cold step 0, the warm median
+    and p99 marked. Bottom: time per step coloured by status, iterations on a twin axis."""
+    data = mpc_data(result)
+    fig = _new_figure((8, 8))
+    top, bottom = fig.subplots(2, 1)
+    _draw_step_histogram(top, data)
+    _draw_step_series(bottom, data)
+    unsolved = sum(s != "solved" for s in data.status)
+    top.set_title(f"{data.steps} control steps: fallbacks {int(data.fallback.sum())}, not solved {unsolved}",
+                  fontsize=10)
+    return _finish(fig, path)
+
+
+def _step_label(data: MpcData, t: int) -> str:
+    """Frame t shows sample t, from which step t solves (the last sample has no step)."""
+    if t >= data.steps:
+        return f"t = {t}: end"
+    return f"t = {t}, step {t}: {data.status[t]}" + (", fallback" if data.fallback[t] else "")
+
+
+def _draw_mpc_frame(ax, data: MpcData, t: int) -> None:
+    ax.clear()
+    for k, (path, goal) in enumerate(zip(data.positions, data.goals)):
+        c = _agent_color(k)
+        ax.plot(path[: t + 1, 0], path[: t + 1, 1], "-", color=c, lw=1.2)
+        ax.plot(goal[0], goal[1], "*", color=c, ms=10, mec="black", mew=0.5)
+        ax.add_patch(Circle(tuple(path[t]), data.d_safe / 2, color=c, alpha=0.35))
+        ax.plot(path[t, 0], path[t, 1], "o", color=c, ms=4)
+    _style_axes(ax, data, f"{_step_label(data, t)} (of {data.steps} steps)\n"
+                          f"discs of radius d_safe/2, {_goal_marker(data)}")
+
+
+def mpc_animation(result: Any, problem: Any, path: PathLike, fps: int = 5, dpi: int = 80) -> Figure:
+    """A GIF (PillowWriter) of the executed closed loop, one frame per sample: steps + 1."""
+    data = _mpc_geometry(result, problem)
+    fig = _new_figure((6, 6))
+    ax = fig.add_subplot()
+    writer = PillowWriter(fps=fps)
+    with writer.saving(fig, os.fspath(path), dpi):
+        for t in range(len(data.positions[0])):
+            _draw_mpc_frame(ax, data, t)
+            writer.grab_frame()
+    return fig

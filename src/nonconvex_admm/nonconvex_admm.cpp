@@ -215,12 +215,16 @@ SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess, DualStart 
     return detail::invalid_result(name(), "initial_guess: " + e);
   info_ = AdmmInfo{};
   info_.threads = engine_->threads();
-  SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight, duals, settings_.time_limit_s);
+  std::exception_ptr observer_error;
+  SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight, duals, settings_.time_limit_s, 0.0,
+                    observer_error);
   const bool retry = settings_.admm_loop.rest_fallback && !is_solved(r.status) && r.status != Status::TimeLimit &&
-                     r.status != Status::PrimalInfeasible && rest_witness_failure(problem_).empty();
+                     r.status != Status::Interrupted && r.status != Status::PrimalInfeasible &&
+                     rest_witness_failure(problem_).empty();
   if (retry) {
-    SqpResult from_rest =
-        run(rest_trajectory(problem_), /*hard=*/true, kInf, DualStart::Zero, settings_.time_limit_s - t0.seconds());
+    const double started = t0.seconds();
+    SqpResult from_rest = run(rest_trajectory(problem_), /*hard=*/true, kInf, DualStart::Zero,
+                              settings_.time_limit_s - started, started, observer_error);
     from_rest.history.insert(from_rest.history.begin(), r.history.begin(), r.history.end());
     for (size_t k = 0; k < from_rest.history.size(); ++k) from_rest.history[k].iteration = static_cast<int>(k) + 1;
     from_rest.iterations = static_cast<int>(from_rest.history.size());
@@ -228,6 +232,7 @@ SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess, DualStart 
                          std::string(to_string(r.status)) + ": " + r.message + ")";
     r = std::move(from_rest);
   }
+  if (observer_error) std::rethrow_exception(observer_error);
   detail::gate_solved(problem_, settings_, r);
   detail::measure(problem_, r);
   r.warnings = warnings_;
@@ -246,6 +251,14 @@ struct Period {
   double start_time = 0.0;
 };
 
+// The solve's observer as a run sees it: the callback, the solve's seconds before this run,
+// and where an exception it throws is kept.
+struct Observation {
+  const SolveObserver& observer;
+  double started;
+  std::exception_ptr& error;
+};
+
 // One run of the loop from one starting trajectory. The thread team (run_iterations) calls the
 // parallel agent and pair updates of the engine, then after_iteration() in one thread:
 // everything in here but those updates is serial.
@@ -253,10 +266,12 @@ class LoopRun {
  public:
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
           const Trajectory& start, double elastic_weight, DualStart duals, double time_left,
-          const std::function<void(int)>& probe, std::unique_ptr<detail::ActiveSetPolish>& polish)
+          const std::function<void(int)>& probe, std::unique_ptr<detail::ActiveSetPolish>& polish,
+          Observation observation)
       : time_left_(std::min(time_left, admm.time_limit_s)),
-        best_(time_left_),
+        best_(time_left_, static_cast<bool>(observation.observer)),
         probe_(probe),
+        observation_(observation),
         polish_(polish),
         w_(engine),
         p_(engine.problem()),
@@ -325,15 +340,58 @@ class LoopRun {
       return stop_with(k, Status::MaxIterations,
                        "ADMM iteration limit (" + std::to_string(loop_.max_iterations) + ") reached");
     if (t0_.seconds() > time_left_) return stop_with(k, Status::TimeLimit, "time limit");  // finish() words it
-    if (qp_by_qp_ ? conv_.converged() : k == next_period_end_) return (loop_.polish && polished(k)) || end_period(k);
+    if (qp_by_qp_ ? conv_.converged() : k == next_period_end_)
+      return (loop_.polish && polished(k)) || end_period(k) || observed_stop(k);
     // Stalled (QP by QP), the polish is also tried at every K-th iteration: those QPs' ADMM
     // tails are the longest, and the stop waits for a period end only at their convergence.
     if (qp_by_qp_ && k % loop_.relinearize_every == 0 && (loop_.polish || (loop_.polish_after_stall && long_tail(k))) &&
         polished(k))
       return true;
+    if (observed_stop(k)) return true;
     accelerate();
     return false;
   }
+
+  // The observer after iteration k, at a period's end (a new history entry) or at every
+  // observe_every-th ADMM iteration of the solve. True when it stops the solve.
+  bool observed_stop(int k) {
+    if (!observation_.observer) return false;
+    SolveProgress progress;
+    if (r_.history.size() > observed_periods_) {
+      progress = period_progress();
+    } else if (settings_.observe_every > 0 && info_.iterations % settings_.observe_every == 0) {
+      progress = iterate_progress();
+    } else {
+      return false;
+    }
+    if (!detail::observer_stops(observation_.observer, progress, observation_.error)) return false;
+    const std::string message = "interrupted";  // finish() words it
+    return period_.start_iteration > k ? stop_with_message(Status::Interrupted, message)
+                                       : stop_with(k, Status::Interrupted, message);
+  }
+
+  SolveProgress period_progress() {
+    observed_periods_ = r_.history.size();
+    return detail::outer_iteration_progress(OuterLoop::Admm, r_.history.back(), elapsed(), info_.iterations, &info_);
+  }
+
+  // The agents' trajectory now, measured as a period's end would be (and offered as the best).
+  SolveProgress iterate_progress() {
+    SqpIterationInfo it;
+    const Trajectory point = w_.agent_trajectory();
+    detail::measure_iterate(p_, point, f_prev_, it, board_);
+    it.iteration = static_cast<int>(r_.history.size());
+    it.qp.primal_residual = conv_.primal;
+    it.qp.dual_residual = conv_.dual;
+    it.elastic_weight = lin_.elastic_weight;
+    best_.offer(p_, settings_, point, it);
+    SolveProgress progress = detail::outer_iteration_progress(OuterLoop::Admm, it, elapsed(), info_.iterations, &info_);
+    progress.event = ProgressEvent::AdmmIterations;
+    progress.iteration = nullptr;
+    return progress;
+  }
+
+  double elapsed() const { return observation_.started + t0_.seconds(); }
 
   // Whether the stalled QP's residual (the larger of primal and dual over their tolerances),
   // at its rate since the tail's watch began, is more than kLongTail iterations from tolerance.
@@ -618,13 +676,19 @@ class LoopRun {
     r_.iterations = static_cast<int>(r_.history.size());
     r_.trajectory = polished_.accepted ? polished_.trajectory : w_.agent_trajectory();
     r_.qp_time_s = t0_.seconds();
-    if (r_.status == Status::TimeLimit)
-      best_.finish_time_limit(time_left_, std::to_string(info_.iterations - first_iteration_) + " ADMM iterations", r_);
+    const std::string what = std::to_string(info_.iterations - first_iteration_) + " ADMM iterations";
+    if (r_.status == Status::TimeLimit) best_.finish_time_limit(time_left_, what, r_);
+    if (r_.status == Status::Interrupted) best_.finish_interrupted(what, r_);
+    // The last period, closed by the stop itself, is shown too (the solve ends whatever it answers).
+    if (observation_.observer && r_.history.size() > observed_periods_)
+      detail::observer_stops(observation_.observer, period_progress(), observation_.error);
   }
 
   const double time_left_;              // s from this run's start: SqpSettings' or AdmmSettings' limit
   detail::BestCheckedIterate best_;     // kept with a finite limit: what the run returns at it
   const std::function<void(int)>& probe_;
+  Observation observation_;
+  size_t observed_periods_ = 0;  // history entries the observer has seen
   // The team's waiting members take the period ends' loops over every pair (run_iterations).
   detail::TaskBoard board_;
   // The solver's polish, built here at its first use: most runs never stall, and its setup
@@ -668,9 +732,9 @@ class LoopRun {
 }  // namespace
 
 SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals,
-                                   double time_left) {
+                                   double time_left, double started, std::exception_ptr& observer_error) {
   LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, duals, time_left, probe_,
-               polish_);
+               polish_, Observation{observer_, started, observer_error});
   SqpResult r = loop.run(name());
   multipliers_ = loop.multipliers();
   return r;

@@ -9,6 +9,7 @@ const char* to_string(Status status) {
     case Status::Inaccurate: return "inaccurate";
     case Status::MaxIterations: return "max_iterations";
     case Status::TimeLimit: return "time_limit";
+    case Status::Interrupted: return "interrupted";
     case Status::PrimalInfeasible: return "primal_infeasible";
     case Status::LocallyInfeasible: return "locally_infeasible";
     case Status::DualInfeasible: return "dual_infeasible";

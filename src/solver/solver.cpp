@@ -40,6 +40,9 @@ void Solver::build(std::unique_ptr<QpBackend> backend, SqpSettings settings) {
 void Solver::setup(const Problem& problem) { sqp_ ? sqp_->setup(problem) : admm_->setup(problem); }
 void Solver::update(const ProblemParameters& parameters) { sqp_ ? sqp_->update(parameters) : admm_->update(parameters); }
 void Solver::set_time_limit(double seconds) { sqp_ ? sqp_->set_time_limit(seconds) : admm_->set_time_limit(seconds); }
+void Solver::set_observer(SolveObserver observer) {
+  sqp_ ? sqp_->set_observer(std::move(observer)) : admm_->set_observer(std::move(observer));
+}
 SqpResult Solver::solve() { return sqp_ ? sqp_->solve() : admm_->solve(); }
 SqpResult Solver::solve(const Trajectory& guess) { return sqp_ ? sqp_->solve(guess) : admm_->solve(guess); }
 SqpResult Solver::solve(const Trajectory& guess, DualStart duals) {

@@ -104,6 +104,17 @@ void BestCheckedIterate::finish_time_limit(double limit, const std::string& what
   std::ostringstream s;
   s.precision(6);
   s << "time limit (" << limit << " s) reached after " << what;
+  finish_early(Status::TimeLimit, s.str(), r);
+}
+
+void BestCheckedIterate::finish_interrupted(const std::string& what, SqpResult& r) const {
+  finish_early(Status::Interrupted, "stopped by the observer after " + what, r);
+}
+
+void BestCheckedIterate::finish_early(Status status, const std::string& reason, SqpResult& r) const {
+  std::ostringstream s;
+  s.precision(6);
+  s << reason;
   if (found_) {
     s << ": the best iterate that passes the problem's checks is returned (outer iteration " << info_.iteration
       << ", objective " << info_.objective << ", min separation " << info_.min_separation
@@ -114,8 +125,38 @@ void BestCheckedIterate::finish_time_limit(double limit, const std::string& what
     s << "; no iterate passed the problem's checks yet: the last one is returned, not collision-free or "
          "within its boxes";
   }
-  r.status = Status::TimeLimit;
+  r.status = status;
   r.message = s.str();
+}
+
+SolveProgress outer_iteration_progress(OuterLoop loop, const SqpIterationInfo& it, double elapsed_s,
+                                       long admm_iterations, const AdmmInfo* admm) {
+  SolveProgress p;
+  p.event = ProgressEvent::OuterIteration;
+  p.loop = loop;
+  p.outer_iteration = it.iteration;
+  p.admm_iterations = admm_iterations;
+  p.elapsed_s = elapsed_s;
+  p.objective = it.objective;
+  p.objective_change = it.objective_change;
+  p.min_separation = it.min_separation;
+  p.max_violation = it.max_violation;
+  p.primal_residual = it.qp.primal_residual;
+  p.dual_residual = it.qp.dual_residual;
+  p.elastic_weight = it.elastic_weight;
+  p.iteration = &it;
+  p.admm = admm;
+  return p;
+}
+
+bool observer_stops(const SolveObserver& observer, const SolveProgress& progress, std::exception_ptr& error) {
+  if (!observer || error) return static_cast<bool>(error);
+  try {
+    return observer(progress) == ObserverAction::Stop;
+  } catch (...) {
+    error = std::current_exception();
+    return true;
+  }
 }
 
 std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, double tolerance, int max_pairs) {

@@ -3,6 +3,7 @@
 // memory estimate, the solved gate and the quality measures of a result (internal).
 
 #include <cmath>
+#include <exception>
 #include <string>
 
 #include "common/loop_runner.hpp"
@@ -32,23 +33,34 @@ void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult&
 // The problem's own checks at the settings' tolerances: empty when `trajectory` passes.
 std::string solution_check_failure(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory);
 // The best iterate of a solve that passes the problem's checks (lowest objective), kept only
-// when the solve has a time limit: at the limit it is what the solve returns.
+// when the solve can be stopped early (a time limit, an observer): there it is what the solve returns.
 class BestCheckedIterate {
  public:
-  explicit BestCheckedIterate(double time_limit_s) : active_(std::isfinite(time_limit_s)) {}
+  BestCheckedIterate(double time_limit_s, bool observed) : active_(std::isfinite(time_limit_s) || observed) {}
   // `it`: the iteration's measures of `trajectory` (measure_iterate); checked only if it could win.
   void offer(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory,
              const SqpIterationInfo& it);
   // r stopped by the time limit (`limit` s) after `what` ("12 SQP iterations"): its trajectory
   // becomes the best iterate and the message says so, or that none passed (r keeps its last).
   void finish_time_limit(double limit, const std::string& what, SqpResult& r) const;
+  // … stopped by the observer (status Interrupted), likewise.
+  void finish_interrupted(const std::string& what, SqpResult& r) const;
 
  private:
+  void finish_early(Status status, const std::string& reason, SqpResult& r) const;
   bool active_;
   bool found_ = false;
   Trajectory trajectory_;
   SqpIterationInfo info_;
 };
+
+// The observer's view of an outer iteration's history entry.
+SolveProgress outer_iteration_progress(OuterLoop loop, const SqpIterationInfo& it, double elapsed_s,
+                                       long admm_iterations, const AdmmInfo* admm);
+// Calls `observer` (when set): true when it asks to stop. An exception it throws is kept in
+// `error` (the first one) and stops the solve; the caller rethrows it once the loop has ended
+// (the ADMM loop calls observers inside its thread team, which an exception must not leave).
+bool observer_stops(const SolveObserver& observer, const SolveProgress& progress, std::exception_ptr& error);
 
 // The pairs closer than d_safe − tolerance, worst first (at most `max_pairs`), each with its
 // first and last offending step and closest distance: "agents 0 and 1 at steps 9-12 stay

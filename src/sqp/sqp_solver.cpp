@@ -65,6 +65,7 @@ void SqpSettings::validate() const {
   admm_loop.validate();
   if (max_iterations < 1) throw InvalidInputError("sqp.max_iterations", "must be >= 1");
   if (!(time_limit_s > 0.0)) throw InvalidInputError("sqp.time_limit_s", "must be > 0 (inf: none)");
+  if (observe_every < 0) throw InvalidInputError("sqp.observe_every", "must be >= 0 (0: outer iterations only)");
   if (!(objective_tolerance > 0.0)) throw InvalidInputError("sqp.objective_tolerance", "must be > 0");
   if (!(collision_tolerance >= 0.0)) throw InvalidInputError("sqp.collision_tolerance", "must be >= 0");
   if (!(linearization.tie_break_distance >= 0.0))
@@ -154,7 +155,10 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
   Trajectory point = initial_guess;
   double f_prev = std::numeric_limits<double>::infinity();
   double elastic_weight = settings_.elastic_weight;  // μ, raised while converged but colliding
-  detail::BestCheckedIterate best(settings_.time_limit_s);
+  detail::BestCheckedIterate best(settings_.time_limit_s, static_cast<bool>(observer_));
+  std::exception_ptr observer_error;
+  bool stop_requested = false;
+  long admm_iterations = 0;
   for (int k = 1; k <= settings_.max_iterations; ++k) {
     Linearization lin = linearize_pairs(
         problem_, point, k == 1 ? settings_.first_linearization(problem_) : settings_.linearization);
@@ -181,6 +185,12 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     best.offer(problem_, settings_, qp.trajectory, it);
     r.history.push_back(it);
     r.trajectory = std::move(qp.trajectory);
+    const AdmmInfo* admm = backend_->admm_info();
+    if (admm) admm_iterations += qp.info.iterations;
+    // Asked to stop, the loop still ends solved when this iteration converged (tested below).
+    stop_requested = detail::observer_stops(
+        observer_, detail::outer_iteration_progress(OuterLoop::Sqp, r.history.back(), t0.seconds(), admm_iterations, admm),
+        observer_error);
     const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
     const bool converged = it.objective_change < settings_.objective_tolerance;  // true objective, no penalty
     if (converged && collision_free) {
@@ -210,11 +220,16 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     }
     f_prev = it.objective;
     point = r.trajectory;
+    if (stop_requested) {
+      best.finish_interrupted(std::to_string(k) + " SQP iterations", r);
+      break;
+    }
     if (t0.seconds() > settings_.time_limit_s) {
       best.finish_time_limit(settings_.time_limit_s, std::to_string(k) + " SQP iterations", r);
       break;
     }
   }
+  if (observer_error) std::rethrow_exception(observer_error);
   if (r.status == Status::Unsolved) {
     r.status = Status::MaxIterations;
     r.message = "SQP iteration limit (" + std::to_string(settings_.max_iterations) + ") reached";

@@ -13,6 +13,8 @@
 
 namespace turboadmm {
 
+struct AdmmInfo;  // backends/admm/admm_backend.hpp
+
 struct QpSolveInfo {
   Status status = Status::Unsolved;
   std::string solver_status;  // the solver's own status text, for diagnostics
@@ -47,6 +49,8 @@ class QpBackend {
   // Solve the QP convexified by `linearization`; `linearization_point` may serve as a warm start.
   virtual QpSolveResult solve(const Linearization& linearization,
                               const Trajectory& linearization_point) = 0;
+  // ADMM backends: the last solve's ADMM info (residual history, phase times); else nullptr.
+  virtual const AdmmInfo* admm_info() const { return nullptr; }
 };
 
 }  // namespace turboadmm

@@ -23,6 +23,7 @@
 // status is LocallyInfeasible. A failed run from the reference is retried from rest with hard
 // pair sets when rest is a feasible point (admm_loop.rest_fallback).
 
+#include <exception>
 #include <functional>
 #include <memory>
 
@@ -64,6 +65,9 @@ class NonconvexAdmmSolver {
   const SqpSettings& settings() const { return settings_; }
   // The next solves' SqpSettings::time_limit_s (> 0, inf: none; InvalidInputError otherwise).
   void set_time_limit(double seconds);
+  // Called after every period and every SqpSettings::observe_every ADMM iterations of the next
+  // solves (sqp/observer.hpp); empty: none.
+  void set_observer(SolveObserver observer) { observer_ = std::move(observer); }
   const AdmmSettings& admm_settings() const { return admm_; }
   // The ADMM info of the last solve, over all its iterations (residual history included).
   const AdmmInfo& last_info() const { return info_; }
@@ -78,7 +82,9 @@ class NonconvexAdmmSolver {
 
  private:
   struct Attempt;
-  SqpResult run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals, double time_left);
+  // `started`: seconds of this solve before the run (its observer's clock).
+  SqpResult run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals, double time_left,
+                double started, std::exception_ptr& observer_error);
 
   AdmmSettings admm_;
   SqpSettings settings_;
@@ -90,6 +96,7 @@ class NonconvexAdmmSolver {
   double setup_time_s_ = 0.0;
   std::vector<Diagnostic> warnings_;
   std::function<void(int)> probe_;
+  SolveObserver observer_;
 };
 
 }  // namespace turboadmm

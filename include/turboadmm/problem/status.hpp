@@ -9,6 +9,7 @@ enum class Status {
   Inaccurate,        // solver stopped with a low-accuracy answer: not a success
   MaxIterations,     // iteration limit reached before convergence
   TimeLimit,         // time limit reached before convergence
+  Interrupted,       // stopped by the caller (an observer, sqp/observer.hpp) before convergence
   PrimalInfeasible,  // constraints cannot be satisfied (said of a convex QP only, never of
                      // the nonconvex problem: its convexifications can be infeasible when it is not)
   LocallyInfeasible, // the outer loop converged with collision shortfall left at the largest

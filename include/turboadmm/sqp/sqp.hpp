@@ -11,6 +11,7 @@
 #include "turboadmm/backends/qp_backend.hpp"
 #include "turboadmm/problem/parameters.hpp"
 #include "turboadmm/problem/diagnostics.hpp"
+#include "turboadmm/sqp/observer.hpp"
 
 namespace turboadmm {
 
@@ -113,6 +114,9 @@ struct SqpSettings {
   // the ADMM loop's period ends), the message saying which and what it lacks (it is not a
   // converged point); when none passed, the message says so and the last iterate is returned.
   double time_limit_s = std::numeric_limits<double>::infinity();
+  // The ADMM loop calls the solver's observer (sqp/observer.hpp) also after every
+  // observe_every-th ADMM iteration (0: after outer iterations only).
+  int observe_every = 0;
   void validate() const;               // throws InvalidInputError
   // These settings with time_limit_s = seconds, validated (InvalidInputError, nothing changed).
   SqpSettings with_time_limit(double seconds) const;
@@ -183,11 +187,14 @@ class SqpSolver {
   const SqpSettings& settings() const { return settings_; }
   // The next solves' SqpSettings::time_limit_s (> 0, inf: none; InvalidInputError otherwise).
   void set_time_limit(double seconds);
+  // Called after every SQP iteration of the next solves (sqp/observer.hpp); empty: none.
+  void set_observer(SolveObserver observer) { observer_ = std::move(observer); }
   std::string backend_name() const { return backend_->name(); }
 
  private:
   std::unique_ptr<QpBackend> backend_;
   SqpSettings settings_;
+  SolveObserver observer_;
   Problem problem_;
   bool is_setup_ = false;
   double setup_time_s_ = 0.0;

@@ -132,6 +132,7 @@ class AdmmBackend final : public QpBackend {
 
   const AdmmSettings& settings() const { return settings_; }
   const AdmmInfo& last_info() const { return info_; }
+  const AdmmInfo* admm_info() const override { return &info_; }
   // Threads the solves run with after setup() (AdmmSettings::threads, capped); 0 before.
   int threads() const;
 
