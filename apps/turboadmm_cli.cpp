@@ -289,9 +289,29 @@ struct MpcOptions {
                    "time limit of the first, cold solve, s (default inf: plan before moving); --time-limit "
                    "bounds every later step's solve")
         ->check(CLI::PositiveNumber);
+    cmd.add_option("--safety-margin", mpc.safety_margin,
+                   "plan the pairs at d_safe + this, m (the spec's collision_margin), judge the plant at d_safe "
+                   "(default 0)")
+        ->check(CLI::Range(0.0, 1e6));
+    cmd.add_option("--model-mismatch", mpc.model_mismatch,
+                   "the plant's input gains B·(1 + δ), δ uniform in ±this per agent, seeded (default 0)")
+        ->check(CLI::Range(0.0, 0.99));
+    cmd.add_option("--admm-budget", mpc.admm_iteration_budget,
+                   "the real-time iteration: at most this many ADMM iterations per step after the first (default 0: "
+                   "none); a plan that passes the checks is followed")
+        ->check(integer_in<int>(0, std::numeric_limits<int>::max()));
     cmd.add_flag("--steps-table", history, "print one line per control step");
   }
 };
+
+std::string step_line(const MpcStepRecord& s) {
+  std::ostringstream o;
+  o << "step " << s.step << ": " << to_string(s.status) << (s.fallback ? " (fallback)" : "") << ", "
+    << 1e3 * s.step_time_s << " ms, " << s.outer_iterations << " outer / " << s.admm_iterations
+    << " ADMM iterations, plant separation " << s.min_separation << " m (between samples " << s.between_min_separation
+    << " m)" << (s.fallback ? " — " + s.message : std::string()) << '\n';
+  return o.str();
+}
 
 int run_mpc(const ProblemSource& source, const SolveOptions& o, MpcOptions m) {
   const std::string spec = o.spec();
@@ -299,13 +319,16 @@ int run_mpc(const ProblemSource& source, const SolveOptions& o, MpcOptions m) {
   m.mpc.seed = *parse_unsigned<std::uint64_t>(m.seed, 0, std::numeric_limits<std::uint64_t>::max());
   const MpcSimulation sim(spec, outer_settings(o, spec), m.mpc);
   const Problem problem = source.load();
-  const MpcResult r = sim.run(problem);
+  // --progress: each step on stderr as it ends (a live view); --steps-table: all at the end.
+  MpcStepObserver live;
+  if (o.progress)
+    live = [](const MpcStepRecord& s) {
+      std::cerr << step_line(s) << std::flush;
+      return ObserverAction::Continue;
+    };
+  const MpcResult r = sim.run(problem, live);
   if (!o.quiet && m.history)
-    for (const MpcStepRecord& s : r.steps)
-      std::cout << "step " << s.step << ": " << to_string(s.status) << (s.fallback ? " (fallback)" : "") << ", "
-                << 1e3 * s.step_time_s << " ms, " << s.outer_iterations << " outer / " << s.admm_iterations
-                << " ADMM iterations, plant separation " << s.min_separation << " m"
-                << (s.fallback ? " — " + s.message : std::string()) << '\n';
+    for (const MpcStepRecord& s : r.steps) std::cout << step_line(s);
   if (!o.quiet) std::cout << mpc_summary_text(r);
   if (!o.json_out.empty()) write_text(o.json_out, mpc_result_to_json(problem, r));
   return r.summary.fallbacks == 0 && r.summary.collisions == 0 ? kSolved : kSolveFailed;

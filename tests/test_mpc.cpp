@@ -144,5 +144,127 @@ TEST(MpcSimulation, BadSettingsAreRejected) {
                        "infeasible start");
 }
 
+// A goal event: from step 6 on, agent 0 goes to the circle's centre (given as d_p entries,
+// free once the others have crossed); the run ends there, and goals_reached counts it against
+// the new goal, not its old reference.
+TEST(MpcSimulation, AGoalEventSendsAnAgentToANewGoal) {
+  const Problem p = make_crossing(6, 1);
+  MpcSettings m = steps(36);
+  MpcGoalEvent event;
+  event.step = 6;
+  event.agent = 0;
+  event.goal = Vector::Zero(2);
+  m.goal_events = {event};
+  const MpcResult r = MpcSimulation("turbo", SqpSettings{}, m).run(p);
+  const Vector end = p.agents[0].C * r.executed.states[0].col(36);
+  EXPECT_LE((end - event.goal).norm(), m.goal_tolerance);
+  EXPECT_GT((end - p.agents[0].C * p.agents[0].reference.col(p.horizon)).norm(), 5.0);
+  EXPECT_EQ(r.summary.goals_reached, 6);
+  EXPECT_EQ(r.summary.collisions, 0);
+  EXPECT_EQ(r.summary.fallbacks, 0);
+  // Checked against the problem before anything runs.
+  m.goal_events[0].goal = Vector::Zero(3);
+  test::expect_invalid([&] { MpcSimulation("turbo", SqpSettings{}, m).run(p); }, "mpc.goal_events[0].goal",
+                       "4 state or 2 position entries expected, got 3");
+  m.goal_events[0].goal = Vector::Zero(2);
+  m.goal_events[0].agent = 6;
+  test::expect_invalid([&] { MpcSimulation("turbo", SqpSettings{}, m).run(p); }, "mpc.goal_events[0].agent",
+                       "must be in [0, 6)");
+  m.goal_events[0].agent = 0;
+  m.goal_events[0].step = 36;
+  test::expect_invalid([&] { MpcSimulation("turbo", SqpSettings{}, m); }, "mpc.goal_events[0].step", "[0, steps)");
+}
+
+// Model mismatch: each agent's plant has B·(1 + δ_i), |δ_i| ≤ mismatch, δ_i ≠ 0 — recovered from
+// the executed states by least squares — while the planner keeps B. With a safety margin the
+// plant stays collision-free at d_safe.
+TEST(MpcSimulation, TheMismatchedPlantFollowsItsOwnGains) {
+  const Problem p = make_crossing(6, 0);
+  MpcSettings m = steps(20);
+  m.model_mismatch = 0.1;
+  m.seed = 4;
+  m.safety_margin = 0.2;
+  const MpcSimulation sim("turbo", SqpSettings{}, m);
+  EXPECT_NE(sim.spec().find("collision_margin=0.2"), std::string::npos) << sim.spec();
+  const MpcResult r = sim.run(p);
+  for (int i = 0; i < p.num_agents(); ++i) {
+    const AgentModel& a = p.agents[i];
+    double num = 0.0, den = 0.0, worst = 0.0;
+    for (int k = 0; k < 20; ++k) {
+      const Vector Bu = a.B * r.executed.inputs[i].col(k);
+      const Vector rest = r.executed.states[i].col(k + 1) - a.A * r.executed.states[i].col(k);
+      num += Bu.dot(rest);
+      den += Bu.squaredNorm();
+    }
+    const double gain = num / den;
+    for (int k = 0; k < 20; ++k)
+      worst = std::max(worst, (r.executed.states[i].col(k + 1) - a.A * r.executed.states[i].col(k) -
+                               gain * a.B * r.executed.inputs[i].col(k)).norm());
+    EXPECT_LE(worst, 1e-9) << i;  // one gain per agent explains every step
+    EXPECT_LE(std::abs(gain - 1.0), 0.1) << i;
+    EXPECT_GT(std::abs(gain - 1.0), 1e-6) << i;
+  }
+  EXPECT_EQ(r.summary.collisions, 0);
+  EXPECT_EQ(r.summary.fallbacks, 0);
+  // Plans keep d_safe + margin — but for their first sample, the plant's state, which the gains
+  // and the margin's use may have put closer.
+  double plant = r.summary.min_separation;
+  for (const MpcStepRecord& s : r.steps) {
+    if (s.status == Status::Solved) EXPECT_GE(s.plan_min_separation, std::min(p.d_safe + 0.2 - 1e-3, plant)) << s.step;
+    plant = s.min_separation;
+  }
+  // The margin needs a solver with collision_margin, given once.
+  test::expect_invalid([&] { MpcSimulation("hpipm", SqpSettings{}, m); }, "mpc.safety_margin", "collision_margin");
+  test::expect_invalid([&] { MpcSimulation("turbo:collision_margin=0.1", SqpSettings{}, m); }, "mpc.safety_margin",
+                       "give one");
+}
+
+// The real-time iteration: every step after the first stops at the ADMM budget (or converges
+// within it); a stopped step's plan is followed only when it passes the problem's checks
+// (recomputed here), and the summary counts those steps.
+TEST(MpcSimulation, TheAdmmBudgetBoundsEveryWarmStep) {
+  const Problem p = make_crossing(6, 2);
+  MpcSettings m = steps(16);
+  m.admm_iteration_budget = 6;
+  const MpcResult r = MpcSimulation("turbo", SqpSettings{}, m).run(p);
+  EXPECT_GT(r.steps[0].admm_iterations, 6);
+  int stopped_followed = 0;
+  for (size_t k = 1; k < r.steps.size(); ++k) {
+    const MpcStepRecord& s = r.steps[k];
+    EXPECT_LE(s.admm_iterations, 6) << k;
+    EXPECT_TRUE(s.status == Status::Solved || s.status == Status::MaxIterations) << k << " " << to_string(s.status);
+    if (s.status == Status::MaxIterations && !s.fallback) {
+      ++stopped_followed;
+      EXPECT_GE(s.plan_min_separation, p.d_safe - SqpSettings{}.collision_tolerance) << k;
+    }
+  }
+  EXPECT_GT(stopped_followed, 0);
+  EXPECT_EQ(r.summary.time_limited_steps, stopped_followed);
+  EXPECT_EQ(r.summary.collisions, 0);
+  SqpSettings sqp;
+  sqp.outer = OuterLoop::Sqp;
+  test::expect_invalid([&] { MpcSimulation("turbo", sqp, m).run(p); }, "mpc.admm_iteration_budget", "ADMM outer loop");
+}
+
+// The step observer sees each step as it ends and can end the run; the first solve's time
+// stands apart from the warm steps' statistics.
+TEST(MpcSimulation, TheStepObserverCanEndTheRun) {
+  std::vector<int> seen;
+  const MpcResult r = MpcSimulation("turbo", SqpSettings{}, steps(20)).run(make_crossing(4, 0), [&](const MpcStepRecord& s) {
+    seen.push_back(s.step);
+    return s.step == 3 ? ObserverAction::Stop : ObserverAction::Continue;
+  });
+  EXPECT_EQ(seen, (std::vector<int>{0, 1, 2, 3}));
+  ASSERT_EQ(r.steps.size(), 4u);
+  EXPECT_TRUE(r.summary.interrupted);
+  EXPECT_EQ(r.summary.steps, 4);
+  EXPECT_EQ(r.executed.states[0].cols(), 5);
+  EXPECT_EQ(r.executed.inputs[0].cols(), 4);
+  EXPECT_DOUBLE_EQ(r.summary.first_step_time_s, r.steps[0].step_time_s);
+  double warm_max = 0.0;
+  for (size_t k = 1; k < r.steps.size(); ++k) warm_max = std::max(warm_max, r.steps[k].step_time_s);
+  EXPECT_DOUBLE_EQ(r.summary.max_step_time_s, warm_max);
+}
+
 }  // namespace
 }  // namespace turboadmm

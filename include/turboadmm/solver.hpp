@@ -46,6 +46,10 @@ class Solver {
   const Problem& problem() const;
   const SqpSettings& settings() const;
   void set_time_limit(double seconds);  // the next solves' SqpSettings::time_limit_s (> 0, inf: none)
+  // The next solves' settings (iteration limits, tolerances, time limit, …), validated first
+  // (InvalidInputError, nothing changed). The outer loop is fixed at construction: `settings`
+  // cannot change (`settings.outer`: Auto or the loop that runs). memory_limit_bytes is read by setup() only.
+  void update_settings(const SqpSettings& settings);
   // The next solves' observer (sqp/observer.hpp: per outer iteration, and every
   // SqpSettings::observe_every ADMM iterations of the ADMM loop; it can stop the solve). Empty: none.
   void set_observer(SolveObserver observer);

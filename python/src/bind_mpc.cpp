@@ -21,7 +21,16 @@ void bind_mpc(py::module_& m) {
       .def_readwrite("shift_references", &MpcSettings::shift_references)
       .def_readwrite("duals", &MpcSettings::duals)
       .def_readwrite("goal_tolerance", &MpcSettings::goal_tolerance)
-      .def_readwrite("first_solve_time_limit_s", &MpcSettings::first_solve_time_limit_s);
+      .def_readwrite("first_solve_time_limit_s", &MpcSettings::first_solve_time_limit_s)
+      .def_readwrite("admm_iteration_budget", &MpcSettings::admm_iteration_budget)
+      .def_readwrite("safety_margin", &MpcSettings::safety_margin)
+      .def_readwrite("model_mismatch", &MpcSettings::model_mismatch)
+      .def_readwrite("goal_events", &MpcSettings::goal_events);
+  py::class_<MpcGoalEvent>(m, "MpcGoalEvent", "From `step` on, agent `agent` goes to `goal` (n states or d_p positions).")
+      .def(init_from_keywords<MpcGoalEvent>())
+      .def_readwrite("step", &MpcGoalEvent::step)
+      .def_readwrite("agent", &MpcGoalEvent::agent)
+      .def_readwrite("goal", &MpcGoalEvent::goal);
   py::class_<MpcStepRecord>(m, "MpcStepRecord", "One control step: the solve's status, time, iterations, separations.")
       .def_readonly("step", &MpcStepRecord::step)
       .def_readonly("status", &MpcStepRecord::status)
@@ -37,6 +46,9 @@ void bind_mpc(py::module_& m) {
       .def_readonly("steps", &MpcSummary::steps)
       .def_readonly("solved_steps", &MpcSummary::solved_steps)
       .def_readonly("fallbacks", &MpcSummary::fallbacks)
+      .def_readonly("time_limited_steps", &MpcSummary::time_limited_steps)
+      .def_readonly("interrupted", &MpcSummary::interrupted)
+      .def_readonly("first_step_time_s", &MpcSummary::first_step_time_s)
       .def_readonly("median_step_time_s", &MpcSummary::median_step_time_s)
       .def_readonly("p99_step_time_s", &MpcSummary::p99_step_time_s)
       .def_readonly("max_step_time_s", &MpcSummary::max_step_time_s)
@@ -60,7 +72,22 @@ void bind_mpc(py::module_& m) {
                             "solved applies the previous plan's next input: a fallback).")
       .def(py::init<std::string, SqpSettings, MpcSettings>(), "backend"_a = "turbo", "settings"_a = SqpSettings{},
            "mpc"_a = MpcSettings{})
-      .def("run", &MpcSimulation::run, "problem"_a, py::call_guard<py::gil_scoped_release>());
+      .def(
+          "run",
+          [](const MpcSimulation& sim, const Problem& problem, const py::object& observer) {
+            MpcStepObserver step_observer;
+            if (!observer.is_none())
+              step_observer = [&observer](const MpcStepRecord& record) {
+                py::gil_scoped_acquire gil;
+                return observer_action(observer(record));
+              };
+            py::gil_scoped_release release;
+            return sim.run(problem, step_observer);
+          },
+          "problem"_a, "observer"_a = py::none(),
+          "Runs the closed loop. observer: a callable taking each step's MpcStepRecord as it ends; "
+          "ObserverAction.Stop ends the run (summary.interrupted), what it raises run() raises.")
+      .def_property_readonly("spec", &MpcSimulation::spec, "The planner's solver spec (with the safety margin).");
   py::class_<BetweenSamples>(m, "BetweenSamples", "Closest approach between the samples; exact for double integrators.")
       .def_readonly("closest", &BetweenSamples::closest)
       .def_readonly("exact", &BetweenSamples::exact);

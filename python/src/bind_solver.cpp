@@ -42,11 +42,7 @@ struct Progress : SolveProgress {
 // solve and reaches the caller of solve() (the loops rethrow what an observer throws).
 ObserverAction call_python(const py::object& observer, const SolveProgress& p) {
   py::gil_scoped_acquire gil;
-  const py::object answer = observer(Progress(p));
-  if (answer.is_none()) return ObserverAction::Continue;
-  if (py::isinstance<ObserverAction>(answer)) return answer.cast<ObserverAction>();
-  throw py::type_error("an observer returns None or ObserverAction, not " +
-                       py::repr(answer.get_type()).cast<std::string>());
+  return observer_action(observer(Progress(p)));
 }
 
 // The front door (turboadmm::Solver). Its observer records the ADMM info of every SQP iteration

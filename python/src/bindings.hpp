@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "turboadmm/problem/problem.hpp"
+#include "turboadmm/sqp/observer.hpp"
 
 // problem.agents is bound as an opaque list so that problem.agents[0].Q[0, 0] = 2 edits the
 // problem itself, not a converted copy.
@@ -37,6 +38,15 @@ auto init_from_keywords() {
     }
     return value;
   });
+}
+
+// What a Python observer returned: None or ObserverAction.Continue go on, ObserverAction.Stop
+// stops; anything else is a TypeError (True would read as either).
+inline ObserverAction observer_action(const pybind11::object& answer) {
+  if (answer.is_none()) return ObserverAction::Continue;
+  if (pybind11::isinstance<ObserverAction>(answer)) return answer.cast<ObserverAction>();
+  throw pybind11::type_error("an observer returns None or ObserverAction, not " +
+                             pybind11::repr(answer.get_type()).cast<std::string>());
 }
 
 }  // namespace turboadmm::python

@@ -27,6 +27,7 @@ from ._core import (
     ProgressEvent,
     SolveProgress,
     MpcSettings,
+    MpcGoalEvent,
     MpcSimulation,
     MpcResult,
     MpcStepRecord,

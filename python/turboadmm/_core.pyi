@@ -423,6 +423,16 @@ class MpcSettings:
     duals: DualStart
     goal_tolerance: float
     first_solve_time_limit_s: float
+    admm_iteration_budget: int
+    safety_margin: float
+    model_mismatch: float
+    goal_events: List["MpcGoalEvent"]
+
+class MpcGoalEvent:
+    def __init__(self, **kwargs: object) -> None: ...
+    step: int
+    agent: int
+    goal: Array
 
 class MpcStepRecord:
     step: int
@@ -440,6 +450,9 @@ class MpcSummary:
     steps: int
     solved_steps: int
     fallbacks: int
+    time_limited_steps: int
+    interrupted: bool
+    first_step_time_s: float
     median_step_time_s: float
     p99_step_time_s: float
     max_step_time_s: float
@@ -461,7 +474,9 @@ class MpcResult:
 
 class MpcSimulation:
     def __init__(self, backend: str = "turbo", settings: SqpSettings = ..., mpc: MpcSettings = ...) -> None: ...
-    def run(self, problem: Problem) -> MpcResult: ...
+    def run(self, problem: Problem, observer: Optional[Callable[[MpcStepRecord], Optional[ObserverAction]]] = None) -> MpcResult: ...
+    @property
+    def spec(self) -> str: ...
 
 class BetweenSamples:
     closest: Separation

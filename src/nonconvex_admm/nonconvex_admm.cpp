@@ -190,6 +190,10 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
 }
 
 void NonconvexAdmmSolver::set_time_limit(double seconds) { settings_ = settings_.with_time_limit(seconds); }
+void NonconvexAdmmSolver::update_settings(const SqpSettings& settings) {
+  settings.validate();
+  settings_ = settings;
+}
 
 void NonconvexAdmmSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;

@@ -40,6 +40,15 @@ void Solver::build(std::unique_ptr<QpBackend> backend, SqpSettings settings) {
 void Solver::setup(const Problem& problem) { sqp_ ? sqp_->setup(problem) : admm_->setup(problem); }
 void Solver::update(const ProblemParameters& parameters) { sqp_ ? sqp_->update(parameters) : admm_->update(parameters); }
 void Solver::set_time_limit(double seconds) { sqp_ ? sqp_->set_time_limit(seconds) : admm_->set_time_limit(seconds); }
+void Solver::update_settings(const SqpSettings& settings) {
+  settings.validate();
+  if (settings.outer != OuterLoop::Auto && settings.outer != outer_loop())
+    throw InvalidInputError("settings.outer", std::string("the solver runs the ") + to_string(outer_loop()) +
+                                              " loop (fixed at construction), not " + to_string(settings.outer));
+  SqpSettings s = settings;
+  s.outer = outer_loop();
+  sqp_ ? sqp_->update_settings(s) : admm_->update_settings(s);
+}
 void Solver::set_observer(SolveObserver observer) {
   sqp_ ? sqp_->set_observer(std::move(observer)) : admm_->set_observer(std::move(observer));
 }

@@ -131,6 +131,10 @@ SqpSettings SqpSettings::with_time_limit(double seconds) const {
 }
 
 void SqpSolver::set_time_limit(double seconds) { settings_ = settings_.with_time_limit(seconds); }
+void SqpSolver::update_settings(const SqpSettings& settings) {
+  settings.validate();
+  settings_ = settings;
+}
 
 void SqpSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;

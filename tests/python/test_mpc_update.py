@@ -78,3 +78,27 @@ def test_closed_loop_from_python_reaches_every_goal(crossing4):
     assert "goals reached:    4 / 4" in r.summary_text()
     with pytest.raises(turboadmm.InvalidInputError, match="mpc.steps"):
         turboadmm.MpcSimulation("turbo", turboadmm.SqpSettings(), turboadmm.MpcSettings(steps=0))
+
+
+def test_mpc_step_observer_goal_event_budget_and_margin_from_python():
+    problem = turboadmm.make_crossing(4, seed=0)
+    event = turboadmm.MpcGoalEvent(step=3, agent=1, goal=np.zeros(2))
+    settings = turboadmm.MpcSettings(steps=30, goal_events=[event], admm_iteration_budget=40, safety_margin=0.1)
+    sim = turboadmm.MpcSimulation("turbo", turboadmm.SqpSettings(), settings)
+    assert "collision_margin=0.1" in sim.spec
+    seen = []
+    result = sim.run(problem, observer=lambda record: seen.append(record.step))
+    assert seen == list(range(30))
+    end = result.executed.states[1][:2, -1]
+    assert np.linalg.norm(end) <= settings.goal_tolerance
+    assert result.summary.goals_reached == 4 and result.summary.collisions == 0
+    assert all(s.admm_iterations <= 40 for s in result.steps[1:])
+
+    stopped = sim.run(problem, observer=lambda r: turboadmm.ObserverAction.Stop if r.step == 2 else None)
+    assert len(stopped.steps) == 3 and stopped.summary.interrupted
+
+    def boom(record):
+        raise RuntimeError("stop the plant")
+
+    with pytest.raises(RuntimeError, match="stop the plant"):
+        sim.run(problem, observer=boom)

@@ -3,16 +3,19 @@
 // the solver gets the plant's state as x0 and the references advanced one step (update()),
 // solves from its previous plan shifted one step (with the shifted duals, ADMM loop), and the
 // plant applies the first input of each agent's plan. A step whose solve is not `solved` —
-// unless it stopped at SqpSettings::time_limit_s with a plan that passes the problem's checks
-// (the real-time mode: that plan is followed, labelled time_limit) — applies the previous
-// plan's next input instead and is labelled a fallback; what the plant
-// did — separation at the samples, goals reached — is recomputed from its states, never taken
-// from a solver.
+// unless it stopped at SqpSettings::time_limit_s or at the per-step ADMM iteration budget with
+// a plan that passes the problem's checks (the real-time modes: that plan is followed,
+// labelled time_limit / max_iterations) — applies the previous plan's next input instead and
+// is labelled a fallback. What the plant did — separation at the samples and between them,
+// goals reached — is recomputed from its states, never taken from a solver. The plant may
+// differ from the model (seeded disturbance, input-gain mismatch), and goals may change
+// mid-run (MpcGoalEvent).
 //
 //   turboadmm::MpcSimulation sim("turbo", turboadmm::SqpSettings{}, turboadmm::MpcSettings{});
 //   turboadmm::MpcResult r = sim.run(turboadmm::make_crossing(14));
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -23,6 +26,15 @@
 #include "turboadmm/sqp/sqp.hpp"
 
 namespace turboadmm {
+
+// From control step `step` on (0-based), agent `agent` is sent to `goal`: its reference becomes
+// that state at every sample (a set-point). `goal` has the agent's n state entries, or its d_p
+// position entries (the state C⁺·goal: zero velocity for a double integrator).
+struct MpcGoalEvent {
+  int step = 0;
+  int agent = 0;
+  Vector goal;
+};
 
 struct MpcSettings {
   int steps = 30;                 // control steps
@@ -35,6 +47,16 @@ struct MpcSettings {
   // The first, cold solve's time limit (s; inf: none): a controller plans before the agents move.
   // The steps after it take SqpSettings::time_limit_s.
   double first_solve_time_limit_s = std::numeric_limits<double>::infinity();
+  // The real-time iteration: the ADMM loop's steps after the first stop after this many ADMM
+  // iterations (0: none; they run to convergence); a plan that passes the checks is followed.
+  int admm_iteration_budget = 0;
+  // m: plan the pairs at d_safe + margin (the solver spec's collision_margin: turbo, hotstart,
+  // base, osqp), judge the plant at d_safe — room for the disturbance and the mismatch.
+  double safety_margin = 0.0;
+  // The plant's input matrices B_i·(1 + δ_i), δ_i uniform in [−mismatch, mismatch] (seeded by
+  // `seed`); the planner keeps the model's B_i.
+  double model_mismatch = 0.0;
+  std::vector<MpcGoalEvent> goal_events;
   void validate() const;          // throws InvalidInputError
 };
 
@@ -43,7 +65,7 @@ struct MpcStepRecord {
   Status status = Status::Unsolved; // of the solve
   std::string message;              // the solve's, for a step that was not solved
   bool fallback = false;            // the previous plan's next input was applied (no usable plan)
-  double step_time_s = 0.0;         // update() + solve(), wall
+  double step_time_s = 0.0;         // update() + solve(), wall (step 0: the first, cold solve)
   int outer_iterations = 0;         // SQP iterations or ADMM-loop periods
   long admm_iterations = 0;         // ADMM loop: its iterations (0 for the SQP loop)
   double min_separation = 0.0;      // the plant's, at the step's end (min over pairs)
@@ -53,6 +75,11 @@ struct MpcStepRecord {
 
 struct MpcSummary {
   int steps = 0, solved_steps = 0, fallbacks = 0;
+  int time_limited_steps = 0;       // stopped at the time limit or the ADMM iteration budget, plan followed
+  bool interrupted = false;         // the step observer ended the run early
+  // The first solve plans before the agents move (a controller starts from a plan): its time
+  // stands apart; median, p99 and max are over the steps after it (0 when there are none).
+  double first_step_time_s = 0.0;
   double median_step_time_s = 0.0, p99_step_time_s = 0.0, max_step_time_s = 0.0;
   double control_rate_hz = 0.0;     // 1 / p99 step time
   int collisions = 0;               // plant samples (pair, step) closer than d_safe − collision_tolerance
@@ -70,12 +97,19 @@ struct MpcResult {
   MpcSummary summary;
 };
 
+// Called after every control step with its record (from the running thread); Stop ends the run.
+using MpcStepObserver = std::function<ObserverAction(const MpcStepRecord&)>;
+
 class MpcSimulation {
  public:
-  // `spec`, `settings`: as Solver's; throws InvalidInputError on bad settings.
+  // `spec`, `settings`: as Solver's; throws InvalidInputError on bad settings (a safety margin
+  // with a spec that has no collision_margin key, or sets it too, included).
   MpcSimulation(std::string spec, SqpSettings settings, MpcSettings mpc);
-  // Validates `problem` (InvalidInputError) and runs the closed loop from its x0.
-  MpcResult run(const Problem& problem) const;
+  // Validates `problem` and the goal events against it (InvalidInputError) and runs the closed
+  // loop from its x0.
+  MpcResult run(const Problem& problem, const MpcStepObserver& observer = {}) const;
+  // The solver spec the planner runs (the safety margin written into it).
+  const std::string& spec() const { return spec_; }
 
  private:
   std::string spec_;

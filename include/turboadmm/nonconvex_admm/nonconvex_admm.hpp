@@ -65,6 +65,8 @@ class NonconvexAdmmSolver {
   const SqpSettings& settings() const { return settings_; }
   // The next solves' SqpSettings::time_limit_s (> 0, inf: none; InvalidInputError otherwise).
   void set_time_limit(double seconds);
+  // The next solves' settings, validated (InvalidInputError, nothing changed); `outer` is ignored.
+  void update_settings(const SqpSettings& settings);
   // Called after every period and every SqpSettings::observe_every ADMM iterations of the next
   // solves (sqp/observer.hpp); empty: none.
   void set_observer(SolveObserver observer) { observer_ = std::move(observer); }

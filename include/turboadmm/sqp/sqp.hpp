@@ -187,6 +187,8 @@ class SqpSolver {
   const SqpSettings& settings() const { return settings_; }
   // The next solves' SqpSettings::time_limit_s (> 0, inf: none; InvalidInputError otherwise).
   void set_time_limit(double seconds);
+  // The next solves' settings, validated (InvalidInputError, nothing changed).
+  void update_settings(const SqpSettings& settings);
   // Called after every SQP iteration of the next solves (sqp/observer.hpp); empty: none.
   void set_observer(SolveObserver observer) { observer_ = std::move(observer); }
   std::string backend_name() const { return backend_->name(); }
