@@ -5,6 +5,7 @@
 #   make demo-python  make python, then the same demo from Python (python -m turboadmm)
 #   make install-check  pip install . into a brand-new venv (build isolation, from PyPI), then runs it
 #   make bench  every benchmark figure (docs/benchmarks*.md, outer_loop.md, threads_busy.md, docs/*.png; ~45 min here)
+#   make bench-mpc  closed-loop MPC, turbo vs OSQP, quiet and busy, disturbed runs (docs/mpc.md; ~15 min)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make sweep  504 generated scenarios × turbo, osqp (+ hpipm, proxqp, piqp at N ≤ 8), checked in numpy,
 #               with the stationarity gap (docs/sweep.csv, docs/sweep.md; ~40 min on 2 workers)
@@ -20,7 +21,7 @@ PYTHON := .venv/bin/python
 
 FUZZ_SECONDS ?= 60
 
-.PHONY: setup configure build python demo demo-python install-check test bench bench-quick sweep sweep-quick asan tsan fuzz fuzz-cli clean
+.PHONY: setup configure build python demo demo-python install-check test bench bench-mpc bench-quick sweep sweep-quick asan tsan fuzz fuzz-cli clean
 
 setup:
 	@scripts/setup.sh
@@ -52,6 +53,9 @@ test: build python
 
 bench: build python
 	@scripts/bench.sh
+
+bench-mpc: build
+	@scripts/bench_mpc.sh
 
 bench-quick: build
 	@scripts/bench_quick.sh

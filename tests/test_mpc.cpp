@@ -144,6 +144,15 @@ TEST(MpcSimulation, BadSettingsAreRejected) {
                        "infeasible start");
 }
 
+// OSQP's solved plans may end within collision_tolerance below d_safe; the plant, following one
+// exactly, must be a start the next update() accepts (it once refused them: fallbacks at every
+// pass, no disturbance).
+TEST(MpcSimulation, ACentralizedSolversPlansLeadToAcceptedStarts) {
+  const MpcResult r = MpcSimulation("osqp", SqpSettings{}, steps(16)).run(make_crossing(6, 0));
+  for (const MpcStepRecord& s : r.steps) EXPECT_NE(s.status, Status::InvalidInput) << s.step << ": " << s.message;
+  EXPECT_EQ(r.summary.collisions, 0);
+}
+
 // A goal event: from step 6 on, agent 0 goes to the circle's centre (given as d_p entries,
 // free once the others have crossed); the run ends there, and goals_reached counts it against
 // the new goal, not its old reference.

@@ -57,6 +57,15 @@ TEST(Parameters, BadParametersAreRejectedAndChangeNothing) {
   q = parameters_of(p);
   q.x0[3] = q.x0[0];  // on top of agent 0
   test::expect_invalid([&] { apply_parameters(p, q); }, "parameters.x0[3]", "infeasible start");
+  // A start 5e-7 m inside d_safe — where a solved plan may end (collision_tolerance 1e-6): refused
+  // without a tolerance, accepted with it (the solvers' update() passes theirs).
+  Problem close = p;
+  q = parameters_of(p);
+  const Vector gap = p.agents[1].C * q.x0[1] - p.agents[0].C * q.x0[0];
+  q.x0[1].head(2) = p.agents[0].C * q.x0[0] + gap.normalized() * (p.d_safe - 5e-7);
+  test::expect_invalid([&] { apply_parameters(close, q); }, "parameters.x0[1]", "infeasible start");
+  apply_parameters(close, q, 1e-6);
+  EXPECT_EQ(close.agents[1].x0, q.x0[1]);
   for (int i = 0; i < p.num_agents(); ++i) {  // nothing written by any of them
     EXPECT_EQ(p.agents[i].x0, before.agents[i].x0);
     EXPECT_EQ(p.agents[i].reference, before.agents[i].reference);

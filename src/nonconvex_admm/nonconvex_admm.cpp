@@ -198,7 +198,8 @@ void NonconvexAdmmSolver::update_settings(const SqpSettings& settings) {
 void NonconvexAdmmSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;
   if (!engine_) throw InvalidInputError("update", "called before a successful setup()");
-  apply_parameters(problem_, parameters);  // checked first: throws with problem_ unchanged
+  // Checked first (throws with problem_ unchanged); a start a solved plan can reach is accepted.
+  apply_parameters(problem_, parameters, settings_.collision_tolerance);
   // warnings_ stay: diagnose() looks at the structure only (A, B, C, Q, R, Q_T), not x0 or r.
   engine_->update_parameters();  // the unreachable copies too, from the new starts
   polish_.reset();  // its condensed QPs hold x0 and the references: rebuilt at its next use

@@ -18,7 +18,7 @@ void require_count(size_t count, const Problem& p, const char* field) {
                                 " agents (one per agent, or none to keep every agent's)");
 }
 
-void check(const Problem& p, const ProblemParameters& q) {
+void check(const Problem& p, const ProblemParameters& q, double start_tolerance) {
   require_count(q.x0.size(), p, "x0");
   require_count(q.reference.size(), p, "reference");
   for (int i = 0; i < p.num_agents() && !q.x0.empty(); ++i) {
@@ -40,7 +40,7 @@ void check(const Problem& p, const ProblemParameters& q) {
   if (q.x0.empty()) return;
   std::vector<const Vector*> x0;
   for (const Vector& v : q.x0) x0.push_back(&v);
-  detail::require_start_separation(p, x0, [](int j) { return entry("x0", j); });
+  detail::require_start_separation(p, x0, [](int j) { return entry("x0", j); }, start_tolerance);
 }
 
 }  // namespace
@@ -54,8 +54,9 @@ ProblemParameters parameters_of(const Problem& problem) {
   return q;
 }
 
-void apply_parameters(Problem& problem, const ProblemParameters& parameters) {
-  check(problem, parameters);  // before anything changes
+void apply_parameters(Problem& problem, const ProblemParameters& parameters, double start_tolerance) {
+  if (!(start_tolerance >= 0.0)) throw InvalidInputError("start_tolerance", "must be >= 0");
+  check(problem, parameters, start_tolerance);  // before anything changes
   for (int i = 0; i < problem.num_agents(); ++i) {
     if (!parameters.x0.empty()) problem.agents[i].x0 = parameters.x0[i];
     if (!parameters.reference.empty()) problem.agents[i].reference = parameters.reference[i];

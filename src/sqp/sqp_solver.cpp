@@ -139,7 +139,8 @@ void SqpSolver::update_settings(const SqpSettings& settings) {
 void SqpSolver::update(const ProblemParameters& parameters) {
   const detail::Stopwatch t0;
   if (!is_setup_) throw InvalidInputError("update", "called before a successful setup()");
-  apply_parameters(problem_, parameters);  // checked first: throws with problem_ unchanged
+  // Checked first (throws with problem_ unchanged); a start a solved plan can reach is accepted.
+  apply_parameters(problem_, parameters, settings_.collision_tolerance);
   // warnings_ stay: diagnose() looks at the structure only (A, B, C, Q, R, Q_T), not x0 or r.
   backend_->update(problem_);
   setup_time_s_ = t0.seconds();  // what this step's solve paid before its iterations

@@ -33,10 +33,12 @@ enum class DualStart {
 ProblemParameters parameters_of(const Problem& problem);
 
 // Writes `parameters` into `problem` after checking them against it: sizes, finite entries,
-// and starts at least d_safe apart for every pair. Throws InvalidInputError naming the entry
-// ("parameters.x0[3]: expected 4 entries, got 2", "parameters.x0[5]: infeasible start: …")
-// and leaves `problem` unchanged then.
-void apply_parameters(Problem& problem, const ProblemParameters& parameters);
+// and starts at least d_safe − start_tolerance apart for every pair. Throws InvalidInputError
+// naming the entry ("parameters.x0[3]: expected 4 entries, got 2", "parameters.x0[5]: infeasible
+// start: …") and leaves `problem` unchanged then. The solvers' update() passes their
+// SqpSettings::collision_tolerance: a plan they call solved may end that close, and the state it
+// leads to must be a start the next control step accepts.
+void apply_parameters(Problem& problem, const ProblemParameters& parameters, double start_tolerance = 0.0);
 
 // The receding-horizon shift of a trajectory (n × (T+1) states, m × T inputs per agent): states
 // and inputs one step earlier (column t ← column t + 1), the last input held and the last state
