@@ -119,4 +119,13 @@ grep -q "^warning: agents\[0\].C: rank 1 < 2 rows" "$work/err.txt" || fail "no r
 grep -q "^goals reached:    4 / 4" "$work/mpc.txt" && grep -q "^collisions:       0" "$work/mpc.txt" || fail "mpc summary: $(cat "$work/mpc.txt")"
 "$py" -c "import json; r=json.load(open('$work/mpc.json')); assert len(r['steps'])==25 and r['summary']['fallbacks']==0 and len(r['executed'][0]['states'])==26" || fail "mpc JSON"
 usage_error "--steps: must be an integer in [1, " mpc -n 2 --steps 0
+# --progress: one line per control step on stderr as it ends (mpc), per outer iteration (solve).
+"$cli" mpc -n 3 --steps 5 --disturbance 0.01 --safety-margin 0.2 --admm-budget 20 --progress -q 2>"$work/progress.txt" \
+  || fail "mpc --progress exit $?"
+[ "$(grep -c '^step [0-4]: ' "$work/progress.txt")" -eq 5 ] || fail "mpc progress: $(cat "$work/progress.txt")"
+"$cli" solve -n 4 --progress -q 2>"$work/progress.txt" || fail "solve --progress exit $?"
+grep -q '^outer    1  ADMM its' "$work/progress.txt" || fail "solve progress: $(cat "$work/progress.txt")"
+"$cli" mpc -n 3 --steps 2 --solver hpipm --safety-margin 0.1 2>"$work/err.txt"; code=$?
+[ $code -eq 2 ] && grep -q "mpc.safety_margin: needs a solver whose spec has collision_margin" "$work/err.txt" \
+  || fail "margin with hpipm: exit $code $(cat "$work/err.txt")"
 echo "cli_test: all checks passed"
