@@ -118,7 +118,7 @@ struct SolveOptions {
   double elastic_weight = SqpSettings{}.elastic_weight;
   double time_limit = SqpSettings{}.time_limit_s;
   int progress_every = 0;
-  bool progress = false;
+  bool progress = false, between_samples = false;
   AdmmLoopSettings admm_loop;
   bool quiet = false, no_trajectories = false, show_history = false, keep_unreachable = false, no_stall_polish = false;
   std::vector<SpecSugar> sugar = {
@@ -177,6 +177,9 @@ struct SolveOptions {
     cmd.add_option("--export-qp", qps_out, "write the convexified QP at the solution as a QPS file");
     cmd.add_flag("--quiet,-q", quiet, "print nothing");
     cmd.add_flag("--history", show_history, "print one line per SQP iteration");
+    cmd.add_flag("--between-samples", between_samples,
+                 "sub-sample constraints: the pairs keep d_safe along the motion between the samples too "
+                 "(double integrators, ADMM outer loop; docs/design.md §8.3)");
     cmd.add_flag("--progress", progress, "print each outer iteration to stderr as it ends (a live view)");
     cmd.add_option("--progress-every", progress_every,
                    "with --progress, also every K ADMM iterations of the ADMM outer loop (default 0: outer iterations only)")
@@ -217,6 +220,7 @@ SqpSettings outer_settings(const SolveOptions& o, const std::string& spec) {
   settings.elastic_weight = o.elastic_weight;
   settings.time_limit_s = o.time_limit;
   settings.observe_every = o.progress_every;
+  settings.between_samples = o.between_samples;
   if (std::isfinite(o.elastic_weight)) settings.elastic_weight_max = std::max(o.elastic_weight, settings.elastic_weight_max);
   settings.outer = outer_loop_from_string(o.outer);
   settings.admm_loop = o.admm_loop;

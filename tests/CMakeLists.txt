@@ -24,6 +24,7 @@ set(TURBOADMM_TESTS
   test_parameters
   test_mpc
   test_observer
+  test_between_samples
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

@@ -179,6 +179,7 @@ void bind_settings(py::module_& m) {
       .def_readwrite("memory_limit_bytes", &SqpSettings::memory_limit_bytes)
       .def_readwrite("time_limit_s", &SqpSettings::time_limit_s)
       .def_readwrite("observe_every", &SqpSettings::observe_every)
+      .def_readwrite("between_samples", &SqpSettings::between_samples)
       .def_readwrite("elastic_weight", &SqpSettings::elastic_weight)
       .def_readwrite("elastic_weight_max", &SqpSettings::elastic_weight_max)
       .def_readwrite("elastic_growth", &SqpSettings::elastic_growth)

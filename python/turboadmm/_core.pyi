@@ -250,6 +250,7 @@ class SqpSettings:
     memory_limit_bytes: float
     time_limit_s: float
     observe_every: int
+    between_samples: bool
     elastic_weight: float
     elastic_weight_max: float
     elastic_growth: float

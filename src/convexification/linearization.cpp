@@ -1,7 +1,12 @@
 #include "turboadmm/convexification/linearization.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <string>
+
+#include "turboadmm/errors.hpp"
+#include "turboadmm/problem/between_samples.hpp"
 
 namespace turboadmm {
 
@@ -78,11 +83,66 @@ Vector tie_break_normal(const AgentModel& ai, const AgentModel& aj, int t, int h
   return axis;
 }
 
+// ‖u‖ at the input box corner farthest from 0 (inf when a bound is infinite).
+double largest_input(const AgentModel& a) {
+  return a.u_min.cwiseAbs().cwiseMax(a.u_max.cwiseAbs()).norm();
+}
+
 }  // namespace
+
+double between_sample_margin(const Problem& problem) {
+  double dt = 0.0;
+  std::vector<double> largest;
+  for (int i = 0; i < problem.num_agents(); ++i) {
+    const AgentModel& a = problem.agents[i];
+    const double agent_dt = double_integrator_dt(a);
+    const std::string field = "agents[" + std::to_string(i) + "]";
+    if (agent_dt <= 0.0)
+      throw InvalidInputError(field, "sub-sample constraints need double-integrator agents (the motion between "
+                                     "samples is known exactly only for them)");
+    if (!std::isfinite(largest_input(a)))
+      throw InvalidInputError(field + ".u_max", "sub-sample constraints need finite input boxes (they bound how far "
+                                                "the motion leaves the chord between samples)");
+    dt = std::max(dt, agent_dt);
+    largest.push_back(largest_input(a));
+  }
+  double margin = 0.0;
+  for (const AgentPair& pair : problem.pairs)
+    margin = std::max(margin, (largest[pair.i] + largest[pair.j]) * dt * dt / 8.0);
+  return margin;
+}
 
 Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t) {
   return tie_break_normal(problem.agents[pair.i], problem.agents[pair.j], t, problem.horizon,
                           passing_side(problem, reference_positions(problem), pair.i, pair.j));
+}
+
+Vector closest_chord_point(const Eigen::Ref<const Vector>& r_from, const Eigen::Ref<const Vector>& r_to) {
+  const Vector step = r_to - r_from;
+  const double length2 = step.squaredNorm();
+  const double s = length2 > 0.0 ? std::clamp(-r_from.dot(step) / length2, 0.0, 1.0) : 0.0;
+  return r_from + s * step;
+}
+
+void add_interval_rows(const Problem& problem, const Trajectory& around, Linearization& lin,
+                       const LinearizationOptions& options) {
+  const int T = problem.horizon;
+  lin.interval_margin = between_sample_margin(problem);
+  lin.interval_normals.assign(problem.pairs.size(), Matrix(problem.position_dim(), T));
+  for (size_t e = 0; e < problem.pairs.size(); ++e) {
+    const AgentPair& pair = problem.pairs[e];
+    const Matrix r = problem.agents[pair.i].C * around.states[pair.i] - problem.agents[pair.j].C * around.states[pair.j];
+    for (int k = 0; k < T; ++k) {
+      const Vector c = closest_chord_point(r.col(k), r.col(k + 1));
+      const double distance = c.norm();
+      if (distance > options.tie_break_distance && distance > 0.0) {
+        lin.interval_normals[e].col(k) = c / distance;
+      } else {
+        lin.interval_normals[e].col(k) = tie_break_normal(problem, pair, k + 1);
+        ++lin.tie_breaks;
+      }
+    }
+  }
 }
 
 Linearization linearize_pairs(const Problem& problem, const Trajectory& around,

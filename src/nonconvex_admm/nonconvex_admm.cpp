@@ -180,9 +180,12 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   validate(problem);
   warnings_ = diagnose(problem);
   problem_ = problem;
+  if (settings_.between_samples) between_sample_margin(problem);  // throws for agents it cannot serve
   engine_ = std::make_unique<detail::AdmmEngine>(problem_, admm_);
+  engine_->set_between_samples(settings_.between_samples);
   polish_.reset();  // built at its first use (AdmmLoopSettings::polish, polish_after_stall)
-  if (settings_.admm_loop.exclude_unreachable_copies)
+  // Reachability is per sample; with the interval rows a copy can matter through its chords.
+  if (settings_.admm_loop.exclude_unreachable_copies && !settings_.between_samples)
     engine_->exclude_unreachable_copies(settings_.admm_loop.pair_join_distance * problem_.d_safe);
   info_ = AdmmInfo{};
   info_.threads = engine_->threads();
@@ -192,6 +195,8 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
 void NonconvexAdmmSolver::set_time_limit(double seconds) { settings_ = settings_.with_time_limit(seconds); }
 void NonconvexAdmmSolver::update_settings(const SqpSettings& settings) {
   settings.validate();
+  if (engine_ && settings.between_samples != settings_.between_samples)
+    throw InvalidInputError("settings.between_samples", "is fixed at setup(): set it up again");
   settings_ = settings;
 }
 
@@ -289,6 +294,7 @@ class LoopRun {
         period_length_(settings.admm_loop.relinearize_every),
         next_period_end_(period_length_) {
     lin_ = linearize_pairs(p_, start, settings_.first_linearization(p_));
+    if (settings_.between_samples) add_interval_rows(p_, start, lin_, settings_.first_linearization(p_));
     lin_.elastic_weight = elastic_weight;
     initial_elastic_weight_ = elastic_weight;
     tie_breaks_ = lin_.tie_breaks;
@@ -418,7 +424,8 @@ class LoopRun {
   // again until the normals are consistent. True (stop, solved) only at a certified KKT point of
   // the last QP that passes the problem's checks; otherwise nothing changes and ADMM goes on.
   bool polished(int k) {
-    if (conv_.shortfall > 0.0) return false;  // callers check the settings
+    // The polish solves rows of one normal per copy; the interval rows are not among them.
+    if (conv_.shortfall > 0.0 || lin_.has_intervals()) return false;  // callers check the settings
     const double f = loop_.polish_residual;
     if (conv_.primal > f * conv_.primal_tol || conv_.dual > f * conv_.dual_tol) return false;
     const double d = w_.pair_distance();

@@ -24,6 +24,26 @@ Vector position_between(const AgentModel& a, double dt, const Matrix& x, const M
   return (1.0 - s) * (a.C * x.col(t)) + s * (a.C * x.col(t + 1));
 }
 
+// Pair e's smallest distance at the `subsamples` interior points of interval t, both agents
+// double integrators (time steps dt_i, dt_j): p + v τ + u τ²/2 from the raw arrays.
+double closest_between_double_integrators(const Problem& p, const Trajectory& traj, const AgentPair& e, double dt_i,
+                                          double dt_j, Eigen::Index t, int subsamples) {
+  const Eigen::Index d = p.agents[e.i].position_dim();
+  const double *xi = traj.states[e.i].col(t).data(), *xj = traj.states[e.j].col(t).data();
+  const double *ui = traj.inputs[e.i].col(t).data(), *uj = traj.inputs[e.j].col(t).data();
+  double closest2 = std::numeric_limits<double>::infinity();
+  for (int k = 1; k <= subsamples; ++k) {
+    const double s = static_cast<double>(k) / (subsamples + 1), ti = s * dt_i, tj = s * dt_j;
+    double d2 = 0.0;
+    for (Eigen::Index c = 0; c < d; ++c) {
+      const double g = (xi[c] + ti * xi[d + c] + 0.5 * ti * ti * ui[c]) - (xj[c] + tj * xj[d + c] + 0.5 * tj * tj * uj[c]);
+      d2 += g * g;
+    }
+    closest2 = std::min(closest2, d2);
+  }
+  return std::sqrt(closest2);
+}
+
 }  // namespace
 
 double double_integrator_dt(const AgentModel& a) {
@@ -58,6 +78,14 @@ BetweenSamples min_separation_between_samples(const Problem& p, const Trajectory
     out.exact = out.exact && dt[i] > 0.0;
   }
   out.closest.distance = std::numeric_limits<double>::infinity();
+  if (out.exact) {  // the solver's gate calls this per check: no allocation per evaluation
+    for (Eigen::Index t = 0; t < K; ++t)
+      for (const AgentPair& e : p.pairs) {
+        const double d = closest_between_double_integrators(p, traj, e, dt[e.i], dt[e.j], t, subsamples);
+        if (d < out.closest.distance) out.closest = {d, e.i, e.j, static_cast<int>(t)};
+      }
+    return out;
+  }
   for (Eigen::Index t = 0; t < K; ++t)
     for (int k = 1; k <= subsamples; ++k) {
       const double s = static_cast<double>(k) / (subsamples + 1);

@@ -87,7 +87,8 @@ void gate_solved(const Problem& problem, const SqpSettings& settings, SqpResult&
 
 std::string solution_check_failure(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory) {
   return failed_solution_check(problem, trajectory,
-                               {settings.collision_tolerance, settings.bound_tolerance, settings.dynamics_tolerance});
+                               {settings.collision_tolerance, settings.bound_tolerance, settings.dynamics_tolerance,
+                                settings.between_samples});
 }
 
 void BestCheckedIterate::offer(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory,

@@ -1,5 +1,7 @@
 #include "sqp/solution_check.hpp"
 
+#include "turboadmm/problem/between_samples.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -84,6 +86,17 @@ std::string failed_solution_check(const Problem& p, const Trajectory& traj, cons
     s << "collision: agents " << sep.agent_i << " and " << sep.agent_j << " are " << sep.distance
       << " apart at step " << sep.step << ", below d_safe " << p.d_safe << " by " << p.d_safe - sep.distance;
     return s.str();
+  }
+  if (tol.between_samples) {
+    const BetweenSamples between = min_separation_between_samples(p, traj);
+    const Separation& c = between.closest;
+    if (!(c.distance >= p.d_safe - tol.collision)) {
+      std::ostringstream s;
+      s.precision(6);
+      s << "collision between samples: agents " << c.agent_i << " and " << c.agent_j << " come " << c.distance
+        << " apart between steps " << c.step << " and " << c.step + 1 << ", below d_safe " << p.d_safe;
+      return s.str();
+    }
   }
   Worst bounds, dynamics;
   for (int i = 0; i < p.num_agents(); ++i) {

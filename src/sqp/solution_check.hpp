@@ -12,6 +12,7 @@ struct SolutionTolerances {
   double collision = 1e-6;  // absolute, metres: separation ≥ d_safe − collision
   double bound = 1e-4;      // relative, see failed_solution_check
   double dynamics = 1e-4;   // relative, see failed_solution_check
+  bool between_samples = false;  // also collision-free between the samples (min_separation_between_samples)
 };
 
 // Empty when `trajectory` is collision-free at d_safe − collision, inside every box and on

@@ -114,6 +114,9 @@ void SqpSolver::setup(const Problem& problem) {
   const detail::Stopwatch t0;
   is_setup_ = false;
   settings_.validate();
+  if (settings_.between_samples)
+    throw InvalidInputError("sqp.between_samples", "the SQP loop has no sub-sample rows yet: use the ADMM outer "
+                                                   "loop (turbo, hotstart, base with outer = admm)");
   check_memory(problem, settings_.memory_limit_bytes);  // from sizes alone, before any copy
   validate(problem);
   warnings_ = diagnose(problem);

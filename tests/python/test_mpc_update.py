@@ -102,3 +102,14 @@ def test_mpc_step_observer_goal_event_budget_and_margin_from_python():
 
     with pytest.raises(RuntimeError, match="stop the plant"):
         sim.run(problem, observer=boom)
+
+
+def test_between_samples_option_from_python():
+    problem = turboadmm.make_crossing(6, seed=1)
+    settings = turboadmm.SqpSettings(between_samples=True)
+    result = turboadmm.solve(problem, "turbo", settings=settings)
+    assert result.solved, result.message
+    between = turboadmm.min_separation_between_samples(problem, result.trajectory, subsamples=100)
+    assert between.closest.distance >= problem.d_safe - 1e-6
+    with pytest.raises(turboadmm.InvalidInputError, match="sqp.between_samples"):
+        turboadmm.solve(problem, "turbo", settings=turboadmm.SqpSettings(between_samples=True, outer=turboadmm.OuterLoop.Sqp))

@@ -20,6 +20,15 @@ struct Linearization {
   // largest pair multiplier, both have the same solution (slacks zero). +inf: hard rows.
   double elastic_weight = std::numeric_limits<double>::infinity();
   bool is_elastic() const { return elastic_weight < std::numeric_limits<double>::infinity(); }
+  // Sub-sample rows (SqpSettings::between_samples; add_interval_rows): interval_normals[e] is
+  // d_p × T, column k the normal of interval (k, k+1), k = 0..T−1. The copies at both ends of
+  // an interval keep n ᵀ(p_i − p_j) ≥ d_safe + interval_margin: the chord between them then
+  // keeps that distance, and the motion between the samples d_safe (interval_margin bounds how
+  // far it leaves the chord). They replace the sample rows (an end of a safe chord is safe).
+  // Empty: the sample rows only.
+  std::vector<Matrix> interval_normals;
+  double interval_margin = 0.0;
+  bool has_intervals() const { return !interval_normals.empty(); }
 };
 
 struct LinearizationOptions {
@@ -46,5 +55,23 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
 
 // The tie-break normal above, of pair `pair` at step t = 1..T.
 Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t);
+
+// The point of the chord from r_from to r_to (relative positions p_i − p_j at two consecutive
+// samples) closest to the origin (the other agent).
+Vector closest_chord_point(const Eigen::Ref<const Vector>& r_from, const Eigen::Ref<const Vector>& r_to);
+
+// Adds the sub-sample rows to `lin`: each interval's normal is the direction of its chord's
+// closest point at `around` (the chord's supporting half-space), the tie-break normal of the
+// interval's end where that point is within options.tie_break_distance of the origin; the
+// interval margin is between_sample_margin(problem).
+void add_interval_rows(const Problem& problem, const Trajectory& around, Linearization& lin,
+                       const LinearizationOptions& options = {});
+
+// How far the motion between two samples can leave their chord, over the pairs:
+// dt²(‖u_i‖max + ‖u_j‖max)/8 (a double integrator's position under a held input u is the
+// chord's plus τ(τ − dt)u/2). Throws InvalidInputError unless every agent is a double
+// integrator (problem/between_samples.hpp) with finite input boxes: for others the motion
+// between the samples is not known exactly.
+double between_sample_margin(const Problem& problem);
 
 }  // namespace turboadmm

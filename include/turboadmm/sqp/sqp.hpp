@@ -114,6 +114,13 @@ struct SqpSettings {
   // the ADMM loop's period ends), the message saying which and what it lacks (it is not a
   // converged point); when none passed, the message says so and the last iterate is returned.
   double time_limit_s = std::numeric_limits<double>::infinity();
+  // Sub-sample constraints (docs/design.md §8.3): the pairs keep d_safe along the motion between
+  // the samples too, not only at them. Each pair copy keeps the rows of its two intervals (both
+  // ends of an interval's chord in one half-space, at d_safe + the curvature margin
+  // between_sample_margin: dt²(‖u_i‖max + ‖u_j‖max)/8), and "solved" also requires the
+  // between-sample check. Double-integrator agents with finite input boxes only; the ADMM outer
+  // loop only (the SQP loop's backends have no interval rows yet: InvalidInputError at setup).
+  bool between_samples = false;
   // The ADMM loop calls the solver's observer (sqp/observer.hpp) also after every
   // observe_every-th ADMM iteration (0: after outer iterations only).
   int observe_every = 0;

@@ -243,7 +243,72 @@ void AdmmEngine::update_pair(int e, const Linearization& lin, const PairConsensu
   const AgentPair& p = problem_->pairs[e];
   pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(),
                    settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin),
-                   &active_runs_[e], record);
+                   &active_runs_[e], record, interval_rows(lin, e));
+}
+
+IntervalRows AdmmEngine::interval_rows(const Linearization& lin, int e) const {
+  if (!lin.has_intervals()) return {};
+  return {&lin.interval_normals[e], pair_distance() + lin.interval_margin};
+}
+
+void AdmmEngine::set_between_samples(bool on) {
+  if (on && settings_.projection == PairProjection::Exact)
+    throw InvalidInputError("admm.projection", "sub-sample constraints need the half-space pair sets");
+  between_samples_ = on;
+  follow_start_gaps();
+}
+
+void AdmmEngine::follow_start_gaps() {
+  if (!between_samples_) return;
+  start_gaps_.resize(problem_->position_dim(), num_pairs());
+  for (int e = 0; e < num_pairs(); ++e) {
+    const AgentPair& p = problem_->pairs[e];
+    start_gaps_.col(e) = problem_->agents[p.i].C * problem_->agents[p.i].x0 - problem_->agents[p.j].C * problem_->agents[p.j].x0;
+  }
+}
+
+namespace {
+
+// ‖closest point of the chord from r0 to r1 to the origin‖², d_p ≤ 3 entries each.
+double chord_distance_squared(const double* r0, const double* r1, int dp) {
+  double along = 0.0, length2 = 0.0;
+  for (int k = 0; k < dp; ++k) along -= r0[k] * (r1[k] - r0[k]), length2 += (r1[k] - r0[k]) * (r1[k] - r0[k]);
+  const double s = length2 > 0.0 ? std::clamp(along / length2, 0.0, 1.0) : 0.0;
+  double d2 = 0.0;
+  for (int k = 0; k < dp; ++k) {
+    const double c = r0[k] + s * (r1[k] - r0[k]);
+    d2 += c * c;
+  }
+  return d2;
+}
+
+}  // namespace
+
+void AdmmEngine::relative_at(int e, int step, double* out) const {
+  const AgentPair& p = problem_->pairs[e];
+  const int dp = problem_->position_dim();
+  if (step == 0) {
+    for (int k = 0; k < dp; ++k) out[k] = start_gaps_(k, e);
+    return;
+  }
+  const int t = step - 1;
+  const bool copy = active_[e][t] != 0;
+  const double* a = copy ? pairs_[e].a.data() : agents_[p.i].positions.data();
+  const double* b = copy ? pairs_[e].b.data() : agents_[p.j].positions.data();
+  for (int k = 0; k < dp; ++k) out[k] = a[dp * t + k] - b[dp * t + k];
+}
+
+void AdmmEngine::lower_to_chords(int e, const Matrix& pi, const Matrix& pj, double* distance2) const {
+  const int dp = problem_->position_dim(), T = problem_->horizon;
+  double prev[3], cur[3];
+  relative_at(e, 0, prev);
+  for (int t = 0; t < T; ++t) {  // interval (t, t + 1): before copy t, after copy t − 1
+    for (int k = 0; k < dp; ++k) cur[k] = pi(k, t) - pj(k, t);
+    const double chord2 = chord_distance_squared(prev, cur, dp);
+    distance2[t] = std::min(distance2[t], chord2);
+    if (t > 0) distance2[t - 1] = std::min(distance2[t - 1], chord2);
+    std::copy(cur, cur + dp, prev);
+  }
 }
 
 void AdmmEngine::build_agent_hessians(int i, const Eigen::VectorXi& degree) {
@@ -286,6 +351,7 @@ int AdmmEngine::update_active_copies(double join, double leave, LoopRunner& runn
       const Matrix& pj = agents_[problem_->pairs[e].j].positions;
       PairConsensus& c = pairs_[e];
       squared_distances(pi.data(), pj.data(), dp, T, distance2);
+      if (between_samples_) lower_to_chords(e, pi, pj, distance2);
       for (int t = 0; t < T; ++t) {
         if (!reachable_[e][t]) continue;  // out for good
         unsigned char& on = active_[e][t];
@@ -331,6 +397,7 @@ void AdmmEngine::update_parameters() {
     d.lqr_fresh = false;
   }
   last_solution_ = Trajectory{};
+  follow_start_gaps();
   if (exclusion_join_ >= 0.0) exclude_unreachable_copies(exclusion_join_);
 }
 
@@ -384,14 +451,16 @@ std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
 }
 
 bool AdmmEngine::copy_would_rejoin(double join) const {
-  const int dp = problem_->position_dim();
+  const int dp = problem_->position_dim(), T = problem_->horizon;
   const double join2 = (pair_distance() + join) * (pair_distance() + join);
+  std::vector<double>& distance2 = squared_distance_scratch_;  // serial: share 0's scratch
   for (int e = 0; e < num_pairs(); ++e) {
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-    for (int t = 0; t < problem_->horizon; ++t)
-      if (!active_[e][t] && reachable_[e][t] && column_distance_squared(pi.data(), pj.data(), dp, t) < join2)
-        return true;
+    squared_distances(pi.data(), pj.data(), dp, T, distance2.data());
+    if (between_samples_) lower_to_chords(e, pi, pj, distance2.data());
+    for (int t = 0; t < T; ++t)
+      if (!active_[e][t] && reachable_[e][t] && distance2[t] < join2) return true;
   }
   return false;
 }
@@ -407,7 +476,7 @@ void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& poi
       dual_scratch_a_ = c.ya;
       dual_scratch_b_ = c.yb;
     }
-    c.reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin));
+    c.reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin), interval_rows(lin, static_cast<int>(e)));
     if (duals == DualStart::Previous) {
       c.ya = dual_scratch_a_;
       c.yb = dual_scratch_b_;
@@ -570,7 +639,36 @@ int AdmmEngine::relinearize(Linearization& lin) const {
       ++tie_breaks;
     }
   });
+  if (lin.has_intervals()) tie_breaks += relinearize_intervals(lin);
   lin.tie_breaks = tie_breaks;
+  return tie_breaks;
+}
+
+int AdmmEngine::relinearize_intervals(Linearization& lin) const {
+  constexpr double coincident = 1e-9;
+  const int dp = problem_->position_dim(), T = problem_->horizon;
+  int tie_breaks = 0;
+  for (const int e : active_pairs_) {
+    double prev[3], cur[3];
+    relative_at(e, 0, prev);
+    for (int t = 0; t < T; ++t) {  // interval (t, t + 1)
+      relative_at(e, t + 1, cur);
+      double along = 0.0, length2 = 0.0;
+      for (int k = 0; k < dp; ++k) along -= prev[k] * (cur[k] - prev[k]), length2 += (cur[k] - prev[k]) * (cur[k] - prev[k]);
+      const double s = length2 > 0.0 ? std::clamp(along / length2, 0.0, 1.0) : 0.0;
+      double c[3], norm2 = 0.0;
+      for (int k = 0; k < dp; ++k) c[k] = prev[k] + s * (cur[k] - prev[k]), norm2 += c[k] * c[k];
+      const double norm = std::sqrt(norm2);
+      double* normal = lin.interval_normals[e].data() + dp * t;
+      if (norm > coincident) {
+        for (int k = 0; k < dp; ++k) normal[k] = c[k] / norm;
+      } else {
+        lin.interval_normals[e].col(t) = tie_break_normal(*problem_, problem_->pairs[e], t + 1);
+        ++tie_breaks;
+      }
+      std::copy(cur, cur + dp, prev);
+    }
+  }
   return tie_breaks;
 }
 
@@ -585,6 +683,10 @@ NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
     const double distance = column_distance(c.a.data(), c.b.data(), dp, t);
     // Coincident copies carry no normal of their own: any unit normal is as good.
     if (distance <= 1e-9) return;
+    if (lin.has_intervals()) {
+      d.drift = std::max(d.drift, multiplier * interval_drift(lin, e, t));
+      return;
+    }
     const double* normal = lin.normals[e].data() + dp * t;
     double drift2 = 0.0;
     for (int k = 0; k < dp; ++k) {
@@ -594,6 +696,26 @@ NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {
     d.drift = std::max(d.drift, multiplier * std::sqrt(drift2));
   });
   return d;
+}
+
+double AdmmEngine::interval_drift(const Linearization& lin, int e, int t) const {
+  const int dp = problem_->position_dim(), T = problem_->horizon;
+  double drift = 0.0;
+  for (int interval = t; interval <= std::min(t + 1, T - 1); ++interval) {  // before and after copy t
+    double r0[3], r1[3], c[3], norm2 = 0.0, along = 0.0, length2 = 0.0;
+    relative_at(e, interval, r0);
+    relative_at(e, interval + 1, r1);
+    for (int k = 0; k < dp; ++k) along -= r0[k] * (r1[k] - r0[k]), length2 += (r1[k] - r0[k]) * (r1[k] - r0[k]);
+    const double s = length2 > 0.0 ? std::clamp(along / length2, 0.0, 1.0) : 0.0;
+    for (int k = 0; k < dp; ++k) c[k] = r0[k] + s * (r1[k] - r0[k]), norm2 += c[k] * c[k];
+    const double norm = std::sqrt(norm2);
+    if (norm <= 1e-9) continue;  // a chord through the other agent: no normal of its own
+    const double* used = lin.interval_normals[e].data() + dp * interval;
+    double g2 = 0.0;
+    for (int k = 0; k < dp; ++k) g2 += (used[k] - c[k] / norm) * (used[k] - c[k] / norm);
+    drift = std::max(drift, std::sqrt(g2));
+  }
+  return drift;
 }
 
 double AdmmEngine::consensus_separation() const {
@@ -611,8 +733,9 @@ std::vector<Vector> AdmmEngine::pair_multipliers(const Linearization& lin) const
   for (int e = 0; e < num_pairs(); ++e) {
     const PairConsensus& c = pairs_[e];
     Vector lambda(c.a.cols());
-    for (Eigen::Index t = 0; t < c.a.cols(); ++t)
-      lambda(t) = 0.5 * settings_.rho * lin.normals[e].col(t).dot(c.yb.col(t) - c.ya.col(t));
+    for (Eigen::Index t = 0; t < c.a.cols(); ++t)  // with two rows per copy: their force's size
+      lambda(t) = 0.5 * settings_.rho * (lin.has_intervals() ? (c.yb.col(t) - c.ya.col(t)).norm()
+                                                             : lin.normals[e].col(t).dot(c.yb.col(t) - c.ya.col(t)));
     multipliers.push_back(std::move(lambda));
   }
   return multipliers;

@@ -139,10 +139,18 @@ class AdmmEngine {
   // Normals from the consensus copies a − b (the tie-break normal where they coincide);
   // returns how many took the tie-break. Keeps lin.elastic_weight.
   int relinearize(Linearization& lin) const;
+  // … and the interval normals (sub-sample rows), from the same copies: each interval's chord's
+  // closest point. Part of relinearize().
+  int relinearize_intervals(Linearization& lin) const;
+  // The sub-sample rows of pair e under `lin` (none when it has no intervals).
+  IntervalRows interval_rows(const Linearization& lin, int e) const;
   // KKT gap of the nonconvex problem left by linearizing with `lin` instead of at the consensus:
   // max over pairs and steps of multiplier × ‖n_used − n(consensus)‖, the multiplier being
   // ρ‖y‖ of the pair's copies (objective units per metre), and the largest multiplier.
   NormalDrift stationarity_drift(const Linearization& lin) const;
+  // Sub-sample rows: the largest ‖n_used − n(consensus)‖ of copy t's two intervals (the
+  // consensus normal of an interval: its chord's closest point's direction).
+  double interval_drift(const Linearization& lin, int e, int t) const;
   // Min over pairs and steps of ‖a − b‖ at the consensus copies (the active ones: the others
   // are farther apart than d + join).
   double consensus_separation() const;
@@ -192,6 +200,12 @@ class AdmmEngine {
   Eigen::Index segment_length(int slot) const { return segment_offsets_[slot + 1] - segment_offsets_[slot]; }
   void scatter_pair(int slot, const double* segment);
 
+  // Sub-sample rows (SqpSettings::between_samples; Linearization::interval_normals): the join
+  // and leave rules measure each copy by its intervals' chords too (a pair far apart at both
+  // samples can still cross between them), and no copy is excluded as unreachable.
+  void set_between_samples(bool on);
+  bool between_samples() const { return between_samples_; }
+
   // The SQP loop carries consensus and duals over when it linearizes at this engine's last
   // solution (AdmmSettings::carry_over).
   bool is_last_solution(const Trajectory& point) const;
@@ -231,8 +245,17 @@ class AdmmEngine {
   Matrix dual_scratch_a_, dual_scratch_b_;  // reset_consensus: a pair's duals while it is reset
   double exclusion_join_ = -1.0;  // exclude_unreachable_copies' join (< 0: never called)
   // Per loop share, a pair's squared agent distances per step: update_active_copies' scratch.
-  std::vector<double> squared_distance_scratch_;
+  mutable std::vector<double> squared_distance_scratch_;  // copy_would_rejoin (serial) uses share 0's
   void index_active_runs();
+  bool between_samples_ = false;
+  Matrix start_gaps_;  // between_samples_: per pair, C_i x0_i − C_j x0_j (d_p × pairs)
+  void follow_start_gaps();
+  // Pair e's relative position p_i − p_j at step 0..T into out (d_p entries): x0's at 0, the
+  // consensus copy's where active, the agents' last QP solutions' elsewhere.
+  void relative_at(int e, int step, double* out) const;
+  // distance2[t] (step t + 1) lowered to the squared chord distances of the intervals before
+  // and after that step, from the agents' positions pi, pj (d_p × T) and x0's relative position.
+  void lower_to_chords(int e, const Matrix& pi, const Matrix& pj, double* distance2) const;
   // f(e, t) for every copy in the consensus (pair e, step index t), in pair and step order.
   template <class F>
   void for_each_active_copy(F&& f) const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -52,7 +53,71 @@ TURBOADMM_ALWAYS_INLINE double project_copy(int dp_runtime, const double* n, dou
   return d - 2.0 * half;
 }
 
+// The multipliers θ_k ≥ 0 (scaled: Δr = θ1 n1 + θ2 n2 in r = a − b) of the elastic two-row
+// step: min (ρ/4)‖Δr‖² + μ Σ_k max(0, s_k − n_kᵀΔr), κ = 2μ/ρ, s_k the shortfalls at r0,
+// c = n1ᵀn2. Strictly convex: exactly one state per row — satisfied (θ = 0), saturated
+// (θ = κ, still short) or tight (0 ≤ θ ≤ κ, on its boundary) — is consistent; they are tried
+// in turn, the likely ones first.
+void two_row_multipliers(double s1, double s2, double c, double kappa, double& theta1, double& theta2) {
+  enum State { Zero, Full, Free };
+  const double tol = 1e-12 * (1.0 + std::abs(s1) + std::abs(s2));
+  constexpr State order[9][2] = {{Zero, Zero}, {Free, Zero}, {Zero, Free}, {Free, Free}, {Full, Zero},
+                                 {Zero, Full}, {Full, Free}, {Free, Full}, {Full, Full}};
+  for (const auto& g : order) {
+    if ((g[0] == Full || g[1] == Full) && !std::isfinite(kappa)) continue;
+    double t1 = g[0] == Full ? kappa : 0.0, t2 = g[1] == Full ? kappa : 0.0;
+    if (g[0] == Free && g[1] == Free) {
+      const double det = 1.0 - c * c;
+      if (det < 1e-12) continue;  // parallel rows: one of them alone is the answer
+      t1 = (s1 - c * s2) / det;
+      t2 = (s2 - c * s1) / det;
+    } else if (g[0] == Free) {
+      t1 = s1 - c * t2;
+    } else if (g[1] == Free) {
+      t2 = s2 - c * t1;
+    }
+    const double q1 = s1 - t1 - c * t2, q2 = s2 - c * t1 - t2;  // shortfalls left
+    const auto consistent = [&](State state, double theta, double q) {
+      if (state == Zero) return q <= tol;
+      if (state == Full) return q >= -tol;
+      return theta >= -tol && theta <= kappa + tol;
+    };
+    if (consistent(g[0], t1, q1) && consistent(g[1], t2, q2)) {
+      theta1 = std::max(t1, 0.0);
+      theta2 = std::max(t2, 0.0);
+      return;
+    }
+  }
+  // Rounding left no state consistent (nearly opposite rows): the larger shortfall's row alone.
+  theta1 = s1 >= s2 ? std::clamp(s1, 0.0, kappa) : 0.0;
+  theta2 = s1 >= s2 ? 0.0 : std::clamp(s2, 0.0, kappa);
+}
+
 }  // namespace
+
+double project_two_half_spaces(int dp, const double* n1, const double* n2, double d, double max_move, double* a,
+                               double* b) {
+  double s1 = d, s2 = d, c = 0.0;
+  for (int k = 0; k < dp; ++k) s1 -= n1[k] * (a[k] - b[k]);
+  const double kappa = 2.0 * max_move;
+  double theta1 = 0.0, theta2 = 0.0;
+  if (n2 == nullptr) {
+    theta1 = std::clamp(s1, 0.0, kappa);
+    s2 = -std::numeric_limits<double>::infinity();
+  } else {
+    for (int k = 0; k < dp; ++k) s2 -= n2[k] * (a[k] - b[k]), c += n1[k] * n2[k];
+    two_row_multipliers(s1, s2, c, kappa, theta1, theta2);
+  }
+  for (int k = 0; k < dp; ++k) {
+    const double half = 0.5 * (theta1 * n1[k] + (n2 != nullptr ? theta2 * n2[k] : 0.0));
+    a[k] += half;
+    b[k] -= half;
+  }
+  // A row held tight leaves its rounding (~1e-16) as "shortfall": that is no elastic slack
+  // (the loop reads any shortfall > 0 as one), as the one-row step's exact arithmetic leaves none.
+  const double left = std::max(s1 - theta1 - c * theta2, s2 - c * theta1 - theta2);
+  return left <= 1e-12 * (1.0 + std::abs(d)) ? std::min(left, 0.0) : left;
+}
 
 const char* to_string(PairProjection projection) {
   return projection == PairProjection::Exact ? "exact" : "half-space";
@@ -85,13 +150,20 @@ void project(PairProjection mode, const Eigen::Ref<const Vector>& n, double d, E
 }  // namespace
 
 void PairConsensus::reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d,
-                          PairProjection mode, double max_move) {
+                          PairProjection mode, double max_move, const IntervalRows& intervals) {
   a = pos_i;
   b = pos_j;
   ya.setZero();
   yb.setZero();
   shortfall = 0.0;
-  for (int t = 0; t < a.cols(); ++t) {
+  const int T = static_cast<int>(a.cols()), dp = static_cast<int>(a.rows());
+  for (int t = 0; t < T; ++t) {
+    if (intervals.on()) {
+      const double* n = intervals.normals->data() + dp * t;
+      shortfall = std::max(shortfall, project_two_half_spaces(dp, n, t + 1 < T ? n + dp : nullptr, intervals.distance,
+                                                              max_move, a.col(t).data(), b.col(t).data()));
+      continue;
+    }
     project(mode, normals.col(t), d, a.col(t), b.col(t), max_move);
     const double reached = mode == PairProjection::HalfSpace ? normals.col(t).dot(a.col(t) - b.col(t))
                                                              : (a.col(t) - b.col(t)).norm();
@@ -115,7 +187,8 @@ constexpr int kMaxPositionDim = 3;
 template <int DP, bool kRelative>
 void update_run(int dp_runtime, int first, int count, const double* n, const double* pi, const double* pj, double d,
                 double alpha, PairProjection mode, double max_move, double* a, double* b, double* ya, double* yb,
-                double* before, double* after, detail::kernels::PairMaxima& out) {
+                double* before, double* after, detail::kernels::PairMaxima& out, const double* interval_normals,
+                int horizon, double interval_distance) {
   constexpr int kDim = DP > 0 ? DP : kMaxPositionDim;
   const int dp = DP > 0 ? DP : dp_runtime;
   const int len = dp * count;  // a record block
@@ -135,7 +208,13 @@ void update_run(int dp_runtime, int first, int count, const double* n, const dou
       VA[k] = HA[k] + YA[k];
       VB[k] = HB[k] + YB[k];
     }
-    out.shortfall = std::max(out.shortfall, project_copy<DP>(dp, n + o, d, mode, max_move, VA, VB));
+    if (interval_normals != nullptr) {  // the rows of the intervals before and after the copy
+      const double* in = interval_normals + o;
+      out.shortfall = std::max(out.shortfall, project_two_half_spaces(dp, in, t + 1 < horizon ? in + dp : nullptr,
+                                                                      interval_distance, max_move, VA, VB));
+    } else {
+      out.shortfall = std::max(out.shortfall, project_copy<DP>(dp, n + o, d, mode, max_move, VA, VB));
+    }
     for (int k = 0; k < dp; ++k) {
       YA[k] += HA[k] - VA[k];
       YB[k] += HB[k] - VB[k];
@@ -171,7 +250,7 @@ void with_position_dim(int dp, F&& f) {
 
 void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
                            PairProjection mode, bool relative, double max_move, const std::vector<StepRun>* runs,
-                           const StepRecord* record) {
+                           const StepRecord* record, const IntervalRows& intervals) {
   const int dp = static_cast<int>(a.rows()), T = static_cast<int>(a.cols());
   const StepRun every_step{0, T};
   const StepRun* run = runs != nullptr ? runs->data() : &every_step;
@@ -179,7 +258,7 @@ void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Mat
   detail::kernels::PairMaxima maxima;
   double* before = record != nullptr ? record->before : nullptr;
   double* after = record != nullptr ? record->after : nullptr;
-  if (dp == 2 && mode == PairProjection::HalfSpace) {  // the kernel set's (vector_kernels.hpp)
+  if (dp == 2 && mode == PairProjection::HalfSpace && !intervals.on()) {  // the kernel set's (vector_kernels.hpp)
     const detail::kernels::PairArrays arrays{normals.data(), pos_i.data(), pos_j.data(), a.data(), b.data(),
                                              ya.data(),      yb.data(),    before,       after,    d,
                                              alpha,          max_move};
@@ -190,7 +269,8 @@ void PairConsensus::update(const Matrix& normals, const Matrix& pos_i, const Mat
       const auto step = relative ? update_run<DP, true> : update_run<DP, false>;
       for (int k = 0; k < run_count; ++k) {
         step(dp, run[k].first, run[k].count, normals.data(), pos_i.data(), pos_j.data(), d, alpha, mode, max_move,
-             a.data(), b.data(), ya.data(), yb.data(), before, after, maxima);
+             a.data(), b.data(), ya.data(), yb.data(), before, after, maxima,
+             intervals.on() ? intervals.normals->data() : nullptr, T, intervals.distance);
         if (before != nullptr) before += 4 * dp * run[k].count;
         if (after != nullptr) after += 4 * dp * run[k].count;
       }

@@ -33,6 +33,24 @@ void project_half_space(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<
 void project_exact(const Eigen::Ref<const Vector>& n, double d, Eigen::Ref<Vector> a, Eigen::Ref<Vector> b,
                    double max_move = kHardPairSet);
 
+// Sub-sample rows (SqpSettings::between_samples, docs/design.md §8.3): the copy at step t keeps,
+// instead of its own sample row, the rows of the intervals before and after it,
+// n_(t−1,t)ᵀ(a − b) ≥ d and n_(t,t+1)ᵀ(a − b) ≥ d: both ends of an interval's chord in one
+// half-space keep the whole chord d away. `normals` column k is interval (k, k+1), k = 0..T−1
+// (the last copy has the interval before it only); `distance` includes the curvature margin.
+struct IntervalRows {
+  const Matrix* normals = nullptr;  // d_p × T; nullptr: the sample rows
+  double distance = 0.0;
+  bool on() const { return normals != nullptr; }
+};
+
+// The (clipped) projection of (a, b) onto {n1ᵀ(a − b) ≥ d} ∩ {n2ᵀ(a − b) ≥ d} (n2 may be nullptr:
+// n1's alone), keeping the midpoint: the exact minimizer of (ρ/2)‖(a, b) − (a0, b0)‖² +
+// μ Σ_k max(0, d − n_kᵀ(a − b)) with max_move = μ/ρ (+inf: the hard projection). In place;
+// returns the largest shortfall left. dp ≤ 3.
+double project_two_half_spaces(int dp, const double* n1, const double* n2, double d, double max_move, double* a,
+                               double* b);
+
 // One pair's consensus state; d_p × T matrices, column t−1 for step t.
 struct PairConsensus {
   Matrix a, b;            // copies of the positions of agents i and j
@@ -47,7 +65,7 @@ struct PairConsensus {
   void resize(int position_dim, int horizon);
   // w = Proj(C x + y) with y = 0: the start of a fresh solve.
   void reset(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, PairProjection mode,
-             double max_move = kHardPairSet);
+             double max_move = kHardPairSet, const IntervalRows& intervals = {});
   // Where a step writes the stepped copies' state before and after it (either may be nullptr):
   // acceleration reads them. Per maximal run of consecutive stepped steps, in step order, four
   // blocks of d_p·(run length) entries: a, b, y_a, y_b, each as stored (column-major d_p × run).
@@ -61,7 +79,8 @@ struct PairConsensus {
   // runs); the others are left untouched. nullptr: every step.
   void update(const Matrix& normals, const Matrix& pos_i, const Matrix& pos_j, double d, double alpha,
               PairProjection mode, bool relative = true, double max_move = kHardPairSet,
-              const std::vector<StepRun>* runs = nullptr, const StepRecord* record = nullptr);
+              const std::vector<StepRun>* runs = nullptr, const StepRecord* record = nullptr,
+              const IntervalRows& intervals = {});
 };
 
 }  // namespace turboadmm
