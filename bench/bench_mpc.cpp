@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> solvers{"turbo:threads=1", "turbo:threads=2", "osqp"};
   std::string csv_path;
   int seeds = 20;
+  bool between_samples = false;
   MpcSettings mpc;
   app.add_option("--scenarios", scenarios, "family-N list (crossing, swap, corridor, grid, random3d, hetero)")
       ->delimiter(',');
@@ -84,6 +85,7 @@ int main(int argc, char** argv) {
   app.add_option("--model-mismatch", mpc.model_mismatch, "plant input gain error, relative");
   app.add_option("--safety-margin", mpc.safety_margin, "plan at d_safe + this (m)");
   app.add_option("--admm-budget", mpc.admm_iteration_budget, "ADMM iterations per warm step (0: none)");
+  app.add_flag("--between-samples", between_samples, "sub-sample constraints (SqpSettings::between_samples)");
   app.add_option("--csv", csv_path, "write one row per run");
   CLI11_PARSE(app, argc, argv);
 
@@ -106,7 +108,9 @@ int main(int argc, char** argv) {
         if (!margin_fits) continue;
         if (m.admm_iteration_budget > 0 && backend_info(parse_backend_spec(spec).solver).kind != BackendKind::Admm)
           m.admm_iteration_budget = 0;  // the SQP loop's solvers have no per-step ADMM budget
-        const MpcResult r = MpcSimulation(spec, SqpSettings{}, m).run(p);
+        SqpSettings settings;
+        settings.between_samples = between_samples;
+        const MpcResult r = MpcSimulation(spec, settings, m).run(p);
         add(pools[{name, spec}], r);
         const MpcSummary& s = r.summary;
         if (csv.is_open())
@@ -114,13 +118,13 @@ int main(int argc, char** argv) {
               << ',' << s.time_limited_steps << ',' << 1e3 * s.first_step_time_s << ','
               << 1e3 * s.median_step_time_s << ',' << 1e3 * s.p99_step_time_s << ',' << 1e3 * s.max_step_time_s
               << ',' << s.collisions << ',' << s.collisions_between << ',' << s.min_separation << ','
-              << s.min_separation_between << ',' << s.goals_reached << ',' << s.agents << '\n';
+              << s.min_separation_between << ',' << s.goals_reached << ',' << s.agents << std::endl;
       }
     }
   std::printf("settings: %d steps per run; disturbance %g, model mismatch %g, safety margin %g m, ADMM budget %d "
-              "per warm step; SqpSettings defaults; seeds 0..%d\n\n",
+              "per warm step; sub-sample constraints %s; SqpSettings defaults otherwise; seeds 0..%d\n\n",
               mpc.steps, mpc.disturbance, mpc.model_mismatch, mpc.safety_margin, mpc.admm_iteration_budget,
-              seeds - 1);
+              between_samples ? "on" : "off", seeds - 1);
   std::printf("| scenario | solver | runs | warm steps: median / p99 / max ms | first solve median ms | "
               "steps solved | fell back (runs) | stopped early, plan followed | ADMM its per warm step | "
               "collisions at samples | between samples (min m) | goals |\n");

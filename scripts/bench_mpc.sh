@@ -9,12 +9,13 @@ cd "$(dirname "$0")/.."
 B=${BUILD:-build}
 OUT=${OUT:-docs}
 SEEDS=${BENCH_MPC_SEEDS:-20}
-OSQP_SEEDS=${BENCH_MPC_OSQP_SEEDS:-10}   # OSQP's crossing-14 run takes ~15 s
+OSQP_SEEDS=${BENCH_MPC_OSQP_SEEDS:-5}   # OSQP's crossing-14 runs take 15 s to minutes
 DISTURBED_RUNS=${BENCH_MPC_DISTURBED_RUNS:-100}
 BENCH="$B/bench/bench_mpc"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 DISTURBED="--disturbance 0.02 --model-mismatch 0.05 --safety-margin 0.2"
+SUBSAMPLED="--disturbance 0.02 --model-mismatch 0.05 --safety-margin 0.1 --between-samples"
 
 runs() {  # $1: condition (quiet / busy)
   local c=$1
@@ -26,6 +27,10 @@ runs() {  # $1: condition (quiet / busy)
     --csv "$OUT/mpc_disturbed_$c.csv" > "$TMP/disturbed_$c"
   "$BENCH" --scenarios crossing-14 --solvers turbo:threads=2 --seeds "$DISTURBED_RUNS" $DISTURBED --admm-budget 30 \
     --csv "$OUT/mpc_rti_$c.csv" > "$TMP/rti_$c"
+  "$BENCH" --scenarios crossing-14 --solvers turbo:threads=2 --seeds "$DISTURBED_RUNS" $SUBSAMPLED --admm-budget 30 \
+    --csv "$OUT/mpc_subsampled_$c.csv" > "$TMP/subsampled_$c"
+  "$BENCH" --scenarios crossing-6,crossing-14 --solvers turbo:threads=1,turbo:threads=2 --seeds "$SEEDS" \
+    --between-samples --csv "$OUT/mpc_between_$c.csv" > "$TMP/between_$c"
 }
 
 quiet_load=$(cut -d' ' -f1-3 /proc/loadavg)
@@ -55,7 +60,7 @@ section() {  # $1: title, $2: file
   echo "# Closed-loop MPC: measured figures"
   echo
   echo "Regenerate: \`make bench-mpc\` (scripts/bench_mpc.sh, program bench/bench_mpc.cpp; one CSV row per run:"
-  echo "docs/mpc_{turbo,osqp,disturbed,rti}_{quiet,busy}.csv). What the columns mean and what the figures say:"
+  echo "docs/mpc_{turbo,osqp,disturbed,rti,subsampled,between}_{quiet,busy}.csv). What the columns mean and what the figures say:"
   echo "docs/mpc-guide.md. Warm steps are the steps after the first, cold solve (which plans before the agents"
   echo "move and is reported apart); their times are pooled over the runs (p99 over all warm steps)."
   echo "A step that fell back is counted, never timed as a success."
@@ -71,6 +76,8 @@ section() {  # $1: title, $2: file
   section "### turbo against OSQP (one thread each; OSQP in the SQP loop, warm-started from the shifted plan)" "$TMP/osqp_quiet"
   section "### Disturbed: state noise, input-gain mismatch, safety margin ($DISTURBED_RUNS runs)" "$TMP/disturbed_quiet"
   section "### Disturbed, the real-time iteration (30 ADMM iterations per warm step)" "$TMP/rti_quiet"
+  section "### Disturbed, sub-sample constraints and the real-time iteration ($DISTURBED_RUNS runs)" "$TMP/subsampled_quiet"
+  section "### Undisturbed, sub-sample constraints" "$TMP/between_quiet"
   section "### crossing-50 (one run, 3 steps)" "$TMP/c50"
   echo "## One core busy"
   echo
@@ -78,5 +85,7 @@ section() {  # $1: title, $2: file
   section "### turbo against OSQP" "$TMP/osqp_busy"
   section "### Disturbed ($DISTURBED_RUNS runs)" "$TMP/disturbed_busy"
   section "### Disturbed, the real-time iteration" "$TMP/rti_busy"
+  section "### Disturbed, sub-sample constraints and the real-time iteration" "$TMP/subsampled_busy"
+  section "### Undisturbed, sub-sample constraints" "$TMP/between_busy"
 } > "$OUT/mpc.md"
 echo "bench_mpc.sh: $OUT/mpc.md"
