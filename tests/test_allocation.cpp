@@ -38,10 +38,12 @@ struct CountedSolve {
   std::vector<long> allocations;  // per ADMM iteration (index k − 1)
 };
 
-CountedSolve solve_counting(const Problem& p, int threads) {
+CountedSolve solve_counting(const Problem& p, int threads, bool between_samples = false) {
   AdmmSettings admm;
   admm.threads = threads;
-  NonconvexAdmmSolver solver(admm);
+  SqpSettings settings;
+  settings.between_samples = between_samples;  // the two-row pair step and the chord rules
+  NonconvexAdmmSolver solver(admm, settings);
   solver.setup(p);
   CountedSolve c;
   c.allocations.reserve(20000);  // the probe itself must not allocate
@@ -60,9 +62,10 @@ CountedSolve solve_counting(const Problem& p, int threads) {
 TEST(Allocation, SteadyAdmmIterationsAllocateNothing) {
   const int K = SqpSettings{}.admm_loop.relinearize_every;
   for (const int threads : {1, 2}) {
-    for (const int n : {6, 14}) {
-      SCOPED_TRACE("crossing-" + std::to_string(n) + ", threads " + std::to_string(threads));
-      const CountedSolve c = solve_counting(make_crossing(n, 0), threads);
+    for (const int n : {6, 14, -6}) {  // −6: crossing-6 with sub-sample constraints
+      SCOPED_TRACE("crossing-" + std::to_string(std::abs(n)) + ", threads " + std::to_string(threads) +
+                   (n < 0 ? ", between samples" : ""));
+      const CountedSolve c = solve_counting(make_crossing(std::abs(n), 0), threads, n < 0);
       ASSERT_EQ(c.result.status, Status::Solved) << c.result.message;
       ASSERT_EQ(c.allocations.size(), c.info.history.size());
       int steady = 0, allocating = 0;

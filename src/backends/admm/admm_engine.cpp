@@ -269,17 +269,24 @@ void AdmmEngine::follow_start_gaps() {
 
 namespace {
 
-// ‖closest point of the chord from r0 to r1 to the origin‖², d_p ≤ 3 entries each.
-double chord_distance_squared(const double* r0, const double* r1, int dp) {
+// The point c of the chord from r0 to r1 closest to the origin (d_p ≤ 3 entries each, as
+// linearization.hpp's closest_chord_point, on raw arrays: the loop's serial parts call it per
+// copy); returns ‖c‖².
+double closest_chord_point(const double* r0, const double* r1, int dp, double* c) {
   double along = 0.0, length2 = 0.0;
   for (int k = 0; k < dp; ++k) along -= r0[k] * (r1[k] - r0[k]), length2 += (r1[k] - r0[k]) * (r1[k] - r0[k]);
   const double s = length2 > 0.0 ? std::clamp(along / length2, 0.0, 1.0) : 0.0;
   double d2 = 0.0;
   for (int k = 0; k < dp; ++k) {
-    const double c = r0[k] + s * (r1[k] - r0[k]);
-    d2 += c * c;
+    c[k] = r0[k] + s * (r1[k] - r0[k]);
+    d2 += c[k] * c[k];
   }
   return d2;
+}
+
+double chord_distance_squared(const double* r0, const double* r1, int dp) {
+  double c[3];
+  return closest_chord_point(r0, r1, dp, c);
 }
 
 }  // namespace
@@ -653,12 +660,8 @@ int AdmmEngine::relinearize_intervals(Linearization& lin) const {
     relative_at(e, 0, prev);
     for (int t = 0; t < T; ++t) {  // interval (t, t + 1)
       relative_at(e, t + 1, cur);
-      double along = 0.0, length2 = 0.0;
-      for (int k = 0; k < dp; ++k) along -= prev[k] * (cur[k] - prev[k]), length2 += (cur[k] - prev[k]) * (cur[k] - prev[k]);
-      const double s = length2 > 0.0 ? std::clamp(along / length2, 0.0, 1.0) : 0.0;
-      double c[3], norm2 = 0.0;
-      for (int k = 0; k < dp; ++k) c[k] = prev[k] + s * (cur[k] - prev[k]), norm2 += c[k] * c[k];
-      const double norm = std::sqrt(norm2);
+      double c[3];
+      const double norm = std::sqrt(closest_chord_point(prev, cur, dp, c));
       double* normal = lin.interval_normals[e].data() + dp * t;
       if (norm > coincident) {
         for (int k = 0; k < dp; ++k) normal[k] = c[k] / norm;
@@ -702,13 +705,10 @@ double AdmmEngine::interval_drift(const Linearization& lin, int e, int t) const 
   const int dp = problem_->position_dim(), T = problem_->horizon;
   double drift = 0.0;
   for (int interval = t; interval <= std::min(t + 1, T - 1); ++interval) {  // before and after copy t
-    double r0[3], r1[3], c[3], norm2 = 0.0, along = 0.0, length2 = 0.0;
+    double r0[3], r1[3], c[3];
     relative_at(e, interval, r0);
     relative_at(e, interval + 1, r1);
-    for (int k = 0; k < dp; ++k) along -= r0[k] * (r1[k] - r0[k]), length2 += (r1[k] - r0[k]) * (r1[k] - r0[k]);
-    const double s = length2 > 0.0 ? std::clamp(along / length2, 0.0, 1.0) : 0.0;
-    for (int k = 0; k < dp; ++k) c[k] = r0[k] + s * (r1[k] - r0[k]), norm2 += c[k] * c[k];
-    const double norm = std::sqrt(norm2);
+    const double norm = std::sqrt(closest_chord_point(r0, r1, dp, c));
     if (norm <= 1e-9) continue;  // a chord through the other agent: no normal of its own
     const double* used = lin.interval_normals[e].data() + dp * interval;
     double g2 = 0.0;
