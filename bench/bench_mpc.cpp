@@ -103,11 +103,12 @@ int main(int argc, char** argv) {
       for (const std::string& spec : solvers) {
         MpcSettings m = mpc;
         m.seed = static_cast<std::uint64_t>(seed);
-        const bool margin_fits = m.safety_margin == 0.0 || backend_info(parse_backend_spec(spec).solver).kind ==
-                                                               BackendKind::Admm || parse_backend_spec(spec).solver == "osqp";
-        if (!margin_fits) continue;
-        if (m.admm_iteration_budget > 0 && backend_info(parse_backend_spec(spec).solver).kind != BackendKind::Admm)
-          m.admm_iteration_budget = 0;  // the SQP loop's solvers have no per-step ADMM budget
+        // The margin needs the spec's collision_margin key (MpcSimulation's own rule); the SQP
+        // loop's solvers have no per-step ADMM budget.
+        const std::string solver = parse_backend_spec(spec).solver;
+        const std::vector<std::string> keys = backend_option_keys(solver);
+        if (m.safety_margin > 0.0 && std::find(keys.begin(), keys.end(), "collision_margin") == keys.end()) continue;
+        if (backend_info(solver).kind != BackendKind::Admm) m.admm_iteration_budget = 0;
         SqpSettings settings;
         settings.between_samples = between_samples;
         const MpcResult r = MpcSimulation(spec, settings, m).run(p);

@@ -51,4 +51,21 @@ inline void expect_kkt(const SparseQP& qp, const QpSolveResult& r) {
   EXPECT_NEAR(r.info.objective, qp.objective(r.primal), 1e-9 * std::abs(r.info.objective));
 }
 
+// A solve stopped early (time limit, observer) is honest: status `status`, the message names the
+// stop (`stop_words`) and either the best iterate that passes the problem's checks — which it
+// does, recomputed here — or that none passed.
+inline void expect_honest_early_stop(const Problem& p, const SqpResult& r, const SqpSettings& s, Status status,
+                                     const std::string& stop_words) {
+  ASSERT_EQ(r.status, status) << r.message;
+  ASSERT_NE(r.message.find(stop_words), std::string::npos) << r.message;
+  const bool best = r.message.find("the best iterate that passes") != std::string::npos;
+  const bool none = r.message.find("no iterate passed") != std::string::npos;
+  ASSERT_TRUE(best != none) << r.message;
+  if (best) {
+    EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - s.collision_tolerance);
+    EXPECT_LE(bound_violation(p, r.trajectory), s.bound_tolerance);
+    EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-6);
+  }
+}
+
 }  // namespace turboadmm::test

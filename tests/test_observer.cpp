@@ -11,6 +11,7 @@
 #include "turboadmm/errors.hpp"
 #include "turboadmm/scenarios/crossing.hpp"
 #include "turboadmm/solver.hpp"
+#include "test_helpers.hpp"
 
 namespace turboadmm {
 namespace {
@@ -77,16 +78,7 @@ TEST(Observer, SeesEveryPeriodOfTheAdmmLoopAndEveryKthIteration) {
 }
 
 void expect_interrupted_honestly(const Problem& p, const SqpResult& r, const SqpSettings& s) {
-  ASSERT_EQ(r.status, Status::Interrupted) << r.message;
-  EXPECT_NE(r.message.find("stopped by the observer after"), std::string::npos) << r.message;
-  const bool best = r.message.find("the best iterate that passes") != std::string::npos;
-  const bool none = r.message.find("no iterate passed") != std::string::npos;
-  ASSERT_TRUE(best != none) << r.message;
-  if (best) {
-    EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - s.collision_tolerance);
-    EXPECT_LE(bound_violation(p, r.trajectory), s.bound_tolerance);
-    EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-6);
-  }
+  test::expect_honest_early_stop(p, r, s, Status::Interrupted, "stopped by the observer after");
 }
 
 TEST(Observer, StopsTheAdmmLoopWithALabelledResult) {

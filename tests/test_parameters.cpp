@@ -245,16 +245,7 @@ namespace {
 // (recomputed here), and otherwise is labelled as failing them. The iteration probe sleeps so
 // that the limit falls after a few ADMM periods whatever the machine's speed.
 void expect_honest_time_limit(const Problem& p, const SqpResult& r, const SqpSettings& s) {
-  ASSERT_EQ(r.status, Status::TimeLimit) << r.message;
-  ASSERT_NE(r.message.find("time limit ("), std::string::npos) << r.message;
-  const bool best = r.message.find("the best iterate that passes") != std::string::npos;
-  const bool none = r.message.find("no iterate passed") != std::string::npos;
-  ASSERT_TRUE(best != none) << r.message;
-  if (best) {
-    EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - s.collision_tolerance);
-    EXPECT_LE(bound_violation(p, r.trajectory), s.bound_tolerance);
-    EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-6);
-  }
+  test::expect_honest_early_stop(p, r, s, Status::TimeLimit, "time limit (");
 }
 
 // The probe sleeps past the limit after iteration `at`: the solve stops at iteration at + 1,

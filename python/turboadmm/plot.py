@@ -172,14 +172,19 @@ def _draw_frame(ax, data: TrajectoryData, t: int) -> None:
 
 def animate(result: Any, path: PathLike, fps: int = 5, dpi: int = 80) -> None:
     """A GIF of the solution, one frame per step (PillowWriter)."""
-    data = data_from_result(result)
+    _write_gif(data_from_result(result), _draw_frame, path, fps, dpi)
+
+
+def _write_gif(data: Any, draw_frame: Any, path: PathLike, fps: int, dpi: int) -> Figure:
+    """One frame per sample of `data`, each drawn by draw_frame(ax, data, t), as a GIF."""
     fig = _new_figure((6, 6))
     ax = fig.add_subplot()
     writer = PillowWriter(fps=fps)
     with writer.saving(fig, os.fspath(path), dpi):
         for t in range(len(data.positions[0])):
-            _draw_frame(ax, data, t)
+            draw_frame(ax, data, t)
             writer.grab_frame()
+    return fig
 
 
 def _admm_infos(result: Any) -> Sequence[Any]:
@@ -521,12 +526,4 @@ def _draw_mpc_frame(ax, data: MpcData, t: int) -> None:
 
 def mpc_animation(result: Any, problem: Any, path: PathLike, fps: int = 5, dpi: int = 80) -> Figure:
     """A GIF (PillowWriter) of the executed closed loop, one frame per sample: steps + 1."""
-    data = _mpc_geometry(result, problem)
-    fig = _new_figure((6, 6))
-    ax = fig.add_subplot()
-    writer = PillowWriter(fps=fps)
-    with writer.saving(fig, os.fspath(path), dpi):
-        for t in range(len(data.positions[0])):
-            _draw_mpc_frame(ax, data, t)
-            writer.grab_frame()
-    return fig
+    return _write_gif(_mpc_geometry(result, problem), _draw_mpc_frame, path, fps, dpi)
