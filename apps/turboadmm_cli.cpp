@@ -282,6 +282,7 @@ struct MpcOptions {
   MpcSettings mpc;
   std::string seed = "0";
   bool history = false;
+  bool no_tail_replan = false;
   void add_to(CLI::App& cmd) {
     cmd.add_option("--steps", mpc.steps, "control steps (default 30)")->check(integer_in<int>(1, 1000000));
     cmd.add_option("--disturbance", mpc.disturbance,
@@ -304,6 +305,9 @@ struct MpcOptions {
                    "the real-time iteration: at most this many ADMM iterations per step after the first (default 0: "
                    "none); a plan that passes the checks is followed")
         ->check(integer_in<int>(0, std::numeric_limits<int>::max()));
+    cmd.add_flag("--no-tail-replan", no_tail_replan,
+                 "warm-start each step from the shifted plan as it is (default: free tails re-planned, "
+                 "mpc/warm_start.hpp)");
     cmd.add_flag("--steps-table", history, "print one line per control step");
   }
 };
@@ -321,6 +325,7 @@ int run_mpc(const ProblemSource& source, const SolveOptions& o, MpcOptions m) {
   const std::string spec = o.spec();
   require_writable(o.json_out, "--json");
   m.mpc.seed = *parse_unsigned<std::uint64_t>(m.seed, 0, std::numeric_limits<std::uint64_t>::max());
+  m.mpc.replan_tails = !m.no_tail_replan;
   const MpcSimulation sim(spec, outer_settings(o, spec), m.mpc);
   const Problem problem = source.load();
   // --progress: each step on stderr as it ends (a live view); --steps-table: all at the end.

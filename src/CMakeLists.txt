@@ -7,6 +7,7 @@ add_library(turboadmm SHARED
   problem/parameters.cpp
   problem/between_samples.cpp
   mpc/mpc_simulation.cpp
+  mpc/warm_start.cpp
   problem/diagnostics.cpp
   problem/reachability.cpp
   scenarios/crossing.cpp

@@ -25,6 +25,7 @@ set(TURBOADMM_TESTS
   test_mpc
   test_observer
   test_between_samples
+  test_warm_start
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

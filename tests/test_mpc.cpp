@@ -120,10 +120,19 @@ TEST(MpcSimulation, TimeLimitedStepsAreLabelledAndKeepToACheckedPlan) {
   const MpcResult r = MpcSimulation("turbo", s, steps(12)).run(p);
   ASSERT_EQ(r.steps.size(), 12u);
   EXPECT_EQ(r.steps[0].status, Status::Solved);
+  // Every later step stops at its first iteration's limit check — unless that iteration already
+  // converged (the convergence test comes first: the re-planned warm start is often exact).
+  int limited = 0;
   for (size_t k = 1; k < r.steps.size(); ++k) {
+    if (r.steps[k].status == Status::Solved) {
+      EXPECT_EQ(r.steps[k].admm_iterations, 1) << k;
+      continue;
+    }
+    ++limited;
     EXPECT_EQ(r.steps[k].status, Status::TimeLimit) << k;
     EXPECT_NE(r.steps[k].message.find("time limit"), std::string::npos) << r.steps[k].message;
   }
+  EXPECT_GE(limited, 3);
   EXPECT_EQ(r.summary.collisions, 0);
   EXPECT_GE(r.summary.min_separation, p.d_safe - s.collision_tolerance);
   MpcSettings bad;

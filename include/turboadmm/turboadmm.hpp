@@ -28,6 +28,7 @@
 #include "turboadmm/scenarios/crossing.hpp"
 #include "turboadmm/scenarios/families.hpp"
 #include "turboadmm/mpc/mpc_simulation.hpp"
+#include "turboadmm/mpc/warm_start.hpp"
 #include "turboadmm/nonconvex_admm/nonconvex_admm.hpp"
 #include "turboadmm/solver.hpp"
 #include "turboadmm/sqp/observer.hpp"

@@ -5,6 +5,7 @@
 #include "bindings.hpp"
 #include "turboadmm/io/report.hpp"
 #include "turboadmm/mpc/mpc_simulation.hpp"
+#include "turboadmm/mpc/warm_start.hpp"
 #include "turboadmm/problem/between_samples.hpp"
 
 namespace turboadmm::python {
@@ -25,7 +26,8 @@ void bind_mpc(py::module_& m) {
       .def_readwrite("admm_iteration_budget", &MpcSettings::admm_iteration_budget)
       .def_readwrite("safety_margin", &MpcSettings::safety_margin)
       .def_readwrite("model_mismatch", &MpcSettings::model_mismatch)
-      .def_readwrite("goal_events", &MpcSettings::goal_events);
+      .def_readwrite("goal_events", &MpcSettings::goal_events)
+      .def_readwrite("replan_tails", &MpcSettings::replan_tails);
   py::class_<MpcGoalEvent>(m, "MpcGoalEvent", "From `step` on, agent `agent` goes to `goal` (n states or d_p positions).")
       .def(init_from_keywords<MpcGoalEvent>())
       .def_readwrite("step", &MpcGoalEvent::step)
@@ -94,6 +96,11 @@ void bind_mpc(py::module_& m) {
   m.def("min_separation_between_samples", &min_separation_between_samples, "problem"_a, "trajectory"_a,
         "subsamples"_a = 10);
   m.def("double_integrator_dt", &double_integrator_dt, "agent"_a);
+  m.def("replan_free_tails", &replan_free_tails, "problem"_a, "guess"_a, "contact_distance"_a = 0.0,
+        "The receding-horizon warm start past the shift: each agent's columns after its last sample within "
+        "contact_distance (0: 1.1·d_safe) of another agent re-planned by its own tracking LQR for the problem's "
+        "x0 and references (inputs clipped to the box); re-plans that would collide keep the guess. Call it after "
+        "update(), on shift_trajectory's result.");
 }
 
 }  // namespace turboadmm::python

@@ -12,6 +12,7 @@
 #include "sqp/outer_loop_common.hpp"
 #include "turboadmm/backends/registry.hpp"
 #include "turboadmm/errors.hpp"
+#include "turboadmm/mpc/warm_start.hpp"
 #include "turboadmm/solver.hpp"
 
 namespace turboadmm {
@@ -213,7 +214,11 @@ class ClosedLoop {
     if (mpc_.shift_references) advance(refs_, problem_.horizon);
     apply_goal_events(k);
     solver_.update(ProblemParameters{x_, refs_});
-    return solver_.solve(plan_, admm_loop_ ? mpc_.duals : DualStart::Zero);
+    // plan_ stays as shifted: a fallback applies its inputs.
+    const DualStart duals = admm_loop_ ? mpc_.duals : DualStart::Zero;
+    if (!mpc_.replan_tails) return solver_.solve(plan_, duals);
+    const double contact = 1.1 * (problem_.d_safe + mpc_.safety_margin);
+    return solver_.solve(replan_free_tails(solver_.problem(), plan_, contact), duals);
   }
 
   // Step k's solve, and the plan the plant follows from it.

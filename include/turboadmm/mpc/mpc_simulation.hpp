@@ -1,8 +1,8 @@
 #pragma once
 // Closed-loop MPC on the problem's own plant (issue "closed-loop MPC"): at every control step
 // the solver gets the plant's state as x0 and the references advanced one step (update()),
-// solves from its previous plan shifted one step (with the shifted duals, ADMM loop), and the
-// plant applies the first input of each agent's plan. A step whose solve is not `solved` —
+// solves from its previous plan shifted one step (free tails re-planned, with the shifted duals
+// in the ADMM loop), and the plant applies the first input of each agent's plan. A step whose solve is not `solved` —
 // unless it stopped at SqpSettings::time_limit_s or at the per-step ADMM iteration budget with
 // a plan that passes the problem's checks (the real-time modes: that plan is followed,
 // labelled time_limit / max_iterations) — applies the previous plan's next input instead and
@@ -57,6 +57,10 @@ struct MpcSettings {
   // `seed`); the planner keeps the model's B_i.
   double model_mismatch = 0.0;
   std::vector<MpcGoalEvent> goal_events;
+  // Each step's warm start: the shifted plan with every agent's free tail re-planned for the new
+  // references (mpc/warm_start.hpp: replan_free_tails, contacts within 1.1·(d_safe + margin)).
+  // Off: the shifted plan as it is.
+  bool replan_tails = true;
   void validate() const;          // throws InvalidInputError
 };
 

@@ -56,13 +56,7 @@ void RiccatiRecursion::solve(const Vector& x0, const Matrix& h, RiccatiSolution&
   out.states.resize(n, T + 1);
   out.inputs.resize(m, T);
   out.costates.resize(n, T);
-  out.affine.resize(n, T + 1);
-  // Backward: p_T = h_T, p_t = h_t + (A + B K_t)ᵀ p_{t+1}.
-  out.affine.col(T) = h.col(T - 1);
-  for (int t = T - 1; t >= 1; --t) {
-    out.affine.col(t) = h.col(t - 1);
-    out.affine.col(t).noalias() += closed_[t] * out.affine.col(t + 1);
-  }
+  backward(h, out.affine);
   // Forward: u_t = K_t x_t + k_t with k_t = M_t p_{t+1}; λ_t = P_t x_t + p_t.
   out.states.col(0) = x0;
   for (int t = 0; t < T; ++t) {
@@ -73,6 +67,24 @@ void RiccatiRecursion::solve(const Vector& x0, const Matrix& h, RiccatiSolution&
     out.costates.col(t) = out.affine.col(t + 1);
     out.costates.col(t).noalias() += P_[t] * out.states.col(t + 1);
   }
+}
+
+void RiccatiRecursion::backward(const Matrix& h, Matrix& affine, int first) const {
+  const int T = horizon(), n = state_dim();
+  if (h.rows() != n || h.cols() != T) throw InvalidInputError("riccati.h", "must be n × T");
+  if (first < 1 || first > T) throw InvalidInputError("riccati.first", "must be in [1, T]");
+  affine.resize(n, T + 1);
+  // p_T = h_T, p_t = h_t + (A + B K_t)ᵀ p_{t+1}.
+  affine.col(T) = h.col(T - 1);
+  for (int t = T - 1; t >= first; --t) {
+    affine.col(t) = h.col(t - 1);
+    affine.col(t).noalias() += closed_[t] * affine.col(t + 1);
+  }
+}
+
+void RiccatiRecursion::policy(int t, const Vector& x, const Matrix& affine, Vector& u) const {
+  u.noalias() = K_[t] * x;
+  u.noalias() += M_[t] * affine.col(t + 1);
 }
 
 RiccatiSolution RiccatiRecursion::solve(const Vector& x0, const Matrix& h) const {

@@ -40,6 +40,12 @@ class RiccatiRecursion {
   void solve(const Vector& x0, const Matrix& h, RiccatiSolution& out) const;
   RiccatiSolution solve(const Vector& x0, const Matrix& h) const;
 
+  // The pieces of solve() for a caller's own rollout (e.g. clipped inputs, or from a later
+  // stage): the affine terms p_t for t = first..T into columns of `affine` (n × (T+1), resized
+  // if its shape differs; first ≥ 1), and the policy's input u_t = K_t x + M_t p_{t+1} at stage t.
+  void backward(const Matrix& h, Matrix& affine, int first = 1) const;
+  void policy(int t, const Vector& x, const Matrix& affine, Vector& u) const;
+
   const Matrix& feedback_gain(int t) const { return K_[t]; }  // K_t, t = 0..T−1
   const Matrix& cost_to_go(int t) const { return P_[t - 1]; }  // P_t, t = 1..T
 
