@@ -48,6 +48,10 @@ class ProgressWindow {
   int count_ = 0;
 };
 
+}  // namespace
+
+namespace detail {
+
 // The safeguard of type-II Anderson acceleration (Zhang, O'Donoghue & Boyd 2020, simplified):
 // an accelerated point is kept only while the fixed-point residual ‖T z − z‖ keeps falling;
 // otherwise the loop goes back to the last plain ADMM step and forgets the history.
@@ -73,6 +77,7 @@ class SafeguardedAnderson {
     chunk_first_.reserve(static_cast<size_t>(pairs) + 1);
   }
   bool enabled() const { return memory_ > 0; }
+  int memory() const { return memory_; }
   void reset() {
     aa_.reset();
     started_accelerated_ = false;
@@ -158,7 +163,7 @@ class SafeguardedAnderson {
   double previous_residual_ = kInf;
 };
 
-}  // namespace
+}  // namespace detail
 
 NonconvexAdmmSolver::NonconvexAdmmSolver(AdmmSettings admm, SqpSettings settings)
     : admm_(std::move(admm)), settings_(std::move(settings)) {
@@ -184,6 +189,7 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   engine_ = std::make_unique<detail::AdmmEngine>(problem_, admm_);
   engine_->set_between_samples(settings_.between_samples);
   polish_.reset();  // built at its first use (AdmmLoopSettings::polish, polish_after_stall)
+  anderson_.reset();  // sized for the new engine at the first run
   // Reachability is per sample; with the interval rows a copy can matter through its chords.
   if (settings_.admm_loop.exclude_unreachable_copies && !settings_.between_samples)
     engine_->exclude_unreachable_copies(settings_.admm_loop.pair_join_distance * problem_.d_safe);
@@ -223,7 +229,10 @@ SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess, DualStart 
   if (!engine_) return detail::invalid_result(name(), "solve() called before a successful setup()");
   if (const std::string e = detail::trajectory_shape_error(problem_, initial_guess); !e.empty())
     return detail::invalid_result(name(), "initial_guess: " + e);
+  std::vector<AdmmIterationRecord> history = std::move(info_.history);  // its capacity: no allocation
+  history.clear();
   info_ = AdmmInfo{};
+  info_.history = std::move(history);
   info_.threads = engine_->threads();
   std::exception_ptr observer_error;
   SqpResult r = run(initial_guess, /*hard=*/false, settings_.elastic_weight, duals, settings_.time_limit_s, 0.0,
@@ -277,7 +286,7 @@ class LoopRun {
   LoopRun(detail::AdmmEngine& engine, const SqpSettings& settings, const AdmmSettings& admm, AdmmInfo& info,
           const Trajectory& start, double elastic_weight, DualStart duals, double time_left,
           const std::function<void(int)>& probe, std::unique_ptr<detail::ActiveSetPolish>& polish,
-          Observation observation)
+          detail::SafeguardedAnderson& anderson, Observation observation)
       : time_left_(std::min(time_left, admm.time_limit_s)),
         best_(time_left_, static_cast<bool>(observation.observer)),
         probe_(probe),
@@ -289,7 +298,7 @@ class LoopRun {
         loop_(settings.admm_loop),
         admm_(admm),
         info_(info),
-        anderson_(engine.state_capacity(), engine.num_pairs(), settings.admm_loop.anderson_memory),
+        anderson_(anderson),
         first_iteration_(info.iterations),
         period_length_(settings.admm_loop.relinearize_every),
         next_period_end_(period_length_) {
@@ -720,7 +729,7 @@ class LoopRun {
   const AdmmSettings& admm_;
   AdmmInfo& info_;
   const detail::Stopwatch t0_;
-  SafeguardedAnderson anderson_;
+  detail::SafeguardedAnderson& anderson_;  // the solver's: its storage outlives the run
   const int first_iteration_;  // iterations of earlier runs of this solve
   Linearization lin_;
   SqpResult r_;
@@ -745,8 +754,13 @@ class LoopRun {
 
 SqpResult NonconvexAdmmSolver::run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals,
                                    double time_left, double started, std::exception_ptr& observer_error) {
+  // Anderson's storage (m differences of the whole pair state: megabytes at N ≥ 14) is kept from
+  // solve to solve: a control step's run should not allocate and fault it in anew.
+  const int memory = settings_.admm_loop.anderson_memory;
+  if (!anderson_ || anderson_->memory() != memory)
+    anderson_ = std::make_unique<detail::SafeguardedAnderson>(engine_->state_capacity(), engine_->num_pairs(), memory);
   LoopRun loop(*engine_, settings_, admm_, info_, start, hard ? kInf : elastic_weight, duals, time_left, probe_,
-               polish_, Observation{observer_, started, observer_error});
+               polish_, *anderson_, Observation{observer_, started, observer_error});
   SqpResult r = loop.run(name());
   multipliers_ = loop.multipliers();
   return r;

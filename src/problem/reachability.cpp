@@ -16,22 +16,20 @@ struct Interval {
   Vector centre, radius;
 };
 
-// |M| r without 0·inf = NaN: a zero coefficient contributes nothing, whatever r holds.
-Vector abs_times(const Matrix& M, const Vector& r) {
-  Vector out = Vector::Zero(M.rows());
+// out = |M| r without 0·inf = NaN: a zero coefficient contributes nothing, whatever r holds.
+void abs_times(const Matrix& M, const Vector& r, Vector& out) {
+  out.setZero(M.rows());
   for (Eigen::Index i = 0; i < M.rows(); ++i)
     for (Eigen::Index k = 0; k < M.cols(); ++k)
       if (M(i, k) != 0.0) out[i] += std::abs(M(i, k)) * r[k];
-  return out;
 }
 
-// M c with infinite components of c only where M uses them (and then an infinite radius follows).
-Vector finite_times(const Matrix& M, const Interval& x) {
-  Vector out = Vector::Zero(M.rows());
+// out = M c with infinite components of c only where M uses them (and then an infinite radius follows).
+void finite_times(const Matrix& M, const Interval& x, Vector& out) {
+  out.setZero(M.rows());
   for (Eigen::Index i = 0; i < M.rows(); ++i)
     for (Eigen::Index k = 0; k < M.cols(); ++k)
       if (M(i, k) != 0.0 && std::isfinite(x.radius[k])) out[i] += M(i, k) * x.centre[k];
-  return out;
 }
 
 Interval from_box(const Vector& lo, const Vector& hi) {
@@ -41,13 +39,17 @@ Interval from_box(const Vector& lo, const Vector& hi) {
   return b;
 }
 
-// M x ⊕ N u over the intervals, widened for rounding.
-Interval affine(const Matrix& M, const Interval& x, const Matrix& N, const Interval& u) {
-  Interval y{finite_times(M, x) + finite_times(N, u), abs_times(M, x.radius) + abs_times(N, u.radius)};
+// y = M x ⊕ N u over the intervals, widened for rounding (`part`: scratch of y's size).
+void affine(const Matrix& M, const Interval& x, const Matrix& N, const Interval& u, Interval& y, Vector& part) {
+  finite_times(M, x, y.centre);
+  finite_times(N, u, part);
+  y.centre += part;
+  abs_times(M, x.radius, y.radius);
+  abs_times(N, u.radius, part);
+  y.radius += part;
   for (Eigen::Index k = 0; k < y.radius.size(); ++k)
     if (std::isfinite(y.radius[k]))
       y.radius[k] += kRelativeWidening * (std::abs(y.centre[k]) + y.radius[k]) + kAbsoluteWidening;
-  return y;
 }
 
 // x ∩ [lo, hi] per component (a feasible trajectory's x_t lies in both).
@@ -71,13 +73,15 @@ PositionBoxes reachable_positions(const Problem& p) {
   const int T = p.horizon;
   for (const AgentModel& a : p.agents) {
     const Interval u = from_box(a.u_min, a.u_max);
-    Interval x{a.x0, Vector::Zero(a.state_dim())};
-    const Matrix I = Matrix::Identity(a.position_dim(), a.position_dim());
+    Interval x{a.x0, Vector::Zero(a.state_dim())}, next{x}, pos{Vector(a.position_dim()), Vector(a.position_dim())};
+    Vector part(a.state_dim());
     Matrix lo(a.position_dim(), T), hi(a.position_dim(), T);
     for (int t = 1; t <= T; ++t) {
-      x = affine(a.A, x, a.B, u);
+      affine(a.A, x, a.B, u, next, part);
+      std::swap(x, next);
       intersect(x, a.x_min, a.x_max);
-      const Interval pos{finite_times(a.C, x), abs_times(a.C, x.radius)};
+      finite_times(a.C, x, pos.centre);
+      abs_times(a.C, x.radius, pos.radius);
       for (int k = 0; k < a.position_dim(); ++k) {
         const bool bounded = std::isfinite(pos.radius[k]);
         lo(k, t - 1) = bounded ? pos.centre[k] - pos.radius[k] : -kInf;
@@ -101,11 +105,19 @@ double box_distance(const PositionBoxes& b, int i, int j, int t) {
 
 std::vector<std::vector<unsigned char>> reachable_pair_steps(const Problem& p, const PositionBoxes& boxes,
                                                              double distance) {
-  std::vector<std::vector<unsigned char>> reachable(p.pairs.size(), std::vector<unsigned char>(p.horizon, 1));
-  for (size_t e = 0; e < p.pairs.size(); ++e)
+  std::vector<std::vector<unsigned char>> reachable;
+  reachable_pair_steps(p, boxes, distance, reachable);
+  return reachable;
+}
+
+void reachable_pair_steps(const Problem& p, const PositionBoxes& boxes, double distance,
+                          std::vector<std::vector<unsigned char>>& reachable) {
+  reachable.resize(p.pairs.size());
+  for (size_t e = 0; e < p.pairs.size(); ++e) {
+    reachable[e].resize(static_cast<size_t>(p.horizon));
     for (int t = 1; t <= p.horizon; ++t)
       reachable[e][t - 1] = box_distance(boxes, p.pairs[e].i, p.pairs[e].j, t) <= distance ? 1 : 0;
-  return reachable;
+  }
 }
 
 }  // namespace turboadmm

@@ -35,6 +35,7 @@ namespace turboadmm {
 namespace detail {
 class AdmmEngine;
 class ActiveSetPolish;
+class SafeguardedAnderson;
 }
 
 class NonconvexAdmmSolver {
@@ -93,6 +94,7 @@ class NonconvexAdmmSolver {
   Problem problem_;
   std::unique_ptr<detail::AdmmEngine> engine_;
   std::unique_ptr<detail::ActiveSetPolish> polish_;  // AdmmLoopSettings::polish(_after_stall), built at first use
+  std::unique_ptr<detail::SafeguardedAnderson> anderson_;  // the runs' acceleration, sized at the first run
   AdmmInfo info_;
   std::vector<Vector> multipliers_;
   double setup_time_s_ = 0.0;

@@ -28,5 +28,8 @@ double box_distance(const PositionBoxes& boxes, int i, int j, int t);
 // come within `distance` of each other at that step, 0 when provably not.
 std::vector<std::vector<unsigned char>> reachable_pair_steps(const Problem& problem, const PositionBoxes& boxes,
                                                              double distance);
+// … into `reachable` (resized to fit; a caller's storage of the right shape is reused).
+void reachable_pair_steps(const Problem& problem, const PositionBoxes& boxes, double distance,
+                          std::vector<std::vector<unsigned char>>& reachable);
 
 }  // namespace turboadmm

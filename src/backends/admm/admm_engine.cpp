@@ -61,10 +61,10 @@ int effective_threads(int requested, const Problem& p) {
 }
 
 // h0 = −Q_t r_t, n × T (Q_T at t = T): the constant part of the agent QP's state gradient.
-Matrix tracking_term(const AgentModel& a, int T) {
-  Matrix track(a.state_dim(), T);
-  for (int t = 1; t <= T; ++t) track.col(t - 1) = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
-  return track;
+// Into `track` (resized only if its shape differs: update_parameters() reuses it).
+void tracking_term(const AgentModel& a, int T, Matrix& track) {
+  track.resize(a.state_dim(), T);
+  for (int t = 1; t <= T; ++t) track.col(t - 1).noalias() = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
 }
 
 }  // namespace
@@ -97,7 +97,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     }
     if (twin == nullptr) kinds.push_back({i, H});
     riccati_.emplace_back();  // built at first use: with the maps answering, many agents never need it
-    tracking_.push_back(tracking_term(a, T));
+    tracking_term(a, T, tracking_.emplace_back());
     agents_.emplace_back(AgentQp(a, T, H, s.qp, twin));  // qpOASES objects: built in one thread
     AgentData& d = agents_.back();
     d.hessian_degree = built_degree_[i];
@@ -398,7 +398,7 @@ void AdmmEngine::update_parameters() {
   const int T = problem_->horizon;
   for (int i = 0; i < num_agents(); ++i) {
     const AgentModel& a = problem_->agents[i];
-    tracking_[i] = tracking_term(a, T);
+    tracking_term(a, T, tracking_[i]);
     AgentData& d = agents_[i];
     d.qp.update_parameters(a.x0, tracking_[i]);
     d.lqr_fresh = false;
@@ -425,7 +425,7 @@ void AdmmEngine::keep_active_copies(bool shift) {
 Eigen::Index AdmmEngine::exclude_unreachable_copies(double join) {
   exclusion_join_ = join;
   const PositionBoxes boxes = reachable_positions(*problem_);
-  reachable_ = reachable_pair_steps(*problem_, boxes, pair_distance() + join);
+  reachable_pair_steps(*problem_, boxes, pair_distance() + join, reachable_);
   unreachable_copies_ = 0;
   for (size_t e = 0; e < reachable_.size(); ++e)
     for (int t = 0; t < problem_->horizon; ++t) {
@@ -474,10 +474,14 @@ bool AdmmEngine::copy_would_rejoin(double join) const {
 
 void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& point, DualStart duals) {
   const int T = problem_->horizon;
+  // The agents' positions once each (not once per pair), into storage that persists.
+  reset_positions_.resize(static_cast<size_t>(num_agents()));
+  for (int i = 0; i < num_agents(); ++i)
+    reset_positions_[i].noalias() = problem_->agents[i].C * point.states[i].rightCols(T);
   for (size_t e = 0; e < pairs_.size(); ++e) {
     const AgentPair& p = problem_->pairs[e];
-    const Matrix pi = problem_->agents[p.i].C * point.states[p.i].rightCols(T);
-    const Matrix pj = problem_->agents[p.j].C * point.states[p.j].rightCols(T);
+    const Matrix& pi = reset_positions_[p.i];
+    const Matrix& pj = reset_positions_[p.j];
     PairConsensus& c = pairs_[e];
     if (duals != DualStart::Zero) {
       dual_scratch_a_ = c.ya;

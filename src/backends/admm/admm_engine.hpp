@@ -243,6 +243,7 @@ class AdmmEngine {
   std::vector<std::vector<unsigned char>> reachable_;  // per pair, per step (exclude_unreachable_copies)
   Eigen::Index unreachable_copies_ = 0;
   Matrix dual_scratch_a_, dual_scratch_b_;  // reset_consensus: a pair's duals while it is reset
+  std::vector<Matrix> reset_positions_;     // reset_consensus: each agent's positions C x_1..x_T
   double exclusion_join_ = -1.0;  // exclude_unreachable_copies' join (< 0: never called)
   // Per loop share, a pair's squared agent distances per step: update_active_copies' scratch.
   mutable std::vector<double> squared_distance_scratch_;  // copy_would_rejoin (serial) uses share 0's

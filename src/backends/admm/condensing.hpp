@@ -10,12 +10,10 @@ namespace turboadmm::detail {
 // φ = [A x0; A² x0; …; A^T x0]: the states with every input zero.
 inline void free_response(const AgentModel& a, int horizon, Vector& phi) {
   const int n = a.state_dim();
-  phi.resize(static_cast<Eigen::Index>(horizon) * n);
-  Vector Ak_x0 = a.A * a.x0;
-  for (int k = 0; k < horizon; ++k) {
-    phi.segment(k * n, n) = Ak_x0;
-    Ak_x0 = a.A * Ak_x0;
-  }
+  phi.resize(static_cast<Eigen::Index>(horizon) * n);  // a no-op at a control step: no allocation
+  if (horizon == 0) return;
+  phi.head(n).noalias() = a.A * a.x0;
+  for (int k = 1; k < horizon; ++k) phi.segment(k * n, n).noalias() = a.A * phi.segment((k - 1) * n, n);
 }
 
 // Γ (nT × mT, block lower triangular: block (t, s) = A^{t−s} B for x_{t+1} ← u_s) and φ.
