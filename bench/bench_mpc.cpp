@@ -86,8 +86,11 @@ int main(int argc, char** argv) {
   app.add_option("--safety-margin", mpc.safety_margin, "plan at d_safe + this (m)");
   app.add_option("--admm-budget", mpc.admm_iteration_budget, "ADMM iterations per warm step (0: none)");
   app.add_flag("--between-samples", between_samples, "sub-sample constraints (SqpSettings::between_samples)");
+  bool no_tail_replan = false;
+  app.add_flag("--no-tail-replan", no_tail_replan, "warm-start from the shifted plan as it is (MpcSettings::replan_tails off)");
   app.add_option("--csv", csv_path, "write one row per run");
   CLI11_PARSE(app, argc, argv);
+  mpc.replan_tails = !no_tail_replan;
 
   std::ofstream csv;
   if (!csv_path.empty()) {

@@ -2,8 +2,9 @@
 # docs/mpc.md: closed-loop MPC (bench_mpc) on crossing-N and the random families, turbo (1 and 2
 # threads) against OSQP in the same SQP-loop role, interleaved per seed; then the disturbed runs
 # (state noise, input-gain mismatch, safety margin, the real-time iteration's ADMM budget). Both
-# on a quiet machine and with one core kept busy by another process (BENCHMARKS.md). About
-# 15 min on the 2-core reference machine. `make bench-mpc`; BENCH_MPC_SEEDS=… for fewer seeds.
+# on a quiet machine and with one core kept busy by another process (BENCHMARKS.md); the
+# before/after of the warm start's free-tail re-plan, and OMP_WAIT_POLICY=active. About 40 min
+# on the 2-core reference machine. `make bench-mpc`; BENCH_MPC_SEEDS=… for fewer seeds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${BUILD:-build}
@@ -35,6 +36,13 @@ runs() {  # $1: condition (quiet / busy)
 
 quiet_load=$(cut -d' ' -f1-3 /proc/loadavg)
 runs quiet
+# The warm start's free-tail re-plan off (the previous default), for the before/after.
+"$BENCH" --scenarios crossing-6,crossing-14,crossing-20 --solvers turbo:threads=1,turbo:threads=2 --seeds "$SEEDS" \
+  --no-tail-replan --csv "$OUT/mpc_noreplan_quiet.csv" > "$TMP/noreplan_quiet"
+# libgomp's idle threads spinning instead of sleeping between control steps (a deployment setting:
+# OpenMP reads it at start-up only).
+OMP_WAIT_POLICY=active "$BENCH" --scenarios crossing-6,crossing-14,crossing-20,crossing-30 \
+  --solvers turbo:threads=1,turbo:threads=2 --seeds "$SEEDS" --csv "$OUT/mpc_active_quiet.csv" > "$TMP/active_quiet"
 # crossing-50: one run of 3 steps (its cold solve does not converge: see docs/mpc.md), quiet only.
 "$BENCH" --scenarios crossing-50 --solvers turbo:threads=2 --seeds 1 --steps 3 > "$TMP/c50"
 sh -c 'while :; do :; done' &
@@ -44,6 +52,8 @@ sleep 2
 busy_load=$(cut -d' ' -f1-3 /proc/loadavg)
 busy_running=$(awk '/^procs_running/ {print $2}' /proc/stat)
 runs busy
+OMP_WAIT_POLICY=active "$BENCH" --scenarios crossing-14 --solvers turbo:threads=1,turbo:threads=2 --seeds "$SEEDS" \
+  --csv "$OUT/mpc_active_busy.csv" > "$TMP/active_busy"
 kill $busy
 
 section() {  # $1: title, $2: file
@@ -60,7 +70,7 @@ section() {  # $1: title, $2: file
   echo "# Closed-loop MPC: measured figures"
   echo
   echo "Regenerate: \`make bench-mpc\` (scripts/bench_mpc.sh, program bench/bench_mpc.cpp; one CSV row per run:"
-  echo "docs/mpc_{turbo,osqp,disturbed,rti,subsampled,between}_{quiet,busy}.csv). What the columns mean and what the figures say:"
+  echo "docs/mpc_{turbo,osqp,disturbed,rti,subsampled,between,active}_{quiet,busy}.csv, docs/mpc_noreplan_quiet.csv). What the columns mean and what the figures say:"
   echo "docs/mpc-guide.md. Warm steps are the steps after the first, cold solve (which plans before the agents"
   echo "move and is reported apart); their times are pooled over the runs (p99 over all warm steps)."
   echo "A step that fell back is counted, never timed as a success."
@@ -78,6 +88,8 @@ section() {  # $1: title, $2: file
   section "### Disturbed, the real-time iteration (30 ADMM iterations per warm step)" "$TMP/rti_quiet"
   section "### Disturbed, sub-sample constraints and the real-time iteration ($DISTURBED_RUNS runs)" "$TMP/subsampled_quiet"
   section "### Undisturbed, sub-sample constraints" "$TMP/between_quiet"
+  section "### Undisturbed, OMP_WAIT_POLICY=active (OpenMP's idle threads spin between control steps)" "$TMP/active_quiet"
+  section "### Undisturbed, the warm start without the free-tail re-plan (MpcSettings::replan_tails off: the shifted plan as it is)" "$TMP/noreplan_quiet"
   section "### crossing-50 (one run, 3 steps)" "$TMP/c50"
   echo "## One core busy"
   echo
@@ -87,5 +99,6 @@ section() {  # $1: title, $2: file
   section "### Disturbed, the real-time iteration" "$TMP/rti_busy"
   section "### Disturbed, sub-sample constraints and the real-time iteration" "$TMP/subsampled_busy"
   section "### Undisturbed, sub-sample constraints" "$TMP/between_busy"
+  section "### Undisturbed, OMP_WAIT_POLICY=active" "$TMP/active_busy"
 } > "$OUT/mpc.md"
 echo "bench_mpc.sh: $OUT/mpc.md"
