@@ -49,7 +49,7 @@ TEST(WarmStart, TailsAfterTheLastContactAreReplannedTheRestKept) {
   ASSERT_EQ(r.status, Status::Solved) << r.message;
   Trajectory shifted;
   const Problem p = next_step(p0, r.trajectory, shifted);
-  const double contact = 1.1 * p.d_safe;
+  const double contact = kTailContactFactor * p.d_safe;
   const Trajectory out = replan_free_tails(p, shifted);
   int replanned_agents = 0;
   for (int i = 0; i < p.num_agents(); ++i) {
@@ -69,6 +69,13 @@ TEST(WarmStart, TailsAfterTheLastContactAreReplannedTheRestKept) {
   EXPECT_GT(replanned_agents, 0);  // the shift's held last input is not the tracking optimum
   EXPECT_LT(dynamics_residual(p, out), 1e-12);
   EXPECT_GE(min_separation(p, out).distance, p.d_safe - 1e-9);
+  // A re-planned tail stays free: no new contact where the shifted plan had none.
+  for (const AgentPair& pair : p.pairs)
+    for (int t = 1; t <= p.horizon; ++t) {
+      const double now = (p.agents[pair.i].C * out.states[pair.i].col(t) - p.agents[pair.j].C * out.states[pair.j].col(t)).norm();
+      const double before = (p.agents[pair.i].C * shifted.states[pair.i].col(t) - p.agents[pair.j].C * shifted.states[pair.j].col(t)).norm();
+      if (before >= contact) EXPECT_GE(now, contact) << pair.i << "-" << pair.j << " at " << t;
+    }
   // The re-planned tails are closer to the next solve's solution than the shift's.
   solver.update(ProblemParameters{[&] { std::vector<Vector> x; for (const AgentModel& a : p.agents) x.push_back(a.x0); return x; }(),
                                   [&] { std::vector<Matrix> x; for (const AgentModel& a : p.agents) x.push_back(a.reference); return x; }()});
@@ -82,7 +89,7 @@ TEST(WarmStart, TailsAfterTheLastContactAreReplannedTheRestKept) {
   EXPECT_LT(from_replanned, 0.5 * from_shifted);
 }
 
-TEST(WarmStart, ReplansThatWouldCollideAreUndone) {
+TEST(WarmStart, ReplansThatComeIntoContactAreUndone) {
   // Crossing-2 at rest: no contact anywhere (the agents are 18 m apart), and each agent's own
   // LQR plan runs straight through the other's: both keep the guess.
   const Problem p = make_crossing(2, 0);
@@ -111,6 +118,27 @@ TEST(WarmStart, BadInputIsNamed) {
   test::expect_invalid([&] { replan_free_tails(p, t, -1.0); }, "contact_distance", "finite distance");
   t.inputs[1] = Matrix::Zero(2, 3);
   test::expect_invalid([&] { replan_free_tails(p, t); }, "guess", "agent 1");
+  const TailReplanner replanner(p);
+  const Problem other = make_crossing(4, 0);
+  test::expect_invalid([&] { replanner.replan(other, rest_trajectory(other)); }, "problem", "3 agents, horizon 20");
+}
+
+TEST(WarmStart, AReplannerServesEveryStepOfItsStructure) {
+  // The gains depend on the structure only: one replanner, new parameters, the same answer as a
+  // fresh one (bit for bit).
+  const Problem p0 = make_crossing(5, 4);
+  const TailReplanner replanner(p0);
+  Problem p = p0;
+  for (AgentModel& a : p.agents) {  // the next step's parameters: references one on, starts moved
+    a.reference.leftCols(p.horizon) = Matrix(a.reference.rightCols(p.horizon));
+    a.x0[0] += 0.1;
+  }
+  const Trajectory rest = rest_trajectory(p);
+  const Trajectory kept = replanner.replan(p, rest), fresh = replan_free_tails(p, rest);
+  for (int i = 0; i < p.num_agents(); ++i) {
+    EXPECT_EQ(kept.states[i], fresh.states[i]);
+    EXPECT_EQ(kept.inputs[i], fresh.inputs[i]);
+  }
 }
 
 TEST(WarmStart, ClosedLoopNeedsFarFewerIterations) {

@@ -98,8 +98,9 @@ void bind_mpc(py::module_& m) {
   m.def("double_integrator_dt", &double_integrator_dt, "agent"_a);
   m.def("replan_free_tails", &replan_free_tails, "problem"_a, "guess"_a, "contact_distance"_a = 0.0,
         "The receding-horizon warm start past the shift: each agent's columns after its last sample within "
-        "contact_distance (0: 1.1·d_safe) of another agent re-planned by its own tracking LQR for the problem's "
-        "x0 and references (inputs clipped to the box); re-plans that would collide keep the guess. Call it after "
+        "contact_distance (0: 1.25·d_safe) of another agent re-planned by its own tracking LQR for the problem's "
+        "x0 and references (inputs clipped to the box); a re-plan that comes within contact_distance of another "
+        "agent is undone (both keep the guess). Call it after "
         "update(), on shift_trajectory's result.");
 }
 

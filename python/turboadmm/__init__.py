@@ -35,6 +35,7 @@ from ._core import (
     BetweenSamples,
     min_separation_between_samples,
     double_integrator_dt,
+    replan_free_tails,
     AgentList,
     AgentModel,
     AgentQpForm,

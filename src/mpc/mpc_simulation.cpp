@@ -135,6 +135,7 @@ class ClosedLoop {
         problem_(problem),
         goal_refs_(goal_references(problem, mpc.goal_events)),
         solver_(spec, settings),
+        replanner_(problem),
         noise_rng_(mpc.seed),
         noise_(0.0, mpc.disturbance),
         collision_limit_(problem.d_safe - settings.collision_tolerance) {
@@ -217,8 +218,8 @@ class ClosedLoop {
     // plan_ stays as shifted: a fallback applies its inputs.
     const DualStart duals = admm_loop_ ? mpc_.duals : DualStart::Zero;
     if (!mpc_.replan_tails) return solver_.solve(plan_, duals);
-    const double contact = 1.1 * (problem_.d_safe + mpc_.safety_margin);
-    return solver_.solve(replan_free_tails(solver_.problem(), plan_, contact), duals);
+    const double contact = kTailContactFactor * (problem_.d_safe + mpc_.safety_margin);
+    return solver_.solve(replanner_.replan(solver_.problem(), plan_, contact), duals);
   }
 
   // Step k's solve, and the plan the plant follows from it.
@@ -315,6 +316,7 @@ class ClosedLoop {
   const Problem& problem_;                // the plant's model (the planner's too, B apart)
   std::vector<Matrix> goal_refs_;         // per goal event, its reference
   Solver solver_;
+  TailReplanner replanner_;               // the warm start's LQR gains (structure only)
   bool admm_loop_ = false;
   std::mt19937_64 noise_rng_;
   std::normal_distribution<double> noise_;

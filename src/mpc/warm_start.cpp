@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,32 +12,9 @@
 namespace turboadmm {
 namespace {
 
-// The tracking LQR of an agent's model over the whole horizon (H_t = Q, the last Q_T): a tail
-// from stage s on uses its stages s..T−1. Agents of one model share it.
-class TrackingLqrs {
- public:
-  TrackingLqrs(const Problem& problem) : problem_(problem), of_agent_(problem.agents.size()) {
-    for (size_t i = 0; i < problem.agents.size(); ++i) of_agent_[i] = find_or_add(problem.agents[i]);
-  }
-  const RiccatiRecursion& of(int agent) const { return *lqrs_[of_agent_[agent]]; }
-
- private:
-  size_t find_or_add(const AgentModel& a) {
-    for (size_t k = 0; k < lqrs_.size(); ++k) {
-      const AgentModel& b = problem_.agents[model_agent_[k]];
-      if (a.A == b.A && a.B == b.B && a.Q == b.Q && a.R == b.R && a.Q_T == b.Q_T) return k;
-    }
-    std::vector<Matrix> hessians(problem_.horizon, a.Q);
-    hessians.back() = a.Q_T;
-    lqrs_.push_back(std::make_unique<RiccatiRecursion>(a.A, a.B, a.R, std::move(hessians)));
-    model_agent_.push_back(static_cast<size_t>(&a - problem_.agents.data()));
-    return lqrs_.size() - 1;
-  }
-  const Problem& problem_;
-  std::vector<std::unique_ptr<RiccatiRecursion>> lqrs_;
-  std::vector<size_t> model_agent_;  // per LQR, an agent of its model
-  std::vector<size_t> of_agent_;
-};
+bool same_model(const AgentModel& a, const AgentModel& b) {
+  return a.A == b.A && a.B == b.B && a.Q == b.Q && a.R == b.R && a.Q_T == b.Q_T;
+}
 
 std::vector<Matrix> positions_of(const Problem& problem, const Trajectory& t) {
   std::vector<Matrix> p;
@@ -65,7 +41,7 @@ std::vector<int> last_contacts(const Problem& problem, const std::vector<Matrix>
 }
 
 // Columns from+1..T of the agent's states (inputs from..T−1) re-planned by its tracking LQR
-// from the state at `from`, inputs clipped to the box.
+// (the whole horizon's recursion: its stages from..T−1) from the state at `from`, inputs clipped.
 void replan_tail(const AgentModel& a, const RiccatiRecursion& lqr, int from, Matrix& states, Matrix& inputs) {
   const int T = lqr.horizon();
   // Column t−1 is h_t = −H_t r_t (½(x − r)ᵀH(x − r) up to a constant); the backward pass from
@@ -85,16 +61,16 @@ void replan_tail(const AgentModel& a, const RiccatiRecursion& lqr, int from, Mat
 }
 
 // Reverts to `original` both agents of the first pair, one of them re-planned, closer than
-// d_safe at a re-planned sample. False when there is none.
-bool revert_colliding_pair(const Problem& problem, const Trajectory& original, const std::vector<int>& from,
-                           std::vector<bool>& replanned, Trajectory& out) {
+// `contact` at a re-planned sample (a free tail stays free). False when there is none.
+bool revert_contact_pair(const Problem& problem, const Trajectory& original, const std::vector<int>& from,
+                         double contact, std::vector<bool>& replanned, Trajectory& out) {
   const int T = problem.horizon;
   const std::vector<Matrix> positions = positions_of(problem, out);
   for (const AgentPair& pair : problem.pairs) {
     if (!replanned[pair.i] && !replanned[pair.j]) continue;
     const int first = 1 + std::min(replanned[pair.i] ? from[pair.i] : T, replanned[pair.j] ? from[pair.j] : T);
     for (int t = first; t <= T; ++t) {
-      if (distance(positions, pair, t) >= problem.d_safe) continue;
+      if (distance(positions, pair, t) >= contact) continue;
       for (const int k : {pair.i, pair.j}) {
         replanned[k] = false;
         out.states[k] = original.states[k];
@@ -108,29 +84,55 @@ bool revert_colliding_pair(const Problem& problem, const Trajectory& original, c
 
 }  // namespace
 
-Trajectory replan_free_tails(const Problem& problem, const Trajectory& guess, double contact_distance) {
+TailReplanner::TailReplanner(const Problem& structure) : horizon_(structure.horizon) {
+  std::vector<size_t> model_agent;  // per LQR, an agent of its model
+  for (size_t i = 0; i < structure.agents.size(); ++i) {
+    const AgentModel& a = structure.agents[i];
+    size_t k = 0;
+    while (k < model_agent.size() && !same_model(a, structure.agents[model_agent[k]])) ++k;
+    if (k == model_agent.size()) {
+      std::vector<Matrix> hessians(static_cast<size_t>(structure.horizon), a.Q);
+      hessians.back() = a.Q_T;
+      lqrs_.push_back(std::make_unique<RiccatiRecursion>(a.A, a.B, a.R, std::move(hessians)));
+      model_agent.push_back(i);
+    }
+    lqr_of_agent_.push_back(k);
+  }
+}
+
+TailReplanner::~TailReplanner() = default;
+TailReplanner::TailReplanner(TailReplanner&&) noexcept = default;
+TailReplanner& TailReplanner::operator=(TailReplanner&&) noexcept = default;
+
+Trajectory TailReplanner::replan(const Problem& problem, const Trajectory& guess, double contact_distance) const {
+  if (problem.horizon != horizon_ || problem.agents.size() != lqr_of_agent_.size())
+    throw InvalidInputError("problem", "expected the replanner's structure: " + std::to_string(lqr_of_agent_.size()) +
+                                           " agents, horizon " + std::to_string(horizon_));
   if (const std::string e = detail::trajectory_shape_error(problem, guess); !e.empty())
     throw InvalidInputError("guess", e);
   if (!std::isfinite(contact_distance) || contact_distance < 0.0)
-    throw InvalidInputError("contact_distance",
-                            "expected a finite distance >= 0 (0: 1.1·d_safe), got " + std::to_string(contact_distance));
-  const double contact = contact_distance > 0.0 ? contact_distance : 1.1 * problem.d_safe;
+    throw InvalidInputError("contact_distance", "expected a finite distance >= 0 (0: 1.25·d_safe), got " +
+                                                    std::to_string(contact_distance));
+  const double contact = contact_distance > 0.0 ? contact_distance : kTailContactFactor * problem.d_safe;
   const int N = problem.num_agents(), T = problem.horizon;
   Trajectory out = guess;
   for (int i = 0; i < N; ++i) out.states[i].col(0) = problem.agents[i].x0;
   const Trajectory original = out;
   const std::vector<int> from = last_contacts(problem, positions_of(problem, out), contact);
-  const TrackingLqrs lqrs(problem);
   std::vector<bool> replanned(N, false);
   for (int i = 0; i < N; ++i) {
     if (from[i] >= T) continue;
-    replan_tail(problem.agents[i], lqrs.of(i), from[i], out.states[i], out.inputs[i]);
+    replan_tail(problem.agents[i], *lqrs_[lqr_of_agent_[i]], from[i], out.states[i], out.inputs[i]);
     replanned[i] = true;
   }
   // Each round reverts two agents (at most N/2 + 1 rounds).
-  while (revert_colliding_pair(problem, original, from, replanned, out)) {
+  while (revert_contact_pair(problem, original, from, contact, replanned, out)) {
   }
   return out;
+}
+
+Trajectory replan_free_tails(const Problem& problem, const Trajectory& guess, double contact_distance) {
+  return TailReplanner(problem).replan(problem, guess, contact_distance);
 }
 
 }  // namespace turboadmm

@@ -58,7 +58,7 @@ struct MpcSettings {
   double model_mismatch = 0.0;
   std::vector<MpcGoalEvent> goal_events;
   // Each step's warm start: the shifted plan with every agent's free tail re-planned for the new
-  // references (mpc/warm_start.hpp: replan_free_tails, contacts within 1.1·(d_safe + margin)).
+  // references (mpc/warm_start.hpp: TailReplanner, contacts within 1.25·(d_safe + margin)).
   // Off: the shifted plan as it is.
   bool replan_tails = true;
   void validate() const;          // throws InvalidInputError
