@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "backends/admm/condensing.hpp"
 #include "sqp/outer_loop_common.hpp"
 #include "turboadmm/backends/admm/riccati.hpp"
 #include "turboadmm/errors.hpp"
@@ -44,11 +45,8 @@ std::vector<int> last_contacts(const Problem& problem, const std::vector<Matrix>
 // (the whole horizon's recursion: its stages from..T−1) from the state at `from`, inputs clipped.
 void replan_tail(const AgentModel& a, const RiccatiRecursion& lqr, int from, Matrix& states, Matrix& inputs) {
   const int T = lqr.horizon();
-  // Column t−1 is h_t = −H_t r_t (½(x − r)ᵀH(x − r) up to a constant); the backward pass from
-  // stage from + 1 reads columns from..T−1 only.
-  Matrix linear = Matrix::Zero(a.state_dim(), T);
-  for (int t = from + 1; t <= T; ++t) linear.col(t - 1).noalias() = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
-  Matrix affine;
+  Matrix linear, affine;
+  detail::tracking_term(a, T, linear);  // the backward pass from stage from + 1 reads columns from..T−1
   lqr.backward(linear, affine, from + 1);
   Vector x = states.col(from), u(a.input_dim());
   for (int t = from; t < T; ++t) {
@@ -62,10 +60,10 @@ void replan_tail(const AgentModel& a, const RiccatiRecursion& lqr, int from, Mat
 
 // Reverts to `original` both agents of the first pair, one of them re-planned, closer than
 // `contact` at a re-planned sample (a free tail stays free). False when there is none.
+// `positions` are out's and follow the revert.
 bool revert_contact_pair(const Problem& problem, const Trajectory& original, const std::vector<int>& from,
-                         double contact, std::vector<bool>& replanned, Trajectory& out) {
+                         double contact, std::vector<bool>& replanned, Trajectory& out, std::vector<Matrix>& positions) {
   const int T = problem.horizon;
-  const std::vector<Matrix> positions = positions_of(problem, out);
   for (const AgentPair& pair : problem.pairs) {
     if (!replanned[pair.i] && !replanned[pair.j]) continue;
     const int first = 1 + std::min(replanned[pair.i] ? from[pair.i] : T, replanned[pair.j] ? from[pair.j] : T);
@@ -75,6 +73,7 @@ bool revert_contact_pair(const Problem& problem, const Trajectory& original, con
         replanned[k] = false;
         out.states[k] = original.states[k];
         out.inputs[k] = original.inputs[k];
+        positions[k].noalias() = problem.agents[k].C * out.states[k];
       }
       return true;
     }
@@ -126,7 +125,8 @@ Trajectory TailReplanner::replan(const Problem& problem, const Trajectory& guess
     replanned[i] = true;
   }
   // Each round reverts two agents (at most N/2 + 1 rounds).
-  while (revert_contact_pair(problem, original, from, contact, replanned, out)) {
+  std::vector<Matrix> positions = positions_of(problem, out);
+  while (revert_contact_pair(problem, original, from, contact, replanned, out, positions)) {
   }
   return out;
 }

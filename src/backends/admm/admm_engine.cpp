@@ -1,5 +1,6 @@
 #include "backends/admm/admm_engine.hpp"
 
+#include "backends/admm/condensing.hpp"
 #include "common/iteration_team.hpp"
 #include "common/position_columns.hpp"
 #include "turboadmm/errors.hpp"
@@ -60,13 +61,6 @@ int effective_threads(int requested, const Problem& p) {
   return std::max(1, std::min({requested, omp_get_num_procs(), work_items}));
 }
 
-// h0 = −Q_t r_t, n × T (Q_T at t = T): the constant part of the agent QP's state gradient.
-// Into `track` (resized only if its shape differs: update_parameters() reuses it).
-void tracking_term(const AgentModel& a, int T, Matrix& track) {
-  track.resize(a.state_dim(), T);
-  for (int t = 1; t <= T; ++t) track.col(t - 1).noalias() = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
-}
-
 }  // namespace
 
 AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
@@ -97,7 +91,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     }
     if (twin == nullptr) kinds.push_back({i, H});
     riccati_.emplace_back();  // built at first use: with the maps answering, many agents never need it
-    tracking_term(a, T, tracking_.emplace_back());
+    tracking_term(a, T, tracking_.emplace_back());  // h0: the agent QP's constant state gradient
     agents_.emplace_back(AgentQp(a, T, H, s.qp, twin));  // qpOASES objects: built in one thread
     AgentData& d = agents_.back();
     d.hessian_degree = built_degree_[i];

@@ -1,11 +1,20 @@
 #pragma once
 // The condensed form of an agent's dynamics (internal): the states x_1..x_T stacked are
 // φ + Γ u, u = [u_0; …; u_{T−1}]. Shared by the agent QP's condensed form (row-major Γ, for
-// qpOASES) and the active-set polish.
+// qpOASES) and the active-set polish; with the tracking cost's linear terms (the ADMM engine and
+// the MPC warm start's tail re-plan).
 
 #include "turboadmm/problem/problem.hpp"
 
 namespace turboadmm::detail {
+
+// The tracking cost's linear terms h_t = −H_t r_t (H_t = Q, the last Q_T), t = 1..T as columns
+// 0..T−1: ½(x − r)ᵀH(x − r) up to a constant. Into `track`, resized only if its shape differs
+// (a control step's update reuses it).
+inline void tracking_term(const AgentModel& a, int T, Matrix& track) {
+  track.resize(a.state_dim(), T);
+  for (int t = 1; t <= T; ++t) track.col(t - 1).noalias() = -(t == T ? a.Q_T : a.Q) * a.reference.col(t);
+}
 
 // φ = [A x0; A² x0; …; A^T x0]: the states with every input zero.
 inline void free_response(const AgentModel& a, int horizon, Vector& phi) {

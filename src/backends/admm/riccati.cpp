@@ -52,11 +52,10 @@ RiccatiRecursion::RiccatiRecursion(const Matrix& A, const Matrix& B, const Matri
 void RiccatiRecursion::solve(const Vector& x0, const Matrix& h, RiccatiSolution& out) const {
   const int T = horizon(), n = state_dim(), m = input_dim();
   if (x0.size() != n) throw InvalidInputError("riccati.x0", "must have n entries");
-  if (h.rows() != n || h.cols() != T) throw InvalidInputError("riccati.h", "must be n × T");
+  backward(h, out.affine);  // checks h first
   out.states.resize(n, T + 1);
   out.inputs.resize(m, T);
   out.costates.resize(n, T);
-  backward(h, out.affine);
   // Forward: u_t = K_t x_t + k_t with k_t = M_t p_{t+1}; λ_t = P_t x_t + p_t.
   out.states.col(0) = x0;
   for (int t = 0; t < T; ++t) {
