@@ -146,10 +146,10 @@ struct SolveOptions {
                    "ADMM outer loop: Anderson acceleration memory, 0 = off (default 5)")
         ->check(integer_in<int>(0, 50));
     cmd.add_option("--pair-join", admm_loop.pair_join_distance,
-                   "ADMM outer loop: a pair's copy rejoins the consensus within d_safe + margin + this × d_safe "
+                   "ADMM outer loop: a pair's copy rejoins the consensus within d + margin + this × d (d: the pair's distance r_i + r_j, d_safe without radii) "
                    "(default 0.5)");
     cmd.add_option("--pair-leave", admm_loop.pair_leave_distance,
-                   "ADMM outer loop: a pair's copy leaves the consensus beyond d_safe + margin + this × d_safe "
+                   "ADMM outer loop: a pair's copy leaves the consensus beyond d + margin + this × d "
                    "(default 2; inf: every copy always, the paper's consensus)");
     cmd.add_flag("--polish", admm_loop.polish,
                  "ADMM outer loop: end with the active-set polish — the convexified QP solved exactly on ADMM's "

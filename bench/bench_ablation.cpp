@@ -68,7 +68,7 @@ Run run_once(const Problem& p, const AdmmSettings& s, OuterLoop outer) {
   const SqpResult r = solver.solve();
   Run run;
   run.status = r.status;
-  run.ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
+  run.ok = is_solved(r.status) && r.min_separation.clearance() >= -1e-6;
   run.sqp_iterations = r.iterations;
   const SqpTotals totals = iteration_totals(r);
   run.admm_iterations = totals.qp_iterations;

@@ -40,7 +40,7 @@ std::unique_ptr<QpBackend> make_solver(const std::string& spec, int threads) {
 // Largest violation of the original problem: collision shortfall, boxes, dynamics.
 double max_violation(const Problem& p, const SqpResult& r) {
   if (r.trajectory.empty()) return NAN;
-  return std::max({0.0, p.d_safe - r.min_separation.distance, r.bound_violation, r.dynamics_residual});
+  return std::max({0.0, -r.min_separation.clearance(), r.bound_violation, r.dynamics_residual});
 }
 
 struct Row {
@@ -74,7 +74,7 @@ Row run(const Problem& p, const std::string& scenario, std::uint64_t seed, const
   row.violation = max_violation(p, r);
   row.separation = r.min_separation.distance;
   row.terminal = r.mean_terminal_error;
-  row.ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
+  row.ok = is_solved(r.status) && r.min_separation.clearance() >= -1e-6;
   return row;
 }
 

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
       for (int rep = 0; rep < repeats; ++rep)
         for (const auto& solver : solvers) {  // interleaved: drift hits every solver alike
           const SqpResult r = solve(p, solver);
-          const bool ok = is_solved(r.status) && r.min_separation.distance >= p.d_safe - 1e-6;
+          const bool ok = is_solved(r.status) && r.min_separation.clearance() >= -1e-6;
           if (ok) {
             times[solver].push_back(r.solve_time_s);
             iters[solver].push_back(r.iterations);

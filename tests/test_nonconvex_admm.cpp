@@ -358,9 +358,9 @@ TEST(NonconvexAdmm, HardPairSetsKeepEveryLinearizationPointCollisionFree) {
     ASSERT_GT(r.history.size(), 3u);
     // Entry 0 is linearized at the reference (colliding); every re-linearization after it at the
     // consensus, which lies in every half-space: ‖a − b‖ ≥ nᵀ(a − b) ≥ d_safe + margin.
-    EXPECT_LT(r.history[0].linearization_separation, p.d_safe);
+    EXPECT_LT(r.history[0].linearization_clearance, 0.0);
     for (size_t k = 1; k < r.history.size(); ++k)
-      EXPECT_GE(r.history[k].linearization_separation, p.d_safe) << "crossing-" << n << " period " << k + 1;
+      EXPECT_GE(r.history[k].linearization_clearance, 0.0) << "crossing-" << n << " period " << k + 1;
   }
 }
 

@@ -79,7 +79,7 @@ Eigen::Vector2d towards(int, const Vector& own, const Vector& other) {
 // steps it came within d (the witness must actually test something).
 int expect_witness_covered(const Problem& p, const std::vector<Matrix>& witness, double d) {
   const PositionBoxes boxes = reachable_positions(p);
-  const std::vector<std::vector<unsigned char>> reachable = reachable_pair_steps(p, boxes, d);
+  const std::vector<std::vector<unsigned char>> reachable = reachable_pair_steps(p, boxes, d - p.d_safe, 0.0);
   int close = 0;
   for (int t = 1; t <= p.horizon; ++t) {
     const double distance = (witness[0].col(t - 1) - witness[1].col(t - 1)).norm();
@@ -100,7 +100,7 @@ TEST(Reachability, HeadOnAtTheVelocityLimitIsNeverSkipped) {
   const std::vector<Matrix> witness = simulate(p, towards, towards);
   EXPECT_NEAR((witness[0].col(3) - witness[1].col(3)).norm(), 0.0, 1e-12);  // they do meet at step 4
   EXPECT_GT(expect_witness_covered(p, witness, d), 0);
-  const std::vector<std::vector<unsigned char>> reachable = reachable_pair_steps(p, reachable_positions(p), d);
+  const std::vector<std::vector<unsigned char>> reachable = reachable_pair_steps(p, reachable_positions(p), d - p.d_safe, 0.0);
   for (int t = 1; t <= 3; ++t) EXPECT_EQ(reachable[0][t - 1], 0) << "step " << t;  // the pruning prunes
   for (int t = 4; t <= T; ++t) EXPECT_EQ(reachable[0][t - 1], 1) << "step " << t;
 }
@@ -155,7 +155,7 @@ TEST(Reachability, UnboundedBoxesProveNothing) {
     m->x_min = -m->x_max;
   }
   const Problem p = two_agents(a, b, T, 1.0);
-  const std::vector<std::vector<unsigned char>> reachable = reachable_pair_steps(p, reachable_positions(p), 1.0);
+  const std::vector<std::vector<unsigned char>> reachable = reachable_pair_steps(p, reachable_positions(p), 1.0 - p.d_safe, 0.0);
   for (int t = 0; t < T; ++t) EXPECT_EQ(reachable[0][t], 1);
   const PositionBoxes boxes = reachable_positions(p);
   EXPECT_FALSE(std::isnan(box_distance(boxes, 0, 1, 1)));

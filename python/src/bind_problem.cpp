@@ -4,6 +4,7 @@
 #include <pybind11/stl_bind.h>
 
 #include <limits>
+#include <optional>
 
 #include "agent_views.hpp"
 #include "bindings.hpp"
@@ -27,9 +28,11 @@ Vector or_constant(const Vector& v, Eigen::Index size, double value) {
 }
 
 AgentModel make_agent(std::string name, Matrix A, Matrix B, Matrix C, Matrix Q, Matrix R, Matrix Q_T,
-                      Vector x0, Matrix reference, Vector x_min, Vector x_max, Vector u_min, Vector u_max) {
+                      Vector x0, Matrix reference, Vector x_min, Vector x_max, Vector u_min, Vector u_max,
+                      std::optional<double> radius) {
   AgentModel a;
   a.name = std::move(name);
+  a.radius = radius;
   a.x_min = or_constant(x_min, A.rows(), -inf);
   a.x_max = or_constant(x_max, A.rows(), inf);
   a.u_min = or_constant(u_min, B.cols(), -inf);
@@ -129,8 +132,10 @@ void bind_agent(py::module_& m) {
   agent.def(py::init(&make_agent), py::kw_only(), "name"_a = "", "A"_a = Matrix(), "B"_a = Matrix(),
            "C"_a = Matrix(), "Q"_a = Matrix(), "R"_a = Matrix(), "Q_T"_a = Matrix(), "x0"_a = Vector(),
            "reference"_a = Matrix(), "x_min"_a = Vector(), "x_max"_a = Vector(), "u_min"_a = Vector(),
-           "u_max"_a = Vector(), "Omitted boxes (x_min, …) are unbounded.")
-      .def_readwrite("name", &AgentModel::name);
+           "u_max"_a = Vector(), "radius"_a = py::none(),
+           "Omitted boxes (x_min, …) are unbounded; radius None: d_safe / 2.")
+      .def_readwrite("name", &AgentModel::name)
+      .def_readwrite("radius", &AgentModel::radius, "m, or None (the problem's d_safe / 2).");
   for (const auto& f : kMatrixFields) array_attribute(agent, f.name, f.member);
   for (const auto& f : kVectorFields) array_attribute(agent, f.name, f.member);
   agent
@@ -167,6 +172,11 @@ void bind_problem_class(py::module_& m) {
       .def_property("pairs", &pairs_of, &set_pairs, "Collision pairs as (i, j) tuples (a copy: assign to change).")
       .def_property_readonly("num_agents", &Problem::num_agents)
       .def_property_readonly("position_dim", &Problem::position_dim)
+      .def("radius", &Problem::radius, "i"_a, "Agent i's radius (d_safe / 2 when it has none).")
+      .def("pair_distance", py::overload_cast<int, int>(&Problem::pair_distance, py::const_), "i"_a, "j"_a,
+           "The distance the pair keeps: radius(i) + radius(j).")
+      .def("has_radii", &Problem::has_radii)
+      .def("max_pair_distance", &Problem::max_pair_distance)
       .def("__repr__", [](const Problem& p) {
         return "Problem(" + std::to_string(p.num_agents()) + " agents, horizon=" + std::to_string(p.horizon) +
                ", d_safe=" + py::repr(py::float_(p.d_safe)).cast<std::string>() + ", " +
@@ -191,8 +201,12 @@ void bind_trajectory(py::module_& m) {
       .def_readwrite("inputs", &Trajectory::inputs, "List of m × T arrays (a copy: assign to change).")
       .def("__len__", [](const Trajectory& t) { return t.states.size(); });
 
-  py::class_<Separation>(m, "Separation", "Closest approach: distance, the pair (agent_i, agent_j) and the step.")
+  py::class_<Separation>(m, "Separation",
+                         "The pair (agent_i, agent_j) and step with the least clearance: its distance, the "
+                         "distance it must keep (required) and clearance = distance - required.")
       .def_readonly("distance", &Separation::distance)
+      .def_readonly("required", &Separation::required)
+      .def_property_readonly("clearance", &Separation::clearance)
       .def_readonly("agent_i", &Separation::agent_i)
       .def_readonly("agent_j", &Separation::agent_j)
       .def_readonly("step", &Separation::step)

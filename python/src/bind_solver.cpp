@@ -148,7 +148,9 @@ void bind_enums(py::module_& m) {
 void bind_settings(py::module_& m) {
   py::class_<LinearizationOptions>(m, "LinearizationOptions")
       .def(init_from_keywords<LinearizationOptions>())
-      .def_readwrite("tie_break_distance", &LinearizationOptions::tie_break_distance);
+      .def_readwrite("tie_break_distance", &LinearizationOptions::tie_break_distance)
+      .def_readwrite("tie_break_fraction", &LinearizationOptions::tie_break_fraction)
+      .def_readwrite("tie_break_tolerance", &LinearizationOptions::tie_break_tolerance);
   py::class_<AdmmLoopSettings>(m, "AdmmLoopSettings", "Settings of the re-linearizing ADMM outer loop.")
       .def(init_from_keywords<AdmmLoopSettings>())
       .def_readwrite("relinearize_every", &AdmmLoopSettings::relinearize_every)
@@ -234,7 +236,8 @@ void bind_infos(py::module_& m) {
       .def_readonly("max_violation", &SqpIterationInfo::max_violation)
       .def_readonly("tie_breaks", &SqpIterationInfo::tie_breaks)
       .def_readonly("elastic_weight", &SqpIterationInfo::elastic_weight)
-      .def_readonly("linearization_separation", &SqpIterationInfo::linearization_separation)
+      .def_readonly("linearization_clearance", &SqpIterationInfo::linearization_clearance)
+      .def_readonly("min_clearance", &SqpIterationInfo::min_clearance)
       .def_readonly("qp", &SqpIterationInfo::qp)
       .def_readonly("qp_wall_time_s", &SqpIterationInfo::qp_wall_time_s);
   py::class_<Progress>(m, "SolveProgress", "What an observer sees: the solve so far and its current iterate.")
@@ -246,6 +249,7 @@ void bind_infos(py::module_& m) {
       .def_readonly("objective", &Progress::objective)
       .def_readonly("objective_change", &Progress::objective_change)
       .def_readonly("min_separation", &Progress::min_separation)
+      .def_readonly("min_clearance", &Progress::min_clearance)
       .def_readonly("max_violation", &Progress::max_violation)
       .def_readonly("primal_residual", &Progress::primal_residual)
       .def_readonly("dual_residual", &Progress::dual_residual)

@@ -39,8 +39,8 @@ std::vector<Matrix> reference_positions(const Problem& problem) {
 }
 
 // The side on which agent i passes agent j, +1 (rotated +90°: a roundabout when many agents
-// meet) or −1. A pair whose references meet in isolation — no third agent within 2·d_safe of
-// their midpoint at their closest approach — passes on the side of its references' offset
+// meet) or −1. A pair whose references meet in isolation — no third agent k within
+// d_ik + d_jk (2·d_safe without radii) of their midpoint at their closest approach — passes on the side of its references' offset
 // there, the cheap local optimum (offset references keep their order). Pairs that meet in a
 // crowd all take +1: a consistent rotation, where offset signs would conflict.
 // `refs`: reference_positions(problem).
@@ -57,7 +57,8 @@ double passing_side(const Problem& problem, const std::vector<Matrix>& refs, int
   const auto pi = refs[i].col(closest), pj = refs[j].col(closest);
   for (int k = 0; k < problem.num_agents(); ++k) {
     if (k == i || k == j) continue;
-    if ((refs[k].col(closest) - 0.5 * (pi + pj)).norm() < 2.0 * problem.d_safe) return 1.0;  // a crowd
+    const double near = problem.pair_distance(i, k) + problem.pair_distance(j, k);
+    if ((refs[k].col(closest) - 0.5 * (pi + pj)).norm() < near) return 1.0;  // a crowd
   }
   const Vector v = relative_reference_velocity(ai, aj, std::min(closest, horizon), horizon);
   if (v.size() < 2) return 1.0;
@@ -132,10 +133,11 @@ void add_interval_rows(const Problem& problem, const Trajectory& around, Lineari
   for (size_t e = 0; e < problem.pairs.size(); ++e) {
     const AgentPair& pair = problem.pairs[e];
     const Matrix r = problem.agents[pair.i].C * around.states[pair.i] - problem.agents[pair.j].C * around.states[pair.j];
+    const double threshold = options.tie_break_threshold(problem.pair_distance(pair));
     for (int k = 0; k < T; ++k) {
       const Vector c = closest_chord_point(r.col(k), r.col(k + 1));
       const double distance = c.norm();
-      if (distance > options.tie_break_distance && distance > 0.0) {
+      if (distance > threshold && distance > 0.0) {
         lin.interval_normals[e].col(k) = c / distance;
       } else {
         lin.interval_normals[e].col(k) = tie_break_normal(problem, pair, k + 1);
@@ -157,11 +159,12 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
     const auto& ai = problem.agents[pair.i];
     const auto& aj = problem.agents[pair.j];
     double side = 0.0;  // computed on first use: most pairs never need the tie-break
+    const double threshold = options.tie_break_threshold(problem.pair_distance(pair));
     Matrix normals(problem.position_dim(), T);
     for (int t = 1; t <= T; ++t) {
       const auto gap = positions[pair.i].col(t) - positions[pair.j].col(t);
       const double distance = gap.norm();
-      if (distance > options.tie_break_distance && distance > 0.0) {
+      if (distance > threshold && distance > 0.0) {
         normals.col(t - 1) = gap / distance;
       } else {
         if (refs.empty()) refs = reference_positions(problem);

@@ -38,6 +38,7 @@ json iteration_json(const SqpIterationInfo& it) {
           {"objective", it.objective},
           {"objective_change", finite_or_null(it.objective_change)},
           {"min_separation", finite_or_null(it.min_separation)},
+          {"min_clearance", finite_or_null(it.min_clearance)},
           {"max_violation", it.max_violation},
           {"tie_breaks", it.tie_breaks},
           {"elastic_weight", finite_or_null(it.elastic_weight)},  // null: hard pair rows
@@ -71,7 +72,9 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
   j["objective"] = r.objective;
   j["min_separation"] = {{"distance", finite_or_null(r.min_separation.distance)},
                          {"agents", {r.min_separation.agent_i, r.min_separation.agent_j}},
-                         {"step", r.min_separation.step}};
+                         {"step", r.min_separation.step},
+                         {"required", r.min_separation.required},
+                         {"clearance", finite_or_null(r.min_separation.clearance())}};
   j["mean_terminal_error"] = r.mean_terminal_error;
   j["dynamics_residual"] = r.dynamics_residual;
   j["bound_violation"] = r.bound_violation;
@@ -101,9 +104,11 @@ std::string mpc_result_to_json(const Problem& problem, const MpcResult& r) {
                   {"control_rate_hz", s.control_rate_hz},
                   {"collisions", s.collisions},
                   {"min_separation", finite_or_null(s.min_separation)},
+                  {"min_clearance", finite_or_null(s.min_clearance)},
                   {"goals_reached", s.goals_reached},
                   {"collisions_between", s.collisions_between},
                   {"min_separation_between", finite_or_null(s.min_separation_between)},
+                  {"min_clearance_between", finite_or_null(s.min_clearance_between)},
                   {"between_exact", s.between_exact}};
   j["steps"] = json::array();
   for (const MpcStepRecord& k : r.steps)
@@ -115,8 +120,11 @@ std::string mpc_result_to_json(const Problem& problem, const MpcResult& r) {
                           {"outer_iterations", k.outer_iterations},
                           {"admm_iterations", k.admm_iterations},
                           {"min_separation", finite_or_null(k.min_separation)},
+                          {"min_clearance", finite_or_null(k.min_clearance)},
                           {"between_min_separation", finite_or_null(k.between_min_separation)},
-                          {"plan_min_separation", finite_or_null(k.plan_min_separation)}});
+                          {"between_min_clearance", finite_or_null(k.between_min_clearance)},
+                          {"plan_min_separation", finite_or_null(k.plan_min_separation)},
+                          {"plan_min_clearance", finite_or_null(k.plan_min_clearance)}});
   j["executed"] = agent_trajectories(problem, r.executed);
   return j.dump(2);
 }
@@ -160,7 +168,9 @@ std::string result_summary(const Problem& problem, const SqpResult& r) {
   if (totals.inner_iterations > 0) s << ", qpOASES working-set iterations " << totals.inner_iterations;
   s << "\n";
   if (!r.trajectory.empty()) {
-    const bool collision_free = r.min_separation.distance >= problem.d_safe - 1e-6;
+    const bool collision_free = r.min_separation.clearance() >= -1e-6;
+    if (problem.has_radii())
+      s << "min clearance:    " << r.min_separation.clearance() << " m (distance - the pair's radii)\n";
     std::snprintf(line, sizeof line,
                   "min separation:   %.6f m (agents %d-%d at t=%d) %s\n"
                   "terminal error:   %.4f m (mean over agents)\n"

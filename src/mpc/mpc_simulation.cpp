@@ -105,16 +105,18 @@ void advance(std::vector<Matrix>& refs, int horizon) {
 
 // The plant's pairs at its current states: the smallest distance and how many are below `limit`.
 struct PlantSample {
-  double closest = std::numeric_limits<double>::infinity();
-  int close_pairs = 0;
+  double closest = std::numeric_limits<double>::infinity();    // distance of the least-clearance pair
+  double clearance = std::numeric_limits<double>::infinity();  // distance − pair distance, least
+  int close_pairs = 0;                                         // clearance < −tolerance
 };
 
-PlantSample sample_pairs(const Problem& p, const std::vector<Vector>& x, double limit) {
+PlantSample sample_pairs(const Problem& p, const std::vector<Vector>& x, double tolerance) {
   PlantSample s;
   for (const AgentPair& e : p.pairs) {
     const double d = (p.agents[e.i].C * x[e.i] - p.agents[e.j].C * x[e.j]).norm();
-    s.closest = std::min(s.closest, d);
-    s.close_pairs += d < limit;
+    const double clearance = d - p.pair_distance(e);
+    if (clearance < s.clearance) s.clearance = clearance, s.closest = d;
+    s.close_pairs += clearance < -tolerance;
   }
   return s;
 }
@@ -138,7 +140,7 @@ class ClosedLoop {
         replanner_(problem),
         noise_rng_(mpc.seed),
         noise_(0.0, mpc.disturbance),
-        collision_limit_(problem.d_safe - settings.collision_tolerance) {
+        collision_tolerance_(settings.collision_tolerance) {
     const int N = problem.num_agents();
     for (const AgentModel& a : problem.agents) {
       refs_.push_back(a.reference);
@@ -158,7 +160,9 @@ class ClosedLoop {
     admm_loop_ = solver_.outer_loop() == OuterLoop::Admm;
     if (mpc.admm_iteration_budget > 0 && !admm_loop_)
       throw InvalidInputError("mpc.admm_iteration_budget", "applies to the ADMM outer loop, not the SQP loop");
-    start_separation_ = sample_pairs(problem, x_, collision_limit_).closest;
+    const PlantSample start = sample_pairs(problem, x_, collision_tolerance_);
+    start_separation_ = start.closest;
+    start_clearance_ = start.clearance;
     out_.steps.reserve(static_cast<size_t>(mpc.steps));
   }
 
@@ -218,7 +222,7 @@ class ClosedLoop {
     // plan_ stays as shifted: a fallback applies its inputs.
     const DualStart duals = admm_loop_ ? mpc_.duals : DualStart::Zero;
     if (!mpc_.replan_tails) return solver_.solve(plan_, duals);
-    const double contact = kTailContactFactor * (problem_.d_safe + mpc_.safety_margin);
+    const double contact = kTailContactFactor * (problem_.max_pair_distance() + mpc_.safety_margin);
     return solver_.solve(replanner_.replan(solver_.problem(), plan_, contact), duals);
   }
 
@@ -250,6 +254,7 @@ class ClosedLoop {
     } else {
       plan_ = std::move(r.trajectory);
       rec.plan_min_separation = r.min_separation.distance;
+      rec.plan_min_clearance = r.min_separation.clearance();
     }
     return rec;
   }
@@ -267,8 +272,9 @@ class ClosedLoop {
       out_.executed.inputs[i].col(k) = u;
       out_.executed.states[i].col(k + 1) = x_[i];
     }
-    const PlantSample sample = sample_pairs(problem_, x_, collision_limit_);
+    const PlantSample sample = sample_pairs(problem_, x_, collision_tolerance_);
     rec.min_separation = sample.closest;
+    rec.min_clearance = sample.clearance;
     collisions_ += sample.close_pairs;
     for (int i = 0; i < N; ++i) {
       interval_.states[i] = out_.executed.states[i].middleCols(k, 2);
@@ -276,7 +282,9 @@ class ClosedLoop {
     }
     // Between the samples along the model's motion of the applied input (the disturbance acts at
     // the samples; a mismatched B moves the plant a little off this curve, by the same fraction).
-    rec.between_min_separation = min_separation_between_samples(problem_, interval_).closest.distance;
+    const Separation between = min_separation_between_samples(problem_, interval_).closest;
+    rec.between_min_separation = between.distance;
+    rec.between_min_clearance = between.clearance();
     plan_ = shift_trajectory(solver_.problem(), plan_);
   }
 
@@ -285,16 +293,18 @@ class ClosedLoop {
     s.steps = static_cast<int>(out_.steps.size());
     s.agents = problem_.num_agents();
     s.min_separation = start_separation_;
-    s.min_separation_between = std::numeric_limits<double>::infinity();
+    s.min_clearance = start_clearance_;
+    s.min_separation_between = s.min_clearance_between = std::numeric_limits<double>::infinity();
     s.time_limited_steps = time_limited_;
     std::vector<double> warm;
     for (const MpcStepRecord& k : out_.steps) {
       if (k.step > 0) warm.push_back(k.step_time_s);
       s.solved_steps += k.status == Status::Solved;
       s.fallbacks += k.fallback;
-      s.min_separation = std::min(s.min_separation, k.min_separation);
-      s.min_separation_between = std::min(s.min_separation_between, k.between_min_separation);
-      s.collisions_between += k.between_min_separation < collision_limit_;
+      if (k.min_clearance < s.min_clearance) s.min_clearance = k.min_clearance, s.min_separation = k.min_separation;
+      if (k.between_min_clearance < s.min_clearance_between)
+        s.min_clearance_between = k.between_min_clearance, s.min_separation_between = k.between_min_separation;
+      s.collisions_between += k.between_min_clearance < -collision_tolerance_;
     }
     s.between_exact = std::all_of(problem_.agents.begin(), problem_.agents.end(),
                                   [](const AgentModel& a) { return double_integrator_dt(a) > 0.0; });
@@ -320,7 +330,7 @@ class ClosedLoop {
   bool admm_loop_ = false;
   std::mt19937_64 noise_rng_;
   std::normal_distribution<double> noise_;
-  double collision_limit_;
+  double collision_tolerance_;
   std::vector<Matrix> refs_;              // the planner's references at the current step
   std::vector<Vector> goals_;             // each agent's goal position (last reference, or its event's)
   std::vector<Vector> x_;                 // the plant's states
@@ -328,7 +338,7 @@ class ClosedLoop {
   Trajectory plan_;                       // the last plan, shifted to start at the current step
   Trajectory interval_;                   // the plant's last step: 2 states and 1 input per agent
   MpcResult out_;
-  double start_separation_ = 0.0;
+  double start_separation_ = 0.0, start_clearance_ = 0.0;
   int collisions_ = 0, time_limited_ = 0;
 };
 
@@ -354,10 +364,12 @@ std::string mpc_summary_text(const MpcResult& r) {
   o.precision(1);
   o << "control rate:     " << s.control_rate_hz << " Hz (1 / p99 step time)\n";
   o.precision(4);
-  o << "min separation:   " << s.min_separation << " m (plant, at the samples)\n";
-  o << "collisions:       " << s.collisions << " (pair samples closer than d_safe)\n";
-  o << "between samples:  min separation " << s.min_separation_between << " m, " << s.collisions_between
-    << " steps closer than d_safe (" << (s.between_exact ? "exact motion" : "straight-line estimate") << ")\n";
+  o << "min separation:   " << s.min_separation << " m, clearance " << s.min_clearance
+    << " m (plant, at the samples; clearance = distance - the pair's distance)\n";
+  o << "collisions:       " << s.collisions << " (pair samples closer than their distance)\n";
+  o << "between samples:  min separation " << s.min_separation_between << " m, clearance " << s.min_clearance_between
+    << " m, " << s.collisions_between << " steps closer than the pair's distance ("
+    << (s.between_exact ? "exact motion" : "straight-line estimate") << ")\n";
   o << "goals reached:    " << s.goals_reached << " / " << s.agents << '\n';
   return o.str();
 }

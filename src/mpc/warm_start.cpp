@@ -110,9 +110,9 @@ Trajectory TailReplanner::replan(const Problem& problem, const Trajectory& guess
   if (const std::string e = detail::trajectory_shape_error(problem, guess); !e.empty())
     throw InvalidInputError("guess", e);
   if (!std::isfinite(contact_distance) || contact_distance < 0.0)
-    throw InvalidInputError("contact_distance", "expected a finite distance >= 0 (0: 1.25·d_safe), got " +
+    throw InvalidInputError("contact_distance", "expected a finite distance >= 0 (0: 1.25 × the largest pair distance), got " +
                                                     std::to_string(contact_distance));
-  const double contact = contact_distance > 0.0 ? contact_distance : kTailContactFactor * problem.d_safe;
+  const double contact = contact_distance > 0.0 ? contact_distance : kTailContactFactor * problem.max_pair_distance();
   const int N = problem.num_agents(), T = problem.horizon;
   Trajectory out = guess;
   for (int i = 0; i < N; ++i) out.states[i].col(0) = problem.agents[i].x0;

@@ -192,7 +192,7 @@ void NonconvexAdmmSolver::setup(const Problem& problem) {
   anderson_.reset();  // sized for the new engine at the first run
   // Reachability is per sample; with the interval rows a copy can matter through its chords.
   if (settings_.admm_loop.exclude_unreachable_copies && !settings_.between_samples)
-    engine_->exclude_unreachable_copies(settings_.admm_loop.pair_join_distance * problem_.d_safe);
+    engine_->exclude_unreachable_copies(settings_.admm_loop.pair_join_distance);
   info_ = AdmmInfo{};
   info_.threads = engine_->threads();
   setup_time_s_ = t0.seconds();
@@ -307,7 +307,7 @@ class LoopRun {
     lin_.elastic_weight = elastic_weight;
     initial_elastic_weight_ = elastic_weight;
     tie_breaks_ = lin_.tie_breaks;
-    linearized_at_ = min_separation(p_, start).distance;
+    linearized_at_ = min_separation(p_, start).clearance();
     if (duals == DualStart::Zero)
       w_.activate_all_copies();
     else
@@ -437,7 +437,7 @@ class LoopRun {
     if (conv_.shortfall > 0.0 || lin_.has_intervals()) return false;  // callers check the settings
     const double f = loop_.polish_residual;
     if (conv_.primal > f * conv_.primal_tol || conv_.dual > f * conv_.dual_tol) return false;
-    const double d = w_.pair_distance();
+    const double margin = w_.margin();
     std::vector<detail::PairRow> rows, active;
     for (int e = 0; e < w_.num_pairs(); ++e)
       for (int t = 1; t <= p_.horizon; ++t) {
@@ -445,6 +445,7 @@ class LoopRun {
         rows.push_back({e, t});
         const PairConsensus& c = w_.pair(e);
         const double gap = lin_.normals[e].col(t - 1).dot(c.a.col(t - 1) - c.b.col(t - 1));
+        const double d = w_.pair_distance(e);
         if (gap <= d + 1e-9 * (1.0 + d)) active.push_back({e, t});  // the projection holds it there
       }
     // Only once the guess held still over a period (a moving one is seldom right yet), and after
@@ -466,7 +467,7 @@ class LoopRun {
     for (const detail::PairRow& r : active)
       warm.dual_state.push_back(estimate[r.pair][r.step - 1] <= 1e-3 * largest ? -1 : 0);
     for (int round = 0; round < loop_.polish_rounds; ++round) {
-      detail::PolishResult result = polisher().solve(lin, d, rows, active, guess, warm);
+      detail::PolishResult result = polisher().solve(lin, margin, rows, active, guess, warm);
       ++info_.polish_rounds;
       if (!result.accepted) return false;
       if (normals_consistent_at(lin, result)) {
@@ -560,7 +561,7 @@ class LoopRun {
     if (copies_changed || !normals_consistent()) {
       tie_breaks_ = w_.relinearize(lin_);
       ++info_.relinearizations;
-      linearized_at_ = w_.consensus_separation();
+      linearized_at_ = w_.consensus_clearance();
       anderson_.reset(w_);
     } else {
       accelerate();
@@ -609,14 +610,14 @@ class LoopRun {
       grow_elastic_weight();
       clipped_periods_ = 0;
     }
-    const bool colliding = r_.history.back().min_separation < p_.d_safe - settings_.collision_tolerance;
+    const bool colliding = r_.history.back().min_clearance < -settings_.collision_tolerance;
     return at_cap && colliding && stuck_.no_progress(conv_.primal);
   }
 
   // No copy out of the consensus is near enough to rejoin: the consensus' pair sets are all
   // that can act (else the next period end takes the copy back, and the stop waits for that).
   bool copies_settled() const {
-    return !std::isfinite(loop_.pair_leave_distance) || !w_.copy_would_rejoin(loop_.pair_join_distance * p_.d_safe);
+    return !std::isfinite(loop_.pair_leave_distance) || !w_.copy_would_rejoin(loop_.pair_join_distance);
   }
 
   // Far copies out of the consensus, near ones back in (the engine rebuilds the agents whose
@@ -624,10 +625,8 @@ class LoopRun {
   bool update_active_copies() {
     const double leave = loop_.pair_leave_distance;
     if (!std::isfinite(leave)) return false;
-    const double d_safe = p_.d_safe;
     const bool escalated = lin_.elastic_weight > initial_elastic_weight_;
-    const int changed = w_.update_active_copies(loop_.pair_join_distance * d_safe,
-                                                escalated ? kInf : leave * d_safe, board_);
+    const int changed = w_.update_active_copies(loop_.pair_join_distance, escalated ? kInf : leave, board_);
     info_.copy_changes += changed;
     return changed > 0;
   }
@@ -673,7 +672,7 @@ class LoopRun {
     best_.offer(p_, settings_, point, it);
     f_prev_ = it.objective;
     it.tie_breaks = tie_breaks_;
-    it.linearization_separation = linearized_at_;
+    it.linearization_clearance = linearized_at_;
     it.elastic_weight = lin_.elastic_weight;
     it.qp.status = qp_status;
     it.qp.iterations = k - period_.start_iteration + 1;
@@ -737,7 +736,7 @@ class LoopRun {
   Period period_;
   double f_prev_ = kInf;
   int tie_breaks_ = 0;
-  double linearized_at_ = 0.0;   // min separation at the point the normals came from
+  double linearized_at_ = 0.0;   // min clearance at the point the normals came from
   int period_length_, next_period_end_;
   ProgressWindow progress_;      // residuals falling? (else longer periods)
   ProgressWindow stuck_;         // at the largest elastic weight: primal residual falling?

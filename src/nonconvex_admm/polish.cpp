@@ -326,7 +326,7 @@ ActiveSetPolish::ActiveSetPolish(const Problem& problem) : problem_(&problem) {
 // +1 at its upper, 0 free.
 using Key = std::vector<signed char>;
 
-PolishResult ActiveSetPolish::solve(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
+PolishResult ActiveSetPolish::solve(const Linearization& lin, double margin, const std::vector<PairRow>& rows,
                                     std::vector<PairRow>& active, const Trajectory& guess,
                                     PolishWarmStart& warm) const {
   const Problem& p = *problem_;
@@ -352,14 +352,14 @@ PolishResult ActiveSetPolish::solve(const Linearization& lin, double distance, c
   // Primal-dual active-set rounds (Hintermüller, Ito & Kunisch 2002) from ADMM's guess:
   // wrongly signed agent constraints leave, violated boxes and pair rows join.
   for (int round = 0; round < kRounds; ++round) {
-    out = attempt(lin, distance, rows, active, keys, warm);
+    out = attempt(lin, margin, rows, active, keys, warm);
     if (out.accepted || out.reason != kChanged) return out;  // the same pointer: another round
   }
   out.reason = "the working sets did not settle";
   return out;
 }
 
-PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
+PolishResult ActiveSetPolish::attempt(const Linearization& lin, double margin, const std::vector<PairRow>& rows,
                                       std::vector<PairRow>& active, std::vector<Key>& keys,
                                       PolishWarmStart& warm) const {
   const Problem& p = *problem_;
@@ -383,7 +383,8 @@ PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance,
   };
   std::vector<AgentSystem> sys(static_cast<size_t>(N));
   Matrix K = Matrix::Zero(R, R);
-  Vector b = Vector::Constant(R, distance);
+  Vector b(R);
+  for (int r = 0; r < R; ++r) b[r] = p.pair_distance(p.pairs[active[r].pair]) + margin;
   for (int i = 0; i < N; ++i) {
     const AgentModel& a = p.agents[i];
     const CondensedAgent& c = agents_[i];
@@ -504,7 +505,7 @@ PolishResult ActiveSetPolish::attempt(const Linearization& lin, double distance,
     const AgentModel &ai = p.agents[pair.i], &aj = p.agents[pair.j];
     const double gap = lin.normals[row.pair].col(row.step - 1).dot(ai.C * traj.states[pair.i].col(row.step) -
                                                                   aj.C * traj.states[pair.j].col(row.step));
-    if (gap >= distance - kRowFeasible) continue;
+    if (gap >= p.pair_distance(pair) + margin - kRowFeasible) continue;
     if (std::find(active.begin(), active.end(), row) != active.end()) {
       out.reason = "a pair row is violated";  // held, yet violated: the rows' dual QP is off
       return out;

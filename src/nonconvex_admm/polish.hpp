@@ -67,12 +67,13 @@ class ActiveSetPolish {
   // The condensed original QP of every agent (state weights Q, Q_T, input weight R: no ADMM term).
   explicit ActiveSetPolish(const Problem& problem);
 
-  // Solves the QP of `lin` with pair rows nᵀ(p_i − p_j) ≥ `distance` on `rows` (every row of the
+  // Solves the QP of `lin` with pair rows nᵀ(p_i − p_j) ≥ d_e + `margin` (d_e the pair's
+  // distance) on `rows` (every row of the
   // consensus), the agents' working sets guessed from `guess` (the boxes it holds at equality)
   // and the pair rows `active` (a subset of `rows`) at equality. Rows found violated join
   // `active`; `warm` starts the rows' dual where the last solve left it and returns where this
   // one did.
-  PolishResult solve(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
+  PolishResult solve(const Linearization& lin, double margin, const std::vector<PairRow>& rows,
                      std::vector<PairRow>& active, const Trajectory& guess, PolishWarmStart& warm) const;
 
  private:
@@ -87,7 +88,7 @@ class ActiveSetPolish {
   // One active-set round for the agents' keys (per agent: −1 / +1 at the lower / upper bound of
   // each input entry, then of each state row; 0 free) and the held pair rows, which it updates
   // (reason kChanged) unless the answer is accepted.
-  PolishResult attempt(const Linearization& lin, double distance, const std::vector<PairRow>& rows,
+  PolishResult attempt(const Linearization& lin, double margin, const std::vector<PairRow>& rows,
                        std::vector<PairRow>& active, std::vector<std::vector<signed char>>& keys,
                        PolishWarmStart& warm) const;
   const Problem* problem_;

@@ -82,7 +82,8 @@ BetweenSamples min_separation_between_samples(const Problem& p, const Trajectory
     for (Eigen::Index t = 0; t < K; ++t)
       for (const AgentPair& e : p.pairs) {
         const double d = closest_between_double_integrators(p, traj, e, dt[e.i], dt[e.j], t, subsamples);
-        if (d < out.closest.distance) out.closest = {d, e.i, e.j, static_cast<int>(t)};
+        const double required = p.pair_distance(e);
+        if (d - required < out.closest.clearance()) out.closest = {d, e.i, e.j, static_cast<int>(t), required};
       }
     return out;
   }
@@ -93,7 +94,8 @@ BetweenSamples min_separation_between_samples(const Problem& p, const Trajectory
         const double d = (position_between(p.agents[e.i], dt[e.i], traj.states[e.i], traj.inputs[e.i], t, s) -
                           position_between(p.agents[e.j], dt[e.j], traj.states[e.j], traj.inputs[e.j], t, s))
                              .norm();
-        if (d < out.closest.distance) out.closest = {d, e.i, e.j, static_cast<int>(t)};
+        const double required = p.pair_distance(e);
+        if (d - required < out.closest.clearance()) out.closest = {d, e.i, e.j, static_cast<int>(t), required};
       }
     }
   return out;

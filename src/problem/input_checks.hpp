@@ -13,16 +13,19 @@ namespace turboadmm::detail {
 void require_finite(const Matrix& m, const std::string& field);
 
 // InvalidInputError(field, "infeasible start: agents i and j start d m apart, closer than …").
-[[noreturn]] void throw_infeasible_start(const AgentPair& pair, double distance, double d_safe, const std::string& field);
+[[noreturn]] void throw_infeasible_start(const Problem& p, const AgentPair& pair, double distance,
+                                         const std::string& field);
+// "d_safe = 2" for a pair without radii, else "their radii's sum 0.5 + 1 = 1.5".
+std::string pair_distance_words(const Problem& p, const AgentPair& pair);
 
 // Throws that for the first pair of `p` whose starts x0[i], x0[j] (one per agent) are closer
-// than d_safe − tolerance, naming x0_field(j).
+// than their pair distance − tolerance, naming x0_field(j).
 template <class FieldOf>
 void require_start_separation(const Problem& p, const std::vector<const Vector*>& x0, FieldOf&& x0_field,
                               double tolerance = 0.0) {
   for (const AgentPair& pair : p.pairs) {
     const double d = (p.agents[pair.i].C * *x0[pair.i] - p.agents[pair.j].C * *x0[pair.j]).norm();
-    if (d < p.d_safe - tolerance) throw_infeasible_start(pair, d, p.d_safe, x0_field(pair.j));
+    if (d < p.pair_distance(pair) - tolerance) throw_infeasible_start(p, pair, d, x0_field(pair.j));
   }
 }
 

@@ -104,16 +104,17 @@ double box_distance(const PositionBoxes& b, int i, int j, int t) {
 }
 
 std::vector<std::vector<unsigned char>> reachable_pair_steps(const Problem& p, const PositionBoxes& boxes,
-                                                             double distance) {
+                                                             double margin, double factor) {
   std::vector<std::vector<unsigned char>> reachable;
-  reachable_pair_steps(p, boxes, distance, reachable);
+  reachable_pair_steps(p, boxes, margin, factor, reachable);
   return reachable;
 }
 
-void reachable_pair_steps(const Problem& p, const PositionBoxes& boxes, double distance,
+void reachable_pair_steps(const Problem& p, const PositionBoxes& boxes, double margin, double factor,
                           std::vector<std::vector<unsigned char>>& reachable) {
   reachable.resize(p.pairs.size());
   for (size_t e = 0; e < p.pairs.size(); ++e) {
+    const double distance = (1.0 + factor) * p.pair_distance(p.pairs[e]) + margin;
     reachable[e].resize(static_cast<size_t>(p.horizon));
     for (int t = 1; t <= p.horizon; ++t)
       reachable[e][t - 1] = box_distance(boxes, p.pairs[e].i, p.pairs[e].j, t) <= distance ? 1 : 0;

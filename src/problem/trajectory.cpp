@@ -117,8 +117,7 @@ double box_excess(const Matrix& values, const Vector& lo, const Vector& hi, int 
 // The closest (pair, step) over steps 0..steps − 1 of two agents' positions (dp × steps,
 // column-major): updates best2 (squared distance) and best. DP: rows at compile time (0: runtime).
 template <int DP>
-void closest_step(const double* p, const double* q, int dp_runtime, int steps, const AgentPair& pair,
-                  double& best2, Separation& best) {
+void closest_step(const double* p, const double* q, int dp_runtime, int steps, double& best2, int& best_step) {
   const int dp = DP > 0 ? DP : dp_runtime;
   for (int t = 0; t < steps; ++t) {
     double d2 = 0.0;
@@ -126,7 +125,7 @@ void closest_step(const double* p, const double* q, int dp_runtime, int steps, c
       const double g = p[dp * t + k] - q[dp * t + k];
       d2 += g * g;
     }
-    if (d2 < best2) best2 = d2, best = {0.0, pair.i, pair.j, t};
+    if (d2 < best2) best2 = d2, best_step = t;
   }
 }
 
@@ -198,31 +197,33 @@ Separation min_separation(const Problem& problem, const Trajectory& traj, LoopRu
         }
     });
   }
-  // Squared distances, one square root at the end (sqrt is monotone: the same minimum). The
-  // pairs in shares (O(N² T)); each share's closest, then the first closest in share order: the
-  // serial loop's (the first pair and step at the minimum), whatever ran the shares.
+  // Per pair its closest step (squared distances, one square root per pair), then the pair
+  // with the least clearance (distance − its pair distance). The pairs in shares (O(N² T));
+  // each share's least, then the first least in share order: the serial loop's (the first
+  // pair and step at the minimum), whatever ran the shares.
   const double inf = std::numeric_limits<double>::infinity();
-  double best2_in[kLoopShares];
   Separation best_in[kLoopShares];
   runner.run(static_cast<int>(problem.pairs.size()), [&](int share, int first, int last) {
-    double best2 = inf;
     Separation best;
+    best.distance = inf;
     with_rows(dp, [&](auto tag) {
       for (int e = first; e < last; ++e) {
         const AgentPair& pair = problem.pairs[e];
+        double d2 = inf;
+        int step = -1;
         closest_step<decltype(tag)::value>(positions.data() + static_cast<size_t>(pair.i) * dp * steps,
                                            positions.data() + static_cast<size_t>(pair.j) * dp * steps, dp, steps,
-                                           pair, best2, best);
+                                           d2, step);
+        const double distance = std::sqrt(d2), required = problem.pair_distance(pair);
+        if (distance - required < best.clearance()) best = {distance, pair.i, pair.j, step, required};
       }
     });
-    best2_in[share] = best2;
     best_in[share] = best;
   });
-  double best2 = inf;
   Separation best;
+  best.distance = inf;
   for (int s = 0; s < loop_shares(static_cast<int>(problem.pairs.size())); ++s)
-    if (best2_in[s] < best2) best2 = best2_in[s], best = best_in[s];
-  best.distance = std::sqrt(best2);
+    if (best_in[s].clearance() < best.clearance()) best = best_in[s];
   return best;
 }
 

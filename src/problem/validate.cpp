@@ -118,6 +118,8 @@ void validate_agent(const AgentModel& a, int k, int horizon, int position_dim, c
   require_pd(a.R, agent_field(k, "R"), opt.pd_tolerance);
   require_box(a.x_min, a.x_max, k, "x_min", "x_max");
   require_box(a.u_min, a.u_max, k, "u_min", "u_max");
+  if (a.radius && !(std::isfinite(*a.radius) && *a.radius >= 0.0))
+    throw InvalidInputError(agent_field(k, "radius"), "must be finite and >= 0 m, got " + std::to_string(*a.radius));
 }
 
 void validate_pairs(const Problem& p) {
@@ -130,6 +132,9 @@ void validate_pairs(const Problem& p) {
                                          std::to_string(pair.i) + ", " + std::to_string(pair.j) + ")");
     if (!seen.insert({pair.i, pair.j}).second)
       throw InvalidInputError(field, "duplicate pair (" + std::to_string(pair.i) + ", " + std::to_string(pair.j) + ")");
+    if (!(p.pair_distance(pair) > 0.0))
+      throw InvalidInputError(field, "agents " + std::to_string(pair.i) + " and " + std::to_string(pair.j) +
+                                         " both have radius 0: a pair must keep a distance > 0");
   }
 }
 
@@ -153,14 +158,39 @@ void require_finite(const Matrix& m, const std::string& field) {
       }
 }
 
-[[noreturn]] void throw_infeasible_start(const AgentPair& pair, double distance, double d_safe, const std::string& field) {
+[[noreturn]] void throw_infeasible_start(const Problem& p, const AgentPair& pair, double distance,
+                                         const std::string& field) {
   std::ostringstream s;
-  s << "infeasible start: agents " << pair.i << " and " << pair.j << " start " << distance
-    << " m apart, closer than d_safe = " << d_safe;
+  s << "infeasible start: agents " << pair.i << " and " << pair.j << " start " << distance << " m apart, closer than "
+    << pair_distance_words(p, pair);
   throw InvalidInputError(field, s.str());
 }
 
+std::string pair_distance_words(const Problem& p, const AgentPair& pair) {
+  std::ostringstream s;
+  const auto& ri = p.agents[static_cast<std::size_t>(pair.i)].radius;
+  const auto& rj = p.agents[static_cast<std::size_t>(pair.j)].radius;
+  if (!ri && !rj)
+    s << "d_safe = " << p.d_safe;
+  else
+    s << "their radii's sum " << p.radius(pair.i) << " + " << p.radius(pair.j) << " = " << p.pair_distance(pair);
+  return s.str();
+}
+
 }  // namespace detail
+
+bool Problem::has_radii() const {
+  for (const AgentModel& a : agents)
+    if (a.radius) return true;
+  return false;
+}
+
+double Problem::max_pair_distance() const {
+  if (pairs.empty() || !has_radii()) return d_safe;
+  double d = 0.0;
+  for (const AgentPair& pair : pairs) d = std::max(d, pair_distance(pair));
+  return d;
+}
 
 void validate(const Problem& p, const ValidationOptions& options) {
   if (p.agents.empty()) throw InvalidInputError("agents", "the problem has no agents");

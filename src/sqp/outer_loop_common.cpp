@@ -29,8 +29,10 @@ void measure_iterate(const Problem& problem, const Trajectory& trajectory, doubl
                      LoopRunner& runner) {
   it.objective = objective(problem, trajectory);
   it.objective_change = relative_change(it.objective, f_prev);
-  it.min_separation = min_separation(problem, trajectory, runner).distance;
-  it.max_violation = std::max({0.0, problem.d_safe - it.min_separation, bound_violation(problem, trajectory),
+  const Separation closest = min_separation(problem, trajectory, runner);
+  it.min_separation = closest.distance;
+  it.min_clearance = closest.clearance();
+  it.max_violation = std::max({0.0, -it.min_clearance, bound_violation(problem, trajectory),
                                dynamics_residual(problem, trajectory)});
 }
 
@@ -94,7 +96,7 @@ std::string solution_check_failure(const Problem& problem, const SqpSettings& se
 void BestCheckedIterate::offer(const Problem& problem, const SqpSettings& settings, const Trajectory& trajectory,
                                const SqpIterationInfo& it) {
   if (!active_ || (found_ && !(it.objective < info_.objective))) return;
-  if (!(it.min_separation >= problem.d_safe - settings.collision_tolerance)) return;  // cheap first
+  if (!(it.min_clearance >= -settings.collision_tolerance)) return;  // cheap first
   if (!solution_check_failure(problem, settings, trajectory).empty()) return;
   found_ = true;
   trajectory_ = trajectory;
@@ -141,6 +143,7 @@ SolveProgress outer_iteration_progress(OuterLoop loop, const SqpIterationInfo& i
   p.objective = it.objective;
   p.objective_change = it.objective_change;
   p.min_separation = it.min_separation;
+  p.min_clearance = it.min_clearance;
   p.max_violation = it.max_violation;
   p.primal_residual = it.qp.primal_residual;
   p.dual_residual = it.qp.dual_residual;
@@ -163,14 +166,14 @@ bool observer_stops(const SolveObserver& observer, const SolveProgress& progress
 std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, double tolerance, int max_pairs) {
   struct Offender {
     int i, j, first, last;
-    double closest;
+    double closest, required;
   };
   std::vector<Offender> offenders;
   for (const auto& pair : p.pairs) {
-    Offender o{pair.i, pair.j, -1, -1, std::numeric_limits<double>::infinity()};
+    Offender o{pair.i, pair.j, -1, -1, std::numeric_limits<double>::infinity(), p.pair_distance(pair)};
     for (int t = 0; t <= p.horizon; ++t) {
       const double d = (p.agents[pair.i].C * traj.states[pair.i].col(t) - p.agents[pair.j].C * traj.states[pair.j].col(t)).norm();
-      if (d >= p.d_safe - tolerance) continue;
+      if (d >= p.pair_distance(pair) - tolerance) continue;
       if (o.first < 0) o.first = t;
       o.last = t;
       o.closest = std::min(o.closest, d);
@@ -178,7 +181,8 @@ std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, do
     if (o.first >= 0) offenders.push_back(o);
   }
   std::sort(offenders.begin(), offenders.end(),
-            [](const Offender& a, const Offender& b) { return a.closest < b.closest; });
+            [](const Offender& a, const Offender& b) { return a.closest - a.required < b.closest - b.required; });
+  const bool uniform = !p.has_radii();
   std::ostringstream s;
   s.precision(3);
   for (std::size_t k = 0; k < offenders.size() && static_cast<int>(k) < max_pairs; ++k) {
@@ -186,10 +190,11 @@ std::string colliding_pairs_message(const Problem& p, const Trajectory& traj, do
     s << (k ? "; " : "") << "agents " << o.i << " and " << o.j << " at steps " << o.first;
     if (o.last != o.first) s << "-" << o.last;
     s << " stay " << o.closest << " m apart";
-    if (p.d_safe - o.closest < 1e-3) s << " (short by " << p.d_safe - o.closest << " m)";  // "2 m" would hide it
+    if (o.required - o.closest < 1e-3) s << " (short by " << o.required - o.closest << " m)";  // "2 m" would hide it
+    if (!uniform) s << " (pair distance " << o.required << ")";
   }
   if (static_cast<int>(offenders.size()) > max_pairs) s << "; " << offenders.size() - max_pairs << " more pairs";
-  s << " (d_safe " << p.d_safe << ")";
+  if (uniform) s << " (d_safe " << p.d_safe << ")";
   return s.str();
 }
 

@@ -1,5 +1,6 @@
 #include "sqp/solution_check.hpp"
 
+#include "problem/input_checks.hpp"
 #include "turboadmm/problem/between_samples.hpp"
 
 #include <algorithm>
@@ -80,21 +81,23 @@ std::string describe(const char* check, const Worst& w) {
 
 std::string failed_solution_check(const Problem& p, const Trajectory& traj, const SolutionTolerances& tol) {
   const Separation sep = min_separation(p, traj);
-  if (!(sep.distance >= p.d_safe - tol.collision)) {
+  if (!(sep.clearance() >= -tol.collision)) {
     std::ostringstream s;
     s.precision(6);
     s << "collision: agents " << sep.agent_i << " and " << sep.agent_j << " are " << sep.distance
-      << " apart at step " << sep.step << ", below d_safe " << p.d_safe << " by " << p.d_safe - sep.distance;
+      << " apart at step " << sep.step << ", below " << detail::pair_distance_words(p, {sep.agent_i, sep.agent_j})
+      << " by " << -sep.clearance();
     return s.str();
   }
   if (tol.between_samples) {
     const BetweenSamples between = min_separation_between_samples(p, traj);
     const Separation& c = between.closest;
-    if (!(c.distance >= p.d_safe - tol.collision)) {
+    if (!(c.clearance() >= -tol.collision)) {
       std::ostringstream s;
       s.precision(6);
       s << "collision between samples: agents " << c.agent_i << " and " << c.agent_j << " come " << c.distance
-        << " apart between steps " << c.step << " and " << c.step + 1 << ", below d_safe " << p.d_safe;
+        << " apart between steps " << c.step << " and " << c.step + 1 << ", below "
+        << detail::pair_distance_words(p, {c.agent_i, c.agent_j});
       return s.str();
     }
   }

@@ -70,6 +70,10 @@ void SqpSettings::validate() const {
   if (!(collision_tolerance >= 0.0)) throw InvalidInputError("sqp.collision_tolerance", "must be >= 0");
   if (!(linearization.tie_break_distance >= 0.0))
     throw InvalidInputError("sqp.linearization.tie_break_distance", "must be >= 0");
+  if (!(linearization.tie_break_fraction >= 0.0) || !std::isfinite(linearization.tie_break_fraction))
+    throw InvalidInputError("sqp.linearization.tie_break_fraction", "must be finite and >= 0");
+  if (!std::isfinite(linearization.tie_break_tolerance))
+    throw InvalidInputError("sqp.linearization.tie_break_tolerance", "must be finite");
   if (!(reference_tie_break >= 0.0)) throw InvalidInputError("sqp.reference_tie_break", "must be >= 0");
   if (!(bound_tolerance > 0.0) || !std::isfinite(bound_tolerance))
     throw InvalidInputError("sqp.bound_tolerance", "must be finite and > 0");
@@ -89,8 +93,9 @@ LinearizationOptions SqpSettings::first_linearization(const Problem& problem) co
   LinearizationOptions options = linearization;
   // Only pairs that collide at the starting point: a collision-free guess (e.g. the previous
   // MPC solution) keeps its own normals.
-  options.tie_break_distance =
-      std::max(options.tie_break_distance, reference_tie_break * (problem.d_safe - collision_tolerance));
+  (void)problem;
+  options.tie_break_fraction = std::max(options.tie_break_fraction, reference_tie_break);
+  options.tie_break_tolerance = collision_tolerance;
   return options;
 }
 
@@ -178,7 +183,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     it.qp_wall_time_s = t_qp.seconds();
     it.tie_breaks = lin.tie_breaks;
     it.elastic_weight = elastic_weight;
-    it.linearization_separation = min_separation(problem_, point).distance;
+    it.linearization_clearance = min_separation(problem_, point).clearance();
     it.qp = qp.info;
     r.qp_time_s += it.qp_wall_time_s;
     r.iterations = k;
@@ -199,7 +204,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     stop_requested = detail::observer_stops(
         observer_, detail::outer_iteration_progress(OuterLoop::Sqp, r.history.back(), t0.seconds(), admm_iterations, admm),
         observer_error);
-    const bool collision_free = it.min_separation >= problem_.d_safe - settings_.collision_tolerance;
+    const bool collision_free = it.min_clearance >= -settings_.collision_tolerance;
     const bool converged = it.objective_change < settings_.objective_tolerance;  // true objective, no penalty
     if (converged && collision_free) {
       r.status = Status::Solved;
@@ -213,8 +218,8 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     // the loop then goes on as with hard rows. (Raising μ on such shortfalls still helps:
     // OSQP solved crossing-20 seeds 0-2 that way, and ends max_iterations on them without.)
     if (converged && lin.is_elastic()) {
-      const double shortfall = problem_.d_safe - it.min_separation;
-      const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.d_safe);
+      const double shortfall = -it.min_clearance;
+      const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.max_pair_distance());
       if (elastic_weight < settings_.elastic_weight_max) {
         elastic_weight = settings_.grown_elastic_weight(elastic_weight);
       } else if (slack_left) {

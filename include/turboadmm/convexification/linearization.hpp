@@ -1,6 +1,7 @@
 #pragma once
 // Convexification of the collision constraints around a trajectory (docs/design.md §2):
-//   n_e,t = (p̄_i,t − p̄_j,t) / ‖p̄_i,t − p̄_j,t‖,   n_e,tᵀ (p_i,t − p_j,t) ≥ d_safe.
+//   n_e,t = (p̄_i,t − p̄_j,t) / ‖p̄_i,t − p̄_j,t‖,   n_e,tᵀ (p_i,t − p_j,t) ≥ d_e
+// (d_e = r_i + r_j, Problem::pair_distance).
 
 #include <limits>
 #include <vector>
@@ -33,14 +34,23 @@ struct Linearization {
 
 struct LinearizationOptions {
   // Pairs closer than this (m) at a step use the tie-break normal instead of their gap
-  // direction. 1e-9 handles exact coincidence; the SQP loop raises it to d_safe for its
-  // first linearization (see SqpSettings::reference_tie_break).
+  // direction. 1e-9 handles exact coincidence.
   double tie_break_distance = 1e-9;
+  // And pairs closer than tie_break_fraction·(d_e − tie_break_tolerance), d_e their pair
+  // distance: the SQP loop's first linearization tie-breaks every pair that collides at the
+  // reference (SqpSettings::reference_tie_break).
+  double tie_break_fraction = 0.0;
+  double tie_break_tolerance = 0.0;
+  // The threshold of a pair with distance d_e: the larger of the two above.
+  double tie_break_threshold(double pair_distance) const {
+    const double relative = tie_break_fraction * (pair_distance - tie_break_tolerance);
+    return relative > tie_break_distance ? relative : tie_break_distance;
+  }
 };
 
 // Normals of every pair of `problem.pairs` at every step, taken from `around`.
 //
-// Tie-break for coincident (closer than tie_break_distance) positions, deterministic and
+// Tie-break for coincident (closer than tie_break_threshold) positions, deterministic and
 // in this order:
 //  1. perpendicular to the pair's relative reference velocity C(r_i,t+1 − r_i,t) −
 //     C(r_j,t+1 − r_j,t) (t < T; the backward difference at t = T), in the first two
@@ -48,7 +58,7 @@ struct LinearizationOptions {
 //     references' own offset at their closest approach (rotated +90° when they meet exactly):
 //     references that pass slightly apart keep their order, the cheap local optimum;
 //  2. if that velocity vanishes, the direction between the two initial positions
-//     (never zero: validation keeps starts d_safe apart);
+//     (never zero: validation keeps starts their pair distance apart);
 //  3. failing both (only for a caller-built trajectory), the first coordinate axis.
 Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
                               const LinearizationOptions& options = {});
@@ -62,7 +72,7 @@ Vector closest_chord_point(const Eigen::Ref<const Vector>& r_from, const Eigen::
 
 // Adds the sub-sample rows to `lin`: each interval's normal is the direction of its chord's
 // closest point at `around` (the chord's supporting half-space), the tie-break normal of the
-// interval's end where that point is within options.tie_break_distance of the origin; the
+// interval's end where that point is within options.tie_break_threshold of the origin; the
 // interval margin is between_sample_margin(problem).
 void add_interval_rows(const Problem& problem, const Trajectory& around, Linearization& lin,
                        const LinearizationOptions& options = {});

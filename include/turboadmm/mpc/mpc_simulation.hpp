@@ -58,7 +58,7 @@ struct MpcSettings {
   double model_mismatch = 0.0;
   std::vector<MpcGoalEvent> goal_events;
   // Each step's warm start: the shifted plan with every agent's free tail re-planned for the new
-  // references (mpc/warm_start.hpp: TailReplanner, contacts within 1.25·(d_safe + margin)).
+  // references (mpc/warm_start.hpp: TailReplanner, contacts within 1.25·(d + margin), d the largest pair distance).
   // Off: the shifted plan as it is.
   bool replan_tails = true;
   void validate() const;          // throws InvalidInputError
@@ -72,9 +72,14 @@ struct MpcStepRecord {
   double step_time_s = 0.0;         // update() + solve(), wall (step 0: the first, cold solve)
   int outer_iterations = 0;         // SQP iterations or ADMM-loop periods
   long admm_iterations = 0;         // ADMM loop: its iterations (0 for the SQP loop)
-  double min_separation = 0.0;      // the plant's, at the step's end (min over pairs)
+  // Separations are the distance of the pair with the least clearance (distance − its pair
+  // distance r_i + r_j; without radii the closest pair, clearance = distance − d_safe).
+  double min_separation = 0.0;      // the plant's, at the step's end
+  double min_clearance = 0.0;
   double between_min_separation = 0.0;  // the plant's, between this step's two samples (between_samples.hpp)
+  double between_min_clearance = 0.0;
   double plan_min_separation = 0.0; // of the plan the solve returned
+  double plan_min_clearance = 0.0;
 };
 
 struct MpcSummary {
@@ -86,10 +91,12 @@ struct MpcSummary {
   double first_step_time_s = 0.0;
   double median_step_time_s = 0.0, p99_step_time_s = 0.0, max_step_time_s = 0.0;
   double control_rate_hz = 0.0;     // 1 / p99 step time
-  int collisions = 0;               // plant samples (pair, step) closer than d_safe − collision_tolerance
-  double min_separation = 0.0;      // the plant's, over all samples
+  int collisions = 0;               // plant samples (pair, step) closer than their distance − collision_tolerance
+  double min_separation = 0.0;      // the plant's, over all samples (the least-clearance pair's distance)
+  double min_clearance = 0.0;       // … its clearance: distance − pair distance
   int collisions_between = 0;       // steps whose interval has a pair closer than that between the samples
   double min_separation_between = 0.0;  // the plant's, between the samples
+  double min_clearance_between = 0.0;
   bool between_exact = false;       // along the exact motion (double integrators), else an estimate
   int goals_reached = 0;            // agents ending within goal_tolerance of their last reference position
   int agents = 0;

@@ -42,7 +42,7 @@ class TailReplanner {
   // `guess` (a shifted plan; any trajectory of the problem's shape) with each agent's free tail
   // re-planned for `problem`'s x0 and references (`problem`: the structure given to the
   // constructor, any parameters): the columns after the agent's last sample within
-  // `contact_distance` of another agent (0: kTailContactFactor·d_safe) come from the agent's own
+  // `contact_distance` of another agent (0: kTailContactFactor × the largest pair distance, d_safe without radii) come from the agent's own
   // LQR on its tracking cost (Q, R, Q_T) from the state at that sample, inputs clipped to the
   // input box (state boxes are the solver's business); an agent with no contact is re-planned
   // from x0. A re-planned tail must stay free: where it comes within the contact distance of

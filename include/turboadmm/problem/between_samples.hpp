@@ -14,13 +14,15 @@ namespace turboadmm {
 double double_integrator_dt(const AgentModel& agent);
 
 struct BetweenSamples {
-  Separation closest;  // step = the interval's start t (between t and t + 1); +inf without pairs
+  // The least clearance (distance − pair distance); step = the interval's start t (between t
+  // and t + 1); distance +inf without pairs.
+  Separation closest;
   // Every agent is a double integrator: positions along the exact motion under the held input
   // (p + v τ + u τ²/2); otherwise the straight line between the sampled positions (an estimate).
   bool exact = false;
 };
 
-// Closest approach of the problem's pairs between consecutive samples of `trajectory` (n × (K+1)
+// Least clearance of the problem's pairs between consecutive samples of `trajectory` (n × (K+1)
 // states, m × K inputs per agent, any K ≥ 1), at `subsamples` ≥ 1 evenly spaced points inside
 // each interval (the samples themselves are min_separation's). Throws InvalidInputError on
 // shapes that do not fit the problem or subsamples < 1.

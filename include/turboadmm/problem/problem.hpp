@@ -3,11 +3,14 @@
 //
 //   minimize   Σ_i Σ_t ½‖x_i,t − r_i,t‖²_Q + ½‖u_i,t‖²_R  +  ½‖x_i,T − r_i,T‖²_Q_T
 //   subject to x_i,t+1 = A x_i,t + B u_i,t,  x_i,0 = x0,  boxes on x_i,1..T and u_i,0..T−1,
-//              ‖C_i x_i,t − C_j x_j,t‖ ≥ d_safe for every listed pair, t = 1..T.
+//              ‖C_i x_i,t − C_j x_j,t‖ ≥ d_ij for every listed pair, t = 1..T,
 //
-// Positions at t = 0 are fixed by x0; validation rejects starts closer than d_safe.
+// with the pair distance d_ij = r_i + r_j from the agents' radii (an agent without a radius
+// has d_safe / 2: without radii every pair keeps d_safe). Positions at t = 0 are fixed by x0;
+// validation rejects starts closer than their pair distance.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +36,8 @@ struct AgentModel {
   Vector u_max;      // m
   Vector x0;         // n, initial state
   Matrix reference;  // n × (T+1), column t is r_t
+  // m, the agent's size: a pair keeps r_i + r_j. Unset: d_safe / 2 (Problem::radius).
+  std::optional<double> radius;
 
   int state_dim() const { return static_cast<int>(A.rows()); }
   int input_dim() const { return static_cast<int>(B.cols()); }
@@ -48,11 +53,18 @@ struct AgentPair {
 struct Problem {
   std::vector<AgentModel> agents;
   int horizon = 0;      // T
-  double d_safe = 0.0;  // minimum separation between the positions of a pair
+  double d_safe = 0.0;  // separation of a pair whose agents have no radius (2 × the default radius)
   std::vector<AgentPair> pairs;  // collision pairs, each i < j, no duplicates
 
   int num_agents() const { return static_cast<int>(agents.size()); }
   int position_dim() const { return agents.empty() ? 0 : agents.front().position_dim(); }
+  double radius(int i) const { return agents[static_cast<std::size_t>(i)].radius.value_or(0.5 * d_safe); }
+  // The distance the pair (i, j) keeps: r_i + r_j.
+  double pair_distance(int i, int j) const { return radius(i) + radius(j); }
+  double pair_distance(const AgentPair& pair) const { return pair_distance(pair.i, pair.j); }
+  bool has_radii() const;  // some agent has a radius (else every pair keeps d_safe)
+  // The largest pair distance over the listed pairs (d_safe when there are none).
+  double max_pair_distance() const;
 };
 
 // Size limits, checked before anything is allocated for them: far beyond what the solvers
@@ -74,10 +86,11 @@ struct ValidationOptions {
 
 // Throws InvalidInputError naming the agent and field (e.g. "agents[2].R") on:
 // empty problem, more than kMaxAgents agents, n or m above kMaxStateDim,
-// T < 1, d_safe ≤ 0 or not finite, dimension mismatches, NaN/Inf in
+// T < 1, d_safe ≤ 0 or not finite, a radius < 0 or not finite, a pair distance ≤ 0,
+// dimension mismatches, NaN/Inf in
 // any matrix or in x0 (bounds may be ±inf, never NaN), non-symmetric or non-PSD Q / Q_T,
 // R not positive definite, lower bound > upper bound,
-// bad pair indices or duplicates, and initial positions of a pair closer than d_safe.
+// bad pair indices or duplicates, and initial positions of a pair closer than its distance.
 void validate(const Problem& problem, const ValidationOptions& options = {});
 
 }  // namespace turboadmm

@@ -24,12 +24,13 @@ PositionBoxes reachable_positions(const Problem& problem);
 // bound on ‖C x_i,t − C x_j,t‖ over all feasible trajectories (+inf never; 0 when they overlap).
 double box_distance(const PositionBoxes& boxes, int i, int j, int t);
 
-// Per pair of problem.pairs, per step t = 1..T (index t − 1): 1 when the pair's two agents can
-// come within `distance` of each other at that step, 0 when provably not.
+// Per pair e of problem.pairs, per step t = 1..T (index t − 1): 1 when the pair's two agents can
+// come within (1 + `factor`)·d_e + `margin` of each other at that step (d_e: the pair's distance
+// r_i + r_j), 0 when provably not.
 std::vector<std::vector<unsigned char>> reachable_pair_steps(const Problem& problem, const PositionBoxes& boxes,
-                                                             double distance);
+                                                             double margin, double factor);
 // … into `reachable` (resized to fit; a caller's storage of the right shape is reused).
-void reachable_pair_steps(const Problem& problem, const PositionBoxes& boxes, double distance,
+void reachable_pair_steps(const Problem& problem, const PositionBoxes& boxes, double margin, double factor,
                           std::vector<std::vector<unsigned char>>& reachable);
 
 }  // namespace turboadmm

@@ -31,13 +31,16 @@ double dynamics_residual(const Problem& problem, const Trajectory& trajectory);
 double bound_violation(const Problem& problem, const Trajectory& trajectory);
 
 struct Separation {
-  double distance = 0.0;  // +inf when the problem has no pairs
+  double distance = 0.0;  // m, +inf when the problem has no pairs
   int agent_i = -1;
   int agent_j = -1;
   int step = -1;
+  double required = 0.0;  // the pair's distance r_i + r_j (d_safe without radii)
+  // distance − required: ≥ 0 when the pair keeps its distance (+inf without pairs).
+  double clearance() const { return distance - required; }
 };
 
-// Closest approach over the problem's pairs and t = 0..T.
+// The pair and step t = 0..T with the least clearance (without radii: the closest approach).
 Separation min_separation(const Problem& problem, const Trajectory& trajectory);
 
 // Mean over agents of ‖C x_T − C r_T‖ (distance of the final position to the goal).

@@ -32,9 +32,10 @@ struct SolveProgress {
   long admm_iterations = 0;   // ADMM iterations of this solve so far (ADMM backends; else 0)
   double elapsed_s = 0.0;     // since solve() began
   // The current iterate (the last QP solution, or the ADMM agents' trajectory), measured on the
-  // problem: objective, its relative change from the last outer iteration, min separation and
-  // largest violation (collision shortfall, box excess, dynamics residual).
-  double objective = 0.0, objective_change = 0.0, min_separation = 0.0, max_violation = 0.0;
+  // problem: objective, its relative change from the last outer iteration, min separation (the
+  // distance of the pair with the least clearance), min clearance (distance − pair distance)
+  // and largest violation (collision shortfall, box excess, dynamics residual).
+  double objective = 0.0, objective_change = 0.0, min_separation = 0.0, min_clearance = 0.0, max_violation = 0.0;
   double primal_residual = 0.0, dual_residual = 0.0;  // the ADMM run's now, or the last QP's
   double elastic_weight = 0.0;                        // μ of the pair rows (inf: hard rows)
   const SqpIterationInfo* iteration = nullptr;        // OuterIteration: the history entry just added

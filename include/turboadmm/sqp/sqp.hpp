@@ -76,12 +76,12 @@ struct SqpSettings {
   AdmmLoopSettings admm_loop;
   int max_iterations = 50;
   double objective_tolerance = 1e-4;   // stop: |f_k − f_k−1| < tol·|f_k−1| and collision-free
-  double collision_tolerance = 1e-6;   // collision-free: min separation ≥ d_safe − tol
+  double collision_tolerance = 1e-6;   // collision-free: every pair ≥ its distance − tol
   LinearizationOptions linearization;  // widened at the first iteration, see below
   // The first linearization point (the reference) typically collides: two references a few
   // cm apart give a gap direction that is noise, and with velocity boxes the first QP is
   // then infeasible. At the first iteration, pairs closer than
-  // reference_tie_break·(d_safe − collision_tolerance)
+  // reference_tie_break·(pair distance − collision_tolerance)
   // take the tie-break normal (perpendicular to their relative reference velocity: a
   // consistent passing side). 0 turns this off.
   double reference_tie_break = 1.0;
@@ -137,16 +137,18 @@ struct SqpIterationInfo {
   int iteration = 0;               // 1-based
   double objective = 0.0;          // true objective of the QP solution
   double objective_change = 0.0;   // relative, vs the previous iteration (inf at the first)
-  double min_separation = 0.0;
+  double min_separation = 0.0;     // m, the distance of the pair with the least clearance
+  double min_clearance = 0.0;      // m, min over pairs and steps of distance − pair distance
   // Largest violation of the original problem by the QP solution: collision shortfall
-  // max(0, d_safe − min separation), box excess, or dynamics residual.
+  // max(0, −min clearance), box excess, or dynamics residual.
   double max_violation = 0.0;
   int tie_breaks = 0;              // coincident positions resolved by the tie-break
   double elastic_weight = 0.0;     // μ of the pair rows in this iteration (inf: hard rows)
-  // Min pairwise distance at the point the iteration's normals were taken from (the previous
-  // QP solution for the SQP loop, the consensus copies for the ADMM loop): ≥ d_safe means every
-  // half-space contains that point, so the convexified problem is feasible with hard rows.
-  double linearization_separation = 0.0;
+  // Min clearance (distance − pair distance) at the point the iteration's normals were taken
+  // from (the previous QP solution for the SQP loop, the consensus copies for the ADMM loop):
+  // ≥ 0 means every half-space contains that point, so the convexified problem is feasible
+  // with hard rows.
+  double linearization_clearance = 0.0;
   QpSolveInfo qp;
   double qp_wall_time_s = 0.0;     // backend call, assembly included
 };

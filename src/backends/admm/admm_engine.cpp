@@ -108,7 +108,9 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   index_active_runs();  // every copy active: the agents' incidence lists at their longest
 }
 
-double AdmmEngine::pair_distance() const { return problem_->d_safe + settings_.margin(problem_->position_dim()); }
+double AdmmEngine::margin() const { return settings_.margin(problem_->position_dim()); }
+
+double AdmmEngine::pair_distance(int e) const { return problem_->pair_distance(problem_->pairs[e]) + margin(); }
 
 double AdmmEngine::max_move(const Linearization& lin) const {
   return lin.is_elastic() ? lin.elastic_weight / settings_.rho : kHardPairSet;
@@ -235,14 +237,14 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
 
 void AdmmEngine::update_pair(int e, const Linearization& lin, const PairConsensus::StepRecord* record) {
   const AgentPair& p = problem_->pairs[e];
-  pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(),
+  pairs_[e].update(lin.normals[e], agents_[p.i].positions, agents_[p.j].positions, pair_distance(e),
                    settings_.over_relaxation, settings_.projection, settings_.eps_rel > 0.0, max_move(lin),
                    &active_runs_[e], record, interval_rows(lin, e));
 }
 
 IntervalRows AdmmEngine::interval_rows(const Linearization& lin, int e) const {
   if (!lin.has_intervals()) return {};
-  return {&lin.interval_normals[e], pair_distance() + lin.interval_margin};
+  return {&lin.interval_normals[e], pair_distance(e) + lin.interval_margin};
 }
 
 void AdmmEngine::set_between_samples(bool on) {
@@ -339,9 +341,7 @@ int AdmmEngine::update_active_copies(double join, double leave, LoopRunner& runn
   constexpr unsigned char kInactive = 0, kActive = 1;
   constexpr double kNegligibleMultiplier = 1e-8;  // objective units per metre
   const int T = problem_->horizon;
-  const double d = pair_distance();
   const int dp = problem_->position_dim();
-  const double leave2 = (d + leave) * (d + leave), join2 = (d + join) * (d + join);
   // Every pair and step: O(N² T), in shares (each writes only its pairs; counts per share).
   int changed_in[kLoopShares] = {};
   runner.run(num_pairs(), [&](int share, int first, int last) {
@@ -350,6 +350,8 @@ int AdmmEngine::update_active_copies(double join, double leave, LoopRunner& runn
     for (int e = first; e < last; ++e) {
       const Matrix& pi = agents_[problem_->pairs[e].i].positions;
       const Matrix& pj = agents_[problem_->pairs[e].j].positions;
+      const double d = pair_distance(e), d_e = problem_->pair_distance(problem_->pairs[e]);
+      const double leave2 = (d + leave * d_e) * (d + leave * d_e), join2 = (d + join * d_e) * (d + join * d_e);
       PairConsensus& c = pairs_[e];
       squared_distances(pi.data(), pj.data(), dp, T, distance2);
       if (between_samples_) lower_to_chords(e, pi, pj, distance2);
@@ -419,7 +421,7 @@ void AdmmEngine::keep_active_copies(bool shift) {
 Eigen::Index AdmmEngine::exclude_unreachable_copies(double join) {
   exclusion_join_ = join;
   const PositionBoxes boxes = reachable_positions(*problem_);
-  reachable_pair_steps(*problem_, boxes, pair_distance() + join, reachable_);
+  reachable_pair_steps(*problem_, boxes, margin(), join, reachable_);
   unreachable_copies_ = 0;
   for (size_t e = 0; e < reachable_.size(); ++e)
     for (int t = 0; t < problem_->horizon; ++t) {
@@ -453,9 +455,10 @@ std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
 
 bool AdmmEngine::copy_would_rejoin(double join) const {
   const int dp = problem_->position_dim(), T = problem_->horizon;
-  const double join2 = (pair_distance() + join) * (pair_distance() + join);
   std::vector<double>& distance2 = squared_distance_scratch_;  // serial: share 0's scratch
   for (int e = 0; e < num_pairs(); ++e) {
+    const double d = pair_distance(e), d_e = problem_->pair_distance(problem_->pairs[e]);
+    const double join2 = (d + join * d_e) * (d + join * d_e);
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     squared_distances(pi.data(), pj.data(), dp, T, distance2.data());
@@ -481,7 +484,7 @@ void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& poi
       dual_scratch_a_ = c.ya;
       dual_scratch_b_ = c.yb;
     }
-    c.reset(lin.normals[e], pi, pj, pair_distance(), settings_.projection, max_move(lin), interval_rows(lin, static_cast<int>(e)));
+    c.reset(lin.normals[e], pi, pj, pair_distance(static_cast<int>(e)), settings_.projection, max_move(lin), interval_rows(lin, static_cast<int>(e)));
     if (duals == DualStart::Previous) {
       c.ya = dual_scratch_a_;
       c.yb = dual_scratch_b_;
@@ -716,13 +719,14 @@ double AdmmEngine::interval_drift(const Linearization& lin, int e, int t) const 
   return drift;
 }
 
-double AdmmEngine::consensus_separation() const {
+double AdmmEngine::consensus_clearance() const {
   const int dp = problem_->position_dim();
-  double separation = std::numeric_limits<double>::infinity();
+  double clearance = std::numeric_limits<double>::infinity();
   for_each_active_copy([&](int e, int t) {
-    separation = std::min(separation, column_distance(pairs_[e].a.data(), pairs_[e].b.data(), dp, t));
+    clearance = std::min(clearance, column_distance(pairs_[e].a.data(), pairs_[e].b.data(), dp, t) -
+                                        problem_->pair_distance(problem_->pairs[e]));
   });
-  return separation;
+  return clearance;
 }
 
 std::vector<Vector> AdmmEngine::pair_multipliers(const Linearization& lin) const {

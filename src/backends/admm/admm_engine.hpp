@@ -101,7 +101,8 @@ class AdmmEngine {
   int threads() const { return threads_; }
   int num_agents() const { return static_cast<int>(agents_.size()); }
   int num_pairs() const { return static_cast<int>(pairs_.size()); }
-  double pair_distance() const;  // d_safe + the collision margin
+  double margin() const;                // the collision margin (AdmmSettings::margin)
+  double pair_distance(int e) const;    // pair e's distance r_i + r_j + the collision margin
   // μ/ρ: the elastic pair step's largest move (+inf for hard rows).
   double max_move(const Linearization& lin) const;
 
@@ -151,9 +152,9 @@ class AdmmEngine {
   // Sub-sample rows: the largest ‖n_used − n(consensus)‖ of copy t's two intervals (the
   // consensus normal of an interval: its chord's closest point's direction).
   double interval_drift(const Linearization& lin, int e, int t) const;
-  // Min over pairs and steps of ‖a − b‖ at the consensus copies (the active ones: the others
-  // are farther apart than d + join).
-  double consensus_separation() const;
+  // Min over pairs and steps of ‖a − b‖ − d_e (d_e: the pair's distance r_i + r_j, no margin)
+  // at the consensus copies (the active ones: the others are farther apart than d + join).
+  double consensus_clearance() const;
   // λ_e,t ≥ 0 of the pair rows n_e,tᵀ(p_i − p_j) ≥ d from the scaled duals, ρ (y_b − y_a)ᵀn / 2,
   // one T-vector per pair; at a converged point with consistent normals, the multipliers of
   // ‖p_i,t − p_j,t‖ ≥ d_safe in the nonconvex problem.
@@ -163,9 +164,10 @@ class AdmmEngine {
   // (pair, step) takes part in the consensus only while its two agents are near each other.
   // Far apart, its constraint cannot act, and the copy would only pull the agents towards
   // their previous positions with weight ρ each (N − 1 such pulls damp every agent). At the
-  // agents' last QP solutions, active copies more than d + `leave` apart leave the consensus
+  // agents' last QP solutions, active copies more than d + `leave`·d_e apart leave the consensus
   // (w = y = 0, and ρCᵀC leaves the agents' Hessians at that step); inactive ones closer than
-  // d + `join` rejoin it (w = C x, y = 0), d = pair_distance(). Agents whose copy count changed
+  // d + `join`·d_e rejoin it (w = C x, y = 0), d = pair_distance(e), d_e the pair's distance
+  // r_i + r_j (`join`, `leave`: in units of it). Agents whose copy count changed
   // at some step get a new Riccati recursion and their QP's Hessian changed (serial). Returns
   // the copies that changed. Every copy is active after construction and after
   // activate_all_copies().
@@ -177,7 +179,7 @@ class AdmmEngine {
   // unreachable ones. The agents' Hessians then change little or not at all, where
   // activate_all_copies() would change every agent's back to all copies.
   void keep_active_copies(bool shift);
-  // Copies whose agents provably cannot come within pair_distance() + join of each other at
+  // Copies whose agents provably cannot come within pair_distance(e) + join·d_e of each other at
   // that step (reachable_positions: dynamics, x0, boxes) leave the consensus for good:
   // activation and the join rule skip them (the join rule, at that distance, could never take
   // them back). Returns how many. Only for a loop that checks every pair itself at the end (the
@@ -186,7 +188,7 @@ class AdmmEngine {
   Eigen::Index unreachable_copies() const { return unreachable_copies_; }
   Eigen::Index active_copies() const { return active_copies_; }
   bool copy_active(int pair, int step) const { return active_[pair][step - 1] != 0; }  // step 1..T
-  // Whether some copy out of the consensus has its agents within d + `join` (it would rejoin).
+  // Whether some copy out of the consensus has its agents within d + `join`·d_e (it would rejoin).
   bool copy_would_rejoin(double join) const;
 
   // The ADMM state z = (a, b, y_a, y_b) of every active copy, flattened (for acceleration),

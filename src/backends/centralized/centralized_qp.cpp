@@ -129,7 +129,7 @@ void CentralizedQpBuilder::build(bool elastic) {
       const int row = layout_.pair_row(e, t);
       for (int agent : {pair.i, pair.j})
         for (int c : pos_cols[agent]) A.emplace_back(row, layout_.state_index(agent, t) + c, 1.0);
-      qp_.row_lower(row) = problem.d_safe + collision_margin_;
+      qp_.row_lower(row) = problem.pair_distance(pair) + collision_margin_;
       qp_.row_upper(row) = kInf;
       const std::string tag = std::to_string(pair.i) + "_" + std::to_string(pair.j) + "_t" + std::to_string(t);
       qp_.row_names[row] = "pair_" + tag;

@@ -266,12 +266,12 @@ void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s, bool el
     d_ocp_qp_set_lbu_mask(t, ptr(bu.lower_mask), &qp);
     d_ocp_qp_set_ubu_mask(t, ptr(bu.upper_mask), &qp);
   }
-  // Pair rows: n_e,tᵀC_i x_i,t − n_e,tᵀC_j x_j,t ≥ d_safe, one-sided: ug masked out (the ug
+  // Pair rows: n_e,tᵀC_i x_i,t − n_e,tᵀC_j x_j,t ≥ d_e (r_i + r_j), one-sided: ug masked out (the ug
   // value itself is then never read; 0 as placeholder). C is written by each solve().
   C = Matrix::Zero(num_pairs, NX);
   for (int t = 1; t <= T; ++t) {
-    std::vector<double> lg(num_pairs, p.d_safe), ug(num_pairs, kMasked), lg_mask(num_pairs, 1.0),
-        ug_mask(num_pairs, kMaskOff);
+    std::vector<double> lg(num_pairs), ug(num_pairs, kMasked), lg_mask(num_pairs, 1.0), ug_mask(num_pairs, kMaskOff);
+    for (int e = 0; e < num_pairs; ++e) lg[e] = p.pair_distance(p.pairs[e]);
     Matrix D = Matrix::Zero(num_pairs, nu[t]);
     d_ocp_qp_set_C(t, ptr(C), &qp);
     d_ocp_qp_set_D(t, ptr(D), &qp);
