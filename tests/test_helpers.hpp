@@ -62,7 +62,7 @@ inline void expect_honest_early_stop(const Problem& p, const SqpResult& r, const
   const bool none = r.message.find("no iterate passed") != std::string::npos;
   ASSERT_TRUE(best != none) << r.message;
   if (best) {
-    EXPECT_GE(min_separation(p, r.trajectory).distance, p.d_safe - s.collision_tolerance);
+    EXPECT_GE(min_separation(p, r.trajectory).clearance(), -s.collision_tolerance);
     EXPECT_LE(bound_violation(p, r.trajectory), s.bound_tolerance);
     EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-6);
   }
