@@ -32,7 +32,7 @@ REFERENCE_MAX_AGENTS = 6  # IPOPT from the (colliding) reference: slow beyond (>
 def reference_gap(problem, ours: float) -> float:
     """Another basin? IPOPT from the reference (infeasible start), as in issue 11's crossing-2 finding."""
     r = stationarity_gap(problem, ta.reference_trajectory(problem), {"max_wall_time": 30.0})
-    feasible = r.success and r.ipopt_min_separation >= problem.d_safe - 1e-6
+    feasible = r.success and r.ipopt_min_clearance >= -1e-6
     return (ours - r.ipopt_objective) / abs(ours) if feasible else math.nan
 
 

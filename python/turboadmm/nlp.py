@@ -2,7 +2,8 @@
 
 IPOPT (from the casadi wheel) solves the exact nonconvex problem of docs/design.md §1 —
 the same objective with the ½ convention, the dynamics as equalities from the fixed x0, the
-boxes (infinite sides dropped) and ‖C_i x_i,t − C_j x_j,t‖² ≥ d_safe² for every listed pair
+boxes (infinite sides dropped) and ‖C_i x_i,t − C_j x_j,t‖² ≥ d_ij² (d_ij = r_i + r_j, d_safe
+without radii) for every listed pair
 and t = 1..T — started from the given trajectory. The gap is the relative objective decrease
 (f_ours − f_ipopt) / |f_ours|: about 0 at a local minimum, positive when a nearby better
 point exists. Solvers land in different local minima, so IPOPT is started close to ours
@@ -18,6 +19,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from ._core import Problem, Trajectory, objective
+from .verify import pair_distance
 
 # IPOPT's own words for a converged run.
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -46,7 +48,8 @@ class StationarityGap:
     success: bool
     objective: float          # ours, turboadmm.objective
     ipopt_objective: float
-    ipopt_min_separation: float
+    ipopt_min_separation: float   # the least-clearance pair's distance
+    ipopt_min_clearance: float    # … minus its pair distance (≥ −1e-6: collision-free)
     ipopt_iterations: int
     time_s: float
     trajectory: Trajectory    # IPOPT's point
@@ -85,7 +88,8 @@ class _Nlp:
         self.z_lower = np.concatenate(lower)
         self.z_upper = np.concatenate(upper)
         num_collisions = int(self.g.numel()) - self.num_dynamics
-        self.g_lower = np.concatenate([np.zeros(self.num_dynamics), np.full(num_collisions, problem.d_safe ** 2)])
+        squared = [np.full(T, pair_distance(problem, i, j) ** 2) for i, j in problem.pairs]
+        self.g_lower = np.concatenate([np.zeros(self.num_dynamics), *squared])
         self.g_upper = np.concatenate([np.zeros(self.num_dynamics), np.full(num_collisions, np.inf)])
         self.objective_function = ca.Function("f", [self.z], [self.f])
 
@@ -136,12 +140,15 @@ def nlp_objective(problem: Problem, trajectory: Trajectory) -> float:
     return _Nlp(problem).objective_at(trajectory)
 
 
-def _min_separation(problem: Problem, trajectory: Trajectory) -> float:
-    best = math.inf
+def _least_clearance(problem: Problem, trajectory: Trajectory):
+    """(distance, clearance) of the pair and step t = 1..T with the least clearance."""
+    best = (math.inf, math.inf)
     for i, j in problem.pairs:
         pi = problem.agents[i].C @ np.asarray(trajectory.states[i])[:, 1:]
         pj = problem.agents[j].C @ np.asarray(trajectory.states[j])[:, 1:]
-        best = min(best, float(np.min(np.linalg.norm(pi - pj, axis=0))))
+        closest = float(np.min(np.linalg.norm(pi - pj, axis=0)))
+        if closest - pair_distance(problem, i, j) < best[1]:
+            best = (closest, closest - pair_distance(problem, i, j))
     return best
 
 
@@ -175,8 +182,9 @@ def stationarity_gap(problem: Problem, trajectory: Trajectory,
     found, f_ipopt, status, iterations, seconds = solve_nlp(problem, trajectory, ipopt_options)
     success = status in IPOPT_SUCCESS
     gap = (ours - f_ipopt) / abs(ours) if success and ours != 0.0 else (0.0 if success else math.nan)
+    separation, clearance = _least_clearance(problem, found)
     return StationarityGap(gap=gap, status=status, success=success, objective=ours, ipopt_objective=f_ipopt,
-                           ipopt_min_separation=_min_separation(problem, found), ipopt_iterations=iterations,
+                           ipopt_min_separation=separation, ipopt_min_clearance=clearance, ipopt_iterations=iterations,
                            time_s=seconds, trajectory=found)
 
 

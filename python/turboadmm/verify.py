@@ -14,7 +14,8 @@ import numpy as np
 
 from ._core import Problem, Trajectory
 
-# The promise of "solved" (SqpSettings defaults): separation ≥ d_safe − 1e-6, boxes within
+# The promise of "solved" (SqpSettings defaults): every pair's separation ≥ its distance
+# r_i + r_j − 1e-6 (d_safe without radii), boxes within
 # 1e-4·max(1, |bound|), dynamics rows within 1e-4·max(1, |x_t+1|, |A x_t|, |B u_t|).
 COLLISION_TOLERANCE = 1e-6
 BOUND_TOLERANCE = 1e-4
@@ -27,17 +28,18 @@ class Verification:
     ok: bool
     failures: List[str]            # empty when ok; else one short "what: value" per failed check
     objective: float               # recomputed (½ convention, docs/design.md §1)
-    min_separation: float          # over t = 0..T and every listed pair
+    min_separation: float          # the distance of the pair and step (t = 0..T) with the least clearance
     dynamics_residual: float       # max one-step residual, relative to the row's terms
     rollout_deviation: float       # max |rollout(x0, inputs) − states|, relative to max(1, |states|)
     box_excess: float              # max excess relative to max(1, |bound|)
     x0_error: float
+    min_clearance: float = math.nan  # least distance − pair distance (r_i + r_j; d_safe without radii)
 
     def summary(self) -> str:
         return "ok" if self.ok else "; ".join(self.failures)
 
     def numbers(self) -> Dict[str, float]:
-        return {k: getattr(self, k) for k in ("objective", "min_separation", "dynamics_residual",
+        return {k: getattr(self, k) for k in ("objective", "min_separation", "min_clearance", "dynamics_residual",
                                               "rollout_deviation", "box_excess", "x0_error")}
 
 
@@ -63,11 +65,21 @@ def _objective(problem: Problem, states: List[np.ndarray], inputs: List[np.ndarr
     return f
 
 
-def _min_separation(problem: Problem, states: List[np.ndarray]) -> float:
-    best = math.inf
+def pair_distance(problem: Problem, i: int, j: int) -> float:
+    """r_i + r_j from the agents' radii, d_safe / 2 for an agent without one (computed here, not by the C++)."""
+    radius = [problem.agents[k].radius for k in (i, j)]
+    return sum(problem.d_safe / 2 if r is None else r for r in radius)
+
+
+def _least_clearance(problem: Problem, states: List[np.ndarray]):
+    """(distance, clearance) of the pair and step with the least clearance."""
+    best = (math.inf, math.inf)
     positions = [a.C @ x for a, x in zip(problem.agents, states)]
     for i, j in problem.pairs:
-        best = min(best, float(np.min(np.linalg.norm(positions[i] - positions[j], axis=0))))
+        closest = float(np.min(np.linalg.norm(positions[i] - positions[j], axis=0)))
+        clearance = closest - pair_distance(problem, i, j)
+        if clearance < best[1]:
+            best = (closest, clearance)
     return best
 
 
@@ -109,19 +121,19 @@ def verify(problem: Problem, trajectory: Trajectory, reported_objective: Optiona
     residual, deviation = _dynamics(problem, states, inputs)
     box = max(max(_relative_excess(x[:, 1:], a.x_min, a.x_max), _relative_excess(u, a.u_min, a.u_max))
               for a, x, u in zip(problem.agents, states, inputs))
-    separation = _min_separation(problem, states)
+    separation, clearance = _least_clearance(problem, states)
     if x0_error > X0_TOLERANCE:
         failures.append(f"x0: off by {x0_error:.3g}")
     if residual > DYNAMICS_TOLERANCE:
         failures.append(f"dynamics: residual {residual:.3g}")
     if box > BOUND_TOLERANCE:
         failures.append(f"boxes: excess {box:.3g}")
-    if separation < problem.d_safe - COLLISION_TOLERANCE:
-        failures.append(f"separation: {separation:.6g} < d_safe {problem.d_safe:g}")
+    if clearance < -COLLISION_TOLERANCE:
+        failures.append(f"separation: {separation:.6g}, {-clearance:.6g} short of the pair's distance")
     f = _objective(problem, states, inputs)
     if reported_objective is not None and not abs(reported_objective - f) <= OBJECTIVE_TOLERANCE * max(1.0, abs(f)):
         failures.append(f"objective: reported {reported_objective:.10g}, recomputed {f:.10g}")
-    return Verification(not failures, failures, f, separation, residual, deviation, box, x0_error)
+    return Verification(not failures, failures, f, separation, residual, deviation, box, x0_error, clearance)
 
 
-__all__ = ["Verification", "verify", "COLLISION_TOLERANCE", "BOUND_TOLERANCE", "DYNAMICS_TOLERANCE"]
+__all__ = ["Verification", "verify", "pair_distance", "COLLISION_TOLERANCE", "BOUND_TOLERANCE", "DYNAMICS_TOLERANCE"]
