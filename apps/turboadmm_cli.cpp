@@ -422,7 +422,7 @@ int main(int argc, char** argv) {
   ProblemSource scenario_source;
   std::string scenario_out;
   auto* scenario = app.add_subcommand("scenario", "write a built-in scenario (crossing, swap, corridor, grid, random3d, "
-                                                  "hetero) as a JSON file");
+                                                  "hetero, swaps) as a JSON file");
   scenario_source.add_to(*scenario, /*with_file=*/false);
   scenario->add_option("--out,-o", scenario_out, "output file")->required();
 

@@ -59,7 +59,8 @@ TEST_P(EveryFamily, IsDeterministicInTheSeed) {
 
 INSTANTIATE_TEST_SUITE_P(Families, EveryFamily,
                          ::testing::Values(ScenarioFamily::Crossing, ScenarioFamily::Swap, ScenarioFamily::Corridor,
-                                           ScenarioFamily::Grid, ScenarioFamily::Random3d, ScenarioFamily::Hetero),
+                                           ScenarioFamily::Grid, ScenarioFamily::Random3d, ScenarioFamily::Hetero,
+                                           ScenarioFamily::Swaps),
                          [](const auto& info) { return std::string(to_string(info.param)); });
 
 TEST(Families, ShapesAreWhatTheyPromise) {
@@ -75,6 +76,31 @@ TEST(Families, ShapesAreWhatTheyPromise) {
   const Problem g = make_scenario(ScenarioFamily::Grid, 9, 0);
   for (const AgentModel& a : g.agents)
     EXPECT_TRUE(a.reference.col(g.horizon).head(2).isApprox(-a.x0.head(2)));
+}
+
+// swaps: pairs of neighbours trade places (each goal is the partner's start, the partner's goal
+// this start), trips bounded whatever N, few agents left without a partner.
+TEST(Families, SwapsArePairsOfNeighboursTradingPlaces) {
+  for (const int n : {21, 200}) {
+    const Problem p = make_scenario(ScenarioFamily::Swaps, n, 1);
+    int stays = 0;
+    double longest = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const Vector start = p.agents[i].x0.head(2), goal = p.agents[i].reference.col(p.horizon).head(2);
+      longest = std::max(longest, (goal - start).norm());
+      if ((goal - start).norm() < 1e-9) {
+        ++stays;
+        continue;
+      }
+      int partner = -1;
+      for (int j = 0; j < n; ++j)
+        if ((p.agents[j].x0.head(2) - goal).norm() < 1e-9) partner = j;
+      ASSERT_GE(partner, 0) << "agent " << i << "'s goal is nobody's start";
+      EXPECT_LT((p.agents[partner].reference.col(p.horizon).head(2) - start).norm(), 1e-9) << "agent " << i;
+    }
+    EXPECT_LE(longest, 2.0 * 3.0 * p.d_safe + 1e-12) << "N = " << n;
+    EXPECT_LE(stays, n / 10 + 1) << "N = " << n;
+  }
 }
 
 TEST(Families, TheWitnessCatchesInfeasibleStarts) {

@@ -252,7 +252,7 @@ void bind_families(py::module_& m) {
           return make_scenario(scenario_family_from_string(family), num_agents, seed, options);
         },
         "family"_a, "num_agents"_a, "seed"_a = 0, "options"_a = FamilyOptions{},
-        "The family by its CLI name (crossing, swap, corridor, grid, random3d, hetero).");
+        "The family by its CLI name (crossing, swap, corridor, grid, random3d, hetero, swaps).");
   m.def("scenario_family_names", &scenario_family_names, "The CLI names of the families.");
   m.def("rest_trajectory", &rest_trajectory, "problem"_a, "Every agent at x0 with zero input for the whole horizon.");
   m.def("rest_witness_failure", &rest_witness_failure, "problem"_a,

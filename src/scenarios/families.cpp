@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -15,8 +16,9 @@ namespace turboadmm {
 
 namespace {
 
-constexpr ScenarioFamily kFamilies[] = {ScenarioFamily::Crossing, ScenarioFamily::Swap,     ScenarioFamily::Corridor,
-                                        ScenarioFamily::Grid,     ScenarioFamily::Random3d, ScenarioFamily::Hetero};
+constexpr ScenarioFamily kFamilies[] = {ScenarioFamily::Crossing, ScenarioFamily::Swap,   ScenarioFamily::Corridor,
+                                        ScenarioFamily::Grid,     ScenarioFamily::Random3d, ScenarioFamily::Hetero,
+                                        ScenarioFamily::Swaps};
 
 using Points = std::vector<Vector>;
 
@@ -75,6 +77,39 @@ Problem swap(int n, int dims, std::mt19937_64& rng, const FamilyOptions& o) {
   const Points starts = scatter(n, dims, half, o.min_start_spacing * o.d_safe, rng);
   const std::vector<AgentModel> agents(n, detail::double_integrator(dims, limits(o, half + o.d_safe)));
   return assemble(agents, starts, permuted(starts, rng), o);
+}
+
+// Each agent, in a random order, matched with its nearest unmatched neighbour within
+// `max_trip`; the two trade places (an agent left without one stays). Every trip is a head-on
+// meeting of at most max_trip whatever N: the scale family (constant density, constant work per
+// agent). Without the limit the last matches of the greedy order span the square.
+Points neighbour_swaps(const Points& starts, double max_trip, std::mt19937_64& rng) {
+  const int n = static_cast<int>(starts.size());
+  std::vector<int> order(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) order[k] = k;
+  for (int k = n; k > 1; --k) std::swap(order[k - 1], order[rng() % k]);
+  Points goals = starts;
+  std::vector<char> matched(static_cast<size_t>(n), 0);
+  for (const int i : order) {
+    if (matched[i]) continue;
+    int best = -1;
+    double best_distance = max_trip;
+    for (int j = 0; j < n; ++j)
+      if (j != i && !matched[j] && (starts[j] - starts[i]).norm() < best_distance)
+        best = j, best_distance = (starts[j] - starts[i]).norm();
+    if (best < 0) continue;  // no partner near enough: i stays
+    matched[i] = matched[best] = 1;
+    goals[i] = starts[best], goals[best] = starts[i];
+  }
+  return goals;
+}
+
+Problem swaps(int n, std::mt19937_64& rng, const FamilyOptions& o) {
+  const double half = workspace_half(n, 2, o);
+  const Points starts = scatter(n, 2, half, o.min_start_spacing * o.d_safe, rng);
+  const std::vector<AgentModel> agents(n, detail::double_integrator(2, limits(o, half + o.d_safe)));
+  const double spacing = 3.0 * o.d_safe / std::sqrt(o.density);  // of the starts, typically
+  return assemble(agents, starts, neighbour_swaps(starts, 2.0 * spacing, rng), o);
 }
 
 Problem hetero(int n, std::mt19937_64& rng, const FamilyOptions& o) {
@@ -149,6 +184,7 @@ const char* to_string(ScenarioFamily family) {
     case ScenarioFamily::Grid: return "grid";
     case ScenarioFamily::Random3d: return "random3d";
     case ScenarioFamily::Hetero: return "hetero";
+    case ScenarioFamily::Swaps: return "swaps";
   }
   return "unknown";
 }
@@ -190,6 +226,7 @@ Problem make_scenario(ScenarioFamily family, int num_agents, std::uint64_t seed,
     case ScenarioFamily::Swap: return swap(num_agents, 2, rng, o);
     case ScenarioFamily::Random3d: return swap(num_agents, 3, rng, o);
     case ScenarioFamily::Hetero: return hetero(num_agents, rng, o);
+    case ScenarioFamily::Swaps: return swaps(num_agents, rng, o);
     case ScenarioFamily::Corridor: return corridor(num_agents, rng, o);
     case ScenarioFamily::Grid: return grid(num_agents, rng, o);
     case ScenarioFamily::Crossing: break;

@@ -10,6 +10,8 @@
 //   random3d  3-D double integrators, random starts in a cube, goals permuted
 //   hetero    swap with mixed agents: 2-D double integrators of different weights and limits,
 //             and 2-D single integrators (x = p, u = v)
+//   swaps     random starts in a square, neighbours matched in pairs that trade places: each
+//             agent's trip is a few d_safe whatever N (the scale benchmark's family)
 
 #include <cstdint>
 #include <string>
@@ -19,7 +21,7 @@
 
 namespace turboadmm {
 
-enum class ScenarioFamily { Crossing, Swap, Corridor, Grid, Random3d, Hetero };
+enum class ScenarioFamily { Crossing, Swap, Corridor, Grid, Random3d, Hetero, Swaps };
 const char* to_string(ScenarioFamily family);
 ScenarioFamily scenario_family_from_string(const std::string& name);  // throws InvalidInputError
 std::vector<std::string> scenario_family_names();
