@@ -304,6 +304,7 @@ TEST(NonconvexAdmm, CopiesThatLeaveRejoinBeforeTheirPairCanCollide) {
   const std::vector<Problem> problems = {make_crossing(14, 3), make_scenario(ScenarioFamily::Swap, 10, 2),
                                          make_scenario(ScenarioFamily::Random3d, 8, 4)};
   for (const SqpSettings& s : {admm_loop(), tight_copies()}) {
+    long changes = 0;  // copies start active near their pairs' starts: some problems never churn
     for (const Problem& p : problems) {
       SCOPED_TRACE("join " + std::to_string(s.admm_loop.pair_join_distance) + ", N = " +
                    std::to_string(p.num_agents()));
@@ -314,9 +315,10 @@ TEST(NonconvexAdmm, CopiesThatLeaveRejoinBeforeTheirPairCanCollide) {
       expect_feasible(p, r);
       EXPECT_EQ(r.message.find("from rest"), std::string::npos) << r.message;
       const AdmmInfo& info = solver.last_info();
-      EXPECT_GT(info.copy_changes, 0);
+      changes += info.copy_changes;
       EXPECT_LT(info.active_copies, static_cast<long>(p.pairs.size()) * p.horizon);
     }
+    EXPECT_GT(changes, 0) << "no copy ever left or rejoined: the test tests nothing";
   }
   // (crossing-14 with tight copies lands at other local optima, whose gap here is 3–4e-3 against
   // 1.6–2.2e-3 at the defaults: above this check's 3e-3; crossing-6 churns as much.)

@@ -183,7 +183,9 @@ TEST(Parameters, UpdateThenSolveEqualsAFreshSetup) {
       const SqpResult reference = fresh.solve(step.guess);
       ASSERT_EQ(updated.status, Status::Solved) << updated.message;
       ASSERT_EQ(reference.status, Status::Solved) << reference.message;
-      EXPECT_LE(max_difference(updated.trajectory, reference.trajectory), 1e-8);
+      // Rounding: the updated solver reaches the first activation's Hessians by rank updates of
+      // its last ones (updatable_cholesky), the fresh one from all copies (measured 2e-8).
+      EXPECT_LE(max_difference(updated.trajectory, reference.trajectory), 1e-7);
       EXPECT_EQ(updated.iterations, reference.iterations);
       for (int i = 0; i < p.num_agents(); ++i) EXPECT_EQ(updated.trajectory.states[i].col(0), step.parameters.x0[i]);
       last = updated;

@@ -309,7 +309,7 @@ class LoopRun {
     tie_breaks_ = lin_.tie_breaks;
     linearized_at_ = min_separation(p_, start).clearance();
     if (duals == DualStart::Zero)
-      w_.activate_all_copies();
+      w_.activate_copies_near(start, loop_.pair_leave_distance);
     else
       w_.keep_active_copies(duals == DualStart::ShiftedPrevious);
     w_.reset_consensus(lin_, start, duals);

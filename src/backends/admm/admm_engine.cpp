@@ -390,6 +390,22 @@ void AdmmEngine::activate_all_copies() {
   follow_active_copies();
 }
 
+void AdmmEngine::activate_copies_near(const Trajectory& point, double within) {
+  if (!std::isfinite(within)) return activate_all_copies();
+  const int T = problem_->horizon, dp = problem_->position_dim();
+  reset_positions_.resize(static_cast<size_t>(num_agents()));
+  for (int i = 0; i < num_agents(); ++i)
+    reset_positions_[i].noalias() = problem_->agents[i].C * point.states[i].rightCols(T);
+  std::vector<double>& distance2 = squared_distance_scratch_;  // serial: share 0's scratch
+  for (int e = 0; e < num_pairs(); ++e) {
+    const AgentPair& pair = problem_->pairs[e];
+    const double d = pair_distance(e) + within * problem_->pair_distance(pair);
+    squared_distances(reset_positions_[pair.i].data(), reset_positions_[pair.j].data(), dp, T, distance2.data());
+    for (int t = 0; t < T; ++t) active_[e][t] = reachable_[e][t] && distance2[t] < d * d;
+  }
+  follow_active_copies();
+}
+
 void AdmmEngine::update_parameters() {
   const int T = problem_->horizon;
   for (int i = 0; i < num_agents(); ++i) {

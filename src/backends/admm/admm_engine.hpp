@@ -174,6 +174,10 @@ class AdmmEngine {
   // The loop over every pair and step runs on `runner`'s shares (the thread team's, in the loop).
   int update_active_copies(double join, double leave, LoopRunner& runner = serial_runner());
   void activate_all_copies();  // … every reachable one (exclude_unreachable_copies)
+  // … only the reachable copies whose agents are within pair_distance(e) + `within`·d_e of
+  // each other at `point` (the others would leave at the first update_active_copies with that
+  // distance as `leave`: their multipliers start at 0); every reachable one for within = inf.
+  void activate_copies_near(const Trajectory& point, double within);
   // A warm start (DualStart::Previous / ShiftedPrevious): the copies active at the end of the
   // last run stay active — shifted one step with `shift` (the last step's kept) — less the
   // unreachable ones. The agents' Hessians then change little or not at all, where
