@@ -9,6 +9,7 @@ set(TURBOADMM_TESTS
   test_qps
   test_scenario_json
   test_scenario_hardening
+  test_scenario_v2
   test_solution_gate
   test_riccati
   test_admm
@@ -42,6 +43,8 @@ foreach(name ${TURBOADMM_TESTS})
 endforeach()
 
 target_link_libraries(test_nonconvex_admm PRIVATE OpenMP::OpenMP_CXX)  # omp_get_num_procs
+# The example scenario files it reads and solves.
+target_compile_definitions(test_scenario_v2 PRIVATE TURBOADMM_EXAMPLE_SCENARIOS="${PROJECT_SOURCE_DIR}/examples/scenarios")
 
 # Anderson acceleration is internal (src/nonconvex_admm): its test includes the header and links
 # the library, which exports it.

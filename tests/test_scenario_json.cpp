@@ -332,10 +332,12 @@ TEST(ScenarioJsonErrors, WrongFormatString) {
   EXPECT_EQ(e.line(), 2);
 }
 
-TEST(ScenarioJsonErrors, WrongVersion) {
-  const ParseError e = parse_error_of(replaced(kBase, "\"version\": 1,", "\"version\": 2,"));
+TEST(ScenarioJsonErrors, WrongVersion) {  // 2 is known since format version 2
+  const ParseError e = parse_error_of(replaced(kBase, "\"version\": 1,", "\"version\": 3,"));
   EXPECT_EQ(e.field(), "version");
   EXPECT_EQ(e.line(), 3);
+  EXPECT_NE(std::string(e.what()).find("unsupported version 3 (this reader knows versions 1 and 2)"),
+            std::string::npos) << e.what();
 }
 
 TEST(ScenarioJsonErrors, BadPairsShape) {

@@ -10,11 +10,13 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "io/json_locator.hpp"
+#include "scenarios/agent_models.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/io/scenario_file.hpp"
 
@@ -30,12 +32,15 @@ constexpr const char* kFormat = "turboadmm-scenario";
 // that takes them): 128 MB of doubles. "{}" is an agent of 3 bytes that copies the
 // defaults, so the file size alone does not bound the memory.
 constexpr double kMaxTotalEntries = 1 << 24;
-constexpr int kVersion = 1;
+constexpr int kWriteVersion = 2;  // the reader knows 1 and 2
 
 const std::array<const char*, 8> kTopLevelKeys = {
     "format", "version", "name", "horizon", "d_safe", "pairs", "agent_defaults", "agents"};
+const std::array<const char*, 1> kTopLevelV2Keys = {"dt"};
 const std::array<const char*, 13> kAgentKeys = {
     "name", "A", "B", "C", "Q", "R", "Q_T", "x_min", "x_max", "u_min", "u_max", "x0", "reference"};
+const std::array<const char*, 10> kAgentV2Keys = {"radius", "dynamics", "start", "goal",  "speed",
+                                                  "arrival", "v_max",   "a_max", "p_min", "p_max"};
 
 template <std::size_t N>
 bool is_one_of(const std::string& key, const std::array<const char*, N>& keys) {
@@ -211,14 +216,16 @@ class ScenarioReader {
     throw ParseError(source_, line_for(path), shortened(path), message);
   }
   // Line of the longest prefix of `path` that exists in the text. Agent fields taken
-  // from agent_defaults point at the default, where the user has to fix it.
+  // from agent_defaults point at the default, where the user has to fix it; fields set by a
+  // version-2 shorthand point at the shorthand.
   int line_for(const std::string& path) const;
+  void alias(const std::string& derived, const std::string& written) { aliases_[derived] = written; }
 
- private:
   const json& member(const json& object, const std::string& path, const std::string& key) const;
-  template <std::size_t N>
-  void check_keys(const json& object, const std::string& path,
-                  const std::array<const char*, N>& allowed) const;
+  // Unknown keys are errors; keys of version 2 in a version-1 file say so.
+  template <std::size_t N, std::size_t M>
+  void check_keys(const json& object, const std::string& path, const std::array<const char*, N>& v1_keys,
+                  const std::array<const char*, M>& v2_keys) const;
 
   int integer(const json& v, const std::string& path) const;
   double number(const json& v, const std::string& path) const;
@@ -226,6 +233,15 @@ class ScenarioReader {
   Vector vector(const json& v, const std::string& path) const;
   Matrix matrix(const json& v, const std::string& path) const;
   std::vector<AgentPair> pairs(const json& v, const std::string& path, int num_agents) const;
+  // The agents array, checked for its type and kMaxAgents.
+  const json& agent_list(const json& root) const;
+  void count_entries(double& entries, double more, std::size_t k) const;
+  double positive(const json& v, const std::string& path, const std::string& unit) const;
+  double d_safe_from_radii(const Problem& problem) const;
+
+ private:
+  Problem read_v1(const json& root);
+  Problem read_v2(const json& root);
 
   void read_agent_field(const std::string& key, const json& v, const std::string& path,
                         AgentModel& agent) const;
@@ -236,6 +252,7 @@ class ScenarioReader {
 
   const std::string& source_;
   const JsonLocator& locator_;
+  int version_ = 1;
   std::map<std::string, std::string> aliases_;  // "agents[k].F" -> "agent_defaults.F"
 };
 
@@ -260,13 +277,18 @@ const json& ScenarioReader::member(const json& object, const std::string& path,
   return *it;
 }
 
-template <std::size_t N>
+template <std::size_t N, std::size_t M>
 void ScenarioReader::check_keys(const json& object, const std::string& path,
-                                const std::array<const char*, N>& allowed) const {
-  for (const auto& item : object.items())
-    if (!is_one_of(item.key(), allowed))
-      fail(key_path(path, item.key()),
-           "unknown key \"" + shortened(item.key()) + "\" (allowed: " + list_of(allowed) + ")");
+                                const std::array<const char*, N>& v1_keys,
+                                const std::array<const char*, M>& v2_keys) const {
+  for (const auto& item : object.items()) {
+    const std::string& key = item.key();
+    if (is_one_of(key, v1_keys) || (version_ >= 2 && is_one_of(key, v2_keys))) continue;
+    if (is_one_of(key, v2_keys))
+      fail(key_path(path, key), "\"" + key + "\" needs \"version\": 2 (this file is version 1)");
+    fail(key_path(path, key), "unknown key \"" + shortened(key) + "\" (allowed: " + list_of(v1_keys) +
+                                  (version_ >= 2 ? ", " + list_of(v2_keys) : std::string()) + ")");
+  }
 }
 
 int ScenarioReader::integer(const json& v, const std::string& path) const {
@@ -373,7 +395,7 @@ void ScenarioReader::read_agent_field(const std::string& key, const json& v,
 std::set<std::string> ScenarioReader::read_agent_fields(const json& object, const std::string& path,
                                                         AgentModel& agent) const {
   if (!object.is_object()) fail(path, std::string("expected an object, got ") + object.type_name());
-  check_keys(object, path, kAgentKeys);
+  check_keys(object, path, kAgentKeys, kAgentV2Keys);
   std::set<std::string> present;
   for (const auto& item : object.items()) {
     read_agent_field(item.key(), item.value(), key_path(path, item.key()), agent);
@@ -401,17 +423,40 @@ AgentModel ScenarioReader::read_agent(const json& object, std::size_t k, const A
   return agent;
 }
 
+const json& ScenarioReader::agent_list(const json& root) const {
+  const json& agents = member(root, "", "agents");
+  if (!agents.is_array()) fail("agents", std::string("expected an array of agents, got ") + agents.type_name());
+  // Before copying agent_defaults into each: "{}" is a whole agent, 3 bytes of the file.
+  if (agents.size() > static_cast<std::size_t>(kMaxAgents))
+    fail("agents", std::to_string(agents.size()) + " agents, at most " + std::to_string(kMaxAgents));
+  return agents;
+}
+
+// Adds `more` entries of agent k to the running count; fails beyond kMaxTotalEntries.
+void ScenarioReader::count_entries(double& entries, double more, std::size_t k) const {
+  entries += more;
+  if (entries > kMaxTotalEntries)
+    fail(index_path("agents", k), "the agents' matrices exceed " + std::to_string(int(kMaxTotalEntries)) +
+                                      " entries in all (limit of the reader)");
+}
+
 Problem ScenarioReader::read(const json& root) {
   if (!root.is_object()) fail("", std::string("expected a JSON object, got ") + root.type_name());
   const json& format = member(root, "", "format");
   if (!format.is_string() || format.get_ref<const std::string&>() != kFormat)
     fail("format", std::string("expected \"") + kFormat + "\", got " + describe(format));
   const json& version = member(root, "", "version");
-  if (!version.is_number_integer() || version.get<std::int64_t>() != kVersion)
-    fail("version", "unsupported version " + describe(version) + " (this reader knows version 1)");
-  check_keys(root, "", kTopLevelKeys);
+  const bool known = version.is_number_integer() &&
+                     (version.get<std::int64_t>() == 1 || version.get<std::int64_t>() == 2);
+  if (!known)
+    fail("version", "unsupported version " + describe(version) + " (this reader knows versions 1 and 2)");
+  version_ = static_cast<int>(version.get<std::int64_t>());
+  check_keys(root, "", kTopLevelKeys, kTopLevelV2Keys);
   if (root.contains("name")) string(root.at("name"), "name");  // informational only
+  return version_ == 1 ? read_v1(root) : read_v2(root);
+}
 
+Problem ScenarioReader::read_v1(const json& root) {
   Problem problem;
   problem.horizon = integer(member(root, "", "horizon"), "horizon");
   problem.d_safe = number(member(root, "", "d_safe"), "d_safe");
@@ -421,21 +466,468 @@ Problem ScenarioReader::read(const json& root) {
   if (root.contains("agent_defaults"))
     defaulted = read_agent_fields(root.at("agent_defaults"), "agent_defaults", defaults);
 
-  const json& agents = member(root, "", "agents");
-  if (!agents.is_array()) fail("agents", std::string("expected an array of agents, got ") + agents.type_name());
-  // Before copying agent_defaults into each: "{}" is a whole agent, 3 bytes of the file.
-  if (agents.size() > static_cast<std::size_t>(kMaxAgents))
-    fail("agents", std::to_string(agents.size()) + " agents, at most " + std::to_string(kMaxAgents));
+  const json& agents = agent_list(root);
   double entries = 0.0;
   for (std::size_t k = 0; k < agents.size(); ++k) {
     problem.agents.push_back(read_agent(agents[k], k, defaults, defaulted));
-    entries += entry_count(problem.agents.back());
-    if (entries > kMaxTotalEntries)
-      fail(index_path("agents", k), "the agents' matrices exceed " + std::to_string(int(kMaxTotalEntries)) +
-                                        " entries in all (limit of the reader)");
+    count_entries(entries, entry_count(problem.agents.back()), k);
   }
 
   problem.pairs = pairs(member(root, "", "pairs"), "pairs", problem.num_agents());
+  return problem;
+}
+
+// ---- version 2: presets and shorthands ------------------------------------------------
+
+// "1 entry", "4 entries": how many a message expects.
+std::string entries_words(Eigen::Index count, const char* what = "entries") {
+  const std::string plural = what;
+  const std::string singular = plural.substr(0, plural.size() - 3) + "y";  // "entries" -> "entry"
+  return std::to_string(count) + " " + (count == 1 ? singular : plural);
+}
+
+// An agent field of a version-2 file: the agent's own, else agent_defaults'.
+struct Field {
+  const json* value = nullptr;
+  std::string path;  // where it is written: "agents[k].F" or "agent_defaults.F"
+};
+
+// Dynamics presets: the built-in families' agent models (scenarios/agent_models.hpp).
+struct Preset {
+  const char* name;
+  bool double_integrator;  // x = (p, v), u = a; else x = p, u = v
+  int dims;                // the position dimension
+};
+constexpr std::array<Preset, 4> kPresets = {{{"double_integrator_2d", true, 2},
+                                             {"double_integrator_3d", true, 3},
+                                             {"single_integrator_2d", false, 2},
+                                             {"single_integrator_3d", false, 3}}};
+
+std::string preset_names() {
+  std::string out;
+  for (const Preset& p : kPresets) out += (out.empty() ? "" : ", ") + std::string(p.name);
+  return out;
+}
+
+// The state entries C's rows select when C is a 0/1 selector (each row one 1, the rest 0, no
+// entry twice): where start and goal put a position. Empty when C is not one.
+std::vector<Eigen::Index> selected_entries(const Matrix& C) {
+  std::vector<Eigen::Index> entries;
+  std::set<Eigen::Index> seen;
+  for (Eigen::Index r = 0; r < C.rows(); ++r) {
+    Eigen::Index entry = -1;
+    for (Eigen::Index c = 0; c < C.cols(); ++c) {
+      if (C(r, c) == 0.0) continue;
+      if (C(r, c) != 1.0 || entry >= 0) return {};
+      entry = c;
+    }
+    if (entry < 0 || !seen.insert(entry).second) return {};
+    entries.push_back(entry);
+  }
+  return entries;
+}
+
+// Reads one agent of a version-2 file: presets and shorthands first expanded into the long
+// form, shapes checked in the user's terms (states, entries, which dimension) before validate().
+class AgentV2Reader {
+ public:
+  AgentV2Reader(ScenarioReader& reader, std::size_t k, const json& object, const json* defaults,
+                std::optional<double> dt, int horizon);
+  AgentModel read(double entries_so_far);
+
+ private:
+  const Field* field(const std::string& key) const;
+  std::string own_path(const std::string& key) const { return key_path(path_, key); }
+  void derived_from(const std::string& key, const Field& shorthand) { reader_.alias(own_path(key), shorthand.path); }
+  void forbid_both(const char* key, const char* other, const std::string& why) const;
+  const Field& required(const char* key, const std::string& hint) const;
+
+  void read_dynamics();
+  void read_explicit_dynamics();
+  void read_weights();
+  Matrix weight(const char* key, const Matrix* preset_value, Eigen::Index size, const std::string& words);
+  void read_boxes();
+  Vector box(const char* key, Eigen::Index size, const std::string& words, double unbounded) const;
+  Vector box_vector(const Field& f, Eigen::Index size, const std::string& words) const;
+  Vector& long_box(const std::string& key);
+  void apply_shorthand(const char* key, Eigen::Index offset, const char* lower, const char* upper);
+  void read_start();
+  void read_reference(double entries_so_far);
+  Matrix states(const Field& f) const;
+  Matrix goal_reference(const Field& goal) const;
+  double arrival_time(double distance) const;
+  std::vector<Eigen::Index> position_entries(const Field& f, const char* long_key) const;
+  Vector position(const Field& f) const;
+
+  ScenarioReader& reader_;
+  std::size_t k_;
+  std::string path_;  // "agents[k]"
+  std::map<std::string, Field> fields_;
+  std::optional<double> dt_;
+  int horizon_;
+  const Preset* preset_ = nullptr;
+  AgentModel preset_model_;  // the preset's matrices (weights are defaults)
+  // The dimensions and how messages name them ("the state dimension n, from A").
+  Eigen::Index n_ = 0, m_ = 0, d_ = 0;
+  std::string n_words_, m_words_, d_words_;
+  AgentModel agent_;
+};
+
+AgentV2Reader::AgentV2Reader(ScenarioReader& reader, std::size_t k, const json& object, const json* defaults,
+                             std::optional<double> dt, int horizon)
+    : reader_(reader), k_(k), path_(index_path("agents", k)), dt_(dt), horizon_(horizon) {
+  if (!object.is_object()) reader_.fail(path_, std::string("expected an object, got ") + object.type_name());
+  reader_.check_keys(object, path_, kAgentKeys, kAgentV2Keys);
+  if (defaults != nullptr)
+    for (const auto& item : defaults->items()) fields_[item.key()] = {&item.value(), key_path("agent_defaults", item.key())};
+  for (const auto& item : object.items()) fields_[item.key()] = {&item.value(), own_path(item.key())};
+  for (const auto& [key, f] : fields_)
+    if (f.path != own_path(key)) reader_.alias(own_path(key), f.path);
+}
+
+const Field* AgentV2Reader::field(const std::string& key) const {
+  const auto it = fields_.find(key);
+  return it == fields_.end() ? nullptr : &it->second;
+}
+
+void AgentV2Reader::forbid_both(const char* key, const char* other, const std::string& why) const {
+  if (field(key) && field(other))
+    reader_.fail(field(key)->path, std::string("\"") + key + "\" and \"" + other + "\" both given (" + why + ")");
+}
+
+const Field& AgentV2Reader::required(const char* key, const std::string& hint) const {
+  if (const Field* f = field(key)) return *f;
+  reader_.fail(own_path(key), std::string("missing field \"") + key + "\" (neither in the agent nor in agent_defaults" +
+                                  hint + ")");
+}
+
+AgentModel AgentV2Reader::read(double entries_so_far) {
+  agent_.name = field("name") ? reader_.string(*field("name")->value, field("name")->path) : "agent" + std::to_string(k_);
+  read_dynamics();
+  read_weights();
+  read_boxes();
+  read_start();
+  read_reference(entries_so_far);
+  if (const Field* f = field("radius")) {
+    const double radius = reader_.number(*f->value, f->path);
+    if (!(std::isfinite(radius) && radius >= 0.0))
+      reader_.fail(f->path, "must be finite and >= 0 m, got " + describe(*f->value));
+    agent_.radius = radius;
+  }
+  return agent_;
+}
+
+void AgentV2Reader::read_dynamics() {
+  const Field* f = field("dynamics");
+  if (f == nullptr) return read_explicit_dynamics();
+  for (const char* key : {"A", "B", "C"}) forbid_both(key, "dynamics", "a preset sets A, B and C: give one or the other");
+  const std::string name = reader_.string(*f->value, f->path);
+  for (const Preset& p : kPresets)
+    if (name == p.name) preset_ = &p;
+  if (preset_ == nullptr)
+    reader_.fail(f->path, "unknown dynamics \"" + shortened(name) + "\" (known: " + preset_names() + ")");
+  if (!dt_) reader_.fail(f->path, "\"" + name + "\" needs the top-level \"dt\" (the time step, s)");
+  detail::IntegratorLimits limits;  // its weights are the families' (its boxes are not used)
+  limits.dt = *dt_;
+  preset_model_ = preset_->double_integrator ? detail::double_integrator(preset_->dims, limits)
+                                             : detail::single_integrator(preset_->dims, limits);
+  agent_.A = preset_model_.A;
+  agent_.B = preset_model_.B;
+  agent_.C = preset_model_.C;
+  for (const char* key : {"A", "B", "C"}) derived_from(key, *f);
+  n_ = agent_.A.rows(), m_ = agent_.B.cols(), d_ = agent_.C.rows();
+  n_words_ = "the state dimension n of " + name;
+  m_words_ = "the input dimension m of " + name;
+  d_words_ = "the position dimension of " + name;
+}
+
+void AgentV2Reader::read_explicit_dynamics() {
+  const std::string hint = "; or give \"dynamics\"";
+  const Field& a = required("A", hint);
+  const Field& b = required("B", hint);
+  const Field& c = required("C", hint);
+  agent_.A = reader_.matrix(*a.value, a.path);
+  agent_.B = reader_.matrix(*b.value, b.path);
+  agent_.C = reader_.matrix(*c.value, c.path);
+  n_ = agent_.A.rows(), m_ = agent_.B.cols(), d_ = agent_.C.rows();
+  // Before any vector is measured against n or m: the messages below name A, B and C.
+  if (n_ < 1) reader_.fail(a.path, "empty state matrix");
+  if (n_ > kMaxStateDim) reader_.fail(a.path, std::to_string(n_) + " states, at most " + std::to_string(kMaxStateDim));
+  if (agent_.A.cols() != n_)
+    reader_.fail(a.path, "a square matrix (n x n) expected, got " + std::to_string(n_) + " rows of " +
+                             std::to_string(agent_.A.cols()) + " entries");
+  if (agent_.B.rows() != n_)
+    reader_.fail(b.path, std::to_string(n_) + " rows (the state dimension n, from A) expected, got " +
+                             std::to_string(agent_.B.rows()));
+  if (m_ < 1) reader_.fail(b.path, "no inputs (B has 0 columns)");
+  if (m_ > kMaxStateDim) reader_.fail(b.path, std::to_string(m_) + " inputs, at most " + std::to_string(kMaxStateDim));
+  if (agent_.C.cols() != n_)
+    reader_.fail(c.path, std::to_string(n_) + " columns (the state dimension n, from A) expected, got " +
+                             std::to_string(agent_.C.cols()));
+  n_words_ = "the state dimension n, from A";
+  m_words_ = "the input dimension m, columns of B";
+  d_words_ = "the position dimension, rows of C";
+}
+
+void AgentV2Reader::read_weights() {
+  const bool preset = preset_ != nullptr;
+  agent_.Q = weight("Q", preset ? &preset_model_.Q : nullptr, n_, n_words_);
+  agent_.R = weight("R", preset ? &preset_model_.R : nullptr, m_, m_words_);
+  agent_.Q_T = weight("Q_T", preset ? &preset_model_.Q_T : nullptr, n_, n_words_);
+}
+
+// A number (times the identity), a flat array (the diagonal) or an array of rows.
+Matrix AgentV2Reader::weight(const char* key, const Matrix* preset_value, Eigen::Index size,
+                             const std::string& words) {
+  const Field* f = field(key);
+  if (f == nullptr && preset_value != nullptr) {
+    derived_from(key, *field("dynamics"));
+    return *preset_value;
+  }
+  if (f == nullptr) required(key, "; or give \"dynamics\"");
+  const json& v = *f->value;
+  if (v.is_array() && !v.empty() && v[0].is_array()) return reader_.matrix(v, f->path);
+  if (v.is_array()) {
+    const Vector diagonal = reader_.vector(v, f->path);
+    if (diagonal.size() != size)
+      reader_.fail(f->path, entries_words(size, "diagonal entries") + " (" + words + ") expected, got " +
+                                std::to_string(diagonal.size()));
+    return diagonal.asDiagonal();
+  }
+  if (!v.is_number() && !v.is_string())
+    reader_.fail(f->path, std::string("expected a number (times the identity), a diagonal (array of numbers) or a "
+                                      "matrix (array of rows), got ") + v.type_name());
+  const double scale = reader_.number(v, f->path);
+  if (!std::isfinite(scale)) reader_.fail(f->path, "expected a finite number, got " + describe(v));
+  return scale * Matrix::Identity(size, size);
+}
+
+void AgentV2Reader::read_boxes() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  agent_.x_min = box("x_min", n_, n_words_, -kInf);
+  agent_.x_max = box("x_max", n_, n_words_, kInf);
+  agent_.u_min = box("u_min", m_, m_words_, -kInf);
+  agent_.u_max = box("u_max", m_, m_words_, kInf);
+  for (const char* key : {"p_min", "p_max", "v_max", "a_max"})
+    if (field(key) && preset_ == nullptr)
+      reader_.fail(field(key)->path, std::string("\"") + key +
+                                         "\" needs \"dynamics\" (a preset; without one, give x_min, x_max, u_min, u_max)");
+  if (preset_ == nullptr) return;
+  const Eigen::Index d = preset_->dims;
+  apply_shorthand("p_min", 0, "x_min", nullptr);
+  apply_shorthand("p_max", 0, nullptr, "x_max");
+  if (preset_->double_integrator) {
+    apply_shorthand("v_max", d, "x_min", "x_max");  // x = (p, v)
+    apply_shorthand("a_max", 0, "u_min", "u_max");
+  } else {
+    apply_shorthand("v_max", 0, "u_min", "u_max");  // u = v
+    if (const Field* f = field("a_max"))
+      reader_.fail(f->path, std::string("\"a_max\" is for double integrators (the input of ") + preset_->name +
+                                " is its velocity: use v_max)");
+  }
+}
+
+// Left out: unbounded. A number: every entry. An array: one entry per state (input).
+Vector AgentV2Reader::box(const char* key, Eigen::Index size, const std::string& words, double unbounded) const {
+  const Field* f = field(key);
+  return f == nullptr ? Vector::Constant(size, unbounded) : box_vector(*f, size, words);
+}
+
+Vector AgentV2Reader::box_vector(const Field& f, Eigen::Index size, const std::string& words) const {
+  const json& v = *f.value;
+  if (v.is_array()) {
+    Vector out = reader_.vector(v, f.path);
+    if (out.size() != size)
+      reader_.fail(f.path, entries_words(size) + " (" + words + ") expected, got " + std::to_string(out.size()));
+    return out;
+  }
+  if (!v.is_number() && !v.is_string())
+    reader_.fail(f.path, std::string("expected a number (for every entry) or an array of numbers, got ") + v.type_name());
+  return Vector::Constant(size, reader_.number(v, f.path));
+}
+
+Vector& AgentV2Reader::long_box(const std::string& key) {
+  if (key == "x_min") return agent_.x_min;
+  if (key == "x_max") return agent_.x_max;
+  return key == "u_min" ? agent_.u_min : agent_.u_max;
+}
+
+// p_min / p_max set one side; v_max / a_max bound |entry| (both sides). `offset`: where the
+// shorthand's d entries start in the long box.
+void AgentV2Reader::apply_shorthand(const char* key, Eigen::Index offset, const char* lower, const char* upper) {
+  const Field* f = field(key);
+  if (f == nullptr) return;
+  const std::string sets = std::string(key) + " sets " + (lower ? lower : "") + (lower && upper ? " and " : "") +
+                           (upper ? upper : "") + ": give one or the other";
+  for (const char* long_key : {lower, upper})
+    if (long_key) forbid_both(key, long_key, sets);
+  const Eigen::Index d = preset_->dims;
+  const Vector value = box_vector(*f, d, d_words_);
+  const bool magnitude = lower && upper;
+  if (magnitude)
+    for (Eigen::Index i = 0; i < d; ++i)
+      if (!(value(i) >= 0.0))
+        reader_.fail(f->path, "must be >= 0 (a bound on the magnitude per axis), got " + describe(*f->value));
+  if (lower) {
+    long_box(lower).segment(offset, d) = magnitude ? Vector(-value) : value;
+    derived_from(lower, *f);
+  }
+  if (upper) {
+    long_box(upper).segment(offset, d) = value;
+    derived_from(upper, *f);
+  }
+}
+
+void AgentV2Reader::read_start() {
+  forbid_both("start", "x0", "start sets x0: give one or the other");
+  if (const Field* f = field("x0")) {
+    agent_.x0 = reader_.vector(*f->value, f->path);
+    if (agent_.x0.size() != n_)
+      reader_.fail(f->path, entries_words(n_) + " (" + n_words_ + ") expected, got " +
+                                std::to_string(agent_.x0.size()));
+    return;
+  }
+  const Field* f = field("start");
+  if (f == nullptr)
+    reader_.fail(own_path("x0"), "missing field \"x0\" (or \"start\"): neither in the agent nor in agent_defaults");
+  const std::vector<Eigen::Index> entries = position_entries(*f, "x0");
+  const Vector start = position(*f);
+  agent_.x0 = Vector::Zero(n_);  // at rest
+  for (std::size_t r = 0; r < entries.size(); ++r) agent_.x0(entries[r]) = start(static_cast<Eigen::Index>(r));
+  derived_from("x0", *f);
+}
+
+// The state entries of the position, for start and goal: C must be a 0/1 selector.
+std::vector<Eigen::Index> AgentV2Reader::position_entries(const Field& f, const char* long_key) const {
+  std::vector<Eigen::Index> entries = selected_entries(agent_.C);
+  if (entries.empty())
+    reader_.fail(f.path, "\"" + f.path.substr(f.path.rfind('.') + 1) +
+                             "\" needs \"dynamics\" or a C whose rows each select one state entry (one 1, the "
+                             "rest 0); give " + long_key + " otherwise");
+  return entries;
+}
+
+// A position (start, goal): d finite entries.
+Vector AgentV2Reader::position(const Field& f) const {
+  const Vector p = reader_.vector(*f.value, f.path);
+  if (p.size() != d_)
+    reader_.fail(f.path, entries_words(d_) + " (" + d_words_ + ") expected, got " + std::to_string(p.size()));
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p(i))) reader_.fail(index_path(f.path, static_cast<std::size_t>(i)), "must be finite");
+  return p;
+}
+
+void AgentV2Reader::read_reference(double entries_so_far) {
+  forbid_both("goal", "reference", "goal sets the reference: give one or the other");
+  forbid_both("arrival", "speed", "either sets the arrival time: give one");
+  for (const char* key : {"speed", "arrival"})
+    if (field(key) && !field("goal")) reader_.fail(field(key)->path, std::string("\"") + key + "\" needs \"goal\"");
+  if (const Field* f = field("reference")) {
+    agent_.reference = states(*f);
+    return;
+  }
+  const Field* goal = field("goal");
+  if (goal == nullptr)
+    reader_.fail(own_path("reference"),
+                 "missing \"reference\" (or \"goal\"): neither in the agent nor in agent_defaults");
+  if (!dt_) reader_.fail(goal->path, "\"goal\" needs the top-level \"dt\" (the time step, s)");
+  // The goal's T + 1 states come from a few bytes of the file: count them before making them.
+  reader_.count_entries(entries_so_far, static_cast<double>(n_) * (horizon_ + 1.0), k_);
+  agent_.reference = goal_reference(*goal);
+  derived_from("reference", *goal);
+}
+
+// One state per row, T + 1 rows of n entries (checked here to say so in these words).
+Matrix AgentV2Reader::states(const Field& f) const {
+  const json& v = *f.value;
+  const auto expected = static_cast<std::size_t>(horizon_) + 1;
+  if (v.is_array() && v.size() != expected)
+    reader_.fail(f.path, std::to_string(expected) + " states (T+1) expected, got " + std::to_string(v.size()) +
+                             " (one state per row)");
+  for (std::size_t t = 0; v.is_array() && t < v.size(); ++t)
+    if (v[t].is_array() && v[t].size() != static_cast<std::size_t>(n_))
+      reader_.fail(index_path(f.path, t), entries_words(n_) + " (" + n_words_ + ") expected, got " +
+                                              std::to_string(v[t].size()));
+  return reader_.matrix(v, f.path).transpose();  // rows are r_t
+}
+
+// The straight line from the start position to the goal, reached at the arrival time t_a and
+// held from then on; a double integrator's reference velocity is the line's before t_a, 0 after.
+Matrix AgentV2Reader::goal_reference(const Field& goal) const {
+  const std::vector<Eigen::Index> entries = position_entries(goal, "reference");
+  const Vector to = position(goal);
+  Vector from(d_);
+  for (Eigen::Index r = 0; r < d_; ++r) from(r) = agent_.x0(entries[static_cast<std::size_t>(r)]);
+  const double t_a = arrival_time((to - from).norm());
+  const Vector velocity = t_a > 0.0 ? Vector((to - from) / t_a) : Vector::Zero(d_);
+  const bool has_velocity = preset_ != nullptr && preset_->double_integrator;
+  Matrix reference = Matrix::Zero(n_, horizon_ + 1);
+  for (int t = 0; t <= horizon_; ++t) {
+    const double time = t * *dt_;
+    const bool moving = time < t_a;
+    const Vector p = moving ? Vector(from + velocity * time) : to;
+    for (Eigen::Index r = 0; r < d_; ++r) {
+      reference(entries[static_cast<std::size_t>(r)], t) = p(r);
+      if (has_velocity && moving) reference(d_ + r, t) = velocity(r);  // x = (p, v)
+    }
+  }
+  return reference;
+}
+
+double AgentV2Reader::arrival_time(double distance) const {
+  if (const Field* f = field("arrival")) return reader_.positive(*f->value, f->path, "s");
+  if (const Field* f = field("speed")) return distance / reader_.positive(*f->value, f->path, "m/s");
+  return horizon_ * *dt_;
+}
+
+double ScenarioReader::positive(const json& v, const std::string& path, const std::string& unit) const {
+  const double x = number(v, path);
+  if (!(std::isfinite(x) && x > 0.0)) fail(path, "must be finite and > 0 " + unit + ", got " + describe(v));
+  return x;
+}
+
+// d_safe left out: every agent has a radius, and d_safe (the distance of agents without one)
+// is only the default, 2 × the largest radius.
+double ScenarioReader::d_safe_from_radii(const Problem& problem) const {
+  double largest = 0.0;
+  for (int k = 0; k < problem.num_agents(); ++k) {
+    const auto& radius = problem.agents[static_cast<std::size_t>(k)].radius;
+    if (!radius)
+      fail("d_safe", "missing required field \"d_safe\" (it may be left out when every agent has a \"radius\"; agents[" +
+                         std::to_string(k) + "] has none)");
+    largest = std::max(largest, *radius);
+  }
+  if (problem.num_agents() > 0 && largest == 0.0)
+    fail("d_safe", "missing required field \"d_safe\" (every radius is 0: give d_safe or a radius > 0)");
+  return 2.0 * largest;
+}
+
+Problem ScenarioReader::read_v2(const json& root) {
+  Problem problem;
+  problem.horizon = integer(member(root, "", "horizon"), "horizon");
+  // Goals make T + 1 states: a horizon below 1 must not get that far.
+  if (problem.horizon < 1) fail("horizon", "must be >= 1, got " + std::to_string(problem.horizon));
+  std::optional<double> dt;
+  if (root.contains("dt")) dt = positive(root.at("dt"), "dt", "s");
+  if (root.contains("d_safe")) problem.d_safe = number(root.at("d_safe"), "d_safe");
+
+  const json* defaults = nullptr;
+  if (root.contains("agent_defaults")) {
+    defaults = &root.at("agent_defaults");
+    if (!defaults->is_object())
+      fail("agent_defaults", std::string("expected an object, got ") + defaults->type_name());
+    check_keys(*defaults, "agent_defaults", kAgentKeys, kAgentV2Keys);
+  }
+  const json& agents = agent_list(root);
+  double entries = 0.0;
+  for (std::size_t k = 0; k < agents.size(); ++k) {
+    problem.agents.push_back(AgentV2Reader(*this, k, agents[k], defaults, dt, problem.horizon).read(entries));
+    count_entries(entries, entry_count(problem.agents.back()), k);
+  }
+
+  if (!root.contains("d_safe")) problem.d_safe = d_safe_from_radii(problem);
+  problem.pairs = root.contains("pairs") ? pairs(root.at("pairs"), "pairs", problem.num_agents())
+                                         : all_pairs(problem.num_agents());
   return problem;
 }
 
@@ -476,6 +968,7 @@ ordered_json agent_json(const AgentModel& a, int k) {
   const std::string base = "agents[" + std::to_string(k) + "].";
   ordered_json out = ordered_json::object();
   out["name"] = string_json(a.name, base + "name");
+  if (a.radius) out["radius"] = number_json(*a.radius, base + "radius");
   out["A"] = matrix_json(a.A, base + "A");
   out["B"] = matrix_json(a.B, base + "B");
   out["C"] = matrix_json(a.C, base + "C");
@@ -579,7 +1072,7 @@ Problem read_scenario_file(const std::string& path) {
 std::string write_scenario_json(const Problem& problem, const std::string& name) {
   ordered_json root = ordered_json::object();
   root["format"] = kFormat;
-  root["version"] = kVersion;
+  root["version"] = kWriteVersion;
   if (!name.empty()) root["name"] = string_json(name, "name");
   root["horizon"] = problem.horizon;
   root["d_safe"] = number_json(problem.d_safe, "d_safe");
