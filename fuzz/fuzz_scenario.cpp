@@ -52,7 +52,7 @@ bool identical(const Problem& a, const Problem& b) {
     return false;
   for (int k = 0; k < a.num_agents(); ++k) {
     const AgentModel &x = a.agents[k], &y = b.agents[k];
-    if (x.name != y.name) return false;
+    if (x.name != y.name || x.radius != y.radius) return false;
     const Matrix* fx[] = {&x.A, &x.B, &x.C, &x.Q, &x.R, &x.Q_T, &x.reference};
     const Matrix* fy[] = {&y.A, &y.B, &y.C, &y.Q, &y.R, &y.Q_T, &y.reference};
     for (int f = 0; f < 7; ++f)

@@ -29,6 +29,11 @@ grep -q "^QUADOBJ" "$work/q.qps" && grep -q "^ENDATA" "$work/q.qps" || fail "QPS
 "$cli" solve --agents 2 --history >"$work/hist.txt" || fail "history exit"
 grep -q "rel.change" "$work/hist.txt" && grep -q "^   2 " "$work/hist.txt" || fail "history table missing"
 
+# The version-2 example (presets, goals, radii) solves.
+examples=$(cd "$(dirname "$0")/../examples/scenarios" && pwd)
+"$cli" solve --scenario "$examples/three_robots_v2.json" >"$work/v2.txt" || fail "solve three_robots_v2 exit $?"
+grep -q "status: *solved" "$work/v2.txt" || fail "three_robots_v2 not solved"
+
 # A scenario file written by the CLI solves to the same objective as the built-in scenario.
 "$cli" scenario --agents 3 --seed 2 --out "$work/s.json" || fail "scenario exit"
 "$cli" solve --scenario "$work/s.json" --json "$work/r2.json" -q --no-trajectories || fail "solve scenario"

@@ -480,3 +480,36 @@ TEST(ScenarioV2Errors, ValidationOfAShorthandPointsAtIt) {
 
 }  // namespace
 }  // namespace turboadmm
+
+namespace turboadmm {
+namespace {
+
+// ---- the example file ---------------------------------------------------------------------
+
+TEST(ScenarioV2Example, ThreeRobotsSolveKeepingEachPairsRadii) {
+  const Problem p = read_scenario_file(std::string(TURBOADMM_EXAMPLE_SCENARIOS) + "/three_robots_v2.json");
+  ASSERT_EQ(p.num_agents(), 3);
+  EXPECT_EQ(p.horizon, 20);
+  EXPECT_EQ(p.pair_distance(0, 1), 0.8);  // two sizes of robots
+  EXPECT_EQ(p.pair_distance(0, 2), 1.3);
+  SqpSolver solver(make_backend("osqp"));
+  solver.setup(p);
+  const SqpResult result = solver.solve();
+  ASSERT_EQ(result.status, Status::Solved) << result.message;
+  // Recomputed from the trajectory, not from the solver's own measure.
+  for (const AgentPair& pair : p.pairs)
+    for (int t = 1; t <= p.horizon; ++t) {
+      const Vector pi = p.agents[pair.i].C * result.trajectory.states[pair.i].col(t);
+      const Vector pj = p.agents[pair.j].C * result.trajectory.states[pair.j].col(t);
+      EXPECT_GE((pi - pj).norm(), p.pair_distance(pair) - 1e-6) << pair.i << "-" << pair.j << " at t = " << t;
+    }
+  // The goals are reached (the large robot's reference arrives at 10 m / 1.2 m/s < T·dt).
+  for (int k = 0; k < p.num_agents(); ++k) {
+    const Vector end = p.agents[k].C * result.trajectory.states[k].col(p.horizon);
+    const Vector goal = p.agents[k].C * p.agents[k].reference.col(p.horizon);
+    EXPECT_LT((end - goal).norm(), 0.5) << p.agents[k].name;
+  }
+}
+
+}  // namespace
+}  // namespace turboadmm

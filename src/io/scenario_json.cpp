@@ -39,8 +39,9 @@ const std::array<const char*, 8> kTopLevelKeys = {
 const std::array<const char*, 1> kTopLevelV2Keys = {"dt"};
 const std::array<const char*, 13> kAgentKeys = {
     "name", "A", "B", "C", "Q", "R", "Q_T", "x_min", "x_max", "u_min", "u_max", "x0", "reference"};
-const std::array<const char*, 10> kAgentV2Keys = {"radius", "dynamics", "start", "goal",  "speed",
-                                                  "arrival", "v_max",   "a_max", "p_min", "p_max"};
+// Keys of version 2 only: a version-1 file naming one is told so.
+const std::array<const char*, 10> kAgentV2Keys = {
+    "radius", "dynamics", "start", "goal", "speed", "arrival", "v_max", "a_max", "p_min", "p_max"};
 
 template <std::size_t N>
 bool is_one_of(const std::string& key, const std::array<const char*, N>& keys) {
@@ -679,26 +680,25 @@ void AgentV2Reader::read_weights() {
 // A number (times the identity), a flat array (the diagonal) or an array of rows.
 Matrix AgentV2Reader::weight(const char* key, const Matrix* preset_value, Eigen::Index size,
                              const std::string& words) {
-  const Field* f = field(key);
-  if (f == nullptr && preset_value != nullptr) {
+  if (field(key) == nullptr && preset_value != nullptr) {
     derived_from(key, *field("dynamics"));
     return *preset_value;
   }
-  if (f == nullptr) required(key, "; or give \"dynamics\"");
-  const json& v = *f->value;
-  if (v.is_array() && !v.empty() && v[0].is_array()) return reader_.matrix(v, f->path);
+  const Field& f = required(key, "; or give \"dynamics\"");
+  const json& v = *f.value;
+  if (v.is_array() && !v.empty() && v[0].is_array()) return reader_.matrix(v, f.path);
   if (v.is_array()) {
-    const Vector diagonal = reader_.vector(v, f->path);
+    const Vector diagonal = reader_.vector(v, f.path);
     if (diagonal.size() != size)
-      reader_.fail(f->path, entries_words(size, "diagonal entries") + " (" + words + ") expected, got " +
-                                std::to_string(diagonal.size()));
+      reader_.fail(f.path, entries_words(size, "diagonal entries") + " (" + words + ") expected, got " +
+                               std::to_string(diagonal.size()));
     return diagonal.asDiagonal();
   }
   if (!v.is_number() && !v.is_string())
-    reader_.fail(f->path, std::string("expected a number (times the identity), a diagonal (array of numbers) or a "
-                                      "matrix (array of rows), got ") + v.type_name());
-  const double scale = reader_.number(v, f->path);
-  if (!std::isfinite(scale)) reader_.fail(f->path, "expected a finite number, got " + describe(v));
+    reader_.fail(f.path, std::string("expected a number (times the identity), a diagonal (array of numbers) or a "
+                                     "matrix (array of rows), got ") + v.type_name());
+  const double scale = reader_.number(v, f.path);
+  if (!std::isfinite(scale)) reader_.fail(f.path, "expected a finite number, got " + describe(v));
   return scale * Matrix::Identity(size, size);
 }
 

@@ -105,6 +105,11 @@ def test_problem_errors_carry_the_cpp_message(crossing4, mutate, field, message)
 
 # NaN cannot be written to a scenario file, so the CLI check covers the others.
 CLI_CASES = [e for e in PROBLEM_ERRORS if e[0] not in (_nan_a, _nan_bound)]
+# The reader (format version 2) names the shapes of lists in the file's terms, before validation.
+FILE_MESSAGES = {
+    _u_min_size: "2 entries (the input dimension m, columns of B) expected, got 3",
+    _reference_shape: "21 states (T+1) expected, got 5 (one state per row)",
+}
 
 
 @pytest.mark.parametrize("mutate, field, message", CLI_CASES, ids=[e[0].__name__[1:] for e in CLI_CASES])
@@ -115,6 +120,7 @@ def test_scenario_file_errors_match_the_cli(cli, crossing4, tmp_path, mutate, fi
     with pytest.raises(turboadmm.ParseError) as error:
         turboadmm.read_scenario_file(path)
     assert error.value.field == field and error.value.file == str(path) and error.value.line > 0
+    message = FILE_MESSAGES.get(mutate, message)
     assert str(error.value) == f"{path}:{error.value.line} ({field}): {message}"
     cli_run = run([cli, "solve", "-s", path])
     assert cli_run.returncode == 2

@@ -9,10 +9,13 @@
 namespace turboadmm {
 
 // Scenario files. Format (see docs/scenario-format.md): {"format": "turboadmm-scenario",
-// "version": 1, "horizon", "d_safe", "pairs": "all" | [[i, j], …], "agent_defaults": {…},
-// "agents": [{"name", "A", "B", "C", "Q", "R", "Q_T", "x_min", "x_max", "u_min",
-// "u_max", "x0", "reference"}, …]}. Matrices are arrays of rows; "inf"/"-inf" strings
-// stand for infinite bounds. Any agent field may come from "agent_defaults".
+// "version": 2, "horizon", "dt", "d_safe", "pairs": "all" | [[i, j], …], "agent_defaults": {…},
+// "agents": [{"name", "radius", "dynamics" | "A", "B", "C", "Q", "R", "Q_T", boxes "x_min",
+// "x_max", "u_min", "u_max" (optional) or "v_max", "a_max", "p_min", "p_max", "x0" | "start",
+// "reference" | "goal" with "speed" or "arrival"}, …]}. Matrices are arrays of rows; "inf"/"-inf"
+// strings stand for infinite bounds. Any agent field may come from "agent_defaults".
+// Version 1 (no dt, radius, presets or shorthands; every field required) is still read as before.
+// The writer writes version 2 in the long form (explicit matrices, plus "radius" when set).
 // Readers throw ParseError naming the field and its line, never anything else.
 // read_scenario_file reads regular files only (not /dev/zero, FIFOs or directories) of at
 // most kMaxScenarioFileBytes: crossing-1000 is 3 MB, so 64 MiB leaves room for large
