@@ -8,6 +8,7 @@ import pytest
 import turboadmm
 from turboadmm import plot
 from conftest import run, run_python
+from plot_checks import by_gid, legend, legend_labels, path_colors
 
 STEPS = 8
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -72,15 +73,49 @@ def test_one_line_per_agent_on_the_executed_positions(mpc, problem):
 
 def test_discs_at_the_plants_closest_sample(mpc, problem):
     positions = _positions(problem, mpc)
-    gaps = [min(np.linalg.norm(positions[i][t] - positions[j][t]) for i, j in problem.pairs)
+    gaps = [min((np.linalg.norm(positions[i][t] - positions[j][t]), i, j) for i, j in problem.pairs)
             for t in range(STEPS + 1)]
-    closest = int(np.argmin(gaps))
-    ax = plot.mpc_trajectories(mpc, problem).axes[0]
+    closest = int(np.argmin([g[0] for g in gaps]))
+    distance, i, j = gaps[closest]
+    figure = plot.mpc_trajectories(mpc, problem)
+    ax = figure.axes[0]
     assert len(ax.patches) == problem.num_agents
-    for disc, path in zip(ax.patches, positions):
+    for k, (disc, path) in enumerate(zip(ax.patches, positions)):
         np.testing.assert_allclose(disc.center, path[closest], atol=1e-12)
-        assert disc.radius == problem.d_safe / 2
-    assert f"t = {closest}, closest approach {min(gaps):.3f} m" in ax.get_title()
+        assert disc.radius == problem.radius(k)
+    assert f"discs at t = {closest} (closest approach)" in figure.get_suptitle()
+    assert legend_labels(figure, "marker-legend")[-1] == (
+        f"closest: agents {i}-{j}, t = {closest}\n{distance:.3f} m, needs {problem.pair_distance(i, j):.3f} m\n"
+        f"clearance {distance - problem.pair_distance(i, j):+.3f} m")
+
+
+def test_legends_and_markers(mpc, problem, mpc_json):
+    figure = plot.mpc_trajectories(mpc, problem)
+    assert legend_labels(figure, "agent-legend") == [a.name for a in problem.agents]
+    assert legend_labels(figure, "marker-legend")[:3] == ["start", "goal", "final position"]
+    ax = figure.axes[0]
+    assert [{line.get_marker() for line in by_gid(ax, kind).values()} for kind in ("start", "goal", "final")] == [
+        {"o"}, {"s"}, {"*"}]
+    no_goals = plot.mpc_trajectories(mpc_json)  # the JSON alone has no goals: none drawn, the legend says so
+    assert not by_gid(no_goals.axes[0], "goal") and len(by_gid(no_goals.axes[0], "final")) == problem.num_agents
+    assert legend(no_goals, "marker-legend").get_title().get_text() == "no goals in the JSON"
+    assert legend_labels(no_goals, "marker-legend")[:2] == ["start", "final position"]
+    colors = path_colors(ax)
+    assert all(np.linalg.norm(colors[k] - colors[k + 1]) > 0.4 for k in range(problem.num_agents - 1))
+
+
+def test_radii_of_the_problem_and_of_the_scenario(tmp_path):
+    problem = turboadmm.make_crossing(3, seed=1)
+    problem.agents[1].radius = 0.4
+    run = turboadmm.MpcSimulation("turbo", turboadmm.SqpSettings(), turboadmm.MpcSettings(steps=3)).run(problem)
+    ax = plot.mpc_trajectories(run, problem).axes[0]
+    assert [d.get_radius() for d in ax.patches] == [1.0, 0.4, 1.0]
+    turboadmm.write_scenario_file(problem, tmp_path / "s.json")
+    scenario = json.loads((tmp_path / "s.json").read_text())
+    scenario["agents"][1]["radius"] = 0.4  # not written yet by write_scenario_file
+    from_json = plot.mpc_data(json.loads(run.to_json(problem)), scenario)
+    assert from_json.radii == [1.0, 0.4, 1.0]
+    assert plot.mpc_data(json.loads(run.to_json(problem))).radii == [1.0] * 3  # without a scenario: d_safe / 2
 
 
 def test_sample_zero_can_be_the_closest(mpc_json):
@@ -150,20 +185,32 @@ def test_cli_json_gives_the_result_lines(cli, mpc, problem, tmp_path):
         np.testing.assert_allclose(drawn, executed, rtol=0, atol=1e-6)
 
 
-def test_3d_draws_x_y_and_says_so(tmp_path):
+def test_3d_draws_two_projections_and_says_so(tmp_path):
+    """Was: the x-y projection, said in the title. Now x-y and x-z side by side."""
     problem = turboadmm.make_scenario("random3d", 3, seed=2)
     mpc = turboadmm.MpcSimulation("turbo", turboadmm.SqpSettings(), turboadmm.MpcSettings(steps=4)).run(problem)
     assert problem.position_dim == 3
     figure = plot.mpc_trajectories(mpc, problem)
-    assert "3-D: x-y projection" in figure.axes[0].get_title()
-    for drawn, executed in zip(_paths(figure), _positions(problem, mpc)):
-        np.testing.assert_allclose(drawn, executed, rtol=0, atol=1e-12)
+    top, side = figure.axes
+    assert (top.get_title(), side.get_title()) == ("top view: x-y", "side view: x-z")
+    assert "3-D: drawn as x-y and x-z projections" in figure.get_suptitle()
+    executed = [(a.C @ x).T for a, x in zip(problem.agents, mpc.executed.states)]
+    for ax, plane in ((top, [0, 1]), (side, [0, 2])):
+        for k, line in by_gid(ax, "path").items():
+            np.testing.assert_allclose(line.get_xydata(), executed[k][:, plane], rtol=0, atol=1e-12)
+        assert len(ax.patches) == problem.num_agents
     scenario_file = tmp_path / "s.json"
     turboadmm.write_scenario_file(problem, scenario_file)
     from_json = plot.mpc_data(json.loads(mpc.to_json(problem)), json.loads(scenario_file.read_text()))
-    assert from_json.projected and from_json.goals_known
-    for a, b in zip(from_json.positions, _positions(problem, mpc)):
+    assert from_json.dim == 3 and from_json.goals_known
+    for a, b in zip(from_json.positions, executed):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    path = tmp_path / "3d.gif"
+    plot.mpc_animation(mpc, problem, path, fps=10, dpi=30)
+    from PIL import Image
+
+    with Image.open(path) as gif:
+        assert gif.n_frames == 5 and gif.size[0] > 1.5 * gif.size[1]
 
 
 def test_positions_need_the_problem(mpc, mpc_json):
