@@ -1,15 +1,15 @@
 #!/usr/bin/env python3
 """Closed-loop MPC figures from a `turboadmm mpc --json` file: the executed paths
-(mpc_trajectories.png: starts as circles, goals as stars, the d_safe/2 discs at the closest
-approach), the step times (mpc_step_times.png: histogram of the warm steps with the cold step,
+(mpc_trajectories.png: starts as filled circles, goals as hollow squares, final positions as
+stars, each agent's disc at the closest approach; 3-D as x-y and x-z projections), the step times (mpc_step_times.png: histogram of the warm steps with the cold step,
 median and p99 marked; time and ADMM iterations per step) and, with --animate, a GIF of the
 closed loop (mpc_animation.gif, one frame per sample).
 
     build/apps/turboadmm mpc --agents 6 --steps 20 --json run.json
     .venv/bin/python scripts/plot_mpc.py run.json out/ --animate
 
-The JSON holds no goals: without --scenario the final positions stand in for them (and the
-positions are the first two state entries). A thin wrapper around turboadmm.plot, loaded from
+The JSON holds no goals and no radii: without --scenario no goals are drawn, the discs have
+radius d_safe / 2 and the positions are the first two state entries. A thin wrapper around turboadmm.plot, loaded from
 this source tree, so it works whether or not the package is installed.
 """
 import argparse

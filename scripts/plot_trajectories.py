@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The paper's trajectory figure from a scenario file and a `turboadmm solve --json` result:
-starts as circles, goals as squares, final positions as stars, dotted lines from final
-position to goal, and the collision discs of every agent at the step of minimum separation
-with the closest pair linked and its distance written.
+starts as filled circles, goals as hollow squares, final positions as stars, dotted lines from
+final position to goal, every agent's disc (its radius: the scenario's, else d_safe / 2) at the
+step of minimum separation with the closest pair linked; a legend names the agents (more than
+12: index labels at the starts) and gives the closest pair's distance, required distance and
+clearance. 3-D scenarios are drawn as x-y and x-z projections side by side.
 
     .venv/bin/python scripts/plot_trajectories.py scenario.json result.json docs/crossing14_trajectories.png
 
