@@ -491,7 +491,7 @@ def _draw_frame_layers(views: List[View], data: Union[TrajectoryData, "MpcData"]
 
 def _frame_title(data: Union[TrajectoryData, "MpcData"], closest: Optional[Closest]) -> str:
     if closest is None:
-        return ""
+        return "no pairs"
     i, j, _, distance = closest
     return f"closest {i}-{j}: {distance:.3f} m, needs {data.radii[i] + data.radii[j]:.3f} m"
 

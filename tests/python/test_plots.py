@@ -221,10 +221,13 @@ def test_discs_have_each_agents_own_radius(sized_result):
     problem, sep = sized_result.problem, sized_result.min_separation
     figure = plot.trajectories(sized_result)
     discs = by_gid(figure.axes[0], "disc", figure.axes[0].patches)
-    assert [d.get_radius() for d in discs.values()] == [problem.radius(k) for k in range(4)] == [0.5, 1.0, 1.5, 1.0]
+    radii = [d.get_radius() for d in discs.values()]
+    assert radii == [problem.radius(k) for k in range(4)] == [0.5, 1.0, 1.5, 1.0]
     for k, disc in discs.items():
-        np.testing.assert_allclose(disc.center, (problem.agents[k].C @ sized_result.trajectory.states[k][:, sep.step])[:2])
-    assert f"needs {problem.pair_distance(sep.agent_i, sep.agent_j):.3f} m" in legend_labels(figure, "marker-legend")[-1]
+        centre = problem.agents[k].C @ sized_result.trajectory.states[k][:, sep.step]
+        np.testing.assert_allclose(disc.center, centre[:2])
+    required = problem.pair_distance(sep.agent_i, sep.agent_j)
+    assert f"needs {required:.3f} m" in legend_labels(figure, "marker-legend")[-1]
 
 
 def test_json_radii_from_the_scenario(sized_result, tmp_path):
@@ -270,10 +273,12 @@ def test_3d_is_drawn_as_two_projections_and_says_so(result_3d, tmp_path):
         for k, line in by_gid(ax, "path").items():
             executed = (problem.agents[k].C @ result_3d.trajectory.states[k]).T
             np.testing.assert_allclose(line.get_xydata(), executed[:, plane], atol=1e-12)
-        assert [d.get_radius() for d in by_gid(ax, "disc", ax.patches).values()] == [problem.radius(k) for k in range(3)]
+        radii = [d.get_radius() for d in by_gid(ax, "disc", ax.patches).values()]
+        assert radii == [problem.radius(k) for k in range(3)]
     assert _is_png(tmp_path / "3d.png")
     with pytest.raises(ValueError, match="3-D positions are drawn on 2 axes"):
-        plot.draw_trajectories(plot.trajectory_figure(_from_starts(_ring(3, 5))).axes[0], plot.data_from_result(result_3d))
+        one_axes = plot.trajectory_figure(_from_starts(_ring(3, 5))).axes[0]
+        plot.draw_trajectories(one_axes, plot.data_from_result(result_3d))
 
 
 def test_3d_animation_has_both_projections(result_3d, tmp_path):
