@@ -42,8 +42,11 @@ void bind_mpc(py::module_& m) {
       .def_readonly("outer_iterations", &MpcStepRecord::outer_iterations)
       .def_readonly("admm_iterations", &MpcStepRecord::admm_iterations)
       .def_readonly("min_separation", &MpcStepRecord::min_separation)
+      .def_readonly("min_clearance", &MpcStepRecord::min_clearance)
       .def_readonly("between_min_separation", &MpcStepRecord::between_min_separation)
-      .def_readonly("plan_min_separation", &MpcStepRecord::plan_min_separation);
+      .def_readonly("between_min_clearance", &MpcStepRecord::between_min_clearance)
+      .def_readonly("plan_min_separation", &MpcStepRecord::plan_min_separation)
+      .def_readonly("plan_min_clearance", &MpcStepRecord::plan_min_clearance);
   py::class_<MpcSummary>(m, "MpcSummary", "A closed-loop run at a glance, recomputed from the plant's states.")
       .def_readonly("steps", &MpcSummary::steps)
       .def_readonly("solved_steps", &MpcSummary::solved_steps)
@@ -57,8 +60,10 @@ void bind_mpc(py::module_& m) {
       .def_readonly("control_rate_hz", &MpcSummary::control_rate_hz)
       .def_readonly("collisions", &MpcSummary::collisions)
       .def_readonly("min_separation", &MpcSummary::min_separation)
+      .def_readonly("min_clearance", &MpcSummary::min_clearance)
       .def_readonly("collisions_between", &MpcSummary::collisions_between)
       .def_readonly("min_separation_between", &MpcSummary::min_separation_between)
+      .def_readonly("min_clearance_between", &MpcSummary::min_clearance_between)
       .def_readonly("between_exact", &MpcSummary::between_exact)
       .def_readonly("goals_reached", &MpcSummary::goals_reached)
       .def_readonly("agents", &MpcSummary::agents);

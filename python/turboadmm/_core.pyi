@@ -31,10 +31,11 @@ class AgentModel:
     u_max: Array
     x0: Array
     reference: Array
+    radius: Optional[float]  # m; None: the problem's d_safe / 2 (a pair keeps r_i + r_j)
     def __init__(self, *, name: str = "", A: ArrayLike = ..., B: ArrayLike = ..., C: ArrayLike = ...,
                  Q: ArrayLike = ..., R: ArrayLike = ..., Q_T: ArrayLike = ..., x0: ArrayLike = ...,
                  reference: ArrayLike = ..., x_min: ArrayLike = ..., x_max: ArrayLike = ...,
-                 u_min: ArrayLike = ..., u_max: ArrayLike = ...) -> None: ...
+                 u_min: ArrayLike = ..., u_max: ArrayLike = ..., radius: Optional[float] = None) -> None: ...
     @property
     def state_dim(self) -> int: ...
     @property
@@ -71,6 +72,10 @@ class Problem:
     def num_agents(self) -> int: ...
     @property
     def position_dim(self) -> int: ...
+    def radius(self, i: int) -> float: ...
+    def pair_distance(self, i: int, j: int) -> float: ...
+    def has_radii(self) -> bool: ...
+    def max_pair_distance(self) -> float: ...
 
 def validate(problem: Problem) -> None: ...
 def all_pairs(num_agents: int) -> List[Tuple[int, int]]: ...
@@ -82,8 +87,13 @@ class Trajectory:
     def __len__(self) -> int: ...
 
 class Separation:
+    """The pair and step with the least clearance (distance − required)."""
     @property
     def distance(self) -> float: ...
+    @property
+    def required(self) -> float: ...
+    @property
+    def clearance(self) -> float: ...
     @property
     def agent_i(self) -> int: ...
     @property
@@ -183,6 +193,7 @@ class SolveProgress:
     objective: float
     objective_change: float
     min_separation: float
+    min_clearance: float
     max_violation: float
     primal_residual: float
     dual_residual: float
@@ -304,10 +315,11 @@ class SqpIterationInfo:
     objective: float
     objective_change: float
     min_separation: float
+    min_clearance: float
     max_violation: float
     tie_breaks: int
     elastic_weight: float
-    linearization_separation: float
+    linearization_clearance: float
     qp: QpSolveInfo
     qp_wall_time_s: float
 
@@ -444,8 +456,11 @@ class MpcStepRecord:
     outer_iterations: int
     admm_iterations: int
     min_separation: float
+    min_clearance: float
     between_min_separation: float
+    between_min_clearance: float
     plan_min_separation: float
+    plan_min_clearance: float
 
 class MpcSummary:
     steps: int
@@ -460,8 +475,10 @@ class MpcSummary:
     control_rate_hz: float
     collisions: int
     min_separation: float
+    min_clearance: float
     collisions_between: int
     min_separation_between: float
+    min_clearance_between: float
     between_exact: bool
     goals_reached: int
     agents: int

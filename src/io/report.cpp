@@ -23,11 +23,12 @@ json columns_of(const Matrix& m) {
 
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-// Per agent: its name, states and inputs (arrays of per-step vectors).
+// Per agent: its name, radius (d_safe / 2 without one), states and inputs (arrays of per-step vectors).
 json agent_trajectories(const Problem& problem, const Trajectory& t) {
   json agents = json::array();
   for (int i = 0; i < problem.num_agents(); ++i)
     agents.push_back({{"name", problem.agents[i].name},
+                      {"radius", problem.radius(i)},
                       {"states", columns_of(t.states[i])},
                       {"inputs", columns_of(t.inputs[i])}});
   return agents;
