@@ -12,7 +12,7 @@ namespace turboadmm::bench {
 // A run counts as solved only if its trajectory passes the problem's checks, recomputed here
 // (separation, dynamics, boxes), not taken from the solver's word.
 inline bool passes_checks(const Problem& p, const SqpResult& r) {
-  return is_solved(r.status) && min_separation(p, r.trajectory).distance >= p.d_safe - 1e-6 &&
+  return is_solved(r.status) && min_separation(p, r.trajectory).clearance() >= -1e-6 &&
          dynamics_residual(p, r.trajectory) <= 1e-6 && bound_violation(p, r.trajectory) <= 1e-6;
 }
 

@@ -51,8 +51,8 @@ SOLVERS: List[SolverSpec] = [
 ]
 QUICK_SOLVERS = ("turbo", "osqp")
 
-FAMILIES = ("crossing", "swap", "corridor", "grid", "random3d", "hetero")
-DENSITY_FAMILIES = ("swap", "corridor", "grid", "random3d", "hetero")  # crossing has none
+FAMILIES = ("crossing", "swap", "corridor", "grid", "random3d", "hetero", "swaps")
+DENSITY_FAMILIES = ("swap", "corridor", "grid", "random3d", "hetero", "swaps")  # crossing has none
 N_BANDS = ((2, 8), (9, 16), (17, 30))
 DENSITIES = (0.5, 1.0, 1.5, 2.0)
 IPOPT_WALL_S = 60.0  # per stationarity gap

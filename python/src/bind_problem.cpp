@@ -236,6 +236,7 @@ void bind_families(py::module_& m) {
       .value("Grid", ScenarioFamily::Grid)
       .value("Random3d", ScenarioFamily::Random3d)
       .value("Hetero", ScenarioFamily::Hetero)
+      .value("Swaps", ScenarioFamily::Swaps)
       .def("__str__", [](ScenarioFamily f) { return std::string(to_string(f)); });
   py::class_<FamilyOptions>(m, "FamilyOptions", "Settings of the scenario families (keyword arguments).")
       .def(init_from_keywords<FamilyOptions>())

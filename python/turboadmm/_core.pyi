@@ -133,6 +133,7 @@ class ScenarioFamily:
     Grid: ClassVar["ScenarioFamily"]
     Random3d: ClassVar["ScenarioFamily"]
     Hetero: ClassVar["ScenarioFamily"]
+    Swaps: ClassVar["ScenarioFamily"]
     @property
     def name(self) -> str: ...
     @property

@@ -5,7 +5,7 @@ import pytest
 import turboadmm
 from turboadmm.verify import verify
 
-FAMILIES = ["crossing", "swap", "corridor", "grid", "random3d", "hetero"]
+FAMILIES = ["crossing", "swap", "corridor", "grid", "random3d", "hetero", "swaps"]
 
 
 def test_family_names_and_enum_agree():
