@@ -10,6 +10,7 @@ add_library(turboadmm SHARED
   mpc/warm_start.cpp
   problem/diagnostics.cpp
   problem/reachability.cpp
+  problem/near_pairs.cpp
   scenarios/crossing.cpp
   scenarios/families.cpp
   convexification/linearization.cpp

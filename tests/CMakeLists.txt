@@ -90,3 +90,10 @@ if(TARGET turboadmm_cli)  # one version: CMakeLists.txt, the installed CLI, CMak
   add_test(NAME version
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/version_work)
 endif()
+
+# The near-pair grid is internal (src/problem): its test includes the header and links the library.
+add_executable(test_near_pairs test_near_pairs.cpp)
+target_include_directories(test_near_pairs PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(test_near_pairs PRIVATE turboadmm::turboadmm GTest::gtest_main)
+target_compile_options(test_near_pairs PRIVATE -Wall -Wextra -Wpedantic)
+gtest_discover_tests(test_near_pairs DISCOVERY_TIMEOUT 60)

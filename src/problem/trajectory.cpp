@@ -1,5 +1,6 @@
 #include "turboadmm/problem/trajectory.hpp"
 
+#include "problem/near_pairs.hpp"
 #include "problem/separation.hpp"
 
 #include <algorithm>
@@ -196,6 +197,15 @@ Separation min_separation(const Problem& problem, const Trajectory& traj, LoopRu
           out[dp * t + k] = v;
         }
     });
+  }
+  if (problem.num_agents() >= kNearPairAgents) {  // the pairs near enough to hold the minimum, by a grid
+    std::vector<const double*> columns(problem.agents.size());
+    for (size_t i = 0; i < columns.size(); ++i) columns[i] = positions.data() + i * dp * steps;
+    LeastClearance least;
+    if (least_clearance_near(problem, PairIndex(problem), columns, steps, problem.max_pair_distance(), least)) {
+      const AgentPair& pair = problem.pairs[static_cast<size_t>(least.pair)];
+      return {least.distance, pair.i, pair.j, least.step, least.required};
+    }
   }
   // Per pair its closest step (squared distances, one square root per pair), then the pair
   // with the least clearance (distance − its pair distance). The pairs in shares (O(N² T));

@@ -68,6 +68,12 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   const int T = p.horizon, N = p.num_agents();
   active_.assign(p.pairs.size(), std::vector<unsigned char>(T, 1));
   reachable_ = active_;
+  pair_index_ = std::make_unique<PairIndex>(p);
+  for (const AgentPair& pair : p.pairs) {
+    pair_required_.push_back(p.pair_distance(pair));
+    pair_distance_.push_back(pair_required_.back() + margin());
+  }
+  max_pair_required_ = p.max_pair_distance();
   built_degree_ = copy_degrees();
   // Agents with the same A, B, R and state Hessians (a fleet of identical agents: every copy
   // active, so the same degrees) share one condensed Hessian and inverse: the first of each
@@ -110,7 +116,7 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
 
 double AdmmEngine::margin() const { return settings_.margin(problem_->position_dim()); }
 
-double AdmmEngine::pair_distance(int e) const { return problem_->pair_distance(problem_->pairs[e]) + margin(); }
+double AdmmEngine::pair_distance(int e) const { return pair_distance_[static_cast<size_t>(e)]; }
 
 double AdmmEngine::max_move(const Linearization& lin) const {
   return lin.is_elastic() ? lin.elastic_weight / settings_.rho : kHardPairSet;
@@ -337,9 +343,70 @@ const RiccatiRecursion* AdmmEngine::riccati(int i) {
   return riccati_[i] ? &*riccati_[i] : nullptr;
 }
 
+namespace {
+constexpr unsigned char kInactive = 0, kActive = 1;
+constexpr double kNegligibleMultiplier = 1e-8;  // objective units per metre
+}  // namespace
+
+bool AdmmEngine::uses_near_pairs() const { return !between_samples_ && num_agents() >= kNearPairAgents; }
+
+double AdmmEngine::largest_pair_distance(double factor) const {
+  return (1.0 + factor) * max_pair_required_ + margin();
+}
+
+std::vector<const double*>& AdmmEngine::agent_position_columns(const std::vector<Matrix>& positions) const {
+  position_columns_.resize(positions.size());
+  for (size_t i = 0; i < positions.size(); ++i) position_columns_[i] = positions[i].data();
+  return position_columns_;
+}
+
+std::vector<const double*>& AdmmEngine::last_position_columns() const {
+  position_columns_.resize(agents_.size());
+  for (size_t i = 0; i < agents_.size(); ++i) position_columns_[i] = agents_[i].positions.data();
+  return position_columns_;
+}
+
 int AdmmEngine::update_active_copies(double join, double leave, LoopRunner& runner) {
-  constexpr unsigned char kInactive = 0, kActive = 1;
-  constexpr double kNegligibleMultiplier = 1e-8;  // objective units per metre
+  if (!uses_near_pairs()) return update_every_copy(join, leave, runner);
+  const int T = problem_->horizon, dp = problem_->position_dim();
+  // Leaving: the active copies only. Joining: the inactive copies of the pairs the grid finds
+  // within the largest join distance (a copy farther apart cannot join).
+  std::vector<std::pair<int, int>>& leaving = leaving_scratch_;
+  std::vector<std::pair<int, int>>& joining = joining_scratch_;
+  leaving.clear(), joining.clear();
+  for_each_active_copy([&](int e, int t) {
+    const Matrix& pi = agents_[problem_->pairs[e].i].positions;
+    const Matrix& pj = agents_[problem_->pairs[e].j].positions;
+    const double d = pair_distance(e) + leave * pair_required_[e];
+    const PairConsensus& c = pairs_[e];
+    if (column_distance_squared(pi.data(), pj.data(), dp, t) > d * d &&
+        settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
+            kNegligibleMultiplier)
+      leaving.emplace_back(e, t);
+  });
+  near_search_.for_each(*pair_index_, last_position_columns(), dp, T,
+                        largest_pair_distance(join), [&](int e, int t, double d2) {
+                          const double d = pair_distance(e) + join * pair_required_[e];
+                          if (!active_[e][t] && reachable_[e][t] && d2 < d * d) joining.emplace_back(e, t);
+                        });
+  for (const auto& [e, t] : leaving) {
+    clear_copy(pairs_[e], t);
+    active_[e][t] = kInactive;
+  }
+  for (const auto& [e, t] : joining) {
+    PairConsensus& c = pairs_[e];
+    c.a.col(t) = agents_[problem_->pairs[e].i].positions.col(t);
+    c.b.col(t) = agents_[problem_->pairs[e].j].positions.col(t);
+    c.ya.col(t).setZero();
+    c.yb.col(t).setZero();
+    active_[e][t] = kActive;
+  }
+  const int changed = static_cast<int>(leaving.size() + joining.size());
+  if (changed > 0) follow_active_copies();
+  return changed;
+}
+
+int AdmmEngine::update_every_copy(double join, double leave, LoopRunner& runner) {
   const int T = problem_->horizon;
   const int dp = problem_->position_dim();
   // Every pair and step: O(N² T), in shares (each writes only its pairs; counts per share).
@@ -350,7 +417,7 @@ int AdmmEngine::update_active_copies(double join, double leave, LoopRunner& runn
     for (int e = first; e < last; ++e) {
       const Matrix& pi = agents_[problem_->pairs[e].i].positions;
       const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-      const double d = pair_distance(e), d_e = problem_->pair_distance(problem_->pairs[e]);
+      const double d = pair_distance(e), d_e = pair_required_[e];
       const double leave2 = (d + leave * d_e) * (d + leave * d_e), join2 = (d + join * d_e) * (d + join * d_e);
       PairConsensus& c = pairs_[e];
       squared_distances(pi.data(), pj.data(), dp, T, distance2);
@@ -396,6 +463,16 @@ void AdmmEngine::activate_copies_near(const Trajectory& point, double within) {
   reset_positions_.resize(static_cast<size_t>(num_agents()));
   for (int i = 0; i < num_agents(); ++i)
     reset_positions_[i].noalias() = problem_->agents[i].C * point.states[i].rightCols(T);
+  if (uses_near_pairs()) {
+    for (std::vector<unsigned char>& a : active_) std::fill(a.begin(), a.end(), kInactive);
+    near_search_.for_each(*pair_index_, agent_position_columns(reset_positions_), dp, T, largest_pair_distance(within),
+                          [&](int e, int t, double d2) {
+                            const double d = pair_distance(e) + within * pair_required_[e];
+                            if (reachable_[e][t] && d2 < d * d) active_[e][t] = kActive;
+                          });
+    follow_active_copies();
+    return;
+  }
   std::vector<double>& distance2 = squared_distance_scratch_;  // serial: share 0's scratch
   for (int e = 0; e < num_pairs(); ++e) {
     const AgentPair& pair = problem_->pairs[e];
@@ -471,9 +548,18 @@ std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
 
 bool AdmmEngine::copy_would_rejoin(double join) const {
   const int dp = problem_->position_dim(), T = problem_->horizon;
+  if (uses_near_pairs()) {
+    bool rejoin = false;
+    near_search_.for_each(*pair_index_, last_position_columns(), dp, T, largest_pair_distance(join),
+                          [&](int e, int t, double d2) {
+                            const double d = pair_distance(e) + join * pair_required_[e];
+                            rejoin = rejoin || (!active_[e][t] && reachable_[e][t] && d2 < d * d);
+                          });
+    return rejoin;
+  }
   std::vector<double>& distance2 = squared_distance_scratch_;  // serial: share 0's scratch
   for (int e = 0; e < num_pairs(); ++e) {
-    const double d = pair_distance(e), d_e = problem_->pair_distance(problem_->pairs[e]);
+    const double d = pair_distance(e), d_e = pair_required_[e];
     const double join2 = (d + join * d_e) * (d + join * d_e);
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
@@ -740,7 +826,7 @@ double AdmmEngine::consensus_clearance() const {
   double clearance = std::numeric_limits<double>::infinity();
   for_each_active_copy([&](int e, int t) {
     clearance = std::min(clearance, column_distance(pairs_[e].a.data(), pairs_[e].b.data(), dp, t) -
-                                        problem_->pair_distance(problem_->pairs[e]));
+                                        pair_required_[e]);
   });
   return clearance;
 }

@@ -6,12 +6,15 @@
 // Agent updates write only their AgentData and pair updates only their PairConsensus, so the
 // callers run them in OpenMP loops; everything else here is serial.
 
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/loop_runner.hpp"
 #include "common/stopwatch.hpp"
+#include "problem/near_pairs.hpp"
 #include "turboadmm/backends/admm/admm_backend.hpp"
 #include "turboadmm/problem/parameters.hpp"
 
@@ -230,6 +233,21 @@ class AdmmEngine {
   // After active_ changed: the runs, the count, and the agents whose degrees changed.
   void follow_active_copies();
   std::vector<Eigen::VectorXi> copy_degrees() const;  // per agent, per step: its active copies
+  // The period ends' copy rules search the grid of near pairs (problem/near_pairs.hpp) from
+  // kNearPairAgents agents on, without sub-sample rows (their chords can pass closer than the
+  // samples: those visit every copy); update_every_copy is the scan over every pair and step.
+  bool uses_near_pairs() const;
+  int update_every_copy(double join, double leave, LoopRunner& runner);
+  double largest_pair_distance(double factor) const;  // max over pairs of pair_distance(e) + factor·d_e
+  std::vector<const double*>& agent_position_columns(const std::vector<Matrix>& positions) const;
+  std::vector<const double*>& last_position_columns() const;  // each agent's last QP positions
+  std::unique_ptr<PairIndex> pair_index_;
+  std::vector<double> pair_required_;  // per pair, d_e = r_i + r_j
+  std::vector<double> pair_distance_;  // per pair, d_e + the collision margin (pair_distance(e))
+  double max_pair_required_ = 0.0;     // max over pairs of d_e
+  mutable NearPairSearch near_search_;
+  mutable std::vector<const double*> position_columns_;
+  std::vector<std::pair<int, int>> leaving_scratch_, joining_scratch_;  // update_active_copies: (pair, step)
 
   const Problem* problem_;
   AdmmSettings settings_;
