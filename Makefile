@@ -6,6 +6,7 @@
 #   make install-check  pip install . into a brand-new venv (build isolation, from PyPI), then runs it
 #   make bench  every benchmark figure (docs/benchmarks*.md, outer_loop.md, threads_busy.md, docs/*.png; ~45 min here)
 #   make bench-mpc  closed-loop MPC, turbo vs OSQP, quiet and busy, disturbed runs (docs/mpc.md; ~15 min)
+#   make bench-scale  turbo on swaps-N, N = 10 … 500, 1 and 2 threads, quiet and busy (docs/scale.md; ~10 min)
 #   make bench-quick  2 sizes × 3 seeds × every solver: a smoke test (CI), checks, never times
 #   make sweep  504 generated scenarios × turbo, osqp (+ hpipm, proxqp, piqp at N ≤ 8), checked in numpy,
 #               with the stationarity gap (docs/sweep.csv, docs/sweep.md; ~40 min on 2 workers)
@@ -21,7 +22,7 @@ PYTHON := .venv/bin/python
 
 FUZZ_SECONDS ?= 60
 
-.PHONY: setup configure build python demo demo-python install-check test bench bench-mpc bench-quick sweep sweep-quick asan tsan fuzz fuzz-cli clean
+.PHONY: setup configure build python demo demo-python install-check test bench bench-mpc bench-scale bench-quick sweep sweep-quick asan tsan fuzz fuzz-cli clean
 
 setup:
 	@scripts/setup.sh
@@ -56,6 +57,9 @@ bench: build python
 
 bench-mpc: build
 	@scripts/bench_mpc.sh
+
+bench-scale: build
+	@scripts/bench_scale.sh
 
 bench-quick: build
 	@scripts/bench_quick.sh
