@@ -136,9 +136,10 @@ TEST(NearPairSearch, HugeOrNonFiniteCoordinatesFallBackToEveryPair) {
     for (int e = 0; e < 10; ++e) EXPECT_EQ(visits.count({e, s}), 1u) << "pair " << e << " step " << s;
 }
 
-// min_separation from 32 agents on goes through the grid: the same pair, step, distance and
-// requirement as a brute-force scan, with radii, a subset of pairs and ties.
-TEST(NearPairSearch, MinSeparationThroughTheGridEqualsTheFullScan) {
+// The least clearance from the grid (min_separation's from kNearPairAgents agents on): the same
+// pair, step, distance and requirement as a brute-force scan, with radii, a subset of pairs and
+// ties; and min_separation itself on a crowd above the threshold.
+TEST(NearPairSearch, LeastClearanceFromTheGridEqualsTheFullScan) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(-30.0, 30.0), size(0.2, 1.5);
   for (int trial = 0; trial < 20; ++trial) {
@@ -150,7 +151,15 @@ TEST(NearPairSearch, MinSeparationThroughTheGridEqualsTheFullScan) {
     for (Matrix& x : t.states)
       for (Eigen::Index s = 1; s < x.cols(); ++s) x.col(s).head(2) << unit(rng), unit(rng);
     if (trial == 4) t.states[7] = t.states[9];  // a tie: the same distance 0 at every step
-    const Separation grid = min_separation(p, t);
+    const int steps = p.horizon + 1;
+    std::vector<Matrix> positions;
+    std::vector<const double*> columns;
+    for (int i = 0; i < p.num_agents(); ++i) positions.push_back(p.agents[i].C * t.states[i]);
+    for (const Matrix& m : positions) columns.push_back(m.data());
+    LeastClearance least;
+    ASSERT_TRUE(least_clearance_near(p, PairIndex(p), columns, steps, p.max_pair_distance(), least));
+    const AgentPair& found = p.pairs[static_cast<size_t>(least.pair)];
+    const Separation grid{least.distance, found.i, found.j, least.step, least.required};
     Separation scan;
     scan.distance = std::numeric_limits<double>::infinity();
     for (const AgentPair& e : p.pairs) {
@@ -171,5 +180,53 @@ TEST(NearPairSearch, MinSeparationThroughTheGridEqualsTheFullScan) {
   }
 }
 
+// Above the threshold min_separation takes the grid: a crowd of kNearPairAgents + 10 agents on
+// random trajectories, against the brute-force scan.
+TEST(NearPairSearch, MinSeparationAboveTheThresholdEqualsTheFullScan) {
+  std::mt19937_64 rng(5);
+  Problem p = make_scenario(ScenarioFamily::Swaps, kNearPairAgents + 10, 2);
+  std::uniform_real_distribution<double> unit(-40.0, 40.0);
+  Trajectory t = reference_trajectory(p);
+  for (Matrix& x : t.states)
+    for (Eigen::Index s = 1; s < x.cols(); ++s) x.col(s).head(2) << unit(rng), unit(rng);
+  const Separation grid = min_separation(p, t);
+  double least = std::numeric_limits<double>::infinity();
+  int i = -1, j = -1;
+  for (const AgentPair& e : p.pairs)
+    for (int s = 0; s <= p.horizon; ++s) {
+      const double d = (t.states[e.i].col(s) - t.states[e.j].col(s)).head(2).norm();
+      if (d < least) least = d, i = e.i, j = e.j;
+    }
+  EXPECT_EQ(grid.agent_i, i);
+  EXPECT_EQ(grid.agent_j, j);
+  EXPECT_NEAR(grid.distance, least, 1e-12);
+}
+
 }  // namespace
 }  // namespace turboadmm::detail
+
+namespace turboadmm {
+namespace {
+
+// The ADMM loop at the threshold: its copy rules search the grid. Solved, and every pair keeps
+// its distance at every step by a brute-force check of the trajectory.
+TEST(NearPairLoop, TwoHundredAgentsSolveCollisionFreeByEveryPairsCheck) {
+  const Problem p = make_scenario(ScenarioFamily::Swaps, detail::kNearPairAgents, 0);
+  Solver solver("turbo:threads=1");
+  solver.setup(p);
+  const SqpResult r = solver.solve();
+  ASSERT_EQ(r.status, Status::Solved) << r.message;
+  double least = std::numeric_limits<double>::infinity();
+  for (const AgentPair& e : p.pairs)
+    for (int s = 1; s <= p.horizon; ++s)
+      least = std::min(least, (r.trajectory.states[e.i].col(s) - r.trajectory.states[e.j].col(s)).head(2).norm() -
+                                  p.pair_distance(e));
+  EXPECT_GE(least, -1e-6);
+  EXPECT_LE(dynamics_residual(p, r.trajectory), 1e-6);
+  EXPECT_LE(bound_violation(p, r.trajectory), 1e-6);
+  ASSERT_NE(solver.admm_loop_info(), nullptr);
+  EXPECT_LT(solver.admm_loop_info()->active_copies, static_cast<long>(p.pairs.size()) * p.horizon / 50);  // 1.1 % here
+}
+
+}  // namespace
+}  // namespace turboadmm
