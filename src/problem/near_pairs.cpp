@@ -75,34 +75,23 @@ bool NearPairSearch::fill_cells(const std::vector<const double*>& positions, int
 bool least_clearance_near(const Problem& problem, const PairIndex& index, const std::vector<const double*>& positions,
                           int steps, double slack, LeastClearance& out) {
   const double reach = problem.max_pair_distance() + slack;
-  struct Hit {
-    int pair, step;
-    double d2;
-  };
-  std::vector<Hit> hits;
-  NearPairSearch search;
-  search.for_each(index, positions, problem.position_dim(), steps, reach,
-                  [&](int e, int s, double d2) { hits.push_back({e, s, d2}); });
-  // Per pair its closest step (the first at the minimum), then the least clearance, ties to the
-  // first pair in problem.pairs: min_separation's serial order.
-  std::sort(hits.begin(), hits.end(),
-            [](const Hit& a, const Hit& b) { return std::tie(a.pair, a.step) < std::tie(b.pair, b.step); });
+  // The least clearance over the visited (pair, step)s, ties to the smaller pair index, then the
+  // earlier step: min_separation's serial order (per pair its first closest step, then the first
+  // pair at the least clearance). A pair beyond reach has clearance ≥ slack: only closer count.
   out = LeastClearance{};
-  double best = slack;  // a pair beyond reach has clearance ≥ slack: only closer ones count
+  double best = slack;
   bool found = false;
-  for (std::size_t k = 0; k < hits.size();) {
-    const int e = hits[k].pair;
-    double d2 = std::numeric_limits<double>::infinity();
-    int step = -1;
-    for (; k < hits.size() && hits[k].pair == e; ++k)
-      if (hits[k].d2 < d2) d2 = hits[k].d2, step = hits[k].step;
-    const double distance = std::sqrt(d2), required = problem.pair_distance(problem.pairs[e]);
-    if (distance - required < best) {
-      best = distance - required;
-      out = {distance, required, e, step};
+  NearPairSearch search;
+  search.for_each(index, positions, problem.position_dim(), steps, reach, [&](int e, int s, double d2) {
+    const double required = problem.pair_distance(problem.pairs[static_cast<std::size_t>(e)]);
+    const double distance = std::sqrt(d2), clearance = distance - required;
+    const bool earlier = found && clearance == best && std::tie(e, s) < std::tie(out.pair, out.step);
+    if (clearance < best || earlier) {
+      best = clearance;
+      out = {distance, required, e, s};
       found = true;
     }
-  }
+  });
   return found;
 }
 

@@ -116,7 +116,6 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
 
 double AdmmEngine::margin() const { return settings_.margin(problem_->position_dim()); }
 
-double AdmmEngine::pair_distance(int e) const { return pair_distance_[static_cast<size_t>(e)]; }
 
 double AdmmEngine::max_move(const Linearization& lin) const {
   return lin.is_elastic() ? lin.elastic_weight / settings_.rho : kHardPairSet;

@@ -105,7 +105,8 @@ class AdmmEngine {
   int num_agents() const { return static_cast<int>(agents_.size()); }
   int num_pairs() const { return static_cast<int>(pairs_.size()); }
   double margin() const;                // the collision margin (AdmmSettings::margin)
-  double pair_distance(int e) const;    // pair e's distance r_i + r_j + the collision margin
+  // Pair e's distance r_i + r_j + the collision margin.
+  double pair_distance(int e) const { return pair_distance_[static_cast<std::size_t>(e)]; }
   // μ/ρ: the elastic pair step's largest move (+inf for hard rows).
   double max_move(const Linearization& lin) const;
 
