@@ -74,7 +74,9 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     pair_distance_.push_back(pair_required_.back() + margin());
   }
   max_pair_required_ = p.max_pair_distance();
-  built_degree_ = copy_degrees();
+  // Every copy active: each agent's degree is its number of pairs, at every step.
+  built_degree_.assign(static_cast<size_t>(N), Eigen::VectorXi::Zero(T));
+  for (const AgentPair& pair : p.pairs) built_degree_[pair.i].array() += 1, built_degree_[pair.j].array() += 1;
   // Agents with the same A, B, R and state Hessians (a fleet of identical agents: every copy
   // active, so the same degrees) share one condensed Hessian and inverse: the first of each
   // kind is built, the others copy it (AgentQp's twin).
@@ -537,11 +539,13 @@ void AdmmEngine::follow_active_copies() {
   }
 }
 
-std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {
+std::vector<Eigen::VectorXi> AdmmEngine::copy_degrees() const {  // from the runs: index_active_runs first
   std::vector<Eigen::VectorXi> degree(problem_->num_agents(), Eigen::VectorXi::Zero(problem_->horizon));
-  for (size_t e = 0; e < active_.size(); ++e)
-    for (int t = 0; t < problem_->horizon; ++t)
-      if (active_[e][t]) ++degree[problem_->pairs[e].i](t), ++degree[problem_->pairs[e].j](t);
+  for (const int e : active_pairs_)
+    for (const StepRun& run : active_runs_[e]) {
+      degree[problem_->pairs[e].i].segment(run.first, run.count).array() += 1;
+      degree[problem_->pairs[e].j].segment(run.first, run.count).array() += 1;
+    }
   return degree;
 }
 
@@ -683,7 +687,8 @@ Eigen::Index AdmmEngine::state_capacity() const {
 }
 
 void AdmmEngine::index_active_runs() {
-  active_runs_.assign(active_.size(), {});
+  active_runs_.resize(active_.size());  // cleared one by one: their storage stays (no allocation per period)
+  for (std::vector<StepRun>& runs : active_runs_) runs.clear();
   active_copies_ = 0;
   active_pairs_.clear();
   segment_offsets_.assign(1, 0);
