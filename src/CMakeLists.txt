@@ -41,6 +41,7 @@ add_library(turboadmm SHARED
   sqp/solution_check.cpp
   sqp/outer_loop_common.cpp
   io/scenario_json.cpp
+  io/scenario_writer.cpp
   io/json_locator.cpp
   io/qps.cpp
   io/report.cpp

@@ -27,12 +27,10 @@ namespace {
 using json = nlohmann::json;
 using detail::JsonLocator;
 
-constexpr const char* kFormat = "turboadmm-scenario";
 // Matrix and vector entries of all agents together (agent_defaults counted once per agent
 // that takes them): 128 MB of doubles. "{}" is an agent of 3 bytes that copies the
 // defaults, so the file size alone does not bound the memory.
 constexpr double kMaxTotalEntries = 1 << 24;
-constexpr int kWriteVersion = 2;  // the reader knows 1 and 2
 
 const std::array<const char*, 8> kTopLevelKeys = {
     "format", "version", "name", "horizon", "d_safe", "pairs", "agent_defaults", "agents"};
@@ -444,8 +442,8 @@ void ScenarioReader::count_entries(double& entries, double more, std::size_t k) 
 Problem ScenarioReader::read(const json& root) {
   if (!root.is_object()) fail("", std::string("expected a JSON object, got ") + root.type_name());
   const json& format = member(root, "", "format");
-  if (!format.is_string() || format.get_ref<const std::string&>() != kFormat)
-    fail("format", std::string("expected \"") + kFormat + "\", got " + describe(format));
+  if (!format.is_string() || format.get_ref<const std::string&>() != kScenarioFormat)
+    fail("format", std::string("expected \"") + kScenarioFormat + "\", got " + describe(format));
   const json& version = member(root, "", "version");
   const bool known = version.is_number_integer() &&
                      (version.get<std::int64_t>() == 1 || version.get<std::int64_t>() == 2);
@@ -931,95 +929,6 @@ Problem ScenarioReader::read_v2(const json& root) {
   return problem;
 }
 
-// ---- writer -------------------------------------------------------------------------
-
-using ordered_json = nlohmann::ordered_json;
-
-ordered_json number_json(double x, const std::string& field) {
-  if (std::isnan(x)) throw InvalidInputError(field, "NaN cannot be written to a scenario file");
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  return x;
-}
-
-ordered_json vector_json(const Vector& v, const std::string& field) {
-  ordered_json out = ordered_json::array();
-  for (Eigen::Index k = 0; k < v.size(); ++k) out.push_back(number_json(v(k), field));
-  return out;
-}
-
-ordered_json matrix_json(const Matrix& m, const std::string& field) {
-  ordered_json out = ordered_json::array();
-  for (Eigen::Index r = 0; r < m.rows(); ++r) out.push_back(vector_json(m.row(r).transpose(), field));
-  return out;
-}
-
-// dump() throws on invalid UTF-8; fail here, naming the field, rather than deep inside.
-ordered_json string_json(const std::string& s, const std::string& field) {
-  ordered_json out = s;
-  try {
-    (void)out.dump();
-  } catch (const nlohmann::json::type_error&) {
-    throw InvalidInputError(field, "not valid UTF-8, cannot be written as JSON");
-  }
-  return out;
-}
-
-ordered_json agent_json(const AgentModel& a, int k) {
-  const std::string base = "agents[" + std::to_string(k) + "].";
-  ordered_json out = ordered_json::object();
-  out["name"] = string_json(a.name, base + "name");
-  if (a.radius) out["radius"] = number_json(*a.radius, base + "radius");
-  out["A"] = matrix_json(a.A, base + "A");
-  out["B"] = matrix_json(a.B, base + "B");
-  out["C"] = matrix_json(a.C, base + "C");
-  out["Q"] = matrix_json(a.Q, base + "Q");
-  out["R"] = matrix_json(a.R, base + "R");
-  out["Q_T"] = matrix_json(a.Q_T, base + "Q_T");
-  out["x_min"] = vector_json(a.x_min, base + "x_min");
-  out["x_max"] = vector_json(a.x_max, base + "x_max");
-  out["u_min"] = vector_json(a.u_min, base + "u_min");
-  out["u_max"] = vector_json(a.u_max, base + "u_max");
-  out["x0"] = vector_json(a.x0, base + "x0");
-  out["reference"] = matrix_json(a.reference.transpose(), base + "reference");  // one row per r_t
-  return out;
-}
-
-bool is_scalar_array(const ordered_json& v) {
-  for (const auto& e : v)
-    if (e.is_structured()) return false;
-  return true;
-}
-
-// Like dump(2), but arrays of scalars (vectors, matrix rows) stay on one line so that a
-// matrix reads as rows and error lines point at a row. Scalars use nlohmann's dump,
-// whose doubles round-trip exactly.
-void pretty(const ordered_json& v, int indent, std::string& out) {
-  const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
-  if (v.is_object() && !v.empty()) {
-    out += "{\n";
-    bool first = true;
-    for (const auto& item : v.items()) {
-      out += (first ? "" : ",\n") + pad + ordered_json(item.key()).dump() + ": ";
-      pretty(item.value(), indent + 2, out);
-      first = false;
-    }
-    out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
-  } else if (v.is_array() && !v.empty() && !is_scalar_array(v)) {
-    out += "[\n";
-    for (std::size_t k = 0; k < v.size(); ++k) {
-      out += (k == 0 ? "" : ",\n") + pad;
-      pretty(v[k], indent + 2, out);
-    }
-    out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "]";
-  } else if (v.is_array()) {
-    out += "[";
-    for (std::size_t k = 0; k < v.size(); ++k) out += (k == 0 ? "" : ", ") + v[k].dump();
-    out += "]";
-  } else {
-    out += v.dump();
-  }
-}
-
 }  // namespace
 
 Problem read_scenario_json(const std::string& text, const std::string& source_name) {
@@ -1067,39 +976,6 @@ Problem read_scenario_file(const std::string& path) {
   text.resize(static_cast<std::size_t>(in.gcount()));  // the file may have shrunk meanwhile
   if (in.bad()) throw ParseError(path, 0, "", "cannot read scenario file");
   return read_scenario_json(text, path);
-}
-
-std::string write_scenario_json(const Problem& problem, const std::string& name) {
-  ordered_json root = ordered_json::object();
-  root["format"] = kFormat;
-  root["version"] = kWriteVersion;
-  if (!name.empty()) root["name"] = string_json(name, "name");
-  root["horizon"] = problem.horizon;
-  root["d_safe"] = number_json(problem.d_safe, "d_safe");
-  if (problem.pairs == all_pairs(problem.num_agents())) {
-    root["pairs"] = "all";
-  } else {
-    ordered_json pairs = ordered_json::array();
-    for (const AgentPair& p : problem.pairs) pairs.push_back(ordered_json::array({p.i, p.j}));
-    root["pairs"] = std::move(pairs);
-  }
-  ordered_json agents = ordered_json::array();
-  for (int k = 0; k < problem.num_agents(); ++k) agents.push_back(agent_json(problem.agents[k], k));
-  root["agents"] = std::move(agents);
-
-  std::string out;
-  pretty(root, 0, out);
-  out += "\n";
-  return out;
-}
-
-void write_scenario_file(const Problem& problem, const std::string& path, const std::string& name) {
-  const std::string text = write_scenario_json(problem, name);  // before truncating the file
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw InvalidInputError("path", "cannot open \"" + path + "\" for writing");
-  out << text;
-  out.flush();
-  if (!out) throw InvalidInputError("path", "cannot write \"" + path + "\"");
 }
 
 }  // namespace turboadmm

@@ -22,6 +22,8 @@ namespace turboadmm {
 // heterogeneous scenarios while bounding the reader's memory (at worst about 25× the
 // file, for a file of bare numbers: nlohmann keeps 16 bytes and more per value).
 constexpr std::uintmax_t kMaxScenarioFileBytes = 64u << 20;
+// The "format" value of every scenario file.
+constexpr const char* kScenarioFormat = "turboadmm-scenario";
 Problem read_scenario_json(const std::string& text, const std::string& source_name = "");
 Problem read_scenario_file(const std::string& path);
 std::string write_scenario_json(const Problem& problem, const std::string& name = "");
