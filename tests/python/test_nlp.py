@@ -98,3 +98,72 @@ def test_verify_catches_each_kind_of_failure():
     assert any(f.startswith("separation") for f in failures) and not any(f.startswith("dynamics") for f in failures)
 
     assert any(f.startswith("objective") for f in verify(problem, good.trajectory, good.objective + 1e-3).failures)
+
+
+# ---------------------------------------------------------------------------------------------
+# Baselines (turboadmm.nlp.solve_baseline): IPOPT and FATROP on the exact problem from scratch.
+# ---------------------------------------------------------------------------------------------
+from turboadmm.nlp import cheap_guess, solve_baseline  # noqa: E402
+
+
+@pytest.mark.parametrize("solver", ["ipopt", "fatrop"])
+@pytest.mark.parametrize("start", ["reference", "guess"])
+def test_baseline_converges_on_crossing2_and_passes_verify(solver, start):
+    problem = turboadmm.make_crossing(2, seed=2)
+    ours = turboadmm.solve(problem, "turbo")
+    assert ours.solved
+    b = solve_baseline(problem, solver, start)
+    assert b.success and b.verified, (b.status, b.failures)
+    check = verify(problem, b.trajectory, b.objective)
+    assert check.ok, check.summary()
+    assert b.min_clearance >= -1e-6 and b.min_separation >= problem.d_safe - 1e-6
+    assert b.objective == pytest.approx(b.solver_objective, rel=1e-10)
+    assert b.iterations > 0 and b.build_s > 0 and b.solve_s > 0 and b.graph_s <= b.build_s
+    # Seed 2: every start lands in turbo's basin (seed 0 cold FATROP finds another one, +62 %).
+    assert b.objective == pytest.approx(ours.objective, rel=1e-2)
+
+
+@pytest.mark.parametrize("solver", ["ipopt", "fatrop"])
+def test_baseline_that_does_not_converge_is_a_failure(solver):
+    problem = turboadmm.make_crossing(2, seed=0)
+    b = solve_baseline(problem, solver, "reference", {"max_iter": 1})
+    assert not b.success and not b.verified
+    assert b.iterations <= 2  # FATROP counts iteration 0 too
+    assert "Succe" not in b.status and "SUCCESS" not in b.status, b.status
+
+
+def test_baseline_over_the_wall_time_cap_is_a_failure():
+    problem = turboadmm.make_crossing(2, seed=0)
+    b = solve_baseline(problem, "ipopt", "reference", {"max_wall_time": 1e-6})
+    assert not b.success and not b.verified, b.status
+
+
+def radii_problem():
+    """Two agents swapping through the origin with radii 0.7 and 1.6 (pair distance 2.3, d_safe 1)."""
+    problem = turboadmm.make_crossing(2, seed=1, options=turboadmm.CrossingOptions(d_safe=1.0))
+    agents = [problem.agents[0], problem.agents[1]]
+    agents[0].radius, agents[1].radius = 0.7, 1.6
+    return turboadmm.Problem(agents, problem.horizon, problem.d_safe, problem.pairs)
+
+
+@pytest.mark.parametrize("solver", ["ipopt", "fatrop"])
+def test_baseline_keeps_the_pair_distance_of_radii(solver):
+    problem = radii_problem()
+    assert problem.pair_distance(0, 1) == pytest.approx(2.3)
+    b = solve_baseline(problem, solver, "guess")
+    assert b.verified, (b.status, b.failures)
+    p0 = problem.agents[0].C @ b.trajectory.states[0]
+    p1 = problem.agents[1].C @ b.trajectory.states[1]
+    closest = float(np.min(np.linalg.norm(p0 - p1, axis=0)))
+    assert closest >= 2.3 - 1e-6
+    assert closest < 2.3 + 1e-3  # the constraint is active: 2.3, not d_safe = 1, is what held them apart
+
+
+@pytest.mark.parametrize("family", ["crossing", "corridor", "random3d", "hetero"])
+def test_cheap_guess_is_collision_free(family):
+    problem = turboadmm.make_scenario(family, 4, seed=3)
+    guess = cheap_guess(problem)
+    check = verify(problem, guess)
+    assert check.ok, check.summary()
+    assert all(np.array_equal(np.asarray(x), np.asarray(y))
+               for x, y in zip(guess.states, turboadmm.rest_trajectory(problem).states))
