@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # make bench: every figure of docs/benchmarks.md and docs/ablation.md, from a built tree.
-# About 45 min on the 2-core reference machine (bench_compare ~30, ablation ~3, bench_outer ~12, bench_busy ~3). ProxQP stops at 14 agents: one SQP solve
+# About 60 min on the 2-core reference machine (bench_compare ~30, ablation ~3, bench_outer ~12, bench_busy ~3, bench_nlp ~15). ProxQP stops at 14 agents: one SQP solve
 # of crossing-20 ran for more than 4 minutes (the time budget only retires a solver after a
 # run ends); dense qpOASES at 4 (one crossing-6 solve takes 15 s, 500× TurboADMM); the extra
 # HPIPM modes at 14. Machine, date, commit and compiler go
@@ -30,4 +30,5 @@ scripts/bench_outer.sh  # crossing-N 2..30, both outer loops, ~12 min
 scripts/bench_busy.sh   # threads on a quiet and a busy machine, ~3 min
 scripts/bench_turbo.sh  # one ADMM iteration by phase, crossing-6..30, quiet and busy, ~10 min
 $PY scripts/bench_gap.py --agents 2,6,14 --seeds 5 --out docs/stationarity_gap.md  # IPOPT from turbo's point, ~1 min
-echo "bench.sh: tables in docs/benchmarks_tables.md, figures docs/*.png, gap in docs/stationarity_gap.md"
+$PY scripts/bench_nlp.py --agents 2,6,14 --seeds 5 --out docs/nlp_baselines  # IPOPT/FATROP from scratch, ~15 min
+echo "bench.sh: tables in docs/benchmarks_tables.md, figures docs/*.png, gap in docs/stationarity_gap.md, NLP baselines in docs/nlp_baselines.md"
