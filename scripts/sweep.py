@@ -5,6 +5,7 @@ independently of the solver (turboadmm.verify, numpy), with the stationarity gap
     .venv/bin/python scripts/sweep.py --out docs/sweep            # the full sweep (docs/sweep.csv, .md)
     .venv/bin/python scripts/sweep.py --quick --out build/sweep_quick --strict   # CI: exits 1 on a bug
     .venv/bin/python scripts/sweep.py --outer sqp --out docs/sweep_sqp   # SqpSettings.outer = "sqp" for all
+    .venv/bin/python scripts/sweep.py --nlp-baselines --out docs/sweep_nlp  # + IPOPT/FATROP rows, N ≤ 8
 
 Every scenario is feasible (all agents at rest is a witness, checked here in numpy too), so
 primal_infeasible is a false claim. Each run is a task for one worker process, killed after
@@ -51,11 +52,22 @@ SOLVERS: List[SolverSpec] = [
 ]
 QUICK_SOLVERS = ("turbo", "osqp")
 
+# --nlp-baselines (off by default): IPOPT / FATROP (casadi) on the exact problem from scratch
+# (turboadmm.nlp.solve_baseline; docs/nlp_baselines.md), cold from the reference or from rest.
+# spec "nlp:SOLVER:START"; third-party solvers, so their failures are classes of their own,
+# never counted as bugs of ours.
+NLP_SOLVERS: List[SolverSpec] = [
+    SolverSpec(f"{solver}-{label}", f"nlp:{solver}:{start}", sqp={}, admm=None, max_agents=8)
+    for solver in ("ipopt", "fatrop") for start, label in (("reference", "cold"), ("guess", "rest"))
+]
+NLP_NOT_CONVERGED, NLP_FAILS_CHECK = "nlp_not_converged", "nlp_converged_fails_check"
+
 FAMILIES = ("crossing", "swap", "corridor", "grid", "random3d", "hetero", "swaps")
 DENSITY_FAMILIES = ("swap", "corridor", "grid", "random3d", "hetero", "swaps")  # crossing has none
 N_BANDS = ((2, 8), (9, 16), (17, 30))
 DENSITIES = (0.5, 1.0, 1.5, 2.0)
 IPOPT_WALL_S = 60.0  # per stationarity gap
+NLP_WALL_S = 25.0    # IPOPT's max_wall_time in an --nlp-baselines run (the worker dies at --run-timeout)
 
 # Classes of a run (the CSV's `class`): the first two for solved runs, then every other status.
 SOLVED_OK, SOLVED_BAD, FALSE_INFEASIBLE = "solved_verified", "solved_fails_check", "false_infeasible"
@@ -135,6 +147,8 @@ def solve_task(s: Scenario, solver: SolverSpec, cache: dict) -> dict:
     witness = ta.rest_witness_failure(problem) or verify(problem, ta.rest_trajectory(problem)).summary()
     if witness != "ok":  # the generator's promise is broken: a bug, but not the solver's
         return {"status": "not_run", "class": WITNESS_FAILS, "verified": False, "message": witness[:200]}
+    if solver.spec.startswith("nlp:"):
+        return nlp_task(problem, solver)
     row: dict = {}
     sqp = settings_object(ta.SqpSettings, solver.sqp)
     admm = settings_object(ta.AdmmSettings, solver.admm) if solver.admm is not None else None
@@ -158,6 +172,22 @@ def solve_task(s: Scenario, solver: SolverSpec, cache: dict) -> dict:
                admm_iterations=admm_iterations(result), wall_s=wall, solve_time_s=result.solve_time_s,
                message=result.message[:200])
     return row
+
+
+def nlp_task(problem, solver: SolverSpec) -> dict:
+    """An NLP baseline run (IPOPT's own wall-time cap a little under the worker's timeout)."""
+    from turboadmm.nlp import solve_baseline
+
+    _, name, start = solver.spec.split(":")
+    options = {"max_wall_time": NLP_WALL_S} if name == "ipopt" else {}
+    began = time.perf_counter()
+    b = solve_baseline(problem, name, start, options)
+    wall = time.perf_counter() - began
+    cls = SOLVED_OK if b.verified else (NLP_FAILS_CHECK if b.success else NLP_NOT_CONVERGED)
+    return {"status": b.status, "class": cls, "verified": b.verified, "checks": "; ".join(b.failures) or "ok",
+            "objective": b.objective, "solver_objective": b.solver_objective, "min_separation": b.min_separation,
+            "sqp_iterations": b.iterations, "wall_s": wall, "solve_time_s": b.solve_s,
+            "message": f"build {b.build_s:.3f} s; {b.status}"[:200]}
 
 
 def gap_task(s: Scenario, solver: SolverSpec, cache: dict) -> dict:
@@ -296,6 +326,8 @@ def chosen_solvers(args) -> List[SolverSpec]:
     if unknown:
         raise SystemExit(f"sweep.py: unknown solver(s) {unknown}; the table has {list(table)}")
     chosen = [table[n] for n in names]
+    if getattr(args, "nlp_baselines", False):
+        chosen += NLP_SOLVERS
     if args.outer:
         chosen = [dataclasses.replace(s, sqp={**s.sqp, "outer": args.outer}) for s in chosen]
     return chosen
@@ -306,6 +338,8 @@ def check_settings(solvers: List[SolverSpec]) -> None:
     import turboadmm as ta
 
     for s in solvers:
+        if s.spec.startswith("nlp:"):
+            continue  # not a backend: turboadmm.nlp (casadi)
         try:
             settings_object(ta.SqpSettings, s.sqp)
             if s.admm is not None:
@@ -330,6 +364,8 @@ def main() -> int:
     parser.add_argument("--strict", action="store_true",
                         help="exit 1 on a solved run failing the check, a false infeasible, a crash or exception")
     parser.add_argument("--progress", action="store_true", help="one line per run on stderr")
+    parser.add_argument("--nlp-baselines", action="store_true",
+                        help="also IPOPT / FATROP (casadi) on the exact problem, cold and from rest, N ≤ 8")
     args = parser.parse_args()
     if args.count is None:
         args.count = 200 if args.quick else 504

@@ -131,7 +131,8 @@ def settings_table(solvers) -> str:
 def regenerate_command(args) -> str:
     """`make sweep` for the default run, else the command line that made this report."""
     default = (getattr(args, "out", "docs/sweep") == "docs/sweep" and not getattr(args, "solvers", "")
-               and not getattr(args, "outer", "") and not getattr(args, "quick", False))
+               and not getattr(args, "outer", "") and not getattr(args, "quick", False)
+               and not getattr(args, "nlp_baselines", False))
     if default or not sys.argv[0].endswith("sweep.py"):
         return "make sweep"
     return "scripts/sweep.py " + " ".join(sys.argv[1:])
