@@ -6,7 +6,7 @@ collision-free guess (all agents at rest), next to turbo on crossing-N — one t
     .venv/bin/python scripts/bench_nlp.py --out docs/nlp_baselines [--agents 2,6,14 --seeds 5 --cap-s 120]
 
 Writes PREFIX.csv (one row per run) and PREFIX.md (summary). Per seed the runs are interleaved:
-turbo, IPOPT cold, FATROP cold, IPOPT from the guess, FATROP from the guess. Each baseline run is
+turbo, then cold IPOPT (monotone, adaptive barrier) and FATROP, then the same three from the guess. Each baseline run is
 a forked worker process killed at the wall-time cap (FATROP has no time option): a killed run
 is a failure, never timed. A run counts as solved only when the solver says it converged and
 turboadmm.verify passes on its trajectory (collision-free at r_i + r_j, dynamics, boxes).
@@ -34,7 +34,11 @@ from turboadmm import nlp  # noqa: E402
 from turboadmm.verify import verify  # noqa: E402
 
 TURBO_SPEC = "turbo:threads=1"
-BASELINES = (("ipopt", "reference"), ("fatrop", "reference"), ("ipopt", "guess"), ("fatrop", "guess"))
+# (row name, solver, start, options over turboadmm.nlp's defaults). IPOPT twice: its default
+# monotone barrier, and mu_strategy adaptive (2.5–4× fewer iterations from rest, mixed cold):
+# the baselines are tuned, and the target check takes the faster of each.
+VARIANTS = (("ipopt", "ipopt", {}), ("ipopt-adaptive", "ipopt", {"mu_strategy": "adaptive"}), ("fatrop", "fatrop", {}))
+BASELINES = tuple((name, solver, start, options) for start in ("reference", "guess") for name, solver, options in VARIANTS)
 FIELDS = ["scenario", "N", "seed", "solver", "start", "status", "verified", "iterations", "build_s", "solve_s",
           "objective", "min_clearance", "failures"]
 
@@ -55,9 +59,9 @@ def turbo_row(n: int, seed: int) -> dict:
             "min_clearance": check.min_clearance, "failures": "; ".join(check.failures)}
 
 
-def _baseline_worker(conn, n, seed, solver, start, cap_s):
+def _baseline_worker(conn, n, seed, solver, start, options, cap_s):
     problem = ta.make_crossing(n, seed=seed)
-    options = {"max_wall_time": cap_s} if solver == "ipopt" else {}
+    options = {**options, **({"max_wall_time": cap_s} if solver == "ipopt" else {})}
     failures = []
     if start == "guess":
         guess_check = verify(problem, nlp.cheap_guess(problem))
@@ -69,10 +73,11 @@ def _baseline_worker(conn, n, seed, solver, start, cap_s):
     conn.close()
 
 
-def baseline_row(n: int, seed: int, solver: str, start: str, cap_s: float) -> dict:
-    row = {"scenario": f"crossing-{n}", "N": n, "seed": seed, "solver": solver, "start": start}
+def baseline_row(n: int, seed: int, name: str, solver: str, start: str, options: dict, cap_s: float) -> dict:
+    row = {"scenario": f"crossing-{n}", "N": n, "seed": seed, "solver": name, "start": start}
     receive, send = mp.Pipe(duplex=False)
-    worker = mp.get_context("fork").Process(target=_baseline_worker, args=(send, n, seed, solver, start, cap_s))
+    worker = mp.get_context("fork").Process(target=_baseline_worker,
+                                            args=(send, n, seed, solver, start, options, cap_s))
     began = time.perf_counter()
     worker.start()
     send.close()
@@ -126,13 +131,21 @@ def target_check(n: int, t_solve: float, stats: dict) -> list:
                 f"{ratio:.0f}× ({t_solve:.4f} s vs {solve:.3f} s); its objective {rel:+.2f} % vs turbo; "
                 f"solved {solved}/{runs}.")
 
-    cold = [(k, stats[k]) for k in (("ipopt", "reference"), ("fatrop", "reference")) if stats[k][0]]
-    if cold:
-        key, best = min(cold, key=lambda item: item[1][2])
-        lines.append(verdict(f"turbo vs the faster cold solver ({'IPOPT' if key[0] == 'ipopt' else 'FATROP'})", best, 100))
+    def fastest(keys):
+        solved = [(k, stats[k]) for k in keys if stats[k][0]]
+        return min(solved, key=lambda item: item[1][2]) if solved else None
+
+    names = {"ipopt": "IPOPT", "ipopt-adaptive": "IPOPT adaptive", "fatrop": "FATROP"}
+    best = fastest([(v[0], "reference") for v in VARIANTS])
+    if best:
+        lines.append(verdict(f"turbo vs the fastest cold solver ({names[best[0][0]]})", best[1], 100))
     else:
         lines.append("- cold IPOPT / FATROP: no run solved — no ratio.")
-    lines.append(verdict("turbo vs IPOPT from rest", stats[("ipopt", "guess")], 50))
+    best = fastest([("ipopt", "guess"), ("ipopt-adaptive", "guess")])
+    if best:
+        lines.append(verdict(f"turbo vs IPOPT from rest (faster variant: {names[best[0][0]]})", best[1], 50))
+    else:
+        lines.append("- IPOPT from rest: no run solved — no ratio.")
     lines.append(verdict("(not a target) turbo vs FATROP from rest", stats[("fatrop", "guess")], 50))
     lines.append("- Graph building (the build column) is outside the solve ratios: a user who reuses one nlpsol "
                  "for many solves pays it once, so the solve-only ratio is the conservative one.")
@@ -143,7 +156,8 @@ def summary(rows, args, machine: str, load: str) -> str:
     import casadi
 
     label = {("turbo", "-"): "turbo (1 thread)", ("ipopt", "reference"): "IPOPT cold",
-             ("fatrop", "reference"): "FATROP cold", ("ipopt", "guess"): "IPOPT from rest",
+             ("ipopt-adaptive", "reference"): "IPOPT adaptive cold", ("fatrop", "reference"): "FATROP cold",
+             ("ipopt", "guess"): "IPOPT from rest", ("ipopt-adaptive", "guess"): "IPOPT adaptive from rest",
              ("fatrop", "guess"): "FATROP from rest"}
     out = ["# NLP baselines: IPOPT and FATROP on the exact problem, next to turbo\n",
            "Regenerated by `scripts/bench_nlp.py` (hooked into `make bench` via `scripts/bench.sh`). "
@@ -156,12 +170,16 @@ def summary(rows, args, machine: str, load: str) -> str:
            "solver)." % (args.seeds - 1, TURBO_SPEC, casadi.__version__),
            "",
            "Settings: IPOPT tol 1e-6, constr_viol_tol 1e-8, acceptable_iter 0, max_iter 3000, max_wall_time %g s, "
-           "MUMPS (sequential); FATROP tol 1e-6, constr_viol_tol 1e-8, acceptable_iter 0, max_iter 3000, "
+           "MUMPS (sequential), exact Hessian, run twice: its default monotone barrier and `mu_strategy adaptive` "
+           "(*IPOPT adaptive*); FATROP tol 1e-6, constr_viol_tol 1e-8, acceptable_iter 0, max_iter 3000, "
            "structure_detection auto with the equality flags (rows per stage: dynamics, then that stage's collision "
            "rows), no time option: the worker process is killed at %g s + 60 s for graph building. "
            "(FATROP at tol 1e-8 stopped on crossing-2 at iteration 17 with code 1 at inf_du ~2e-7: a stall at the "
            "noise level, so 1e-6 for both.) turbo: its defaults (objective change < 1e-4, collision-free at 1e-6). "
-           "One thread everywhere: OMP/OPENBLAS/MKL_NUM_THREADS=1, one process at a time." % (args.cap_s, args.cap_s),
+           "One thread everywhere: OMP/OPENBLAS/MKL_NUM_THREADS=1, one process at a time. Where the baselines' time "
+           "goes (measured once, crossing-14 seed 2 from rest): casadi's function evaluations are < 3 %% of it "
+           "(FATROP 0.27 s of 9.7 s, IPOPT 0.12 s of 13.4 s); the rest is the solvers' own linear algebra (the casadi "
+           "wheel's MUMPS and BLASFEO, generic target)." % (args.cap_s, args.cap_s),
            "",
            "A run is **solved** only if the solver reports convergence *and* `turboadmm.verify` passes on its "
            "trajectory (collision-free at r_i + r_j within 1e-6, dynamics, boxes); failures are never timed. "
@@ -220,7 +238,7 @@ def main() -> int:
         writer.writeheader()
         for n in (int(a) for a in args.agents.split(",")):
             for seed in range(args.seeds):
-                for row in [turbo_row(n, seed)] + [baseline_row(n, seed, s, st, args.cap_s) for s, st in BASELINES]:
+                for row in [turbo_row(n, seed)] + [baseline_row(n, seed, *b, args.cap_s) for b in BASELINES]:
                     rows.append(row)
                     writer.writerow(row)
                     f.flush()
