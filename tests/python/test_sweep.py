@@ -60,3 +60,22 @@ def test_a_small_sweep_writes_verified_rows(tmp_path):
             assert r["gap_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and float(r["gap"]) > -1e-6
     summary = open(f"{out}.md").read()
     assert "## Solve rate per family" in summary and "| turbo |" in summary
+
+
+def test_nlp_baseline_rows_are_opt_in_and_small(tmp_path, sweep):
+    class Args:
+        solvers, outer, quick, nlp_baselines = "turbo", "", True, False
+    assert [s.name for s in sweep.chosen_solvers(Args)] == ["turbo"]  # off by default (and in --quick)
+    Args.nlp_baselines = True
+    chosen = sweep.chosen_solvers(Args)
+    assert {s.name for s in chosen} == {"turbo", "ipopt-cold", "ipopt-rest", "fatrop-cold", "fatrop-rest"}
+    assert all(s.max_agents <= 8 for s in chosen if s.spec.startswith("nlp:"))
+    out = tmp_path / "sweep"
+    done = run_python([REPO / "scripts" / "sweep.py", "--quick", "--count", "1", "--solvers", "turbo", "--gap", "none",
+                       "--nlp-baselines", "--out", out])
+    assert done.returncode == 0, done.stderr
+    rows = list(csv.DictReader(open(f"{out}.csv")))
+    assert [r["solver"] for r in rows] == ["turbo", "ipopt-cold", "ipopt-rest", "fatrop-cold", "fatrop-rest"]
+    for r in rows[1:]:
+        assert r["class"] in ("solved_verified", "nlp_not_converged", "nlp_converged_fails_check"), r
+        assert (r["class"] == "solved_verified") == (r["verified"] == "True")
