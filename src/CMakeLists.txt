@@ -49,6 +49,9 @@ add_library(turboadmm SHARED
   common/spd_inverse.cpp
 )
 add_library(turboadmm::turboadmm ALIAS turboadmm)
+# The public headers are C++17 (std::optional in AgentModel): consumers of the exported target
+# compile with at least that (clang 14 defaults to C++14).
+target_compile_features(turboadmm PUBLIC cxx_std_17)
 # The AVX2 + FMA kernel set (common/vector_kernels.hpp), picked at run time where the processor
 # has it: only this file is compiled with those instructions allowed.
 include(CheckCXXCompilerFlag)
