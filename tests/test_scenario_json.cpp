@@ -17,6 +17,7 @@
 namespace turboadmm {
 namespace {
 
+using test::expect_identical;
 using test::line_of;
 using test::parse_error_of;
 using test::replaced;
@@ -51,39 +52,6 @@ Problem two_agent_problem() {
               double_integrator("right \"quoted\" \xC3\xA9", 4.0, 0.3, p.horizon)};
   p.pairs = all_pairs(2);
   return p;
-}
-
-void expect_identical(const Matrix& a, const Matrix& b, const std::string& what) {
-  ASSERT_EQ(a.rows(), b.rows()) << what;
-  ASSERT_EQ(a.cols(), b.cols()) << what;
-  for (Eigen::Index r = 0; r < a.rows(); ++r)
-    for (Eigen::Index c = 0; c < a.cols(); ++c)
-      EXPECT_EQ(a(r, c), b(r, c)) << what << "(" << r << ", " << c << ")";
-}
-
-void expect_identical(const Problem& a, const Problem& b) {
-  EXPECT_EQ(a.horizon, b.horizon);
-  EXPECT_EQ(a.d_safe, b.d_safe);
-  EXPECT_TRUE(a.pairs == b.pairs);
-  ASSERT_EQ(a.num_agents(), b.num_agents());
-  for (int k = 0; k < a.num_agents(); ++k) {
-    const AgentModel& x = a.agents[k];
-    const AgentModel& y = b.agents[k];
-    const std::string at = "agent " + std::to_string(k) + " ";
-    EXPECT_EQ(x.name, y.name);
-    expect_identical(x.A, y.A, at + "A");
-    expect_identical(x.B, y.B, at + "B");
-    expect_identical(x.C, y.C, at + "C");
-    expect_identical(x.Q, y.Q, at + "Q");
-    expect_identical(x.R, y.R, at + "R");
-    expect_identical(x.Q_T, y.Q_T, at + "Q_T");
-    expect_identical(x.x_min, y.x_min, at + "x_min");
-    expect_identical(x.x_max, y.x_max, at + "x_max");
-    expect_identical(x.u_min, y.u_min, at + "u_min");
-    expect_identical(x.u_max, y.u_max, at + "u_max");
-    expect_identical(x.x0, y.x0, at + "x0");
-    expect_identical(x.reference, y.reference, at + "reference");
-  }
 }
 
 // A valid hand-written scenario using agent_defaults. Tests below edit it.

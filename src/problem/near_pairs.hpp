@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/position_columns.hpp"
 #include "turboadmm/problem/problem.hpp"
 
 namespace turboadmm::detail {
@@ -78,10 +79,7 @@ void NearPairSearch::for_each(const PairIndex& index, const std::vector<const do
         for (int j = i + 1; j < n; ++j) {
           const int e = index.find(i, j);
           if (e < 0) continue;
-          double d2 = 0.0;
-          for (int k = 0; k < dp; ++k) d2 += (positions[i][dp * s + k] - positions[j][dp * s + k]) *
-                                            (positions[i][dp * s + k] - positions[j][dp * s + k]);
-          visit(e, s, d2);
+          visit(e, s, column_distance_squared(positions[i], positions[j], dp, s));
         }
       continue;
     }
@@ -112,10 +110,7 @@ void NearPairSearch::for_each(const PairIndex& index, const std::vector<const do
           if (it->agent <= c.agent) continue;  // each unordered pair once
           const int e = index.find(c.agent, it->agent);
           if (e < 0) continue;
-          const double *p = positions[c.agent] + dp * s, *q = positions[it->agent] + dp * s;
-          double d2 = 0.0;
-          for (int k = 0; k < dp; ++k) d2 += (p[k] - q[k]) * (p[k] - q[k]);
-          visit(e, s, d2);
+          visit(e, s, column_distance_squared(positions[c.agent], positions[it->agent], dp, s));
         }
       }
     }

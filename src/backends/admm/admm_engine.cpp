@@ -118,7 +118,6 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
 
 double AdmmEngine::margin() const { return settings_.margin(problem_->position_dim()); }
 
-
 double AdmmEngine::max_move(const Linearization& lin) const {
   return lin.is_elastic() ? lin.elastic_weight / settings_.rho : kHardPairSet;
 }
@@ -355,6 +354,34 @@ double AdmmEngine::largest_pair_distance(double factor) const {
   return (1.0 + factor) * max_pair_required_ + margin();
 }
 
+double AdmmEngine::copy_reach(int e, double factor) const { return pair_distance(e) + factor * pair_required_[e]; }
+
+// Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents can have
+// copies in contact, early on or at a large elastic weight, and dropping such a copy's force
+// makes the agents jump.
+bool AdmmEngine::copy_may_leave(int e, int t, double distance2, double leave) const {
+  const int dp = problem_->position_dim();
+  const PairConsensus& c = pairs_[e];
+  const double d = copy_reach(e, leave);
+  return distance2 > d * d &&
+         settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
+             kNegligibleMultiplier;
+}
+
+void AdmmEngine::leave_copy(int e, int t) {
+  clear_copy(pairs_[e], t);
+  active_[e][t] = kInactive;
+}
+
+void AdmmEngine::join_copy(int e, int t) {  // w = C x at the agents' last positions, y = 0
+  PairConsensus& c = pairs_[e];
+  c.a.col(t) = agents_[problem_->pairs[e].i].positions.col(t);
+  c.b.col(t) = agents_[problem_->pairs[e].j].positions.col(t);
+  c.ya.col(t).setZero();
+  c.yb.col(t).setZero();
+  active_[e][t] = kActive;
+}
+
 std::vector<const double*>& AdmmEngine::agent_position_columns(const std::vector<Matrix>& positions) const {
   position_columns_.resize(positions.size());
   for (size_t i = 0; i < positions.size(); ++i) position_columns_[i] = positions[i].data();
@@ -376,32 +403,17 @@ int AdmmEngine::update_active_copies(double join, double leave, LoopRunner& runn
   std::vector<std::pair<int, int>>& joining = joining_scratch_;
   leaving.clear(), joining.clear();
   for_each_active_copy([&](int e, int t) {
-    const Matrix& pi = agents_[problem_->pairs[e].i].positions;
-    const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-    const double d = pair_distance(e) + leave * pair_required_[e];
-    const PairConsensus& c = pairs_[e];
-    if (column_distance_squared(pi.data(), pj.data(), dp, t) > d * d &&
-        settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
-            kNegligibleMultiplier)
-      leaving.emplace_back(e, t);
+    const double d2 = column_distance_squared(agents_[problem_->pairs[e].i].positions.data(),
+                                              agents_[problem_->pairs[e].j].positions.data(), dp, t);
+    if (copy_may_leave(e, t, d2, leave)) leaving.emplace_back(e, t);
   });
-  near_search_.for_each(*pair_index_, last_position_columns(), dp, T,
-                        largest_pair_distance(join), [&](int e, int t, double d2) {
-                          const double d = pair_distance(e) + join * pair_required_[e];
+  near_search_.for_each(*pair_index_, last_position_columns(), dp, T, largest_pair_distance(join),
+                        [&](int e, int t, double d2) {
+                          const double d = copy_reach(e, join);
                           if (!active_[e][t] && reachable_[e][t] && d2 < d * d) joining.emplace_back(e, t);
                         });
-  for (const auto& [e, t] : leaving) {
-    clear_copy(pairs_[e], t);
-    active_[e][t] = kInactive;
-  }
-  for (const auto& [e, t] : joining) {
-    PairConsensus& c = pairs_[e];
-    c.a.col(t) = agents_[problem_->pairs[e].i].positions.col(t);
-    c.b.col(t) = agents_[problem_->pairs[e].j].positions.col(t);
-    c.ya.col(t).setZero();
-    c.yb.col(t).setZero();
-    active_[e][t] = kActive;
-  }
+  for (const auto& [e, t] : leaving) leave_copy(e, t);
+  for (const auto& [e, t] : joining) join_copy(e, t);
   const int changed = static_cast<int>(leaving.size() + joining.size());
   if (changed > 0) follow_active_copies();
   return changed;
@@ -418,29 +430,16 @@ int AdmmEngine::update_every_copy(double join, double leave, LoopRunner& runner)
     for (int e = first; e < last; ++e) {
       const Matrix& pi = agents_[problem_->pairs[e].i].positions;
       const Matrix& pj = agents_[problem_->pairs[e].j].positions;
-      const double d = pair_distance(e), d_e = pair_required_[e];
-      const double leave2 = (d + leave * d_e) * (d + leave * d_e), join2 = (d + join * d_e) * (d + join * d_e);
-      PairConsensus& c = pairs_[e];
+      const double join_reach = copy_reach(e, join);
       squared_distances(pi.data(), pj.data(), dp, T, distance2);
       if (between_samples_) lower_to_chords(e, pi, pj, distance2);
       for (int t = 0; t < T; ++t) {
         if (!reachable_[e][t]) continue;  // out for good
-        unsigned char& on = active_[e][t];
-        // Only a copy whose pair step did not act (y = 0 up to rounding) may leave: far agents
-        // can have copies in contact, early on or at a large elastic weight, and dropping such a
-        // copy's force makes the agents jump.
-        if (on && distance2[t] > leave2 &&
-            settings_.rho * std::max(column_max_abs(c.ya.data(), dp, t), column_max_abs(c.yb.data(), dp, t)) <=
-                kNegligibleMultiplier) {
-          clear_copy(c, t);
-          on = kInactive;
+        if (active_[e][t] && copy_may_leave(e, t, distance2[t], leave)) {
+          leave_copy(e, t);
           ++changed;
-        } else if (!on && distance2[t] < join2) {
-          c.a.col(t) = pi.col(t);
-          c.b.col(t) = pj.col(t);
-          c.ya.col(t).setZero();
-          c.yb.col(t).setZero();
-          on = kActive;
+        } else if (!active_[e][t] && distance2[t] < join_reach * join_reach) {
+          join_copy(e, t);
           ++changed;
         }
       }
@@ -468,7 +467,7 @@ void AdmmEngine::activate_copies_near(const Trajectory& point, double within) {
     for (std::vector<unsigned char>& a : active_) std::fill(a.begin(), a.end(), kInactive);
     near_search_.for_each(*pair_index_, agent_position_columns(reset_positions_), dp, T, largest_pair_distance(within),
                           [&](int e, int t, double d2) {
-                            const double d = pair_distance(e) + within * pair_required_[e];
+                            const double d = copy_reach(e, within);
                             if (reachable_[e][t] && d2 < d * d) active_[e][t] = kActive;
                           });
     follow_active_copies();
@@ -477,7 +476,7 @@ void AdmmEngine::activate_copies_near(const Trajectory& point, double within) {
   std::vector<double>& distance2 = squared_distance_scratch_;  // serial: share 0's scratch
   for (int e = 0; e < num_pairs(); ++e) {
     const AgentPair& pair = problem_->pairs[e];
-    const double d = pair_distance(e) + within * problem_->pair_distance(pair);
+    const double d = copy_reach(e, within);
     squared_distances(reset_positions_[pair.i].data(), reset_positions_[pair.j].data(), dp, T, distance2.data());
     for (int t = 0; t < T; ++t) active_[e][t] = reachable_[e][t] && distance2[t] < d * d;
   }
@@ -555,15 +554,14 @@ bool AdmmEngine::copy_would_rejoin(double join) const {
     bool rejoin = false;
     near_search_.for_each(*pair_index_, last_position_columns(), dp, T, largest_pair_distance(join),
                           [&](int e, int t, double d2) {
-                            const double d = pair_distance(e) + join * pair_required_[e];
+                            const double d = copy_reach(e, join);
                             rejoin = rejoin || (!active_[e][t] && reachable_[e][t] && d2 < d * d);
                           });
     return rejoin;
   }
   std::vector<double>& distance2 = squared_distance_scratch_;  // serial: share 0's scratch
   for (int e = 0; e < num_pairs(); ++e) {
-    const double d = pair_distance(e), d_e = pair_required_[e];
-    const double join2 = (d + join * d_e) * (d + join * d_e);
+    const double join_reach = copy_reach(e, join), join2 = join_reach * join_reach;
     const Matrix& pi = agents_[problem_->pairs[e].i].positions;
     const Matrix& pj = agents_[problem_->pairs[e].j].positions;
     squared_distances(pi.data(), pj.data(), dp, T, distance2.data());

@@ -239,7 +239,12 @@ class AdmmEngine {
   // samples: those visit every copy); update_every_copy is the scan over every pair and step.
   bool uses_near_pairs() const;
   int update_every_copy(double join, double leave, LoopRunner& runner);
-  double largest_pair_distance(double factor) const;  // max over pairs of pair_distance(e) + factor·d_e
+  double largest_pair_distance(double factor) const;  // max over pairs of copy_reach(e, factor)
+  double copy_reach(int e, double factor) const;       // pair_distance(e) + factor·d_e
+  // The leave rule of an active copy whose agents are `distance2` (squared) apart.
+  bool copy_may_leave(int e, int t, double distance2, double leave) const;
+  void leave_copy(int e, int t);  // out of the consensus: w = y = 0
+  void join_copy(int e, int t);   // back in: w = C x (the agents' last positions), y = 0
   std::vector<const double*>& agent_position_columns(const std::vector<Matrix>& positions) const;
   std::vector<const double*>& last_position_columns() const;  // each agent's last QP positions
   std::unique_ptr<PairIndex> pair_index_;
