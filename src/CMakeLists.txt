@@ -2,6 +2,7 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/
 
 add_library(turboadmm SHARED
   problem/status.cpp
+  problem/obstacle.cpp
   problem/validate.cpp
   problem/trajectory.cpp
   problem/parameters.cpp

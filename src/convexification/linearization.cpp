@@ -7,6 +7,7 @@
 
 #include "turboadmm/errors.hpp"
 #include "turboadmm/problem/between_samples.hpp"
+#include "turboadmm/problem/reachability.hpp"
 
 namespace turboadmm {
 
@@ -175,7 +176,56 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
     }
     lin.normals.push_back(std::move(normals));
   }
+  if (!problem.obstacles.empty()) {
+    lin.obstacle_rows = plan_obstacle_rows(problem);
+    linearize_obstacles(problem, around, lin.obstacle_rows);
+  }
   return lin;
+}
+
+std::vector<ObstacleRows> plan_obstacle_rows(const Problem& problem) {
+  std::vector<ObstacleRows> rows;
+  if (problem.obstacles.empty()) return rows;
+  const PositionBoxes reach = reachable_positions(problem);
+  const int d = problem.position_dim(), T = problem.horizon;
+  std::vector<Matrix> bounds;
+  for (const Obstacle& o : problem.obstacles) bounds.push_back(obstacle_bounds(o));
+  rows.resize(problem.agents.size());
+  for (int i = 0; i < problem.num_agents(); ++i) {
+    ObstacleRows& r = rows[static_cast<std::size_t>(i)];
+    const double radius = problem.radius(i);
+    for (int t = 1; t <= T; ++t)
+      for (int o = 0; o < static_cast<int>(bounds.size()); ++o) {
+        // Distance between the agent's reachable box and the obstacle's bounding box.
+        double gap2 = 0.0;
+        for (int k = 0; k < d; ++k) {
+          const double lo = reach.lower[i](k, t - 1), hi = reach.upper[i](k, t - 1);
+          const double gap = std::max({0.0, bounds[o](k, 0) - hi, lo - bounds[o](k, 1)});
+          gap2 += gap * gap;
+        }
+        if (!(std::sqrt(gap2) > radius)) {  // NaN (unbounded boxes) keeps the row
+          r.obstacle.push_back(o);
+          r.step.push_back(t);
+        }
+      }
+    r.normals.setZero(d, r.size());
+    r.offsets.setZero(r.size());
+  }
+  return rows;
+}
+
+void linearize_obstacles(const Problem& problem, const Trajectory& around, std::vector<ObstacleRows>& rows) {
+  Vector position(problem.position_dim());
+  for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
+    ObstacleRows& r = rows[static_cast<std::size_t>(i)];
+    const AgentModel& a = problem.agents[static_cast<std::size_t>(i)];
+    for (int k = 0; k < r.size(); ++k) {
+      position.noalias() = a.C * around.states[static_cast<std::size_t>(i)].col(r.step[k]);
+      const ObstacleProximity near = obstacle_proximity(problem.obstacles[r.obstacle[k]], position);
+      r.normals.col(k) = near.normal;
+      r.offsets[k] = near.offset + problem.radius(i);
+    }
+  }
 }
 
 }  // namespace turboadmm

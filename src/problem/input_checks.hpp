@@ -2,6 +2,7 @@
 // The entry checks that validate() and apply_parameters() share (internal): one message each,
 // whichever field path names the offender.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,5 +29,13 @@ void require_start_separation(const Problem& p, const std::vector<const Vector*>
     if (d < p.pair_distance(pair) - tolerance) throw_infeasible_start(p, pair, d, x0_field(pair.j));
   }
 }
+
+// InvalidInputError(x0_field(i), "infeasible start: agent i starts … from obstacle k …") for the
+// first agent whose start x0[i] is closer to an obstacle than its radius − tolerance.
+void require_start_clear_of_obstacles(const Problem& p, const std::vector<const Vector*>& x0,
+                                      const std::function<std::string(int)>& x0_field, double tolerance = 0.0);
+
+// "obstacle 2 ('shelf')" or "obstacle 2".
+std::string obstacle_words(const Problem& p, int obstacle);
 
 }  // namespace turboadmm::detail

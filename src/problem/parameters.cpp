@@ -41,6 +41,7 @@ void check(const Problem& p, const ProblemParameters& q, double start_tolerance)
   std::vector<const Vector*> x0;
   for (const Vector& v : q.x0) x0.push_back(&v);
   detail::require_start_separation(p, x0, [](int j) { return entry("x0", j); }, start_tolerance);
+  detail::require_start_clear_of_obstacles(p, x0, [](int i) { return entry("x0", i); }, start_tolerance);
 }
 
 }  // namespace

@@ -243,6 +243,28 @@ Separation min_separation(const Problem& problem, const Trajectory& traj) {
   return detail::min_separation(problem, traj, detail::serial_runner());
 }
 
+ObstacleClearance min_obstacle_clearance(const Problem& problem, const Trajectory& traj) {
+  ObstacleClearance best;
+  best.clearance = std::numeric_limits<double>::infinity();
+  if (problem.obstacles.empty()) return best;
+  Vector position(problem.position_dim());
+  for (int i = 0; i < problem.num_agents(); ++i) {
+    const Matrix& C = problem.agents[i].C;
+    const double r = problem.radius(i);
+    for (int t = 0; t <= problem.horizon; ++t) {
+      position.noalias() = C * traj.states[i].col(t);
+      for (int k = 0; k < static_cast<int>(problem.obstacles.size()); ++k) {
+        const double d = obstacle_distance(problem.obstacles[k], position);
+        if (d - r < best.clearance || std::isnan(d)) {
+          best = {std::isnan(d) ? -std::numeric_limits<double>::infinity() : d - r, d, r, i, k, t};
+          if (std::isnan(d)) return best;
+        }
+      }
+    }
+  }
+  return best;
+}
+
 double mean_terminal_error(const Problem& problem, const Trajectory& traj) {
   double sum = 0.0;
   const int T = problem.horizon;

@@ -142,6 +142,58 @@ void validate_start_separation(const Problem& p) {
   std::vector<const Vector*> x0;
   for (const AgentModel& a : p.agents) x0.push_back(&a.x0);
   detail::require_start_separation(p, x0, [](int j) { return agent_field(j, "x0"); });
+  detail::require_start_clear_of_obstacles(p, x0, [](int i) { return agent_field(i, "x0"); });
+}
+
+std::string obstacle_field(int k, const char* field) {
+  return "obstacles[" + std::to_string(k) + "]." + field;
+}
+
+void require_finite_size(const Vector& v, int d, const std::string& field) {
+  require_size(v, d, field);
+  detail::require_finite(v, field);
+}
+
+void validate_polytope(const Obstacle& o, int k, int d) {
+  const std::string field = obstacle_field(k, "normals");
+  if (o.normals.cols() != d)
+    throw InvalidInputError(field, "one row per face with " + std::to_string(d) + " entries (the position dimension), got " +
+                                       shape(o.normals.rows(), o.normals.cols()));
+  if (o.normals.rows() < d + 1 || o.normals.rows() > kMaxPolytopeFaces)
+    throw InvalidInputError(field, "a bounded polytope in " + std::to_string(d) + "-D needs " + std::to_string(d + 1) +
+                                       " to " + std::to_string(kMaxPolytopeFaces) + " faces, got " +
+                                       std::to_string(o.normals.rows()));
+  require_finite_size(o.offsets, static_cast<int>(o.normals.rows()), obstacle_field(k, "offsets"));
+  detail::require_finite(o.normals, field);
+  for (Eigen::Index r = 0; r < o.normals.rows(); ++r)
+    if (!(o.normals.row(r).norm() > 0.0))
+      throw InvalidInputError(field, "face " + std::to_string(r) + " has a zero normal");
+  if (polytope_vertices(o.normals, o.offsets).cols() == 0)
+    throw InvalidInputError(obstacle_field(k, "offsets"), "the polytope {p : A p <= b} is empty (no vertex)");
+  if (!polytope_is_bounded(o.normals))
+    throw InvalidInputError(field, "the polytope {p : A p <= b} is unbounded: its faces must enclose it");
+}
+
+void validate_obstacle(const Obstacle& o, int k, int d) {
+  switch (o.shape) {
+    case ObstacleShape::Sphere:
+      require_finite_size(o.center, d, obstacle_field(k, "center"));
+      if (!(std::isfinite(o.radius) && o.radius > 0.0))
+        throw InvalidInputError(obstacle_field(k, "radius"), "must be finite and > 0 m, got " + std::to_string(o.radius));
+      return;
+    case ObstacleShape::Box:
+      require_finite_size(o.lower, d, obstacle_field(k, "lower"));
+      require_finite_size(o.upper, d, obstacle_field(k, "upper"));
+      for (int r = 0; r < d; ++r)
+        if (!(o.lower[r] < o.upper[r]))
+          throw InvalidInputError(obstacle_field(k, "upper"), "entry " + std::to_string(r) + " (" +
+                                                                  std::to_string(o.upper[r]) +
+                                                                  ") must exceed lower's (" +
+                                                                  std::to_string(o.lower[r]) + ")");
+      return;
+    case ObstacleShape::Polytope: validate_polytope(o, k, d); return;
+  }
+  throw InvalidInputError(obstacle_field(k, "shape"), "unknown shape");
 }
 
 }  // namespace
@@ -156,6 +208,27 @@ void require_finite(const Matrix& m, const std::string& field) {
         s << "entry (" << r << ", " << c << ") is " << m(r, c) << "; all entries must be finite";
         throw InvalidInputError(field, s.str());
       }
+}
+
+std::string obstacle_words(const Problem& p, int obstacle) {
+  const std::string& name = p.obstacles[static_cast<std::size_t>(obstacle)].name;
+  return "obstacle " + std::to_string(obstacle) + (name.empty() ? "" : " ('" + name + "')");
+}
+
+void require_start_clear_of_obstacles(const Problem& p, const std::vector<const Vector*>& x0,
+                                      const std::function<std::string(int)>& x0_field, double tolerance) {
+  for (int i = 0; i < p.num_agents(); ++i) {
+    const Vector position = p.agents[i].C * *x0[i];
+    for (int k = 0; k < static_cast<int>(p.obstacles.size()); ++k) {
+      const double d = obstacle_distance(p.obstacles[k], position);
+      if (d < p.radius(i) - tolerance) {
+        std::ostringstream s;
+        s << "infeasible start: agent " << i << " starts " << (d < 0 ? "inside " : "") << obstacle_words(p, k) << " ("
+          << (d < 0 ? "depth " : "distance ") << std::abs(d) << " m), closer than its radius " << p.radius(i) << " m";
+        throw InvalidInputError(x0_field(i), s.str());
+      }
+    }
+  }
 }
 
 [[noreturn]] void throw_infeasible_start(const Problem& p, const AgentPair& pair, double distance,
@@ -206,6 +279,7 @@ void validate(const Problem& p, const ValidationOptions& options) {
                                                      std::to_string(position_dim) + " rows)");
   for (int k = 0; k < p.num_agents(); ++k) validate_agent(p.agents[k], k, p.horizon, position_dim, options);
   validate_pairs(p);
+  for (int k = 0; k < static_cast<int>(p.obstacles.size()); ++k) validate_obstacle(p.obstacles[k], k, position_dim);
   validate_start_separation(p);
 }
 

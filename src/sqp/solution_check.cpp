@@ -89,6 +89,15 @@ std::string failed_solution_check(const Problem& p, const Trajectory& traj, cons
       << " by " << -sep.clearance();
     return s.str();
   }
+  const ObstacleClearance obstacle = min_obstacle_clearance(p, traj);
+  if (!(obstacle.clearance >= -tol.collision)) {
+    std::ostringstream s;
+    s.precision(6);
+    s << "obstacle: agent " << obstacle.agent << " is " << obstacle.distance << " m from "
+      << detail::obstacle_words(p, obstacle.obstacle) << " at step " << obstacle.step << ", below its radius "
+      << obstacle.required << " by " << -obstacle.clearance;
+    return s.str();
+  }
   if (tol.between_samples) {
     const BetweenSamples between = min_separation_between_samples(p, traj);
     const Separation& c = between.closest;
@@ -121,6 +130,9 @@ double estimated_solve_bytes(const Problem& p) {
   // blocks, a few times over, which dominates small problems.
   const double T = p.horizon, pairs = static_cast<double>(p.pairs.size());
   double doubles = 32.0 * pairs * (T + 1.0);
+  // Per agent, obstacle and step: a linearized row (normal, offset) in the agent's QP and the
+  // centralized one, with its condensed row of T·m entries.
+  doubles += static_cast<double>(p.obstacles.size()) * p.agents.size() * T * (16.0 + 2.0 * T * 3.0);
   for (const AgentModel& a : p.agents) {
     const double n = static_cast<double>(a.A.rows()), m = static_cast<double>(a.B.cols());
     doubles += 4.0 * (T * m) * (T * (n + m)) + 16.0 * (T + 1.0) * (n + m) * (n + m);

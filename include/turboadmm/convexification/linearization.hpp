@@ -1,7 +1,9 @@
 #pragma once
 // Convexification of the collision constraints around a trajectory (docs/design.md §2):
 //   n_e,t = (p̄_i,t − p̄_j,t) / ‖p̄_i,t − p̄_j,t‖,   n_e,tᵀ (p_i,t − p_j,t) ≥ d_e
-// (d_e = r_i + r_j, Problem::pair_distance).
+// (d_e = r_i + r_j, Problem::pair_distance), and of the obstacle constraints (§2.4):
+//   n_i,o,t = obstacle_proximity(O, p̄_i,t).normal,   n_i,o,tᵀ p_i,t ≥ h_O(n) + r_i
+// (h_O(n) ≥ max over O of nᵀx: every point of the half-space is r_i from O).
 
 #include <limits>
 #include <vector>
@@ -9,6 +11,16 @@
 #include "turboadmm/problem/trajectory.hpp"
 
 namespace turboadmm {
+
+// One agent's obstacle rows: row k keeps normals.col(k)ᵀ C x_t ≥ offsets[k] at t = step[k],
+// for obstacle obstacle[k]. Which rows an agent has (the plan) follows from the problem alone
+// (plan_obstacle_rows); a linearization sets their normals and offsets.
+struct ObstacleRows {
+  std::vector<int> obstacle, step;  // per row: obstacle index, step t = 1..T
+  Matrix normals;                   // d_p × rows, unit
+  Vector offsets;                   // per row: the obstacle's extent along the normal + r_i
+  int size() const { return static_cast<int>(step.size()); }
+};
 
 struct Linearization {
   // normals[e] is d_p × T; column t−1 is the unit normal of pair e at step t = 1..T.
@@ -30,6 +42,9 @@ struct Linearization {
   std::vector<Matrix> interval_normals;
   double interval_margin = 0.0;
   bool has_intervals() const { return !interval_normals.empty(); }
+  // Per agent, its obstacle rows (empty when the problem has no obstacles).
+  std::vector<ObstacleRows> obstacle_rows;
+  bool has_obstacles() const { return !obstacle_rows.empty(); }
 };
 
 struct LinearizationOptions {
@@ -48,7 +63,8 @@ struct LinearizationOptions {
   }
 };
 
-// Normals of every pair of `problem.pairs` at every step, taken from `around`.
+// Normals of every pair of `problem.pairs` at every step, taken from `around`, and the
+// obstacle rows (plan_obstacle_rows, linearize_obstacles) when the problem has obstacles.
 //
 // Tie-break for coincident (closer than tie_break_threshold) positions, deterministic and
 // in this order:
@@ -62,6 +78,16 @@ struct LinearizationOptions {
 //  3. failing both (only for a caller-built trajectory), the first coordinate axis.
 Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
                               const LinearizationOptions& options = {});
+
+// The rows every solver of `problem` keeps: agent i gets (obstacle o, step t) unless its
+// reachable positions at t (problem/reachability.hpp) are provably farther than r_i from o's
+// bounding box (then no feasible trajectory can violate the constraint there). Normals unset
+// (zero). Empty without obstacles. Expects a validated problem.
+std::vector<ObstacleRows> plan_obstacle_rows(const Problem& problem);
+
+// Sets every planned row's normal and offset from the agents' positions at `around`
+// (obstacle_proximity: the closest point's direction outside, the nearest face inside).
+void linearize_obstacles(const Problem& problem, const Trajectory& around, std::vector<ObstacleRows>& rows);
 
 // The tie-break normal above, of pair `pair` at step t = 1..T.
 Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t);

@@ -4,6 +4,7 @@
 //   minimize   Σ_i Σ_t ½‖x_i,t − r_i,t‖²_Q + ½‖u_i,t‖²_R  +  ½‖x_i,T − r_i,T‖²_Q_T
 //   subject to x_i,t+1 = A x_i,t + B u_i,t,  x_i,0 = x0,  boxes on x_i,1..T and u_i,0..T−1,
 //              ‖C_i x_i,t − C_j x_j,t‖ ≥ d_ij for every listed pair, t = 1..T,
+//              dist(C_i x_i,t, O) ≥ r_i for every obstacle O, t = 1..T (problem/obstacle.hpp),
 //
 // with the pair distance d_ij = r_i + r_j from the agents' radii (an agent without a radius
 // has d_safe / 2: without radii every pair keeps d_safe). Positions at t = 0 are fixed by x0;
@@ -13,6 +14,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "turboadmm/problem/obstacle.hpp"
 
 namespace turboadmm {
 
@@ -55,6 +58,7 @@ struct Problem {
   int horizon = 0;      // T
   double d_safe = 0.0;  // separation of a pair whose agents have no radius (2 × the default radius)
   std::vector<AgentPair> pairs;  // collision pairs, each i < j, no duplicates
+  std::vector<Obstacle> obstacles;  // static, kept out of by every agent (its radius away)
 
   int num_agents() const { return static_cast<int>(agents.size()); }
   int position_dim() const { return agents.empty() ? 0 : agents.front().position_dim(); }
@@ -90,7 +94,10 @@ struct ValidationOptions {
 // dimension mismatches, NaN/Inf in
 // any matrix or in x0 (bounds may be ±inf, never NaN), non-symmetric or non-PSD Q / Q_T,
 // R not positive definite, lower bound > upper bound,
-// bad pair indices or duplicates, and initial positions of a pair closer than its distance.
+// bad pair indices or duplicates, initial positions of a pair closer than its distance,
+// obstacles of the wrong dimension, non-finite, empty or unbounded (a polytope with more than
+// kMaxPolytopeFaces faces, or in more than 3 dimensions), and starts closer to an obstacle
+// than the agent's radius.
 void validate(const Problem& problem, const ValidationOptions& options = {});
 
 }  // namespace turboadmm

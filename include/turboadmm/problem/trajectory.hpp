@@ -43,6 +43,15 @@ struct Separation {
 // The pair and step t = 0..T with the least clearance (without radii: the closest approach).
 Separation min_separation(const Problem& problem, const Trajectory& trajectory);
 
+// The agent, obstacle and step t = 0..T with the least clearance: signed distance − r_i.
+struct ObstacleClearance {
+  double clearance = 0.0;  // +inf without obstacles
+  double distance = 0.0;   // that agent's signed distance to that obstacle (problem/obstacle.hpp)
+  double required = 0.0;   // its radius r_i
+  int agent = -1, obstacle = -1, step = -1;
+};
+ObstacleClearance min_obstacle_clearance(const Problem& problem, const Trajectory& trajectory);
+
 // Mean over agents of ‖C x_T − C r_T‖ (distance of the final position to the goal).
 double mean_terminal_error(const Problem& problem, const Trajectory& trajectory);
 
