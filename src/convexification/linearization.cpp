@@ -214,16 +214,50 @@ std::vector<ObstacleRows> plan_obstacle_rows(const Problem& problem) {
   return rows;
 }
 
+namespace {
+
+// The side on which a path (positions d_p × (T+1)) passes an obstacle's centre c: the offset
+// from c of the path's point nearest to it, less its component along the path there (unit);
+// a path through c itself passes on the left (its direction rotated +90° in the first two
+// coordinates, as the pairs' roundabout). Zero when the path stands still there.
+Vector passing_direction(const Matrix& path, const Vector& c) {
+  const Eigen::Index steps = path.cols(), d = path.rows();
+  Eigen::Index nearest = 0;
+  (path.colwise() - c).colwise().squaredNorm().minCoeff(&nearest);
+  const Eigen::Index t0 = nearest + 1 < steps ? nearest : nearest - 1;
+  Vector along = Vector::Zero(d);
+  if (t0 >= 0 && steps > 1) along = path.col(t0 + 1) - path.col(t0);
+  const double speed = along.norm();
+  if (!(speed > 0.0)) return Vector::Zero(d);
+  along /= speed;
+  Vector side = path.col(nearest) - c;
+  side -= side.dot(along) * along;
+  if (side.norm() > 1e-9 * std::max(1.0, c.norm())) return side / side.norm();
+  Vector left = Vector::Zero(d);
+  if (d >= 2) left[0] = -along[1], left[1] = along[0];
+  return left.norm() > 0.0 ? Vector(left / left.norm()) : Vector::Zero(d);
+}
+
+}  // namespace
+
 void linearize_obstacles(const Problem& problem, const Trajectory& around, std::vector<ObstacleRows>& rows) {
-  Vector position(problem.position_dim());
   for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
     ObstacleRows& r = rows[static_cast<std::size_t>(i)];
+    if (r.size() == 0) continue;
     const AgentModel& a = problem.agents[static_cast<std::size_t>(i)];
+    const Matrix path = a.C * around.states[static_cast<std::size_t>(i)];
     for (int k = 0; k < r.size(); ++k) {
-      position.noalias() = a.C * around.states[static_cast<std::size_t>(i)].col(r.step[k]);
-      const ObstacleProximity near = obstacle_proximity(problem.obstacles[r.obstacle[k]], position);
+      const Obstacle& o = problem.obstacles[r.obstacle[k]];
+      const ObstacleProximity near = obstacle_proximity(o, path.col(r.step[k]));
       r.normals.col(k) = near.normal;
       r.offsets[k] = near.offset + problem.radius(i);
+      if (near.distance > 0.0) continue;
+      // Inside: the side the path passes the obstacle on, the same at every step inside (the
+      // radial normal turns half a circle across the obstacle, more than an agent can follow).
+      const Vector side = passing_direction(path, obstacle_centre(o));
+      if (side.size() == 0 || !(side.norm() > 0.0)) continue;
+      r.normals.col(k) = side;
+      r.offsets[k] = obstacle_support(o, side) + problem.radius(i);
     }
   }
 }

@@ -434,7 +434,8 @@ class LoopRun {
   // the last QP that passes the problem's checks; otherwise nothing changes and ADMM goes on.
   bool polished(int k) {
     // The polish solves rows of one normal per copy; the interval rows are not among them.
-    if (conv_.shortfall > 0.0 || lin_.has_intervals()) return false;  // callers check the settings
+    // Nor does it know the obstacle rows (the agents' own): with obstacles, ADMM ends the solve.
+    if (conv_.shortfall > 0.0 || lin_.has_intervals() || lin_.has_obstacles()) return false;
     const double f = loop_.polish_residual;
     if (conv_.primal > f * conv_.primal_tol || conv_.dual > f * conv_.dual_tol) return false;
     const double margin = w_.margin();
@@ -507,8 +508,10 @@ class LoopRun {
 
   // Where multipliers act, the normals in use are the consensus' own to tolerance.
   bool normals_consistent() const {
-    const detail::NormalDrift d = w_.stationarity_drift(lin_);
-    return d.drift <= loop_.stationarity_tolerance + loop_.stationarity_tolerance_rel * d.largest_multiplier;
+    const detail::NormalDrift pairs = w_.stationarity_drift(lin_), obstacles = w_.obstacle_drift();
+    const double drift = std::max(pairs.drift, obstacles.drift);
+    const double largest = std::max(pairs.largest_multiplier, obstacles.largest_multiplier);
+    return drift <= loop_.stationarity_tolerance + loop_.stationarity_tolerance_rel * largest;
   }
 
   void count(int k, const detail::AgentTally& tally) {
@@ -560,6 +563,7 @@ class LoopRun {
     const bool copies_changed = update_active_copies();
     if (copies_changed || !normals_consistent()) {
       tie_breaks_ = w_.relinearize(lin_);
+      w_.relinearize_obstacles(lin_);  // at the agents' own positions
       ++info_.relinearizations;
       linearized_at_ = w_.consensus_clearance();
       anderson_.reset(w_);

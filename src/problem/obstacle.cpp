@@ -72,7 +72,16 @@ ObstacleProximity sphere_proximity(const Obstacle& o, const Eigen::Ref<const Vec
   return out;
 }
 
-// Inside (or on) a box: the nearest face, the first at a tie (lower before upper, axis order).
+// A point inside (or on) an obstacle has no closest point outside it: its normal points away
+// from the obstacle's centre, which turns smoothly as a reference crosses the obstacle (the
+// nearest face's would jump between faces from one step to the next, asking the agent to leap
+// across the obstacle in one step), with the obstacle's support along it as the offset.
+Vector radial_normal(const Eigen::Ref<const Vector>& p, const Vector& centre) {
+  const Vector gap = p - centre;
+  const double r = gap.norm();
+  return r > 0.0 ? Vector(gap / r) : first_axis(p.size());
+}
+
 ObstacleProximity box_proximity(const Obstacle& o, const Eigen::Ref<const Vector>& p) {
   ObstacleProximity out;
   const Vector q = p.cwiseMax(o.lower).cwiseMin(o.upper);
@@ -85,16 +94,11 @@ ObstacleProximity box_proximity(const Obstacle& o, const Eigen::Ref<const Vector
     return out;
   }
   double depth = std::numeric_limits<double>::infinity();
-  Eigen::Index axis = 0;
-  double side = -1.0;
-  for (Eigen::Index k = 0; k < p.size(); ++k) {
-    if (p[k] - o.lower[k] < depth) depth = p[k] - o.lower[k], axis = k, side = -1.0;
-    if (o.upper[k] - p[k] < depth) depth = o.upper[k] - p[k], axis = k, side = 1.0;
-  }
-  out.normal = Vector::Zero(p.size());
-  out.normal[axis] = side;
+  for (Eigen::Index k = 0; k < p.size(); ++k) depth = std::min({depth, p[k] - o.lower[k], o.upper[k] - p[k]});
+  const Vector centre = 0.5 * (o.lower + o.upper), half = 0.5 * (o.upper - o.lower);
+  out.normal = radial_normal(p, centre);
   out.distance = -depth;
-  out.offset = side > 0 ? o.upper[axis] : -o.lower[axis];
+  out.offset = out.normal.dot(centre) + out.normal.cwiseAbs().dot(half);  // the box's support
   return out;
 }
 
@@ -168,11 +172,18 @@ ObstacleProximity polytope_proximity(const Obstacle& o, const Eigen::Ref<const V
       return out;
     }
   }
-  // Inside or on the boundary (or a rounding-rejected projection): the face nearest the point,
-  // whose plane bounds the polytope from outside (offset b_k/‖a_k‖ ≥ the extent along it).
-  out.normal = o.normals.row(face).transpose() / norms[face];
   out.distance = worst;
-  out.offset = o.offsets[face] / norms[face];
+  const Matrix V = polytope_vertices(o.normals, o.offsets);
+  if (worst > 0.0 || V.cols() == 0) {
+    // A rounding-rejected projection: the face farthest outside bounds the polytope (offset
+    // b_k/‖a_k‖ ≥ the extent along its normal).
+    out.normal = o.normals.row(face).transpose() / norms[face];
+    out.offset = o.offsets[face] / norms[face];
+    return out;
+  }
+  // Inside or on the boundary: radial from the vertices' mean, the support over the vertices.
+  out.normal = radial_normal(p, V.rowwise().mean());
+  out.offset = (out.normal.transpose() * V).maxCoeff();
   return out;
 }
 
@@ -241,6 +252,24 @@ Matrix obstacle_vertices(const Obstacle& o) {
     case ObstacleShape::Polytope: return polytope_vertices(o.normals, o.offsets);
   }
   return Matrix(d, 0);
+}
+
+double obstacle_support(const Obstacle& o, const Eigen::Ref<const Vector>& n) {
+  switch (o.shape) {
+    case ObstacleShape::Sphere: return n.dot(o.center) + o.radius * n.norm();
+    case ObstacleShape::Box: return n.dot(0.5 * (o.lower + o.upper)) + n.cwiseAbs().dot(0.5 * (o.upper - o.lower));
+    case ObstacleShape::Polytope: return (n.transpose() * polytope_vertices(o.normals, o.offsets)).maxCoeff();
+  }
+  return 0.0;
+}
+
+Vector obstacle_centre(const Obstacle& o) {
+  switch (o.shape) {
+    case ObstacleShape::Sphere: return o.center;
+    case ObstacleShape::Box: return 0.5 * (o.lower + o.upper);
+    case ObstacleShape::Polytope: return polytope_vertices(o.normals, o.offsets).rowwise().mean();
+  }
+  return Vector();
 }
 
 Matrix obstacle_bounds(const Obstacle& o) {

@@ -46,14 +46,21 @@ struct Obstacle {
 struct ObstacleProximity {
   // Signed: the distance to the obstacle outside, minus the distance to its boundary inside.
   double distance = 0.0;
-  Vector normal;        // unit; outside: (p − q)/‖p − q‖, q the closest point; inside: to the nearest face
+  // Unit; outside: (p − q)/‖p − q‖, q the closest point; inside (or on the boundary): away from
+  // the obstacle's centre (a box's middle, a polytope's vertex mean).
+  Vector normal;
   double offset = 0.0;  // the obstacle's extent along normal (see above)
 };
 
-// Expects a valid obstacle (validate_obstacles). Deterministic at ties (a sphere's centre: the
-// first axis; a polytope's interior point nearest several faces: the first of them).
+// Expects a valid obstacle (validate()). At the centre itself the normal is the first axis. A
+// polytope's interior points enumerate its vertices (O(faces^d)).
 ObstacleProximity obstacle_proximity(const Obstacle& obstacle, const Eigen::Ref<const Vector>& point);
 double obstacle_distance(const Obstacle& obstacle, const Eigen::Ref<const Vector>& point);  // signed
+
+// max over the obstacle of nᵀx (a polytope's over its vertices).
+double obstacle_support(const Obstacle& obstacle, const Eigen::Ref<const Vector>& n);
+// A sphere's centre, a box's middle, a polytope's vertex mean.
+Vector obstacle_centre(const Obstacle& obstacle);
 
 // An axis-aligned box around the obstacle (d_p × 2: lower, upper; a polytope's from its vertices).
 Matrix obstacle_bounds(const Obstacle& obstacle);

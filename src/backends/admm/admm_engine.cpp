@@ -5,11 +5,13 @@
 #include "common/position_columns.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/problem/reachability.hpp"
+#include "turboadmm/problem/obstacle.hpp"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
 #include <sstream>
 #include <string>
 
@@ -86,6 +88,8 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
   };
   std::vector<Kind> kinds;
   agents_.reserve(static_cast<size_t>(N));
+  obstacle_rows_ = plan_obstacle_rows(p);
+  const std::vector<int> no_rows;
   for (int i = 0; i < N; ++i) {
     const AgentModel& a = p.agents[i];
     std::vector<Matrix> H = state_hessians(a, s.rho, built_degree_[i]);
@@ -100,12 +104,19 @@ AdmmEngine::AdmmEngine(const Problem& p, const AdmmSettings& s)
     if (twin == nullptr) kinds.push_back({i, H});
     riccati_.emplace_back();  // built at first use: with the maps answering, many agents never need it
     tracking_term(a, T, tracking_.emplace_back());  // h0: the agent QP's constant state gradient
-    agents_.emplace_back(AgentQp(a, T, H, s.qp, twin));  // qpOASES objects: built in one thread
+    const std::vector<int>& rows = obstacle_rows_.empty() ? no_rows : obstacle_rows_[i].step;
+    agents_.emplace_back(AgentQp(a, T, H, s.qp, twin, rows));  // qpOASES objects: built in one thread
     AgentData& d = agents_.back();
     d.hessian_degree = built_degree_[i];
     d.riccati_stale = true;
     d.qp.set_gradient_model(tracking_[i], s.rho * a.C.transpose());  // h = −Q r + ρ Cᵀ Σ(y − w)
     d.g.setZero(d.qp.num_variables());
+    // Until the first solved update: the zero-input rollout (an agent whose first QP fails
+    // still has a trajectory of the right shape to measure and report).
+    d.inputs.setZero(a.input_dim(), T);
+    d.states.resize(a.state_dim(), T + 1);
+    d.states.col(0) = a.x0;
+    for (int t = 0; t < T; ++t) d.states.col(t + 1).noalias() = a.A * d.states.col(t);
     d.h.setZero(a.state_dim(), T);
     d.positions.setZero(p.position_dim(), T);
     d.consensus_sum.setZero(p.position_dim(), T);
@@ -195,7 +206,7 @@ bool AdmmEngine::try_riccati(int i) {
   if (lqr == nullptr) return false;
   lqr->solve(a.x0, d.h, d.lqr);
   d.lqr_fresh = true;
-  if (!within_boxes(a, d.lqr)) return false;
+  if (!within_boxes(a, d.lqr) || !obstacle_rows_hold(i, d.lqr.states)) return false;
   d.by_riccati = true;
   d.outcome = AgentQpOutcome{Status::Solved, 0, false, 0};
   d.states = d.lqr.states;
@@ -225,6 +236,10 @@ void AdmmEngine::update_agent(int i, bool first_of_fresh_solve) {
   if (d.hessian_pending) {
     build_agent_hessians(i, d.hessian_degree);
     d.hessian_pending = false;
+  }
+  if (d.obstacle_rows_pending) {
+    d.qp.set_obstacle_rows(obstacle_rows_[i].normals, obstacle_rows_[i].offsets);
+    d.obstacle_rows_pending = false;
   }
   sum_consensus(i);
   d.by_riccati = d.by_working_set = d.lqr_fresh = false;
@@ -485,6 +500,14 @@ void AdmmEngine::activate_copies_near(const Trajectory& point, double within) {
 
 void AdmmEngine::update_parameters() {
   const int T = problem_->horizon;
+  if (!obstacle_rows_.empty()) {  // new starts: what each agent can reach, and so its rows, moved
+    std::vector<ObstacleRows> plan = plan_obstacle_rows(*problem_);
+    for (int i = 0; i < num_agents(); ++i) {
+      if (plan[i].step == obstacle_rows_[i].step && plan[i].obstacle == obstacle_rows_[i].obstacle) continue;
+      obstacle_rows_[i] = std::move(plan[i]);
+      rebuild_agent_qp(i);
+    }
+  }
   for (int i = 0; i < num_agents(); ++i) {
     const AgentModel& a = problem_->agents[i];
     tracking_term(a, T, tracking_[i]);
@@ -574,6 +597,7 @@ bool AdmmEngine::copy_would_rejoin(double join) const {
 
 void AdmmEngine::reset_consensus(const Linearization& lin, const Trajectory& point, DualStart duals) {
   const int T = problem_->horizon;
+  set_obstacle_rows(lin);
   // The agents' positions once each (not once per pair), into storage that persists.
   reset_positions_.resize(static_cast<size_t>(num_agents()));
   for (int i = 0; i < num_agents(); ++i)
@@ -656,6 +680,8 @@ AdmmConvergence AdmmEngine::reduce_residuals() const {
 Status AdmmEngine::agent_failure_status(int agent) const {
   const AgentData& d = agents_[agent];
   if (d.outcome.status == Status::PrimalInfeasible && d.ever_solved) return Status::NumericalFailure;
+  // With obstacle rows the agent's QP is a convexification: its infeasibility is not the problem's.
+  if (d.outcome.status == Status::PrimalInfeasible && d.qp.num_obstacle_rows() > 0) return Status::LocallyInfeasible;
   return d.outcome.status;
 }
 
@@ -664,7 +690,10 @@ std::string AdmmEngine::agent_failure_message(int agent, int iteration) const {
   std::ostringstream s;
   s << "qpOASES failed on agent " << agent << " at ADMM iteration " << iteration << ": " << to_string(d.outcome.status)
     << " (" << qpoases_message(d.outcome.qpoases_code) << ")";
-  if (agent_failure_status(agent) != d.outcome.status)
+  const Status status = agent_failure_status(agent);
+  if (status == Status::LocallyInfeasible)
+    s << "; its QP holds linearized obstacle rows: that convexification is infeasible, not the problem";
+  else if (status != d.outcome.status)
     s << "; the agent's QP was solved before and its feasible set never changes: a numerical failure";
   return s.str();
 }
@@ -778,6 +807,74 @@ int AdmmEngine::relinearize_intervals(Linearization& lin) const {
     }
   }
   return tie_breaks;
+}
+
+void AdmmEngine::set_obstacle_rows(const Linearization& lin) {
+  if (obstacle_rows_.empty()) return;
+  if (lin.obstacle_rows.size() != obstacle_rows_.size())
+    throw std::logic_error("AdmmEngine::set_obstacle_rows: the linearization has no obstacle rows");
+  for (int i = 0; i < num_agents(); ++i) {
+    const ObstacleRows& from = lin.obstacle_rows[i];
+    ObstacleRows& to = obstacle_rows_[i];
+    if (from.step != to.step || from.obstacle != to.obstacle)
+      throw std::logic_error("AdmmEngine::set_obstacle_rows: agent " + std::to_string(i) + "'s rows are another plan");
+    if (to.size() == 0 || (from.normals == to.normals && from.offsets == to.offsets)) continue;
+    to.normals = from.normals;
+    to.offsets = from.offsets;
+    agents_[i].obstacle_rows_pending = true;
+  }
+}
+
+void AdmmEngine::relinearize_obstacles(Linearization& lin) {
+  if (obstacle_rows_.empty()) return;
+  for (int i = 0; i < num_agents(); ++i) {
+    ObstacleRows& r = lin.obstacle_rows[i];
+    const Matrix& positions = agents_[i].positions;  // C x_t, t = 1..T (column t − 1)
+    for (int k = 0; k < r.size(); ++k) {
+      const ObstacleProximity near =
+          obstacle_proximity(problem_->obstacles[r.obstacle[k]], positions.col(r.step[k] - 1));
+      r.normals.col(k) = near.normal;
+      r.offsets[k] = near.offset + problem_->radius(i);
+    }
+  }
+  set_obstacle_rows(lin);
+}
+
+bool AdmmEngine::obstacle_rows_hold(int i, const Matrix& states) const {
+  if (obstacle_rows_.empty()) return true;
+  const ObstacleRows& r = obstacle_rows_[i];
+  const Matrix& C = problem_->agents[i].C;
+  for (int k = 0; k < r.size(); ++k)
+    if (r.normals.col(k).dot(C * states.col(r.step[k])) < r.offsets[k] - 1e-9) return false;
+  return true;
+}
+
+NormalDrift AdmmEngine::obstacle_drift() const {
+  NormalDrift d;
+  for (int i = 0; i < static_cast<int>(obstacle_rows_.size()); ++i) {
+    const ObstacleRows& r = obstacle_rows_[i];
+    const Vector& lambda = agents_[i].qp.obstacle_multipliers();
+    for (int k = 0; k < r.size(); ++k) {
+      const double multiplier = std::abs(lambda[k]);
+      if (multiplier == 0.0) continue;
+      d.largest_multiplier = std::max(d.largest_multiplier, multiplier);
+      const ObstacleProximity near =
+          obstacle_proximity(problem_->obstacles[r.obstacle[k]], agents_[i].positions.col(r.step[k] - 1));
+      d.drift = std::max(d.drift, multiplier * (r.normals.col(k) - near.normal).norm());
+    }
+  }
+  return d;
+}
+
+void AdmmEngine::rebuild_agent_qp(int i) {
+  const AgentModel& a = problem_->agents[i];
+  AgentData& d = agents_[i];
+  d.qp = AgentQp(a, problem_->horizon, state_hessians(a, settings_.rho, d.hessian_degree), settings_.qp, nullptr,
+                 obstacle_rows_[i].step);
+  d.qp.set_gradient_model(tracking_[i], settings_.rho * a.C.transpose());
+  d.hessian_pending = false;
+  d.obstacle_rows_pending = obstacle_rows_[i].size() > 0;
+  d.lqr_fresh = false;
 }
 
 NormalDrift AdmmEngine::stationarity_drift(const Linearization& lin) const {

@@ -49,6 +49,7 @@ struct AgentData {
   // The Riccati recursion for that Hessian is built only when next needed (AdmmEngine::riccati):
   // the working-set maps answer most updates without it.
   bool riccati_stale = false;
+  bool obstacle_rows_pending = false;  // AdmmEngine::set_obstacle_rows changed them: into the QP at the next update
   std::vector<Incidence> active_incidences;  // of the pairs with an active copy (the consensus sum's terms)
 };
 
@@ -159,6 +160,19 @@ class AdmmEngine {
   // Min over pairs and steps of ‖a − b‖ − d_e (d_e: the pair's distance r_i + r_j, no margin)
   // at the consensus copies (the active ones: the others are farther apart than d + join).
   double consensus_clearance() const;
+  // Obstacle rows (Linearization::obstacle_rows; the plan is plan_obstacle_rows(problem), fixed
+  // at construction and after update_parameters): `lin`'s normals and offsets go into the
+  // agents' QPs at their next updates (in the parallel phase). Throws std::logic_error if
+  // `lin` has another plan.
+  void set_obstacle_rows(const Linearization& lin);
+  // lin's obstacle rows re-linearized at the agents' last QP solutions (their own positions:
+  // no consensus), as linearize_obstacles would; then set_obstacle_rows(lin).
+  void relinearize_obstacles(Linearization& lin);
+  const std::vector<ObstacleRows>& obstacle_rows() const { return obstacle_rows_; }  // in use
+  // Obstacle rows' KKT gap as stationarity_drift's: max over rows of λ·‖n_used − n(p)‖, p the
+  // agent's last position, λ its QP's multiplier of the row, and the largest λ.
+  NormalDrift obstacle_drift() const;
+
   // λ_e,t ≥ 0 of the pair rows n_e,tᵀ(p_i − p_j) ≥ d from the scaled duals, ρ (y_b − y_a)ᵀn / 2,
   // one T-vector per pair; at a converged point with consistent normals, the multipliers of
   // ‖p_i,t − p_j,t‖ ≥ d_safe in the nonconvex problem.
@@ -294,6 +308,10 @@ class AdmmEngine {
       for (const StepRun& run : active_runs_[e])
         for (int t = run.first; t < run.first + run.count; ++t) f(e, t);
   }
+  std::vector<ObstacleRows> obstacle_rows_;  // per agent, the rows in use (empty without obstacles)
+  // Agent i's QP anew (its obstacle plan changed): same Hessian degrees, maps and warm start lost.
+  void rebuild_agent_qp(int i);
+  bool obstacle_rows_hold(int i, const Matrix& states) const;  // the rows in use at these states (1e-9)
   std::vector<Eigen::VectorXi> built_degree_;  // per agent, per step: copies its Hessian counts (or will, when pending)
   Trajectory last_solution_;
 };

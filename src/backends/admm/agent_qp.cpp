@@ -79,6 +79,17 @@ void symmetrize(M& A) {
 struct AgentQp::Impl {
   int n, m, T, nz;  // nz = (n+m)T: variables of the sparse form (z order)
   int nV, nC;        // what qpOASES sees
+  // Obstacle rows (set_obstacle_rows): rows nT..nC−1 after the nT = n·T dynamics (sparse) or
+  // state-box (condensed) rows, row k on x at obstacle_steps[k]: (nᵀC) x_t ≥ offset.
+  int nT, nO;
+  std::vector<int> obstacle_steps;
+  Matrix obstacle_nc;       // nO × n: row k is n_kᵀ C
+  Vector obstacle_offsets;  // nO
+  std::vector<int> obstacle_lengths;  // condensed: row k is zero past its first t_k·m columns
+  Vector obstacle_lambda;   // nO: the last solution's multipliers (≥ 0)
+  RowMajorMatrix Rows;      // condensed with obstacle rows: [Γ; the obstacle rows], nC × nV
+  CscMatrix Rows_sparse;    // … for qpOASES
+  bool matrices_changed = false;  // qpOASES's constraint matrix is new: its next call is an init
   AgentQpOptions options;
   // qpOASES keeps pointers to the matrices (shallow copies): they live here, never reallocated.
   CscMatrix H, E;  // sparse form: H block diagonal, E block bidiagonal
@@ -134,7 +145,8 @@ struct AgentQp::Impl {
   bool has_last_s = false, anchored = false;
   bool maps_dirty = false;  // G, g_c and the maps belong to an old Hessian or model
   bool parameters_dirty = false;  // g_c and the maps' constraint values belong to an old x0 or h0
-  Vector key_scratch_b, key_scratch_r;
+  Vector key_scratch_b, key_scratch_r, dual_scratch;
+  Matrix nc_scratch;
   Matrix low_rank_u;  // update_condensed(): the change's factors ΔHc = U D Uᵀ, first low_rank columns
   Vector low_rank_d;
   Eigen::Index low_rank = 0;
@@ -144,13 +156,21 @@ struct AgentQp::Impl {
   Matrix map_states, map_inputs;  // the last map answer (when the caller gives no matrices of its own)
 
   Impl(const AgentModel& a, int horizon, const std::vector<Matrix>& state_hessians, const AgentQpOptions& o,
-       const Impl* twin = nullptr)
+       const Impl* twin, const std::vector<int>& row_steps)
       : n(a.state_dim()), m(a.input_dim()), T(horizon), nz(horizon * (n + m)),
-        nV(o.form == AgentQpForm::Sparse ? nz : horizon * m), nC(horizon * n), options(o),
+        nV(o.form == AgentQpForm::Sparse ? nz : horizon * m),
+        nC(horizon * n + static_cast<int>(row_steps.size())), nT(horizon * n),
+        nO(static_cast<int>(row_steps.size())), obstacle_steps(row_steps), options(o),
         qp(nV, nC), guessed_bounds(nV), guessed_rows(nC), kept_bounds(nV), kept_rows(nC), agent(a),
         maps(o.working_set_maps) {
     if (static_cast<int>(state_hessians.size()) != T)
       throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
+    for (const int t : row_steps)
+      if (t < 1 || t > T) throw InvalidInputError("agent_qp.obstacle_steps", "steps must be in 1..T");
+    obstacle_nc.setZero(nO, n);
+    obstacle_offsets.setZero(nO);
+    obstacle_lambda.setZero(nO);
+    for (const int t : row_steps) obstacle_lengths.push_back(t * m);
     if (o.form == AgentQpForm::Sparse)
       build_sparse(a, state_hessians);
     else
@@ -158,10 +178,9 @@ struct AgentQp::Impl {
     Hx = state_hessians;
     qp.setOptions(quiet_options(o.preset));  // sets qpOASES's global print level: call outside parallel regions
     guessed_bounds.setupAllFree();
-    if (o.form == AgentQpForm::Sparse)
-      guessed_rows.setupAllLower();  // the dynamics equalities: active
-    else
-      guessed_rows.setupAllInactive();
+    guessed_rows.setupAllInactive();
+    if (o.form == AgentQpForm::Sparse)  // the dynamics equalities: active
+      for (int r = 0; r < nT; ++r) guessed_rows.setupConstraint(r, qpOASES::ST_LOWER);
     warm_primal.setZero(nV);
     warm_dual.setZero(nV + nC);
     g.setZero(nV);
@@ -185,6 +204,7 @@ struct AgentQp::Impl {
 
   void build_sparse(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
     RowMajorMatrix Hd = RowMajorMatrix::Zero(nz, nz), Ed = RowMajorMatrix::Zero(nC, nz);
+    ubA.resize(nC);
     Vector ulo, uhi, xlo, xhi;
     box_bounds(a, ulo, uhi, true);
     box_bounds(a, xlo, xhi, false);
@@ -208,7 +228,9 @@ struct AgentQp::Impl {
       else
         Ed.block(row, x_index(t), n, n) = -a.A;
     }
-    ubA = lbA;
+    ubA.head(nT) = lbA.head(nT);
+    for (int k = 0; k < nO; ++k) Ed.row(nT + k).segment(x_index(obstacle_steps[k]), n) = obstacle_nc.row(k);
+    obstacle_bounds();
     H = Hd.sparseView();
     E = Ed.sparseView();
     H.makeCompressed();
@@ -266,8 +288,59 @@ struct AgentQp::Impl {
       Gamma_sparse = Gamma.sparseView();
       Gamma_sparse.makeCompressed();
     }
-    E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Gamma_sparse.innerIndexPtr(), Gamma_sparse.outerIndexPtr(),
-                                                   Gamma_sparse.valuePtr());
+    if (nO > 0) {
+      build_obstacle_rows();
+    } else {
+      E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Gamma_sparse.innerIndexPtr(),
+                                                     Gamma_sparse.outerIndexPtr(), Gamma_sparse.valuePtr());
+    }
+  }
+
+  // Condensed: the obstacle rows (nᵀC) Γ_t below Γ, and qpOASES's matrix of [Γ; them].
+  void build_obstacle_rows() {
+    Rows.resize(nC, nV);
+    Rows.topRows(nT) = Gamma;
+    for (int k = 0; k < nO; ++k) {
+      const int t = obstacle_steps[k];
+      Rows.row(nT + k).setZero();
+      Rows.row(nT + k).head(t * m).noalias() =
+          obstacle_nc.row(k) * Gamma.block((t - 1) * n, 0, n, t * m);
+    }
+    Rows_sparse = Rows.sparseView();
+    Rows_sparse.makeCompressed();
+    E_qp = std::make_unique<qpOASES::SparseMatrix>(nC, nV, Rows_sparse.innerIndexPtr(), Rows_sparse.outerIndexPtr(),
+                                                   Rows_sparse.valuePtr());
+    obstacle_bounds();
+  }
+
+  // lbA, ubA of the obstacle rows: (nᵀC) x_t ≥ offset, less (nᵀC) φ_t in the condensed form.
+  void obstacle_bounds() {
+    for (int k = 0; k < nO; ++k) {
+      double lo = obstacle_offsets[k];
+      if (options.form == AgentQpForm::Condensed)
+        lo -= obstacle_nc.row(k).dot(phi.segment((obstacle_steps[k] - 1) * n, n));
+      lbA[nT + k] = lo;
+      ubA[nT + k] = qpOASES::INFTY;
+    }
+  }
+
+  // New normals (d_p × nO, unit) and offsets of the obstacle rows on the positions C x_t. The
+  // last solution's working set is kept as the next init's guess (qpOASES's matrix changed).
+  void set_obstacle_rows(const Matrix& normals, const Vector& offsets) {
+    if (normals.cols() != nO || offsets.size() != nO || normals.rows() != agent.C.rows())
+      throw InvalidInputError("agent_qp.obstacle_rows", "need d_p x rows normals and one offset per row");
+    if (nO == 0) return;
+    nc_scratch.noalias() = normals.transpose() * agent.C;
+    if (obstacle_nc == nc_scratch && obstacle_offsets == offsets) return;
+    keep_working_set();
+    obstacle_nc = nc_scratch;
+    obstacle_offsets = offsets;
+    if (options.form == AgentQpForm::Sparse)
+      build_sparse(agent, Hx);
+    else
+      build_obstacle_rows();
+    matrices_changed = true;
+    invalidate_maps();
   }
 
   // Condensed: Hc = R̄ + Σ_t Γ_tᵀ H_t Γ_t changes by Γ_tᵀ ΔH_t Γ_t for each changed step (Γ_t,
@@ -397,7 +470,8 @@ struct AgentQp::Impl {
     if (model_dirty || hinv_g_dirty) multiply_into(Hinv, G, HinvG);
     model_dirty = hinv_g_dirty = false;
     constant_gradient();
-    maps.reset(detail::CondensedQpView{&Hinv, &HinvG, &Hinv_gc, &Gamma, &lb, &ub, &lbA, &ubA, n, m});
+    maps.reset(detail::CondensedQpView{&Hinv, &HinvG, &Hinv_gc, nO > 0 ? &Rows : &Gamma, &lb, &ub, &lbA, &ubA, n, m,
+                                       nO > 0 ? &obstacle_lengths : nullptr});
   }
 
   // A new start x0 and tracking term h0 (a control step): the structure — Γ, the Hessian and its
@@ -433,11 +507,17 @@ struct AgentQp::Impl {
   void follow_free_response(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
     Hphi.resize(T * n);
     for (int t = 0; t < T; ++t) Hphi.segment(t * n, n).noalias() = state_hessians[t] * phi.segment(t * n, n);
-    box_bounds(a, lbA, ubA, false);
+    Vector lo, hi;
+    box_bounds(a, lo, hi, false);
+    lbA.resize(nC);
+    ubA.resize(nC);
+    lbA.head(nT) = lo;
+    ubA.head(nT) = hi;
     for (int r = 0; r < T * n; ++r) {
       if (lbA[r] > -qpOASES::INFTY) lbA[r] -= phi[r];
       if (ubA[r] < qpOASES::INFTY) ubA[r] -= phi[r];
     }
+    obstacle_bounds();
   }
 
   // The gradient model's constant part g_c = Γᵀ(vec h0 + H̄φ) and H⁻¹g_c.
@@ -489,6 +569,11 @@ struct AgentQp::Impl {
 
   void store_solution() {
     qp.getPrimalSolution(w.data());
+    if (nO > 0) {
+      dual_scratch.resize(nV + nC);  // allocates only the first time
+      qp.getDualSolution(dual_scratch.data());
+      obstacle_lambda = dual_scratch.tail(nO);
+    }
     if (options.form == AgentQpForm::Condensed) {
       read_qpoases_key();
       map_pending = has_model;
@@ -567,6 +652,7 @@ struct AgentQp::Impl {
     last_key = *key;
     has_last_key = true;
     z_stale = true;  // w holds the answer
+    for (int k = 0; k < nO; ++k) obstacle_lambda[k] = maps.answer_row_multiplier(nT + k);
     out.status = Status::Solved;
     return out;
   }
@@ -594,6 +680,7 @@ struct AgentQp::Impl {
                               const qpOASES::Constraints* rows) {
     qpOASES::int_t nwsr = options.init_max_iterations;  // in/out: reset before every call
     kept = false;  // any init replaces the working set a Hessian change kept
+    matrices_changed = false;
     const qpOASES::returnValue rv = qp.init(H_qp.get(), g.data(), E_qp.get(), lb.data(), ub.data(), lbA.data(),
                                             ubA.data(), nwsr, nullptr, x_guess, y_guess, bounds, rows);
     return finish(rv, static_cast<int>(nwsr));
@@ -602,8 +689,18 @@ struct AgentQp::Impl {
   void change_state_hessians(const AgentModel& a, const std::vector<Matrix>& state_hessians) {
     if (static_cast<int>(state_hessians.size()) != T)
       throw InvalidInputError("agent_qp.state_hessians", "need one per step t = 1..T");
+    keep_working_set();
+    if (options.form == AgentQpForm::Sparse)
+      build_sparse(a, state_hessians);
+    else
+      update_condensed(state_hessians);  // empties the maps (they came from the old Hessian)
+    Hx = state_hessians;
+  }
+
+  // The last solution's working set, qpOASES's or a map's, as the guess of the next init.
+  void keep_working_set() {
+    if (kept) return;  // an earlier change's guess, not solved since
     if (options.form == AgentQpForm::Condensed && has_last_key) {
-      // The last solution, qpOASES's or a map's: its working set as qpOASES's guess.
       keep_last_key();
     } else if (qp.isSolved() == qpOASES::BT_TRUE) {
       qp.getBounds(kept_bounds);
@@ -611,11 +708,6 @@ struct AgentQp::Impl {
       kept_primal = w;
       kept = true;
     }
-    if (options.form == AgentQpForm::Sparse)
-      build_sparse(a, state_hessians);
-    else
-      update_condensed(state_hessians);  // empties the maps (they came from the old Hessian)
-    Hx = state_hessians;
   }
 
   // The last solution's working set and primal as the guess of the next init.
@@ -683,9 +775,9 @@ struct AgentQp::Impl {
 };
 
 AgentQp::AgentQp(const AgentModel& agent, int horizon, const std::vector<Matrix>& state_hessians,
-                 const AgentQpOptions& options, const AgentQp* twin)
+                 const AgentQpOptions& options, const AgentQp* twin, const std::vector<int>& obstacle_steps)
     : impl_(std::make_unique<Impl>(agent, horizon, state_hessians, options,
-                                   twin != nullptr ? twin->impl_.get() : nullptr)) {}
+                                   twin != nullptr ? twin->impl_.get() : nullptr, obstacle_steps)) {}
 AgentQp::~AgentQp() = default;
 AgentQp::AgentQp(AgentQp&&) noexcept = default;
 AgentQp& AgentQp::operator=(AgentQp&&) noexcept = default;
@@ -697,7 +789,8 @@ bool AgentQp::is_initialized() const { return impl_->qp.isInitialised() == qpOAS
 AgentQpOutcome AgentQp::solve_cold(const Vector& g) { return impl_->init(g, nullptr, nullptr); }
 
 AgentQpOutcome AgentQp::solve_hot(const Vector& g) {
-  if (!is_initialized() || !impl_->qp.isSolved()) return impl_->init(g, nullptr, nullptr);
+  if (impl_->matrices_changed && impl_->kept) return impl_->from_kept_working_set(g);
+  if (!is_initialized() || !impl_->qp.isSolved() || impl_->matrices_changed) return impl_->init(g, nullptr, nullptr);
   return impl_->hotstart(g);
 }
 
@@ -718,6 +811,11 @@ void AgentQp::change_state_hessians(const AgentModel& agent, const std::vector<M
   impl_->change_state_hessians(agent, state_hessians);
 }
 bool AgentQp::has_kept_working_set() const { return impl_->kept; }
+int AgentQp::num_obstacle_rows() const { return impl_->nO; }
+void AgentQp::set_obstacle_rows(const Matrix& normals, const Vector& offsets) {
+  impl_->set_obstacle_rows(normals, offsets);
+}
+const Vector& AgentQp::obstacle_multipliers() const { return impl_->obstacle_lambda; }
 AgentQpOutcome AgentQp::solve_from_kept_working_set(const Vector& g) { return impl_->from_kept_working_set(g); }
 
 const Vector& AgentQp::primal() const { return impl_->solution(); }

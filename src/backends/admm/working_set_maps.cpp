@@ -19,13 +19,18 @@ constexpr double kRelativePivot = 1e-9;  // a joining constraint's pivot below: 
 
 // Row r of Γ (the state component r % n at step r / n + 1) is zero past its first
 // (r / n + 1)·m_u columns: its products stop there.
-int row_length(const CondensedQpView& qp, int nV, int r) { return std::min(nV, (r / qp.state_dim + 1) * qp.input_dim); }
+int row_length(const CondensedQpView& qp, int nV, int r) {
+  const int boxes = qp.box_rows();
+  if (r >= boxes) return (*qp.extra_lengths)[static_cast<size_t>(r - boxes)];
+  return std::min(nV, (r / qp.state_dim + 1) * qp.input_dim);
+}
 
 }  // namespace
 
 void WorkingSetMaps::reset(const CondensedQpView& qp) {
   qp_ = qp;
   maps_.clear();
+  answered_ = nullptr;
   input_lo_ = qp.lb->array() - kTolerance;  // the certificate's input boxes, tolerance included
   input_hi_ = qp.ub->array() + kTolerance;
   row_columns_.resize(qp.Hinv->rows(), qp.Gamma->rows());  // allocates only for a new size
@@ -387,6 +392,7 @@ bool WorkingSetMaps::certified(const Constraints& c, const AgentBoxes& boxes) {
   // Vectorized (every answer of every agent passes here).
   if (!kernels::active().within(nV, v_.data(), input_lo_.data(), input_hi_.data())) return false;
   if (!roll_out(boxes, true)) return false;
+  if (qp_.extra_rows() > 0 && !extra_rows_hold(true, c)) return false;
   // Complementarity: an active constraint holds with equality. It does by construction when S
   // is well conditioned; with nearly dependent constraints (multipliers ~1e12 at the largest
   // elastic weight) the solve with S can leave one slack while its multiplier acts.
@@ -396,6 +402,8 @@ bool WorkingSetMaps::certified(const Constraints& c, const AgentBoxes& boxes) {
     const bool lower = c.sign[k] >= 0;  // equalities (sign 0) have lb = ub
     if (id < nV) {
       if (std::abs(v_[id] - (lower ? lb[id] : ub[id])) > kTolerance) return false;
+    } else if (id - nV >= qp_.box_rows()) {
+      continue;  // extra_rows_hold checked it
     } else {
       const int r = id - static_cast<int>(nV), j = r % n, t = r / n + 1;
       const double b = lower ? boxes.agent->x_min[j] : boxes.agent->x_max[j];
@@ -403,6 +411,33 @@ bool WorkingSetMaps::certified(const Constraints& c, const AgentBoxes& boxes) {
     }
   }
   return true;
+}
+
+// Every general row after Γ within its bounds at u = v_ (tolerance included), and with
+// `complementary`, each active one at its bound.
+bool WorkingSetMaps::extra_rows_hold(bool complementary, const Constraints& c) const {
+  const Eigen::Index nV = qp_.Hinv->rows();
+  const int first = qp_.box_rows(), rows = first + qp_.extra_rows();
+  for (int r = first; r < rows; ++r) {
+    const double value = constraint_dot(static_cast<int>(nV) + r, v_);
+    if (value < (*qp_.lbA)[r] - kTolerance || value > (*qp_.ubA)[r] + kTolerance) return false;
+  }
+  if (!complementary) return true;
+  for (size_t k = 0; k < c.active.size(); ++k) {
+    const int id = c.active[k];
+    if (id - nV < first) continue;
+    const double bound = constraint_bound(id, c.sign[k] >= 0 ? -1 : 1);
+    if (std::abs(constraint_dot(id, v_) - bound) > kTolerance) return false;
+  }
+  return true;
+}
+
+double WorkingSetMaps::answer_row_multiplier(int r) const {
+  if (answered_ == nullptr) return 0.0;
+  const Eigen::Index nV = qp_.Hinv->rows();
+  for (size_t k = 0; k < answered_->active.size(); ++k)
+    if (answered_->active[k] == static_cast<int>(nV) + r) return v_[nV + static_cast<Eigen::Index>(k)];
+  return 0.0;
 }
 
 bool WorkingSetMaps::answer(const Map& map, const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes) {
@@ -422,10 +457,12 @@ void WorkingSetMaps::write(const AgentBoxes& boxes, Vector& u, Matrix& states, M
 
 const WorkingSetKey* WorkingSetMaps::solve(const Eigen::Ref<const Vector>& s, const AgentBoxes& boxes, Vector& u,
                                            Matrix& states, Matrix& inputs) {
+  answered_ = nullptr;
   for (size_t k = 0; k < maps_.size(); ++k) {
     if (!answer(maps_[k], s, boxes)) continue;
     write(boxes, u, states, inputs);
     std::rotate(maps_.begin(), maps_.begin() + static_cast<long>(k), maps_.begin() + static_cast<long>(k) + 1);
+    answered_ = &maps_.front();
     return &maps_.front().key;
   }
   return nullptr;
@@ -479,6 +516,10 @@ int WorkingSetMaps::most_violated(const AgentBoxes& boxes, signed char& side) co
   for (Eigen::Index i = 0; i < nV; ++i) consider(static_cast<int>(i), u_[i], lb[i], ub[i]);
   for (int t = 0; t < boxes.horizon; ++t)
     for (int j = 0; j < n; ++j) consider(static_cast<int>(nV) + t * n + j, x_(j, t + 1), a.x_min[j], a.x_max[j]);
+  for (int r = qp_.box_rows(); r < static_cast<int>(qp_.Gamma->rows()); ++r) {
+    const int id = static_cast<int>(nV) + r;
+    consider(id, constraint_dot(id, u_), (*qp_.lbA)[r], (*qp_.ubA)[r]);
+  }
   return worst;
 }
 
@@ -554,6 +595,7 @@ const WorkingSetKey* WorkingSetMaps::dual_active_set(const Eigen::Ref<const Vect
   if (!certified(work_, boxes)) return nullptr;
   insert_work(current_key_, &s);
   write(boxes, u, states, inputs);
+  answered_ = &maps_.front();
   return &maps_.front().key;
 }
 
@@ -585,12 +627,21 @@ const WorkingSetKey* WorkingSetMaps::active_set_steps(const Eigen::Ref<const Vec
         const signed char side = x < a.x_min[j] - kTolerance ? -1 : (x > a.x_max[j] + kTolerance ? 1 : 0);
         if (side != 0 && join(static_cast<int>(r), side)) next_key_[r] = side;
       }
+    for (int r = qp_.box_rows(); r < static_cast<int>(qp_.Gamma->rows()); ++r) {
+      const int id = static_cast<int>(nV) + r;
+      if (current_key_[id] != 0) continue;
+      const double value = constraint_dot(id, v_);
+      const signed char side =
+          value < (*qp_.lbA)[r] - kTolerance ? -1 : (value > (*qp_.ubA)[r] + kTolerance ? 1 : 0);
+      if (side != 0 && join(id, side)) next_key_[id] = side;
+    }
     // No new working set, or one whose map already failed at s: a cycle.
     if (next_key_ == current_key_ || contains(next_key_)) return nullptr;
     work_value();
     if (certified(work_, boxes)) {
       insert_work(next_key_, &s);
       write(boxes, u, states, inputs);
+      answered_ = &maps_.front();
       return &maps_.front().key;
     }
     roll_out(boxes, false);  // the whole of x_, for the next step's joins

@@ -37,13 +37,20 @@ struct CondensedQpView {
   const Matrix* Hinv = nullptr;           // H⁻¹, nV × nV
   const Matrix* HinvG = nullptr;          // H⁻¹G, nV × dim s (the gradient's model g(s) = g_c + G s)
   const Vector* Hinv_gc = nullptr;        // H⁻¹g_c
-  const RowMajorMatrix* Gamma = nullptr;  // Γ, nC × nV
+  // The rows, nC × nV: Γ (n·T rows, row r belongs to x_{r/n + 1}), then any general rows
+  // (obstacle rows, AgentQp::set_obstacle_rows) below it.
+  const RowMajorMatrix* Gamma = nullptr;
   const Vector *lb = nullptr, *ub = nullptr, *lbA = nullptr, *ubA = nullptr;  // qpOASES bounds
-  int state_dim = 0, input_dim = 0;  // n, m: u is m·T long, row r of Γ belongs to x_{r/n + 1}
+  int state_dim = 0, input_dim = 0;  // n, m: u is m·T long
+  // The general rows after Γ's n·T: row n·T + k is zero past its first extra_lengths[k] columns.
+  const std::vector<int>* extra_lengths = nullptr;
+  int box_rows() const { return static_cast<int>(Gamma->rows()) - extra_rows(); }
+  int extra_rows() const { return extra_lengths == nullptr ? 0 : static_cast<int>(extra_lengths->size()); }
 };
 
 // What the maps check an answer against: the agent's own dynamics and boxes, in states and
-// inputs (rolled out from u, not read from Γu: the engine needs the states anyway).
+// inputs (rolled out from u, not read from Γu: the engine needs the states anyway); the
+// general rows after Γ (CondensedQpView::extra_lengths) are checked on u.
 struct AgentBoxes {
   const AgentModel* agent = nullptr;
   int horizon = 0;
@@ -84,6 +91,10 @@ class WorkingSetMaps {
   bool insert(const WorkingSetKey& key, const Anchor& anchor);
   bool contains(const WorkingSetKey& key) const;
   long built() const { return built_; }  // maps built so far (insert() of a new working set)
+
+  // The multiplier (≥ 0 at a lower bound, ≤ 0 at an upper one; 0 when inactive) of row r of the
+  // last answer (solve or predict that returned a key), as qpOASES's getDualSolution gives it.
+  double answer_row_multiplier(int r) const;
 
   // The first map, newest first, whose answer at s is the optimum: writes u, the states
   // (n × (T+1), column 0 = x0) and inputs (m × T), moves the map to the front and returns its
@@ -177,6 +188,8 @@ class WorkingSetMaps {
   // share most of their rows.
   Matrix row_columns_;
   std::vector<unsigned char> row_column_ready_;
+  const Constraints* answered_ = nullptr;  // the working set of the last answer (its λ in v_)
+  bool extra_rows_hold(bool complementary, const Constraints& c) const;  // the general rows at v_
 };
 
 }  // namespace turboadmm::detail

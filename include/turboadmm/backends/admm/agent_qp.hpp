@@ -71,8 +71,12 @@ class AgentQp {
   // `twin` (optional): an agent QP of the same form; where its A, B, R and state Hessians equal
   // these exactly (identical agents), its condensed Hessian and inverse are copied instead of
   // built. The result is the same QP either way.
+  // `obstacle_steps` (optional): one general row per entry on x_t at that step t = 1..T, the
+  // obstacle rows nᵀC x_t ≥ offset whose normals and offsets set_obstacle_rows gives (until
+  // then 0 ≥ 0).
   AgentQp(const AgentModel& agent, int horizon, const std::vector<Matrix>& state_hessians,
-          const AgentQpOptions& options = {}, const AgentQp* twin = nullptr);
+          const AgentQpOptions& options = {}, const AgentQp* twin = nullptr,
+          const std::vector<int>& obstacle_steps = {});
   ~AgentQp();
   AgentQp(AgentQp&&) noexcept;
   AgentQp& operator=(AgentQp&&) noexcept;
@@ -123,9 +127,19 @@ class AgentQp {
   bool has_kept_working_set() const;
   AgentQpOutcome solve_from_kept_working_set(const Vector& g);
 
+  // Obstacle rows (convexification/linearization.hpp, ObstacleRows): new unit normals on the
+  // positions (d_p × rows) and offsets, row k keeping normals.col(k)ᵀ C x_t ≥ offsets[k]. As
+  // with a Hessian change, the last working set is kept for the next solve
+  // (solve_from_kept_working_set; solve_hot starts from it too) and the maps are rebuilt;
+  // unchanged rows change nothing.
+  int num_obstacle_rows() const;
+  void set_obstacle_rows(const Matrix& normals, const Vector& offsets);
+  // The last solution's multipliers of the obstacle rows (≥ 0; objective units per metre).
+  const Vector& obstacle_multipliers() const;
+
   // The last solution, in z order, and qpOASES's multipliers [bounds (nV); rows (nC)] of the
   // form it solved, with qpOASES's sign convention H z + g = y_bounds + Eᵀ y_rows (sparse form:
-  // the rows are the dynamics; condensed: the state boxes).
+  // the rows are the dynamics; condensed: the state boxes; then the obstacle rows).
   const Vector& primal() const;
   Vector dual() const;
   // Unpacked: states n × (T+1) (column 0 = x0), inputs m × T.
