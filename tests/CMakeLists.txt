@@ -28,6 +28,7 @@ set(TURBOADMM_TESTS
   test_between_samples
   test_warm_start
   test_radii
+  test_obstacles_admm
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)
