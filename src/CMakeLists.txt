@@ -3,6 +3,7 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/
 add_library(turboadmm SHARED
   problem/status.cpp
   problem/obstacle.cpp
+  problem/polygon.cpp
   problem/validate.cpp
   problem/trajectory.cpp
   problem/parameters.cpp

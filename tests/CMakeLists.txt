@@ -10,6 +10,7 @@ set(TURBOADMM_TESTS
   test_scenario_json
   test_scenario_hardening
   test_scenario_v2
+  test_scenario_obstacles
   test_solution_gate
   test_riccati
   test_admm

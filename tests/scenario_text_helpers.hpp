@@ -58,8 +58,22 @@ inline void expect_same_dynamics_and_weights(const AgentModel& x, const AgentMod
   expect_identical(x.Q_T, y.Q_T, at + "Q_T");
 }
 
+inline void expect_identical(const Obstacle& a, const Obstacle& b, const std::string& at) {
+  EXPECT_EQ(a.name, b.name) << at;
+  ASSERT_EQ(a.shape, b.shape) << at;
+  expect_identical(a.center, b.center, at + "center");
+  EXPECT_EQ(a.radius, b.radius) << at;
+  expect_identical(a.lower, b.lower, at + "lower");
+  expect_identical(a.upper, b.upper, at + "upper");
+  expect_identical(a.normals, b.normals, at + "normals");
+  expect_identical(a.offsets, b.offsets, at + "offsets");
+}
+
 inline void expect_identical(const Problem& a, const Problem& b) {
   EXPECT_EQ(a.horizon, b.horizon);
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  for (std::size_t k = 0; k < a.obstacles.size(); ++k)
+    expect_identical(a.obstacles[k], b.obstacles[k], "obstacle " + std::to_string(k) + " ");
   EXPECT_EQ(a.d_safe, b.d_safe);
   EXPECT_TRUE(a.pairs == b.pairs);
   ASSERT_EQ(a.num_agents(), b.num_agents());

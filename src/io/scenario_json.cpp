@@ -34,7 +34,7 @@ constexpr double kMaxTotalEntries = 1 << 24;
 
 const std::array<const char*, 8> kTopLevelKeys = {
     "format", "version", "name", "horizon", "d_safe", "pairs", "agent_defaults", "agents"};
-const std::array<const char*, 1> kTopLevelV2Keys = {"dt"};
+const std::array<const char*, 2> kTopLevelV2Keys = {"dt", "obstacles"};
 const std::array<const char*, 13> kAgentKeys = {
     "name", "A", "B", "C", "Q", "R", "Q_T", "x_min", "x_max", "u_min", "u_max", "x0", "reference"};
 // Keys of version 2 only: a version-1 file naming one is told so.
@@ -219,6 +219,16 @@ class ScenarioReader {
   // version-2 shorthand point at the shorthand.
   int line_for(const std::string& path) const;
   void alias(const std::string& derived, const std::string& written) { aliases_[derived] = written; }
+  // A validation field that is not the file's own path (an obstacle's "obstacles[k].center"
+  // is written "obstacles[k].sphere.center"): errors name the file's path.
+  void rename(const std::string& field, const std::string& written) {
+    alias(field, written);
+    renames_[field] = written;
+  }
+  std::string written_field(const std::string& field) const {
+    const auto it = renames_.find(field);
+    return it == renames_.end() ? field : it->second;
+  }
 
   const json& member(const json& object, const std::string& path, const std::string& key) const;
   // Unknown keys are errors; keys of version 2 in a version-1 file say so.
@@ -253,6 +263,7 @@ class ScenarioReader {
   const JsonLocator& locator_;
   int version_ = 1;
   std::map<std::string, std::string> aliases_;  // "agents[k].F" -> "agent_defaults.F"
+  std::map<std::string, std::string> renames_;  // "obstacles[k].F" -> "obstacles[k].shape.F"
 };
 
 int ScenarioReader::line_for(const std::string& path) const {
@@ -286,7 +297,7 @@ void ScenarioReader::check_keys(const json& object, const std::string& path,
     if (is_one_of(key, v2_keys))
       fail(key_path(path, key), "\"" + key + "\" needs \"version\": 2 (this file is version 1)");
     fail(key_path(path, key), "unknown key \"" + shortened(key) + "\" (allowed: " + list_of(v1_keys) +
-                                  (version_ >= 2 ? ", " + list_of(v2_keys) : std::string()) + ")");
+                                  (version_ >= 2 && M > 0 ? ", " + list_of(v2_keys) : std::string()) + ")");
   }
 }
 
@@ -900,6 +911,148 @@ double ScenarioReader::d_safe_from_radii(const Problem& problem) const {
   return 2.0 * largest;
 }
 
+// ---- version 2: obstacles -----------------------------------------------------------------
+
+const std::array<const char*, 5> kObstacleKeys = {"sphere", "box", "polytope", "polygon", "name"};
+const std::array<const char*, 0> kNoKeys = {};
+
+// Reads "obstacles": [{"sphere" | "box" | "polytope" | "polygon": {…}, "name": …}, …], shapes
+// checked in the file's terms; validate() checks the rest (a box's sides, an empty or unbounded
+// polytope, starts too close), its fields renamed to the file's paths.
+class ObstacleReader {
+ public:
+  ObstacleReader(ScenarioReader& reader, int position_dim) : reader_(reader), d_(position_dim) {}
+  std::vector<Obstacle> read(const json& list);
+
+ private:
+  Obstacle read_one(const json& entry, const std::string& path);
+  const char* shape_key(const json& entry, const std::string& path) const;
+  Obstacle sphere(const json& v, const std::string& path) const;
+  Obstacle box(const json& v, const std::string& path) const;
+  Obstacle polytope(const json& v, const std::string& path) const;
+  Obstacle polygon(const json& v, const std::string& path) const;
+  template <std::size_t N>
+  const json& shape_object(const json& v, const std::string& path, const std::array<const char*, N>& keys) const;
+  Vector point(const json& object, const std::string& path, const char* key) const;
+  void require_entries(Eigen::Index count, const std::string& path, const char* what) const;
+
+  ScenarioReader& reader_;
+  int d_;  // the agents' position dimension; 0 without agents (validate() says so)
+};
+
+std::vector<Obstacle> ObstacleReader::read(const json& list) {
+  if (!list.is_array()) reader_.fail("obstacles", std::string("expected an array of obstacles, got ") + list.type_name());
+  std::vector<Obstacle> out;
+  for (std::size_t k = 0; k < list.size(); ++k) out.push_back(read_one(list[k], index_path("obstacles", k)));
+  return out;
+}
+
+Obstacle ObstacleReader::read_one(const json& entry, const std::string& path) {
+  if (!entry.is_object()) reader_.fail(path, std::string("expected an object (one shape and a name), got ") + entry.type_name());
+  reader_.check_keys(entry, path, kObstacleKeys, kNoKeys);
+  const char* key = shape_key(entry, path);
+  const std::string shape_path = key_path(path, key);
+  const json& v = entry.at(key);
+  Obstacle o = std::string(key) == "sphere" ? sphere(v, shape_path)
+               : std::string(key) == "box"  ? box(v, shape_path)
+               : std::string(key) == "polytope" ? polytope(v, shape_path)
+                                                : polygon(v, shape_path);
+  if (entry.contains("name")) o.name = reader_.string(entry.at("name"), key_path(path, "name"));
+  for (const char* field : {"center", "radius", "lower", "upper", "normals", "offsets"})
+    reader_.rename(key_path(path, field), std::string(key) == "polygon" ? key_path(shape_path, "vertices")
+                                                                        : key_path(shape_path, field));
+  return o;
+}
+
+// The one shape key of an obstacle.
+const char* ObstacleReader::shape_key(const json& entry, const std::string& path) const {
+  const char* found = nullptr;
+  for (std::size_t k = 0; k + 1 < kObstacleKeys.size(); ++k) {
+    if (!entry.contains(kObstacleKeys[k])) continue;
+    if (found)
+      reader_.fail(key_path(path, kObstacleKeys[k]), std::string("one shape per obstacle: \"") + found + "\" and \"" +
+                                                         kObstacleKeys[k] + "\" both given");
+    found = kObstacleKeys[k];
+  }
+  if (!found) reader_.fail(path, "an obstacle needs a shape: \"sphere\", \"box\", \"polytope\" or \"polygon\"");
+  return found;
+}
+
+template <std::size_t N>
+const json& ObstacleReader::shape_object(const json& v, const std::string& path,
+                                         const std::array<const char*, N>& keys) const {
+  if (!v.is_object()) reader_.fail(path, std::string("expected an object, got ") + v.type_name());
+  reader_.check_keys(v, path, keys, kNoKeys);
+  return v;
+}
+
+void ObstacleReader::require_entries(Eigen::Index count, const std::string& path, const char* what) const {
+  if (d_ > 0 && count != d_)
+    reader_.fail(path, entries_words(d_) + " (the agents' position dimension, rows of C) expected" + what +
+                           ", got " + std::to_string(count));
+}
+
+// A point or extent of d finite entries.
+Vector ObstacleReader::point(const json& object, const std::string& path, const char* key) const {
+  const std::string at = key_path(path, key);
+  const Vector p = reader_.vector(reader_.member(object, path, key), at);
+  require_entries(p.size(), at, "");
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    if (!std::isfinite(p(i))) reader_.fail(index_path(at, static_cast<std::size_t>(i)), "must be finite");
+  return p;
+}
+
+Obstacle ObstacleReader::sphere(const json& v, const std::string& path) const {
+  const json& s = shape_object(v, path, std::array<const char*, 2>{"center", "radius"});
+  const Vector center = point(s, path, "center");
+  return Obstacle::sphere(center, reader_.positive(reader_.member(s, path, "radius"), key_path(path, "radius"), "m"));
+}
+
+// {"lower", "upper"} or {"center", "size"}.
+Obstacle ObstacleReader::box(const json& v, const std::string& path) const {
+  const json& b = shape_object(v, path, std::array<const char*, 4>{"lower", "upper", "center", "size"});
+  const bool corners = b.contains("lower") || b.contains("upper");
+  if (corners && (b.contains("center") || b.contains("size")))
+    reader_.fail(key_path(path, b.contains("center") ? "center" : "size"),
+                 "a box is \"lower\" and \"upper\", or \"center\" and \"size\": not both");
+  if (corners) return Obstacle::box(point(b, path, "lower"), point(b, path, "upper"));
+  const Vector center = point(b, path, "center"), size = point(b, path, "size");
+  for (Eigen::Index i = 0; i < size.size(); ++i)
+    if (!(size(i) > 0.0))
+      reader_.fail(index_path(key_path(path, "size"), static_cast<std::size_t>(i)),
+                   "must be > 0 m (the box's extent along that axis), got " + describe(b.at("size")[i]));
+  return Obstacle::box(center - 0.5 * size, center + 0.5 * size);
+}
+
+Obstacle ObstacleReader::polytope(const json& v, const std::string& path) const {
+  const json& p = shape_object(v, path, std::array<const char*, 2>{"normals", "offsets"});
+  const std::string normals_path = key_path(path, "normals"), offsets_path = key_path(path, "offsets");
+  const Matrix normals = reader_.matrix(reader_.member(p, path, "normals"), normals_path);
+  if (normals.rows() == 0) reader_.fail(normals_path, "no faces: one row a_k per face of {p : a_k p <= b_k}");
+  require_entries(normals.cols(), index_path(normals_path, 0), " per row");
+  const Vector offsets = reader_.vector(reader_.member(p, path, "offsets"), offsets_path);
+  if (offsets.size() != normals.rows())
+    reader_.fail(offsets_path, entries_words(normals.rows()) + " (one b_k per row of normals) expected, got " +
+                                   std::to_string(offsets.size()));
+  return Obstacle::polytope(normals, offsets);
+}
+
+Obstacle ObstacleReader::polygon(const json& v, const std::string& path) const {
+  const json& p = shape_object(v, path, std::array<const char*, 1>{"vertices"});
+  const std::string at = key_path(path, "vertices");
+  if (d_ > 0 && d_ != 2)
+    reader_.fail(path, "a polygon is 2-D, the agents' positions are " + std::to_string(d_) + "-D: give a \"polytope\"");
+  const json& list = reader_.member(p, path, "vertices");
+  if (list.is_array() && !list.empty() && list[0].is_array() && list[0].size() != 2)
+    reader_.fail(index_path(at, 0), "a vertex [x, y] expected, got " + entries_words(static_cast<Eigen::Index>(list[0].size())));
+  const Matrix vertices = reader_.matrix(list, at);  // one row per vertex
+  try {
+    return Obstacle::polygon(vertices.transpose());
+  } catch (const InvalidInputError& e) {
+    reader_.fail(at, std::string(e.what()).substr(e.field().size() + 2));  // without "vertices: "
+  }
+}
+
 Problem ScenarioReader::read_v2(const json& root) {
   Problem problem;
   problem.horizon = integer(member(root, "", "horizon"), "horizon");
@@ -926,6 +1079,8 @@ Problem ScenarioReader::read_v2(const json& root) {
   if (!root.contains("d_safe")) problem.d_safe = d_safe_from_radii(problem);
   problem.pairs = root.contains("pairs") ? pairs(root.at("pairs"), "pairs", problem.num_agents())
                                          : all_pairs(problem.num_agents());
+  if (root.contains("obstacles"))
+    problem.obstacles = ObstacleReader(*this, problem.position_dim()).read(root.at("obstacles"));
   return problem;
 }
 
@@ -954,7 +1109,7 @@ Problem read_scenario_json(const std::string& text, const std::string& source_na
     const std::string prefix = e.field() + ": ";
     if (!e.field().empty() && message.compare(0, prefix.size(), prefix) == 0)
       message = message.substr(prefix.size());
-    throw ParseError(source_name, reader.line_for(e.field()), e.field(), message);
+    throw ParseError(source_name, reader.line_for(e.field()), reader.written_field(e.field()), message);
   }
   return problem;
 }

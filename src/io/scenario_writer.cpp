@@ -65,6 +65,28 @@ ordered_json agent_json(const AgentModel& a, int k) {
   return out;
 }
 
+ordered_json obstacle_shape_json(const Obstacle& o, const std::string& base) {
+  switch (o.shape) {
+    case ObstacleShape::Sphere:
+      return {{"center", vector_json(o.center, base + "center")}, {"radius", number_json(o.radius, base + "radius")}};
+    case ObstacleShape::Box:
+      return {{"lower", vector_json(o.lower, base + "lower")}, {"upper", vector_json(o.upper, base + "upper")}};
+    case ObstacleShape::Polytope:
+      return {{"normals", matrix_json(o.normals, base + "normals")}, {"offsets", vector_json(o.offsets, base + "offsets")}};
+  }
+  throw InvalidInputError(base + "shape", "unknown shape");
+}
+
+// {"name": …, "sphere" | "box" | "polytope": {…}}: the reader's long forms (a polygon was read
+// as its polytope).
+ordered_json obstacle_json(const Obstacle& o, int k) {
+  const std::string base = "obstacles[" + std::to_string(k) + "].";
+  ordered_json out = ordered_json::object();
+  if (!o.name.empty()) out["name"] = string_json(o.name, base + "name");
+  out[to_string(o.shape)] = obstacle_shape_json(o, base);
+  return out;
+}
+
 bool is_scalar_array(const ordered_json& v) {
   for (const auto& e : v)
     if (e.is_structured()) return false;
@@ -116,6 +138,12 @@ std::string write_scenario_json(const Problem& problem, const std::string& name)
     ordered_json pairs = ordered_json::array();
     for (const AgentPair& p : problem.pairs) pairs.push_back(ordered_json::array({p.i, p.j}));
     root["pairs"] = std::move(pairs);
+  }
+  if (!problem.obstacles.empty()) {
+    ordered_json obstacles = ordered_json::array();
+    for (int k = 0; k < static_cast<int>(problem.obstacles.size()); ++k)
+      obstacles.push_back(obstacle_json(problem.obstacles[k], k));
+    root["obstacles"] = std::move(obstacles);
   }
   ordered_json agents = ordered_json::array();
   for (int k = 0; k < problem.num_agents(); ++k) agents.push_back(agent_json(problem.agents[k], k));

@@ -36,6 +36,11 @@ struct Obstacle {
   static Obstacle sphere(Vector center, double radius, std::string name = {});
   static Obstacle box(Vector lower, Vector upper, std::string name = {});
   static Obstacle polytope(Matrix normals, Vector offsets, std::string name = {});
+  // A convex polygon in 2-D from its vertices (2 × count, in order around it, either way
+  // round) as the polytope of its edges' lines (unit outward normals). Throws
+  // InvalidInputError("vertices", …) on fewer than 3 or more than kMaxPolytopeFaces vertices,
+  // non-finite ones, coinciding or collinear neighbours, and lists that are not convex.
+  static Obstacle polygon(const Matrix& vertices, std::string name = {});
   int dim() const;  // its position dimension
 };
 
