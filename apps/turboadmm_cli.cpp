@@ -85,6 +85,13 @@ struct ProblemSource {
   Problem load() const { return scenario_file.empty() ? built_in() : read_scenario_file(scenario_file); }
 };
 
+// "crossing, swap, …": the families, for the help text.
+std::string family_list() {
+  std::string out;
+  for (const std::string& name : scenario_family_names()) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
 // An output path must be writable before hours of solving, not after.
 void require_writable(const std::string& path, const std::string& option) {
   if (path.empty()) return;
@@ -421,8 +428,8 @@ int main(int argc, char** argv) {
 
   ProblemSource scenario_source;
   std::string scenario_out;
-  auto* scenario = app.add_subcommand("scenario", "write a built-in scenario (crossing, swap, corridor, grid, random3d, "
-                                                  "hetero, swaps) as a JSON file");
+  auto* scenario = app.add_subcommand(
+      "scenario", "write a built-in scenario (" + family_list() + ") as a JSON file");
   scenario_source.add_to(*scenario, /*with_file=*/false);
   scenario->add_option("--out,-o", scenario_out, "output file")->required();
 

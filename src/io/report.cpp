@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace turboadmm {
 
@@ -32,6 +34,34 @@ json agent_trajectories(const Problem& problem, const Trajectory& t) {
                       {"states", columns_of(t.states[i])},
                       {"inputs", columns_of(t.inputs[i])}});
   return agents;
+}
+
+json vector_json(const Vector& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+// Shape, name, the parameters and (box, polytope) the vertices, one point each.
+json obstacle_json(const Obstacle& o) {
+  json out = {{"name", o.name}, {"shape", to_string(o.shape)}};
+  switch (o.shape) {
+    case ObstacleShape::Sphere:
+      out["center"] = vector_json(o.center), out["radius"] = o.radius;
+      return out;
+    case ObstacleShape::Box: out["lower"] = vector_json(o.lower), out["upper"] = vector_json(o.upper); break;
+    case ObstacleShape::Polytope:
+      out["normals"] = json::array();
+      for (Eigen::Index r = 0; r < o.normals.rows(); ++r) out["normals"].push_back(vector_json(o.normals.row(r).transpose()));
+      out["offsets"] = vector_json(o.offsets);
+      break;
+  }
+  out["vertices"] = columns_of(obstacle_vertices(o));
+  return out;
+}
+
+// The agent, obstacle and step of the least clearance; null without obstacles or trajectory.
+json obstacle_clearance_json(const Problem& problem, const Trajectory& t) {
+  if (problem.obstacles.empty() || t.empty()) return nullptr;
+  const ObstacleClearance c = min_obstacle_clearance(problem, t);
+  return {{"clearance", finite_or_null(c.clearance)}, {"distance", finite_or_null(c.distance)},
+          {"required", c.required}, {"agent", c.agent}, {"obstacle", c.obstacle}, {"step", c.step}};
 }
 
 json iteration_json(const SqpIterationInfo& it) {
@@ -76,6 +106,9 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
                          {"step", r.min_separation.step},
                          {"required", r.min_separation.required},
                          {"clearance", finite_or_null(r.min_separation.clearance())}};
+  j["obstacles"] = json::array();
+  for (const Obstacle& o : problem.obstacles) j["obstacles"].push_back(obstacle_json(o));
+  j["min_obstacle_clearance"] = obstacle_clearance_json(problem, r.trajectory);
   j["mean_terminal_error"] = r.mean_terminal_error;
   j["dynamics_residual"] = r.dynamics_residual;
   j["bound_violation"] = r.bound_violation;
@@ -146,11 +179,25 @@ std::string history_table(const SqpResult& r) {
   return s.str();
 }
 
+// "obstacle clear.:  0.25 m (agent 3 to obstacle 1 'shelf-0-1' at t=7) clear"
+std::string obstacle_clearance_line(const Problem& problem, const Trajectory& t) {
+  const ObstacleClearance c = min_obstacle_clearance(problem, t);
+  const std::string& name = problem.obstacles[static_cast<std::size_t>(c.obstacle)].name;
+  std::ostringstream s;
+  s << "obstacle clear.:  " << c.clearance << " m (agent " << c.agent << " to obstacle " << c.obstacle
+    << (name.empty() ? "" : " '" + name + "'") << " at t=" << c.step << ", distance " << c.distance << " m) "
+    << (c.clearance >= -1e-6 ? "clear" : "COLLISION") << "\n";
+  return s.str();
+}
+
 std::string result_summary(const Problem& problem, const SqpResult& r) {
   std::ostringstream s;
   char line[256];
-  std::snprintf(line, sizeof line, "%d agents, horizon %d, d_safe %.3g m, %zu pairs, solver %s\n",
-                problem.num_agents(), problem.horizon, problem.d_safe, problem.pairs.size(), r.backend.c_str());
+  const std::string obstacles =
+      problem.obstacles.empty() ? "" : ", " + std::to_string(problem.obstacles.size()) + " obstacles";
+  std::snprintf(line, sizeof line, "%d agents, horizon %d, d_safe %.3g m, %zu pairs%s, solver %s\n",
+                problem.num_agents(), problem.horizon, problem.d_safe, problem.pairs.size(), obstacles.c_str(),
+                r.backend.c_str());
   s << line << "status:           " << to_string(r.status) << " (" << r.message << ")\n";
   for (const Diagnostic& w : r.warnings) s << "warning:          " << w.to_string() << "\n";
   const bool admm_loop = r.outer == OuterLoop::Admm;
@@ -180,6 +227,7 @@ std::string result_summary(const Problem& problem, const SqpResult& r) {
                   r.min_separation.step, collision_free ? "collision-free" : "COLLISION", r.mean_terminal_error,
                   r.dynamics_residual, r.bound_violation);
     s << line;
+    if (!problem.obstacles.empty()) s << obstacle_clearance_line(problem, r.trajectory);
   }
   return s.str();
 }

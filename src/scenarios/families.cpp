@@ -18,7 +18,7 @@ namespace {
 
 constexpr ScenarioFamily kFamilies[] = {ScenarioFamily::Crossing, ScenarioFamily::Swap,   ScenarioFamily::Corridor,
                                         ScenarioFamily::Grid,     ScenarioFamily::Random3d, ScenarioFamily::Hetero,
-                                        ScenarioFamily::Swaps};
+                                        ScenarioFamily::Swaps,    ScenarioFamily::Swaps3d,  ScenarioFamily::Warehouse};
 
 using Points = std::vector<Vector>;
 
@@ -104,12 +104,74 @@ Points neighbour_swaps(const Points& starts, double max_trip, std::mt19937_64& r
   return goals;
 }
 
-Problem swaps(int n, std::mt19937_64& rng, const FamilyOptions& o) {
-  const double half = workspace_half(n, 2, o);
-  const Points starts = scatter(n, 2, half, o.min_start_spacing * o.d_safe, rng);
-  const std::vector<AgentModel> agents(n, detail::double_integrator(2, limits(o, half + o.d_safe)));
-  const double spacing = 3.0 * o.d_safe / std::sqrt(o.density);  // of the starts, typically
+// swaps (2-D) and swaps3d: random starts, neighbours trading places.
+Problem swaps(int n, int dims, std::mt19937_64& rng, const FamilyOptions& o) {
+  const double half = workspace_half(n, dims, o);
+  const Points starts = scatter(n, dims, half, o.min_start_spacing * o.d_safe, rng);
+  const std::vector<AgentModel> agents(n, detail::double_integrator(dims, limits(o, half + o.d_safe)));
+  // Of the starts, typically: (3 d_safe)^dims of room per agent at density 1.
+  const double spacing = 3.0 * o.d_safe / (dims == 2 ? std::sqrt(o.density) : std::cbrt(o.density));
   return assemble(agents, starts, neighbour_swaps(starts, 2.0 * spacing, rng), o);
+}
+
+// The warehouse floor: two columns of shelves, `rows` deep, long in x; aisles between them.
+struct ShelfGrid {
+  int rows = 1, columns = 2;
+  double length = 0.0, width = 0.0, aisle = 0.0;  // m
+  double half_x() const { return 0.5 * (columns * length + (columns - 1) * aisle); }
+  double half_y() const { return 0.5 * (rows * width + (rows - 1) * aisle); }
+};
+
+// As many rows of shelves as fit into `height`, every aisle 2.5 d_safe: two agents abreast.
+ShelfGrid shelf_grid(double height, const FamilyOptions& o) {
+  ShelfGrid g;
+  g.length = 4.0 * o.d_safe, g.width = o.d_safe, g.aisle = 2.5 * o.d_safe;
+  g.rows = std::max(1, static_cast<int>((height + g.aisle) / (g.width + g.aisle)));
+  return g;
+}
+
+std::vector<Obstacle> shelves(const ShelfGrid& g) {
+  std::vector<Obstacle> out;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.columns; ++c) {
+      const Eigen::Vector2d lower(-g.half_x() + c * (g.length + g.aisle), -g.half_y() + r * (g.width + g.aisle));
+      out.push_back(Obstacle::box(lower, lower + Eigen::Vector2d(g.length, g.width),
+                                  "shelf-" + std::to_string(r) + "-" + std::to_string(c)));
+    }
+  return out;
+}
+
+// Robots in two columns on the west and east edges of a grid of shelves (k even: west), each
+// heading for a slot on the other edge (a seeded permutation per side): every trip crosses the
+// shelves through the aisles.
+Problem warehouse(int n, std::mt19937_64& rng, const FamilyOptions& o) {
+  const double spacing = std::max(o.min_start_spacing, 1.5 / std::sqrt(o.density)) * o.d_safe;
+  const int per_side = (n + 1) / 2;
+  const double height = per_side * spacing;
+  const ShelfGrid grid = shelf_grid(height, o);
+  const double edge = grid.half_x() + 1.5 * o.d_safe;  // the columns: 1.5 d_safe from the shelves
+  const double jitter = 0.5 * (spacing - o.min_start_spacing * o.d_safe);  // in y: keeps starts spacing-safe
+  std::vector<int> slots[2];
+  for (std::vector<int>& side : slots) {
+    for (int k = 0; k < per_side; ++k) side.push_back(k);
+    for (int k = per_side; k > 1; --k) std::swap(side[k - 1], side[rng() % k]);
+  }
+  const auto slot_y = [&](int slot) { return -0.5 * height + (slot + 0.5) * spacing; };
+  Points starts, goals;
+  for (int k = 0; k < n; ++k) {
+    const int side = k % 2, slot = k / 2;
+    const double x = side ? edge : -edge;
+    // x jitter ≤ d_safe / 2: a start stays d_safe from the shelves, more than its radius.
+    starts.push_back(Vector(Eigen::Vector2d(x + 0.5 * o.d_safe * detail::symmetric_unit(rng),
+                                            slot_y(slot) + jitter * detail::symmetric_unit(rng))));
+    goals.push_back(Vector(Eigen::Vector2d(-x, slot_y(slots[side][static_cast<std::size_t>(slot)]))));
+  }
+  AgentModel a = detail::double_integrator(2, limits(o, edge + o.d_safe));
+  a.x_max(1) = 0.5 * std::max(height, 2.0 * grid.half_y()) + o.d_safe;  // the floor's north and south walls
+  a.x_min(1) = -a.x_max(1);
+  Problem p = assemble(std::vector<AgentModel>(n, a), starts, goals, o);
+  p.obstacles = shelves(grid);
+  return p;
 }
 
 Problem hetero(int n, std::mt19937_64& rng, const FamilyOptions& o) {
@@ -185,6 +247,8 @@ const char* to_string(ScenarioFamily family) {
     case ScenarioFamily::Random3d: return "random3d";
     case ScenarioFamily::Hetero: return "hetero";
     case ScenarioFamily::Swaps: return "swaps";
+    case ScenarioFamily::Swaps3d: return "swaps3d";
+    case ScenarioFamily::Warehouse: return "warehouse";
   }
   return "unknown";
 }
@@ -226,7 +290,9 @@ Problem make_scenario(ScenarioFamily family, int num_agents, std::uint64_t seed,
     case ScenarioFamily::Swap: return swap(num_agents, 2, rng, o);
     case ScenarioFamily::Random3d: return swap(num_agents, 3, rng, o);
     case ScenarioFamily::Hetero: return hetero(num_agents, rng, o);
-    case ScenarioFamily::Swaps: return swaps(num_agents, rng, o);
+    case ScenarioFamily::Swaps: return swaps(num_agents, 2, rng, o);
+    case ScenarioFamily::Swaps3d: return swaps(num_agents, 3, rng, o);
+    case ScenarioFamily::Warehouse: return warehouse(num_agents, rng, o);
     case ScenarioFamily::Corridor: return corridor(num_agents, rng, o);
     case ScenarioFamily::Grid: return grid(num_agents, rng, o);
     case ScenarioFamily::Crossing: break;
@@ -250,6 +316,9 @@ std::string rest_witness_failure(const Problem& problem) {
   if (const double b = bound_violation(problem, rest); b > 0.0) why << "rest leaves the boxes by " << b << "; ";
   if (const Separation s = min_separation(problem, rest); s.distance < problem.d_safe)
     why << "agents " << s.agent_i << " and " << s.agent_j << " start " << s.distance << " m apart; ";
+  if (const ObstacleClearance c = min_obstacle_clearance(problem, rest); c.clearance < 0.0)
+    why << "agent " << c.agent << " starts " << c.distance << " m from obstacle " << c.obstacle << ", closer than its radius "
+        << c.required << "; ";
   return why.str();
 }
 

@@ -14,8 +14,12 @@ namespace turboadmm {
 // "x_max", "u_min", "u_max" (optional) or "v_max", "a_max", "p_min", "p_max", "x0" | "start",
 // "reference" | "goal" with "speed" or "arrival"}, …]}. Matrices are arrays of rows; "inf"/"-inf"
 // strings stand for infinite bounds. Any agent field may come from "agent_defaults".
+// "obstacles" (version 2): [{"name", "sphere": {"center", "radius"}} | {"box": {"lower",
+// "upper"} or {"center", "size"}} | {"polytope": {"normals", "offsets"}} | {"polygon":
+// {"vertices"}} (2-D, convex; read as its polytope)].
 // Version 1 (no dt, radius, presets or shorthands; every field required) is still read as before.
-// The writer writes version 2 in the long form (explicit matrices, plus "radius" when set).
+// The writer writes version 2 in the long form (explicit matrices, plus "radius" when set,
+// obstacles as sphere, box (lower, upper) and polytope; "obstacles" only when there are some).
 // Readers throw ParseError naming the field and its line, never anything else.
 // read_scenario_file reads regular files only (not /dev/zero, FIFOs or directories) of at
 // most kMaxScenarioFileBytes: crossing-1000 is 3 MB, so 64 MiB leaves room for large

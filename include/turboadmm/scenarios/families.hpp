@@ -12,6 +12,9 @@
 //             and 2-D single integrators (x = p, u = v)
 //   swaps     random starts in a square, neighbours matched in pairs that trade places: each
 //             agent's trip is a few d_safe whatever N (the scale benchmark's family)
+//   swaps3d   swaps in 3-D (3-D double integrators, random starts in a cube)
+//   warehouse a floor with a grid of shelves (box obstacles) and aisles 2.5 d_safe wide; robots
+//             in columns on the west and east edges, each heading for a slot on the other edge
 
 #include <cstdint>
 #include <string>
@@ -21,7 +24,7 @@
 
 namespace turboadmm {
 
-enum class ScenarioFamily { Crossing, Swap, Corridor, Grid, Random3d, Hetero, Swaps };
+enum class ScenarioFamily { Crossing, Swap, Corridor, Grid, Random3d, Hetero, Swaps, Swaps3d, Warehouse };
 const char* to_string(ScenarioFamily family);
 ScenarioFamily scenario_family_from_string(const std::string& name);  // throws InvalidInputError
 std::vector<std::string> scenario_family_names();
@@ -45,8 +48,8 @@ Problem make_scenario(ScenarioFamily family, int num_agents, std::uint64_t seed 
 
 // Every agent at x0 with zero input for the whole horizon.
 Trajectory rest_trajectory(const Problem& problem);
-// Empty when the rest trajectory satisfies the problem's dynamics, boxes and separation —
-// a certificate that the problem is feasible; otherwise what fails.
+// Empty when the rest trajectory satisfies the problem's dynamics, boxes, separation and
+// obstacle clearance — a certificate that the problem is feasible; otherwise what fails.
 std::string rest_witness_failure(const Problem& problem);
 
 }  // namespace turboadmm
