@@ -7,6 +7,7 @@ pybind11_add_module(_core MODULE
   src/module.cpp
   src/bind_errors.cpp
   src/bind_problem.cpp
+  src/bind_obstacles.cpp
   src/bind_solver.cpp
   src/bind_mpc.cpp
   src/agent_views.cpp)

@@ -63,6 +63,11 @@ NLP_SOLVERS: List[SolverSpec] = [
 NLP_NOT_CONVERGED, NLP_FAILS_CHECK = "nlp_not_converged", "nlp_converged_fails_check"
 
 FAMILIES = ("crossing", "swap", "corridor", "grid", "random3d", "hetero", "swaps")
+# Families the sweep leaves out, and why: its list (and docs/sweep.csv) stays what it was.
+NOT_SWEPT = {
+    "swaps3d": "3-D is swept by random3d; added after the sweep's scenario list was fixed",
+    "warehouse": "obstacles: the solvers do not keep them yet (a trajectory through a shelf is not 'solved')",
+}
 DENSITY_FAMILIES = ("swap", "corridor", "grid", "random3d", "hetero", "swaps")  # crossing has none
 N_BANDS = ((2, 8), (9, 16), (17, 30))
 DENSITIES = (0.5, 1.0, 1.5, 2.0)

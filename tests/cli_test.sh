@@ -34,6 +34,38 @@ examples=$(cd "$(dirname "$0")/../examples/scenarios" && pwd)
 "$cli" solve --scenario "$examples/three_robots_v2.json" >"$work/v2.txt" || fail "solve three_robots_v2 exit $?"
 grep -q "status: *solved" "$work/v2.txt" || fail "three_robots_v2 not solved"
 
+# The warehouse example (box shelves) loads; the summary and the JSON report the obstacles and the
+# least obstacle clearance (the solvers do not keep obstacles yet: exit 0 or 1, never an error).
+"$cli" solve --scenario "$examples/warehouse.json" --solver osqp --max-sqp-iterations 1 --json "$work/wh.json" \
+  >"$work/wh.txt" 2>"$work/err.txt"; code=$?
+[ $code -le 1 ] || fail "warehouse exit $code: $(cat "$work/err.txt")"
+grep -q "^10 agents, horizon 40, d_safe 0.8 m, 45 pairs, 6 obstacles, solver osqp" "$work/wh.txt" \
+  || fail "warehouse headline: $(cat "$work/wh.txt")"
+grep -qE "^obstacle clear\.: +-?[0-9.e+-]+ m \(agent [0-9] to obstacle [0-5] 'shelf [ABC][12]' at t=[0-9]+, distance" \
+  "$work/wh.txt" || fail "warehouse obstacle line: $(cat "$work/wh.txt")"
+"$py" - "$work/wh.json" "$examples/warehouse.json" <<'PY' || fail "warehouse JSON"
+import json, sys, math
+r, s = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert [o["name"] for o in r["obstacles"]] == [o["name"] for o in s["obstacles"]]
+for got, written in zip(r["obstacles"], s["obstacles"]):
+    assert got["shape"] == "box" and got["lower"] == written["box"]["lower"] and got["upper"] == written["box"]["upper"]
+    assert sorted(map(tuple, got["vertices"])) == sorted((x, y) for x in (got["lower"][0], got["upper"][0])
+                                                         for y in (got["lower"][1], got["upper"][1]))
+# The reported least clearance, recomputed from the trajectories: signed box distance − radius 0.4.
+def box_distance(p, lo, hi):
+    q = [min(max(v, a), b) for v, a, b in zip(p, lo, hi)]
+    outside = math.dist(p, q)
+    return outside if outside > 0 else -min(min(v - a, b - v) for v, a, b in zip(p, lo, hi))
+least = min((box_distance(x[:2], o["lower"], o["upper"]) - 0.4, k, t, i)
+            for i, a in enumerate(r["trajectories"]) for t, x in enumerate(a["states"]) for k, o in enumerate(r["obstacles"]))
+c = r["min_obstacle_clearance"]
+assert abs(c["clearance"] - least[0]) < 1e-12 and (c["obstacle"], c["step"], c["agent"]) == least[1:], (c, least)
+assert c["required"] == 0.4
+PY
+# Without obstacles the JSON says so: an empty list and no clearance.
+"$py" -c "import json; r=json.load(open('$work/r.json')); assert r['obstacles']==[] and r['min_obstacle_clearance'] is None" \
+  || fail "obstacle-free JSON"
+
 # A scenario file written by the CLI solves to the same objective as the built-in scenario.
 "$cli" scenario --agents 3 --seed 2 --out "$work/s.json" || fail "scenario exit"
 "$cli" solve --scenario "$work/s.json" --json "$work/r2.json" -q --no-trajectories || fail "solve scenario"
@@ -82,10 +114,13 @@ grep -q "^warning: 1000 threads requested, running" "$work/err.txt" || fail "no 
 "$cli" solve -n 2 >"$work/out.txt" || fail "default threads exit $?"
 grep -q "^threads: *[1-9][0-9]* (threads=0" "$work/out.txt" || fail "default is not threads=0: $(cat "$work/out.txt")"
 # Scenario families: each writes a valid file that reads back; bad family or density is a usage error.
-for family in crossing swap corridor grid random3d hetero; do
+for family in crossing swap corridor grid random3d hetero swaps swaps3d warehouse; do
   "$cli" scenario --family $family -n 5 --seed 3 --out "$work/$family.json" || fail "scenario --family $family"
   grep -q "\"name\": \"$family-5-seed3\"" "$work/$family.json" || fail "$family file lacks its name"
 done
+grep -q '"name": "shelf-0-1"' "$work/warehouse.json" || fail "the warehouse file lacks its shelves"
+"$cli" solve -s "$work/warehouse.json" --solver osqp --max-sqp-iterations 1 >"$work/out.txt" 2>&1; code=$?
+[ $code -le 1 ] && grep -q "5 agents, .* obstacles" "$work/out.txt" || fail "written warehouse: exit $code $(cat "$work/out.txt")"
 "$cli" solve --family grid -n 4 --seed 1 -q || fail "solve --family grid"
 usage_error "--family: " scenario --family spiral -n 4 --out "$work/x.json"
 usage_error "--family excludes --scenario" solve -s "$work/s.json" --family swap

@@ -60,11 +60,12 @@ void set_pairs(Problem& p, const std::vector<std::pair<int, int>>& pairs) {
 }
 
 Problem make_problem(std::vector<AgentModel> agents, int horizon, double d_safe,
-                     const std::optional<std::vector<std::pair<int, int>>>& pairs) {
+                     const std::optional<std::vector<std::pair<int, int>>>& pairs, std::vector<Obstacle> obstacles) {
   Problem p;
   p.agents = std::move(agents);
   p.horizon = horizon;
   p.d_safe = d_safe;
+  p.obstacles = std::move(obstacles);
   if (pairs) set_pairs(p, *pairs);
   else p.pairs = all_pairs(p.num_agents());
   return p;
@@ -159,7 +160,7 @@ void bind_problem_class(py::module_& m) {
   py::class_<Problem>(m, "Problem",
                       "Agents, horizon T, safety distance d_safe and the collision pairs (i < j).")
       .def(py::init(&make_problem), "agents"_a, "horizon"_a, "d_safe"_a, "pairs"_a = py::none(),
-           "pairs=None means every pair of agents.")
+           "obstacles"_a = std::vector<Obstacle>{}, "pairs=None means every pair of agents.")
       .def_property(
           "agents", [](Problem& p) -> std::vector<AgentModel>& { return p.agents; },
           [](Problem& p, const std::vector<AgentModel>& agents) {
@@ -170,6 +171,10 @@ void bind_problem_class(py::module_& m) {
       .def_readwrite("horizon", &Problem::horizon)
       .def_readwrite("d_safe", &Problem::d_safe)
       .def_property("pairs", &pairs_of, &set_pairs, "Collision pairs as (i, j) tuples (a copy: assign to change).")
+      .def_property(
+          "obstacles", [](const Problem& p) { return p.obstacles; },
+          [](Problem& p, std::vector<Obstacle> obstacles) { p.obstacles = std::move(obstacles); },
+          "Static obstacles, a list of Obstacle (a copy: assign to change).")
       .def_property_readonly("num_agents", &Problem::num_agents)
       .def_property_readonly("position_dim", &Problem::position_dim)
       .def("radius", &Problem::radius, "i"_a, "Agent i's radius (d_safe / 2 when it has none).")
@@ -180,7 +185,8 @@ void bind_problem_class(py::module_& m) {
       .def("__repr__", [](const Problem& p) {
         return "Problem(" + std::to_string(p.num_agents()) + " agents, horizon=" + std::to_string(p.horizon) +
                ", d_safe=" + py::repr(py::float_(p.d_safe)).cast<std::string>() + ", " +
-               std::to_string(p.pairs.size()) + " pairs)";
+               std::to_string(p.pairs.size()) + " pairs" +
+               (p.obstacles.empty() ? "" : ", " + std::to_string(p.obstacles.size()) + " obstacles") + ")";
       });
   m.def("validate", [](const Problem& p) { validate(p); }, "problem"_a,
         "Raises InvalidInputError naming the agent and field of the first problem found.");
@@ -237,6 +243,8 @@ void bind_families(py::module_& m) {
       .value("Random3d", ScenarioFamily::Random3d)
       .value("Hetero", ScenarioFamily::Hetero)
       .value("Swaps", ScenarioFamily::Swaps)
+      .value("Swaps3d", ScenarioFamily::Swaps3d)
+      .value("Warehouse", ScenarioFamily::Warehouse)
       .def("__str__", [](ScenarioFamily f) { return std::string(to_string(f)); });
   py::class_<FamilyOptions>(m, "FamilyOptions", "Settings of the scenario families (keyword arguments).")
       .def(init_from_keywords<FamilyOptions>())
@@ -253,7 +261,7 @@ void bind_families(py::module_& m) {
           return make_scenario(scenario_family_from_string(family), num_agents, seed, options);
         },
         "family"_a, "num_agents"_a, "seed"_a = 0, "options"_a = FamilyOptions{},
-        "The family by its CLI name (crossing, swap, corridor, grid, random3d, hetero, swaps).");
+        "The family by its CLI name (crossing, swap, corridor, grid, random3d, hetero, swaps, swaps3d, warehouse).");
   m.def("scenario_family_names", &scenario_family_names, "The CLI names of the families.");
   m.def("rest_trajectory", &rest_trajectory, "problem"_a, "Every agent at x0 with zero input for the whole horizon.");
   m.def("rest_witness_failure", &rest_witness_failure, "problem"_a,
@@ -288,8 +296,10 @@ void bind_scenarios(py::module_& m) {
 
 void bind_problem(py::module_& m) {
   bind_agent(m);
+  bind_obstacles(m);
   bind_problem_class(m);
   bind_trajectory(m);
+  bind_obstacle_measures(m);
   bind_scenarios(m);
 }
 

@@ -16,6 +16,8 @@ namespace turboadmm::python {
 
 void bind_errors(pybind11::module_& m);
 void bind_problem(pybind11::module_& m);
+void bind_obstacles(pybind11::module_& m);          // Obstacle, ObstacleShape
+void bind_obstacle_measures(pybind11::module_& m);  // after Trajectory: min_obstacle_clearance, …
 void bind_solver(pybind11::module_& m);
 void bind_mpc(pybind11::module_& m);
 

@@ -61,13 +61,62 @@ class AgentList:
     def clear(self) -> None: ...
     def __delitem__(self, index: int) -> None: ...
 
+class ObstacleShape:
+    Sphere: ClassVar["ObstacleShape"]
+    Box: ClassVar["ObstacleShape"]
+    Polytope: ClassVar["ObstacleShape"]
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class Obstacle:
+    """A static obstacle every agent keeps out of by its radius: dist(C x_t, O) >= r_i. The
+    fields of the other shapes are empty arrays (radius 0)."""
+    name: str
+    @staticmethod
+    def sphere(center: ArrayLike, radius: float, name: str = "") -> "Obstacle": ...
+    @staticmethod
+    def box(lower: ArrayLike, upper: ArrayLike, name: str = "") -> "Obstacle": ...
+    @staticmethod
+    def polytope(normals: ArrayLike, offsets: ArrayLike, name: str = "") -> "Obstacle":
+        """{p : normals @ p <= offsets}, one row per face."""
+    @staticmethod
+    def polygon(vertices: ArrayLike, name: str = "") -> "Obstacle":
+        """A convex 2-D polygon: vertices are the columns (2 × count) in order around it; the
+        polytope of its edges. InvalidInputError (field 'vertices') otherwise."""
+    @property
+    def shape(self) -> ObstacleShape: ...
+    @property
+    def center(self) -> Array: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def lower(self) -> Array: ...
+    @property
+    def upper(self) -> Array: ...
+    @property
+    def normals(self) -> Array: ...
+    @property
+    def offsets(self) -> Array: ...
+    @property
+    def dim(self) -> int: ...
+    def distance(self, point: ArrayLike) -> float:
+        """Signed: negative inside (minus the distance to the boundary)."""
+    def vertices(self) -> Array:
+        """d × count: a box's corners, a polytope's vertices; none for a sphere."""
+    def bounds(self) -> Array:
+        """d × 2: lower, upper of an axis-aligned box around it."""
+
 class Problem:
     agents: AgentList
     horizon: int
     d_safe: float
     pairs: List[Tuple[int, int]]
+    obstacles: List[Obstacle]  # a copy: assign to change
     def __init__(self, agents: Sequence[AgentModel], horizon: int, d_safe: float,
-                 pairs: Optional[Sequence[Tuple[int, int]]] = None) -> None: ...
+                 pairs: Optional[Sequence[Tuple[int, int]]] = None,
+                 obstacles: Sequence[Obstacle] = ...) -> None: ...
     @property
     def num_agents(self) -> int: ...
     @property
@@ -110,6 +159,26 @@ def bound_violation(problem: Problem, trajectory: Trajectory) -> float: ...
 def min_separation(problem: Problem, trajectory: Trajectory) -> Separation: ...
 def mean_terminal_error(problem: Problem, trajectory: Trajectory) -> float: ...
 
+class ObstacleClearance:
+    """The agent, obstacle and step with the least clearance = distance − required (its radius);
+    clearance inf and indices −1 without obstacles."""
+    @property
+    def clearance(self) -> float: ...
+    @property
+    def distance(self) -> float: ...
+    @property
+    def required(self) -> float: ...
+    @property
+    def agent(self) -> int: ...
+    @property
+    def obstacle(self) -> int: ...
+    @property
+    def step(self) -> int: ...
+
+def min_obstacle_clearance(problem: Problem, trajectory: Trajectory) -> ObstacleClearance: ...
+def obstacle_distance(obstacle: Obstacle, point: ArrayLike) -> float: ...
+def obstacle_vertices(obstacle: Obstacle) -> Array: ...
+
 class CrossingOptions:
     horizon: int
     dt: float
@@ -134,6 +203,8 @@ class ScenarioFamily:
     Random3d: ClassVar["ScenarioFamily"]
     Hetero: ClassVar["ScenarioFamily"]
     Swaps: ClassVar["ScenarioFamily"]
+    Swaps3d: ClassVar["ScenarioFamily"]
+    Warehouse: ClassVar["ScenarioFamily"]
     @property
     def name(self) -> str: ...
     @property

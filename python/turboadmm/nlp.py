@@ -2,9 +2,10 @@
 
 IPOPT (from the casadi wheel) solves the exact nonconvex problem of docs/design.md §1 —
 the same objective with the ½ convention, the dynamics as equalities from the fixed x0, the
-boxes (infinite sides dropped) and ‖C_i x_i,t − C_j x_j,t‖² ≥ d_ij² (d_ij = r_i + r_j, d_safe
-without radii) for every listed pair
-and t = 1..T — started from the given trajectory. The gap is the relative objective decrease
+boxes (infinite sides dropped), ‖C_i x_i,t − C_j x_j,t‖² ≥ d_ij² (d_ij = r_i + r_j, d_safe
+without radii) for every listed pair and ‖C_i x_i,t − c‖² ≥ (R + r_i)² for every agent and
+sphere obstacle (centre c, radius R), t = 1..T — started from the given trajectory. Box and
+polytope obstacles are refused (NotImplementedError): their outsides have no such smooth row. The gap is the relative objective decrease
 (f_ours − f_ipopt) / |f_ours|: about 0 at a local minimum, positive when a nearby better
 point exists. Solvers land in different local minima, so IPOPT is started close to ours
 (small barrier parameter and bound push) to find the minimum of our basin, not another one.
@@ -14,12 +15,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ._core import Problem, Trajectory, objective
-from .verify import pair_distance
+from .verify import agent_radius, pair_distance
 
 # IPOPT's own words for a converged run.
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -55,6 +56,20 @@ class StationarityGap:
     trajectory: Trajectory    # IPOPT's point
 
 
+def sphere_obstacle_rows(problem: Problem) -> List[Tuple[int, np.ndarray, float]]:
+    """(agent i, centre c, (R + r_i)²) for every agent and obstacle: the rows
+    ‖C_i x_i,t − c‖² ≥ (R + r_i)², t = 1..T. The NLP baselines keep sphere obstacles only: a box
+    or polytope raises NotImplementedError naming it."""
+    rows = []
+    for k, o in enumerate(problem.obstacles):
+        if str(o.shape) != "sphere":
+            name = f" ('{o.name}')" if o.name else ""
+            raise NotImplementedError(f"the NLP baselines keep sphere obstacles only: obstacle {k}{name} is a {o.shape}")
+        rows += [(i, np.asarray(o.center, dtype=float), (o.radius + agent_radius(problem, i)) ** 2)
+                 for i in range(problem.num_agents)]
+    return rows
+
+
 class _Nlp:
     """The exact problem as a casadi NLP over z = [agent 0: vec(X) (n × T), vec(U) (m × T); agent 1: …]."""
 
@@ -81,6 +96,8 @@ class _Nlp:
             upper += [np.repeat(a.x_max[:, None], T, axis=1).ravel(order="F"),
                       np.repeat(a.u_max[:, None], T, axis=1).ravel(order="F")]
         collisions = [self._squared_distances(ca, problem, states, i, j) for i, j in problem.pairs]
+        spheres = sphere_obstacle_rows(problem)
+        collisions += [self._squared_distances_to(ca, problem.agents[i], states[i], c) for i, c, _ in spheres]
         self.z = ca.vertcat(*[ca.vertcat(ca.vec(X), ca.vec(U)) for X, U in zip(states, inputs)])
         self.f = f
         self.num_dynamics = sum(int(d.numel()) for d in dynamics)
@@ -89,6 +106,7 @@ class _Nlp:
         self.z_upper = np.concatenate(upper)
         num_collisions = int(self.g.numel()) - self.num_dynamics
         squared = [np.full(T, pair_distance(problem, i, j) ** 2) for i, j in problem.pairs]
+        squared += [np.full(T, least) for _, _, least in spheres]
         self.g_lower = np.concatenate([np.zeros(self.num_dynamics), *squared])
         self.g_upper = np.concatenate([np.zeros(self.num_dynamics), np.full(num_collisions, np.inf)])
         self.objective_function = ca.Function("f", [self.z], [self.f])
@@ -113,6 +131,11 @@ class _Nlp:
     def _squared_distances(ca, problem, states, i, j):
         ai, aj = problem.agents[i], problem.agents[j]
         gap = ca.mtimes(ai.C, states[i]) - ca.mtimes(aj.C, states[j])
+        return ca.sum1(gap * gap).T  # t = 1..T
+
+    @staticmethod
+    def _squared_distances_to(ca, agent, X, center):
+        gap = ca.mtimes(agent.C, X) - ca.repmat(ca.DM(center), 1, X.shape[1])
         return ca.sum1(gap * gap).T  # t = 1..T
 
     def pack(self, trajectory: Trajectory) -> np.ndarray:
@@ -260,8 +283,8 @@ class _StageNlp:
 
     z = [x_0 (all agents), u_0 (all), x_1, u_1, …, x_{T-1}, u_{T-1}, x_T]; rows per stage k:
     the dynamics x_{k+1} − A x_k − B u_k = 0 (all agents), then the initial-state equality (k = 0)
-    or stage k's collision rows ‖C_i x_i,k − C_j x_j,k‖² ≥ d_ij² (k ≥ 1); finally stage T's
-    collision rows. (Path rows first is rejected by FATROP's structure detection: it read the
+    or stage k's collision rows ‖C_i x_i,k − C_j x_j,k‖² ≥ d_ij² and sphere obstacle rows
+    ‖C_i x_i,k − c‖² ≥ (R + r_i)² (k ≥ 1); finally stage T's. (Path rows first is rejected by FATROP's structure detection: it read the
     x_0 rows as a stage of their own.)
     Boxes on x_1..x_T and u_0..u_{T-1} are variable bounds (x_0 is fixed by its equality rows).
     """
@@ -295,6 +318,7 @@ class _StageNlp:
         self.z_lower = np.concatenate(lower)
         self.z_upper = np.concatenate(upper)
         squared = {(i, j): pair_distance(problem, i, j) ** 2 for i, j in problem.pairs}
+        spheres = sphere_obstacle_rows(problem)
         rows, g_lower, g_upper, equality = [], [], [], []
 
         def add(expression, lo, hi, eq):
@@ -312,6 +336,9 @@ class _StageNlp:
             for i, j in problem.pairs:
                 gap = ca.mtimes(agents[i].C, X[k][i]) - ca.mtimes(agents[j].C, X[k][j])
                 add(ca.dot(gap, gap), squared[(i, j)], np.inf, False)
+            for i, center, least in spheres:
+                gap = ca.mtimes(agents[i].C, X[k][i]) - ca.DM(center)
+                add(ca.dot(gap, gap), least, np.inf, False)
 
         def dynamics(k):
             for i, a in enumerate(agents):
@@ -461,7 +488,7 @@ class _quiet:
         return False
 
 
-__all__: Sequence[str] = ["StationarityGap", "stationarity_gap", "solve_nlp", "nlp_objective",
+__all__: Sequence[str] = ["StationarityGap", "stationarity_gap", "solve_nlp", "nlp_objective", "sphere_obstacle_rows",
                           "DEFAULT_IPOPT_OPTIONS", "IPOPT_SUCCESS",
                           "BaselineResult", "solve_baseline", "cheap_guess", "BASELINE_IPOPT_OPTIONS",
                           "BASELINE_FATROP_OPTIONS", "BASELINE_WALL_S"]

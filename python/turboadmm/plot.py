@@ -17,9 +17,14 @@ How the trajectory figures read:
   view), and the title says so. Projections rather than a 3-D axes: the discs stay true
   circles of the agent's radius, and distances can be read off both.
 
-The drawing is split into layers (paths, markers, discs, the closest pair, labels), each
-drawn into every view (one per projection plane); a new layer (obstacles, say) is one more
-function of that shape.
+- static obstacles are filled grey under everything else, labelled by name when they have
+  one: a sphere as a circle, a box as its rectangle, a polytope as the polygon of its
+  vertices; in a 3-D projection, a sphere's circle and the hull of a box's or polytope's
+  projected vertices.
+
+The drawing is split into layers (obstacles, paths, markers, discs, the closest pair, labels),
+each drawn into every view (one per projection plane); a new layer is one more function of
+that shape.
 
 This module imports nothing from the compiled package, so that scripts/plot_trajectories.py
 can load it from the source tree to draw from JSON files alone.
@@ -35,7 +40,7 @@ from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle
+from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 from matplotlib.ticker import FuncFormatter
 from matplotlib.transforms import Bbox
 
@@ -122,6 +127,40 @@ def _points(points: np.ndarray) -> np.ndarray:
 
 
 @dataclass
+class ObstacleOutline:
+    """An obstacle as drawn: a sphere's centre and radius, or a box's or polytope's vertices."""
+
+    shape: str  # "sphere", "box" or "polytope"
+    name: str = ""
+    center: Optional[np.ndarray] = None  # sphere: d
+    radius: float = 0.0  # sphere
+    vertices: Optional[np.ndarray] = None  # box, polytope: k × d, one point each
+
+    def extent(self) -> np.ndarray:
+        """Points whose bounding box holds it (k × d)."""
+        if self.shape == "sphere":
+            return np.vstack([self.center - self.radius, self.center + self.radius])
+        return self.vertices
+
+
+def outline_of(obstacle: Any) -> ObstacleOutline:
+    """The outline of a turboadmm.Obstacle (its own vertices(): nothing computed here)."""
+    shape = str(obstacle.shape)
+    if shape == "sphere":
+        return ObstacleOutline(shape, obstacle.name, _points(np.asarray(obstacle.center).reshape(1, -1))[0],
+                               float(obstacle.radius))
+    return ObstacleOutline(shape, obstacle.name, vertices=_points(np.asarray(obstacle.vertices()).T))
+
+
+def outline_from_json(entry: dict) -> ObstacleOutline:
+    """The outline of an obstacle of `turboadmm solve --json` ({name, shape, …, vertices})."""
+    if entry["shape"] == "sphere":
+        return ObstacleOutline("sphere", entry.get("name", ""), _points(np.asarray(entry["center"], dtype=float)
+                                                                         .reshape(1, -1))[0], float(entry["radius"]))
+    return ObstacleOutline(entry["shape"], entry.get("name", ""), vertices=_points(np.asarray(entry["vertices"], dtype=float)))
+
+
+@dataclass
 class TrajectoryData:
     """What the trajectory figure needs, from a Result or from JSON files."""
 
@@ -134,6 +173,7 @@ class TrajectoryData:
     names: List[str] = field(default_factory=list)  # per agent; empty: "agent k"
     pairs: Optional[List[Tuple[int, int]]] = None  # None: every pair
     goals_known: bool = True
+    obstacles: List[ObstacleOutline] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.radii = list(self.radii) or [self.d_safe / 2] * len(self.positions)
@@ -165,7 +205,7 @@ def data_from_result(result: Any) -> TrajectoryData:
     sep = result.min_separation
     closest = (sep.agent_i, sep.agent_j, sep.step, sep.distance) if sep.step >= 0 else None
     return TrajectoryData(positions, goals, problem.d_safe, closest, result.backend, radii, names,
-                          [tuple(p) for p in problem.pairs])
+                          [tuple(p) for p in problem.pairs], obstacles=[outline_of(o) for o in problem.obstacles])
 
 
 def _scenario_agents(scenario: dict) -> List[dict]:
@@ -204,7 +244,7 @@ def data_from_json(scenario: dict, result: dict) -> TrajectoryData:
     if sep.get("step", -1) >= 0 and sep.get("distance") is not None:
         closest = (sep["agents"][0], sep["agents"][1], sep["step"], sep["distance"])
     return TrajectoryData(positions, goals, d_safe, closest, result.get("solver", "?"), radii, names,
-                          _scenario_pairs(scenario))
+                          _scenario_pairs(scenario), obstacles=[outline_from_json(o) for o in result.get("obstacles", [])])
 
 
 def _closest_at(data: Union[TrajectoryData, "MpcData"], t: int) -> Optional[Closest]:
@@ -275,7 +315,8 @@ def _finish(fig: Figure, path: Optional[PathLike], dpi: int = 130) -> Figure:
 def _style_view(view: View, data: Union[TrajectoryData, "MpcData"], three_d: bool) -> None:
     """Equal scales, every view the same size of window (the largest span of any coordinate),
     a margin of the largest radius plus room for the start labels."""
-    points = np.vstack(data.positions + ([np.vstack(data.goals)] if data.goals_known else []))
+    points = np.vstack(data.positions + ([np.vstack(data.goals)] if data.goals_known else [])
+                       + [o.extent() for o in data.obstacles])
     span = (points.max(axis=0) - points.min(axis=0)).max()
     half = span / 2 + max(data.radii) + 0.04 * span
     centre = view.xy((points.max(axis=0) + points.min(axis=0)) / 2)[0]
@@ -333,6 +374,50 @@ def _draw_discs(view: View, data: Union[TrajectoryData, "MpcData"], colors: List
     for k, path in enumerate(data.positions):
         centre = tuple(view.xy(path[t])[0])
         view.ax.add_patch(Circle(centre, data.radii[k], color=colors[k], alpha=alpha, gid=f"disc-{k}"))
+
+
+_OBSTACLE_STYLE = dict(facecolor="0.78", edgecolor="0.45", lw=0.8, zorder=0.5)  # under paths and discs
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """The convex hull of 2-D points (k × 2), counter-clockwise (Andrew's monotone chain)."""
+    ordered = sorted({(float(x), float(y)) for x, y in points})
+
+    def chain(sequence):
+        out: List[Tuple[float, float]] = []
+        for p in sequence:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+
+    return np.array(ordered if len(ordered) < 3 else chain(ordered) + chain(reversed(ordered)))
+
+
+def _obstacle_patch(view: View, obstacle: ObstacleOutline) -> Any:
+    """A sphere's circle (its projection too), a box's rectangle, a polytope's projected hull."""
+    if obstacle.shape == "sphere":
+        return Circle(tuple(view.xy(obstacle.center)[0]), obstacle.radius, **_OBSTACLE_STYLE)
+    corners = view.xy(obstacle.vertices)
+    if obstacle.shape == "box":
+        low, high = corners.min(axis=0), corners.max(axis=0)
+        return Rectangle(tuple(low), *(high - low), **_OBSTACLE_STYLE)
+    return Polygon(_hull(corners), closed=True, **_OBSTACLE_STYLE)
+
+
+def _draw_obstacles(view: View, data: Union[TrajectoryData, "MpcData"]) -> None:
+    """Every obstacle filled grey (gid obstacle-k), its name at its centre (gid obstacle-label-k)."""
+    for k, obstacle in enumerate(data.obstacles):
+        patch = _obstacle_patch(view, obstacle)
+        patch.set_gid(f"obstacle-{k}")
+        view.ax.add_patch(patch)
+        if obstacle.name:
+            extent = view.xy(obstacle.extent())
+            centre = (extent.min(axis=0) + extent.max(axis=0)) / 2
+            label = view.ax.text(*centre, obstacle.name, ha="center", va="center", fontsize=7, color="0.25",
+                                 zorder=0.6, gid=f"obstacle-label-{k}")
+            label.set_in_layout(False)
 
 
 def _draw_pair(view: View, data: Union[TrajectoryData, "MpcData"], closest: Closest) -> None:
@@ -395,6 +480,8 @@ def _add_legends(fig: Figure, data: Union[TrajectoryData, "MpcData"], colors: Li
     """Right of the axes: the markers (and the closest pair's numbers) at the top; the agents'
     names below, up to LEGEND_MAX_AGENTS (more agents: index labels at the starts)."""
     handles = [Line2D([], [], color="dimgray", label=_MARKER_LABELS[kind], **_MARKERS[kind]) for kind in kinds]
+    if data.obstacles:
+        handles.append(Patch(label="obstacle", **{k: v for k, v in _OBSTACLE_STYLE.items() if k != "zorder"}))
     if closest is not None:
         handles.append(Line2D([], [], label=_pair_text(data, closest), **_PAIR_LINE))
     markers = fig.legend(handles=handles, loc="outside right upper", fontsize=8, title=title, title_fontsize=8)
@@ -423,6 +510,7 @@ def _trajectory_layers(views: List[View], data: Union[TrajectoryData, "MpcData"]
                        closest: Optional[Closest]) -> None:
     """The layers of a static trajectory figure, bottom to top, in every view."""
     for view in views:
+        _draw_obstacles(view, data)
         if closest is not None:
             _draw_discs(view, data, colors, closest[2])
         _draw_paths(view, data, colors)
@@ -477,6 +565,7 @@ def _draw_frame_layers(views: List[View], data: Union[TrajectoryData, "MpcData"]
     closest = _closest_at(data, t)
     for view in views:
         view.ax.clear()
+        _draw_obstacles(view, data)
         _draw_discs(view, data, colors, t, alpha=0.35)
         _draw_paths(view, data, colors, upto=t)
         for k, path in enumerate(data.positions):
@@ -615,6 +704,7 @@ class MpcData:
     outer_iterations: np.ndarray
     separation: np.ndarray  # per step k, the plant's min separation at sample k+1 (nan: no pairs)
     min_separation: float  # the summary's, over every sample including sample 0 (nan: no pairs)
+    obstacles: List[ObstacleOutline] = field(default_factory=list)
 
     @property
     def steps(self) -> int:
@@ -649,8 +739,10 @@ def _mpc_from_result(result: Any, problem: Any) -> MpcData:
         positions, goals, radii, names = _result_agents(problem, result.executed.states)
     d_safe = problem.d_safe if problem is not None else float("nan")
     pairs = [tuple(p) for p in problem.pairs] if problem is not None else None
+    obstacles = [outline_of(o) for o in problem.obstacles] if problem is not None else []
     return MpcData(positions, goals, True, names, d_safe, radii, pairs,
-                   min_separation=_number(result.summary.min_separation), **_step_fields(result.steps, getattr))
+                   min_separation=_number(result.summary.min_separation), obstacles=obstacles,
+                   **_step_fields(result.steps, getattr))
 
 
 def _mpc_from_json(result: dict, scenario: Optional[dict]) -> MpcData:
@@ -675,6 +767,7 @@ def _mpc_from_json(result: dict, scenario: Optional[dict]) -> MpcData:
     radii = [_scenario_radius(about, d_safe) for about in described]
     return MpcData(positions, goals, known, names, d_safe, radii, _scenario_pairs(scenario),
                    min_separation=_number(result.get("summary", {}).get("min_separation")),
+                   obstacles=[outline_from_json(o) for o in result.get("obstacles", [])],
                    **_step_fields(result.get("steps", []), lambda k, f: k[f]))
 
 

@@ -56,6 +56,12 @@ json obstacle_json(const Obstacle& o) {
   return out;
 }
 
+json obstacles_json(const Problem& problem) {
+  json out = json::array();
+  for (const Obstacle& o : problem.obstacles) out.push_back(obstacle_json(o));
+  return out;
+}
+
 // The agent, obstacle and step of the least clearance; null without obstacles or trajectory.
 json obstacle_clearance_json(const Problem& problem, const Trajectory& t) {
   if (problem.obstacles.empty() || t.empty()) return nullptr;
@@ -106,8 +112,7 @@ std::string result_to_json(const Problem& problem, const SqpResult& r, bool with
                          {"step", r.min_separation.step},
                          {"required", r.min_separation.required},
                          {"clearance", finite_or_null(r.min_separation.clearance())}};
-  j["obstacles"] = json::array();
-  for (const Obstacle& o : problem.obstacles) j["obstacles"].push_back(obstacle_json(o));
+  j["obstacles"] = obstacles_json(problem);
   j["min_obstacle_clearance"] = obstacle_clearance_json(problem, r.trajectory);
   j["mean_terminal_error"] = r.mean_terminal_error;
   j["dynamics_residual"] = r.dynamics_residual;
@@ -159,6 +164,7 @@ std::string mpc_result_to_json(const Problem& problem, const MpcResult& r) {
                           {"between_min_clearance", finite_or_null(k.between_min_clearance)},
                           {"plan_min_separation", finite_or_null(k.plan_min_separation)},
                           {"plan_min_clearance", finite_or_null(k.plan_min_clearance)}});
+  j["obstacles"] = obstacles_json(problem);
   j["executed"] = agent_trajectories(problem, r.executed);
   return j.dump(2);
 }

@@ -5,7 +5,7 @@ import pytest
 import turboadmm
 from turboadmm.verify import verify
 
-FAMILIES = ["crossing", "swap", "corridor", "grid", "random3d", "hetero", "swaps"]
+FAMILIES = ["crossing", "swap", "corridor", "grid", "random3d", "hetero", "swaps", "swaps3d", "warehouse"]
 
 
 def test_family_names_and_enum_agree():
@@ -20,7 +20,7 @@ def test_every_family_is_feasible_by_its_rest_witness(family):
         problem = turboadmm.make_scenario(family, 7, seed, options)
         turboadmm.validate(problem)
         assert problem.num_agents == 7 and problem.horizon == 12 and problem.d_safe == 1.5
-        assert problem.position_dim == (3 if family == "random3d" else 2)
+        assert problem.position_dim == (3 if family in ("random3d", "swaps3d") else 2)
         assert turboadmm.rest_witness_failure(problem) == ""
         rest = turboadmm.rest_trajectory(problem)
         check = verify(problem, rest)  # the certificate, checked again in numpy

@@ -24,7 +24,7 @@ def test_scenarios_are_deterministic_and_cover_families_and_bands(sweep):
     first = list(sweep.scenarios(504, quick=False, master_seed=11))
     assert first == list(sweep.scenarios(504, quick=False, master_seed=11))
     assert first != list(sweep.scenarios(504, quick=False, master_seed=12))
-    assert {s.family for s in first} == set(turboadmm.scenario_family_names())
+    assert {s.family for s in first} == set(turboadmm.scenario_family_names()) - set(sweep.NOT_SWEPT)
     for lo, hi in sweep.N_BANDS:
         for family in sweep.FAMILIES:
             assert sum(s.family == family and lo <= s.agents <= hi for s in first) >= 20

@@ -17,8 +17,8 @@ namespace turboadmm {
 std::string result_to_json(const Problem& problem, const SqpResult& result, bool with_trajectories = true);
 
 // A closed-loop MPC run (mpc/mpc_simulation.hpp) as JSON: the summary, one record per control
-// step (status, fallback, step time, iterations, the plant's separation) and the plant's states
-// and inputs per agent.
+// step (status, fallback, step time, iterations, the plant's separation), the obstacles (as in
+// result_to_json) and the plant's states and inputs per agent.
 std::string mpc_result_to_json(const Problem& problem, const MpcResult& result);
 
 // One line per SQP iteration: objective, change, min separation, violation, QP status and time.
