@@ -188,38 +188,32 @@ def brute_distance(A, b, point, lower, upper, h):
     return float(np.linalg.norm(inside - point[:, None], axis=0).min())
 
 
+def expect_projection_matches_sampling(obstacle, points, h):
+    """For every point outside: the exact distance is at most the sampled one (samples lie in the
+    polytope) and at least it less 2h (every point of it is within h√d/2 of a sample); the C++
+    distance agrees."""
+    A, b = obstacle.normals, obstacle.offsets
+    V = obstacle.vertices()
+    exact = polytope_distances(A, b, points)
+    assert (exact > 0).sum() >= points.shape[1] // 2  # most points outside: the projection is tested
+    for k in np.flatnonzero(exact > 0):
+        brute = brute_distance(A, b, points[:, k], V.min(axis=1), V.max(axis=1), h)
+        assert exact[k] - 1e-12 <= brute <= exact[k] + 2 * h, (k, exact[k], brute)
+        assert exact[k] == pytest.approx(obstacle.distance(points[:, k]), abs=1e-9)
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_polytope_projection_matches_dense_sampling_in_2d(seed):
     rng = np.random.default_rng(seed)
     polygon = turboadmm.Obstacle.polygon(random_polygon(rng))
-    A, b = polygon.normals, polygon.offsets
-    V = polygon.vertices()
-    points = rng.uniform(-5, 5, size=(2, 12))
-    exact = polytope_distances(A, b, points)
-    h = 0.01
-    for k in range(points.shape[1]):
-        if exact[k] <= 0:
-            continue
-        brute = brute_distance(A, b, points[:, k], V.min(axis=1), V.max(axis=1), h)
-        assert exact[k] - 1e-12 <= brute <= exact[k] + 2 * h, (k, exact[k], brute)
-        assert exact[k] == pytest.approx(polygon.distance(points[:, k]), abs=1e-9)  # and the C++ agrees
+    expect_projection_matches_sampling(polygon, rng.uniform(-5, 5, size=(2, 12)), h=0.01)
 
 
 def test_polytope_projection_matches_dense_sampling_in_3d():
     # The unit cube with one corner cut off by x + y + z <= 2.2: faces, edges and vertices to project on.
     A = np.vstack([np.eye(3), -np.eye(3), [[1.0, 1.0, 1.0]]])
-    b = np.array([1, 1, 1, 0, 0, 0, 2.2])
-    cut = turboadmm.Obstacle.polytope(A, b)
-    rng = np.random.default_rng(7)
-    points = rng.uniform(-1.5, 2.5, size=(3, 16))
-    exact = polytope_distances(A, b, points)
-    h = 0.02
-    for k in range(points.shape[1]):
-        if exact[k] <= 0:
-            continue
-        brute = brute_distance(A, b, points[:, k], np.zeros(3), np.ones(3), h)
-        assert exact[k] - 1e-12 <= brute <= exact[k] + 2 * h, (k, exact[k], brute)
-        assert exact[k] == pytest.approx(cut.distance(points[:, k]), abs=1e-9)
+    cut = turboadmm.Obstacle.polytope(A, np.array([1, 1, 1, 0, 0, 0, 2.2]))
+    expect_projection_matches_sampling(cut, np.random.default_rng(7).uniform(-1.5, 2.5, size=(3, 16)), h=0.02)
 
 
 def test_polytope_distances_of_a_box_are_the_box_distances():
