@@ -144,7 +144,7 @@ TEST(ScenarioObstaclesErrors, SpheresAndBoxes) {
                "2 entries (the agents' position dimension, rows of C) expected, got 3");
   expect_error("[{\"sphere\": {\"center\": [0, \"inf\"], \"radius\": 1}}]", "obstacles[0].sphere.center[1]",
                "\"center\"", "must be finite");
-  expect_error("[{\"sphere\": {\"center\": [0, 3], \"radius\": 0}}]", "obstacles[0].sphere.radius", "\"radius\"",
+  expect_error("[{\"sphere\": {\"center\": [0, 3], \"radius\": 0}}]", "obstacles[0].sphere.radius", "\"radius\": 0}",
                "must be finite and > 0 m, got 0");
   expect_error("[{\"box\": {\"lower\": [0, 3], \"size\": [1, 1]}}]", "obstacles[0].box.size", "\"box\"",
                "a box is \"lower\" and \"upper\", or \"center\" and \"size\": not both");

@@ -9,7 +9,7 @@ from matplotlib.patches import Circle, Polygon, Rectangle
 
 import turboadmm
 from turboadmm import plot
-from turboadmm.nlp import solve_baseline, sphere_obstacle_rows
+from turboadmm.nlp import solve_baseline, sphere_obstacle_rows, stationarity_gap
 from turboadmm.verify import box_distances, polytope_distances, verify
 
 from conftest import REPO
@@ -239,6 +239,11 @@ def test_baseline_keeps_sphere_obstacles():
     assert result.success and result.verified, (result.status, result.failures)
     clearance = turboadmm.min_obstacle_clearance(problem, result.trajectory)
     assert clearance.clearance >= -1e-6  # around the post, not through it (the reference goes through)
+    # The stationarity gap's NLP (another formulation of the same problem) keeps it too.
+    gap = stationarity_gap(problem, result.trajectory)
+    assert gap.success and abs(gap.gap) < 1e-6, gap.status
+    check = verify(problem, gap.trajectory)
+    assert check.ok and check.min_obstacle_clearance >= -1e-6, check.summary()
 
 
 def test_baseline_refuses_boxes_with_a_clear_message():
