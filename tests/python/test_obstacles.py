@@ -316,18 +316,47 @@ def test_3d_views_draw_each_obstacles_projection():
 
 
 def test_json_and_result_give_the_same_obstacles(tmp_path):
+    import json
+
     problem = obstacle_problem_2d()
     result = fake_result(problem)
     cpp = turboadmm.Solver("osqp")  # a real Result's JSON: the obstacles as the CLI writes them
     cpp.setup(problem)
-    solved = cpp.solve(turboadmm.rest_trajectory(problem))
-    import json
-
+    solved = json.loads(cpp.solve(turboadmm.rest_trajectory(problem)).to_json())
+    crate, pillar, wedge = solved["obstacles"]
+    assert crate == {"name": "crate", "shape": "box", "lower": [-1.0, -1.0], "upper": [1.0, 1.0],
+                     "vertices": [[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]]}
+    assert pillar == {"name": "pillar", "shape": "sphere", "center": [0.0, 4.0], "radius": 1.0}
+    assert {tuple(np.round(v, 12)) for v in wedge["vertices"]} == {(3.0, 3.0), (5.0, 3.0), (3.0, 5.0)}
+    assert len(wedge["normals"]) == len(wedge["offsets"]) == 3
     scenario = json.loads(turboadmm.write_scenario_json(problem))
-    from_json = plot.data_from_json(scenario, json.loads(solved.to_json()))
+    from_json = plot.data_from_json(scenario, solved)
     from_result = plot.data_from_result(result)
     assert [o.shape for o in from_json.obstacles] == ["box", "sphere", "polytope"]
     for a, b in zip(from_json.obstacles, from_result.obstacles):
         assert (a.shape, a.name, a.radius) == (b.shape, b.name, b.radius)
         if a.vertices is not None:
             np.testing.assert_array_equal(a.vertices, b.vertices)
+
+
+def test_mpc_figures_draw_the_obstacles_of_the_json():
+    """`turboadmm mpc --json` carries the obstacles (as solve's): the closed-loop figure draws them."""
+    problem = obstacle_problem_2d()
+    states = [np.repeat(a.x0[:, None], 3, axis=1).T.tolist() for a in problem.agents]
+    obstacles = json_obstacles(problem)
+    steps = [dict(status="solved", fallback=False, step_time_s=0.01, admm_iterations=5, outer_iterations=1,
+                  min_separation=6.0) for _ in range(2)]
+    result = {"d_safe": 1.0, "executed": [{"name": a.name, "states": x} for a, x in zip(problem.agents, states)],
+              "steps": steps, "summary": {"min_separation": 6.0}, "obstacles": obstacles}
+    figure = plot.mpc_trajectories(result)
+    patches = by_gid(figure.axes[0], "obstacle", figure.axes[0].patches)
+    assert [type(p) for p in patches.values()] == [Rectangle, Circle, Polygon]
+
+
+def json_obstacles(problem):
+    """The obstacles as the C++ report writes them (a Result's JSON)."""
+    import json
+
+    solver = turboadmm.Solver("osqp")
+    solver.setup(problem)
+    return json.loads(solver.solve(turboadmm.rest_trajectory(problem)).to_json())["obstacles"]
