@@ -162,6 +162,7 @@ void bind_settings(py::module_& m) {
       .def_readwrite("pair_leave_distance", &AdmmLoopSettings::pair_leave_distance)
       .def_readwrite("exclude_unreachable_copies", &AdmmLoopSettings::exclude_unreachable_copies)
       .def_readwrite("rest_fallback", &AdmmLoopSettings::rest_fallback)
+      .def_readwrite("obstacle_warm_start", &AdmmLoopSettings::obstacle_warm_start)
       .def_readwrite("polish", &AdmmLoopSettings::polish)
       .def_readwrite("polish_after_stall", &AdmmLoopSettings::polish_after_stall)
       .def_readwrite("polish_residual", &AdmmLoopSettings::polish_residual)

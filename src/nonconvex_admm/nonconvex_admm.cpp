@@ -1,6 +1,7 @@
 #include "turboadmm/nonconvex_admm/nonconvex_admm.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -10,6 +11,7 @@
 #include "common/stopwatch.hpp"
 #include "nonconvex_admm/anderson.hpp"
 #include "nonconvex_admm/polish.hpp"
+#include "turboadmm/problem/obstacle.hpp"
 #include "sqp/outer_loop_common.hpp"
 #include "turboadmm/errors.hpp"
 #include "turboadmm/scenarios/families.hpp"
@@ -217,9 +219,66 @@ void NonconvexAdmmSolver::update(const ProblemParameters& parameters) {
   setup_time_s_ = t0.seconds();
 }
 
+namespace {
+
+// Agent i alone with the obstacles (no pairs): the problem its obstacle warm start solves.
+Problem alone_with_obstacles(const Problem& p, int i) {
+  Problem q;
+  q.agents = {p.agents[static_cast<size_t>(i)]};
+  q.horizon = p.horizon;
+  q.d_safe = p.d_safe;
+  q.obstacles = p.obstacles;
+  return q;
+}
+
+bool passes_through_obstacle(const Problem& p, int i, const Trajectory& reference) {
+  const AgentModel& a = p.agents[static_cast<size_t>(i)];
+  for (int t = 1; t <= p.horizon; ++t)
+    for (const Obstacle& o : p.obstacles)
+      if (obstacle_distance(o, a.C * reference.states[static_cast<size_t>(i)].col(t)) < p.radius(i)) return true;
+  return false;
+}
+
+}  // namespace
+
+// AdmmLoopSettings::obstacle_warm_start: the reference, with each agent whose reference passes
+// through an obstacle replaced by its own solution alone among the obstacles (where solved).
+Trajectory NonconvexAdmmSolver::obstacle_warm_start(const Trajectory& reference, int& planned) const {
+  planned = 0;
+  Trajectory start = reference;
+  if (problem_.obstacles.empty() || !settings_.admm_loop.obstacle_warm_start) return start;
+  SqpSettings alone = settings_;
+  alone.admm_loop.obstacle_warm_start = false;  // the single-agent solve starts from its reference
+  AdmmSettings one_thread = admm_;
+  one_thread.threads = 1;
+  for (int i = 0; i < problem_.num_agents(); ++i) {
+    if (!passes_through_obstacle(problem_, i, reference)) continue;
+    NonconvexAdmmSolver solver(one_thread, alone);
+    solver.setup(alone_with_obstacles(problem_, i));
+    const SqpResult r = solver.solve();
+    if (!is_solved(r.status)) continue;  // the reference it is
+    start.states[static_cast<size_t>(i)] = r.trajectory.states.front();
+    start.inputs[static_cast<size_t>(i)] = r.trajectory.inputs.front();
+    ++planned;
+  }
+  return start;
+}
+
 SqpResult NonconvexAdmmSolver::solve() {
   if (!engine_) return detail::invalid_result(name(), "solve() called before a successful setup()");
-  return solve(reference_trajectory(problem_));
+  const detail::Stopwatch clock;
+  int planned = 0;
+  const Trajectory start = obstacle_warm_start(reference_trajectory(problem_), planned);
+  const double warm_start_s = clock.seconds();
+  SqpResult r = solve(start);
+  r.solve_time_s += warm_start_s;  // the single-agent solves are part of this one
+  if (planned > 0) {
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%.1f", 1e3 * warm_start_s);
+    r.message += " (started from " + std::to_string(planned) + " agent(s)' paths planned alone among the obstacles, " +
+                 ms + " ms)";
+  }
+  return r;
 }
 
 SqpResult NonconvexAdmmSolver::solve(const Trajectory& initial_guess) { return solve(initial_guess, DualStart::Zero); }

@@ -55,7 +55,8 @@ class NonconvexAdmmSolver {
   // Hessians and inverses, working-set maps and Riccati recursions; a solve after update()
   // solves the same problem as a fresh setup() with these parameters would.
   void update(const ProblemParameters& parameters);
-  SqpResult solve();                                // from the reference
+  // From the reference (with obstacles: AdmmLoopSettings::obstacle_warm_start's paths first).
+  SqpResult solve();
   SqpResult solve(const Trajectory& initial_guess);
   // … with the pair copies' scaled duals from the last solve (DualStart; the retry from rest,
   // if any, starts from zero). MPC: after update() with shifted references,
@@ -85,6 +86,8 @@ class NonconvexAdmmSolver {
 
  private:
   struct Attempt;
+  // AdmmLoopSettings::obstacle_warm_start; `planned`: the agents whose paths it replaced.
+  Trajectory obstacle_warm_start(const Trajectory& reference, int& planned) const;
   // `started`: seconds of this solve before the run (its observer's clock).
   SqpResult run(const Trajectory& start, bool hard, double elastic_weight, DualStart duals, double time_left,
                 double started, std::exception_ptr& observer_error);

@@ -40,6 +40,14 @@ struct AdmmLoopSettings {
   // A run from the reference that ends unsolved is retried from rest (every agent at x0) with
   // hard pair sets, when rest is a feasible point: it finds the "stay apart" local optimum.
   bool rest_fallback = true;
+  // With obstacles, solve() from the reference first plans each agent whose reference passes
+  // through an obstacle alone (its own single-agent solve: obstacles, no pairs) and starts the
+  // run from those paths: a reference through several obstacles linearizes into half-spaces
+  // an agent cannot reach in time (its first QP infeasible, then the rest fallback's slower run).
+  // Off by default: warehouse-N (5 seeds, 1 thread, 2026-12-21) N = 12: 409 → 385 ms mean and
+  // objectives 5–25× lower (the cold run ends near rest), but N = 20: 4/5 solved (seed 0 at the
+  // iteration limit, 13.8 s) against 5/5 without it. The solve's time includes the plans.
+  bool obstacle_warm_start = false;
   // Active pair copies (docs/design.md §2.3). A pair's copy at a step leaves the consensus
   // while its two agents are more than d_safe + margin + pair_leave_distance·d_safe apart at
   // their last QP solutions, and rejoins it once they are within d_safe + margin +
