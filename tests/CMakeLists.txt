@@ -30,6 +30,7 @@ set(TURBOADMM_TESTS
   test_warm_start
   test_radii
   test_obstacles_admm
+  test_obstacles
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

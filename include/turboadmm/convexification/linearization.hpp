@@ -1,7 +1,7 @@
 #pragma once
 // Convexification of the collision constraints around a trajectory (docs/design.md §2):
 //   n_e,t = (p̄_i,t − p̄_j,t) / ‖p̄_i,t − p̄_j,t‖,   n_e,tᵀ (p_i,t − p_j,t) ≥ d_e
-// (d_e = r_i + r_j, Problem::pair_distance), and of the obstacle constraints (§2.4):
+// (d_e = r_i + r_j, Problem::pair_distance), and of the obstacle constraints (§2.5):
 //   n_i,o,t = obstacle_proximity(O, p̄_i,t).normal,   n_i,o,tᵀ p_i,t ≥ h_O(n) + r_i
 // (h_O(n) ≥ max over O of nᵀx: every point of the half-space is r_i from O).
 

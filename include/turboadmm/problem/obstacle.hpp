@@ -1,5 +1,5 @@
 #pragma once
-// Static obstacles (Problem::obstacles) (docs/design.md §1.1): every agent keeps its position C x_t at least its
+// Static obstacles (Problem::obstacles) (docs/design.md §2.5): every agent keeps its position C x_t at least its
 // radius r_i away from every obstacle at t = 1..T (t = 0 is checked at validation):
 //
 //   dist(C_i x_i,t, O) ≥ r_i,   dist(p, O) = min over x in O of ‖p − x‖.
