@@ -31,6 +31,7 @@ set(TURBOADMM_TESTS
   test_radii
   test_obstacles_admm
   test_obstacles
+  test_obstacles_centralized
 )
 # What tests (and fuzz targets) need that the installed library does not ship: the QPS reader.
 add_library(turboadmm_test_support STATIC support/qps_reader.cpp)

@@ -32,7 +32,8 @@ void measure_iterate(const Problem& problem, const Trajectory& trajectory, doubl
   const Separation closest = min_separation(problem, trajectory, runner);
   it.min_separation = closest.distance;
   it.min_clearance = closest.clearance();
-  it.max_violation = std::max({0.0, -it.min_clearance, bound_violation(problem, trajectory),
+  it.min_obstacle_clearance = min_obstacle_clearance(problem, trajectory).clearance;
+  it.max_violation = std::max({0.0, -it.min_clearance, -it.min_obstacle_clearance, bound_violation(problem, trajectory),
                                dynamics_residual(problem, trajectory)});
 }
 

@@ -17,7 +17,8 @@ double relative_change(double f, double f_prev);
 // Quality measures of the returned trajectory, computed from the problem, not the solver.
 void measure(const Problem& problem, SqpResult& r);
 // An outer iteration's measures of `trajectory`: objective, its relative change from f_prev,
-// min separation, and the largest violation (collision shortfall, box excess, dynamics residual).
+// min separation, obstacle clearance, and the largest violation (collision or obstacle shortfall,
+// box excess, dynamics residual).
 // The pairs' distances on `runner`'s shares (the thread team's, in the ADMM loop).
 void measure_iterate(const Problem& problem, const Trajectory& trajectory, double f_prev, SqpIterationInfo& it,
                      LoopRunner& runner = serial_runner());

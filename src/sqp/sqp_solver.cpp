@@ -183,7 +183,8 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     it.qp_wall_time_s = t_qp.seconds();
     it.tie_breaks = lin.tie_breaks;
     it.elastic_weight = elastic_weight;
-    it.linearization_clearance = min_separation(problem_, point).clearance();
+    it.linearization_clearance =
+        std::min(min_separation(problem_, point).clearance(), min_obstacle_clearance(problem_, point).clearance);
     it.qp = qp.info;
     r.qp_time_s += it.qp_wall_time_s;
     r.iterations = k;
@@ -204,9 +205,12 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     stop_requested = detail::observer_stops(
         observer_, detail::outer_iteration_progress(OuterLoop::Sqp, r.history.back(), t0.seconds(), admm_iterations, admm),
         observer_error);
-    const bool collision_free = it.min_clearance >= -settings_.collision_tolerance;
+    const bool pairs_apart = it.min_clearance >= -settings_.collision_tolerance;
+    // Obstacle rows are hard and conservative, so a shortfall here is the QP's accuracy: the loop
+    // goes on (a new linearization at the slightly-inside point), and no μ can help.
+    const bool obstacles_clear = it.min_obstacle_clearance >= -settings_.collision_tolerance;
     const bool converged = it.objective_change < settings_.objective_tolerance;  // true objective, no penalty
-    if (converged && collision_free) {
+    if (converged && pairs_apart && obstacles_clear) {
       r.status = Status::Solved;
       r.message = "converged: relative objective change " + std::to_string(it.objective_change) +
                   " and collision-free";
@@ -217,7 +221,7 @@ SqpResult SqpSolver::solve(const Trajectory& initial_guess) {
     // tolerance is the QP's accuracy (OSQP's polish failed, ~1e-5 m), not slack: at the cap
     // the loop then goes on as with hard rows. (Raising μ on such shortfalls still helps:
     // OSQP solved crossing-20 seeds 0-2 that way, and ends max_iterations on them without.)
-    if (converged && lin.is_elastic()) {
+    if (converged && lin.is_elastic() && !pairs_apart) {
       const double shortfall = -it.min_clearance;
       const bool slack_left = shortfall > settings_.bound_tolerance * std::max(1.0, problem_.max_pair_distance());
       if (elastic_weight < settings_.elastic_weight_max) {

@@ -76,7 +76,9 @@ struct SqpSettings {
   AdmmLoopSettings admm_loop;
   int max_iterations = 50;
   double objective_tolerance = 1e-4;   // stop: |f_k − f_k−1| < tol·|f_k−1| and collision-free
-  double collision_tolerance = 1e-6;   // collision-free: every pair ≥ its distance − tol
+  // collision-free: every pair ≥ its distance − tol, every agent ≥ its radius − tol from
+  // every obstacle
+  double collision_tolerance = 1e-6;
   LinearizationOptions linearization;  // widened at the first iteration, see below
   // The first linearization point (the reference) typically collides: two references a few
   // cm apart give a gap direction that is noise, and with velocity boxes the first QP is
@@ -139,15 +141,20 @@ struct SqpIterationInfo {
   double objective_change = 0.0;   // relative, vs the previous iteration (inf at the first)
   double min_separation = 0.0;     // m, the distance of the pair with the least clearance
   double min_clearance = 0.0;      // m, min over pairs and steps of distance − pair distance
+  // m, min over agents, obstacles and steps of signed distance − r_i (min_obstacle_clearance;
+  // +inf without obstacles). The QP keeps its obstacle rows hard, so this is ≥ 0 up to the QP's
+  // accuracy.
+  double min_obstacle_clearance = std::numeric_limits<double>::infinity();
   // Largest violation of the original problem by the QP solution: collision shortfall
-  // max(0, −min clearance), box excess, or dynamics residual.
+  // max(0, −min clearance), obstacle shortfall, box excess, or dynamics residual.
   double max_violation = 0.0;
-  int tie_breaks = 0;              // coincident positions resolved by the tie-break
+  int tie_breaks = 0;              // coincident positions resolved by the tie-break, and obstacle rows given a passing side
   double elastic_weight = 0.0;     // μ of the pair rows in this iteration (inf: hard rows)
   // Min clearance (distance − pair distance) at the point the iteration's normals were taken
   // from (the previous QP solution for the SQP loop, the consensus copies for the ADMM loop):
   // ≥ 0 means every half-space contains that point, so the convexified problem is feasible
-  // with hard rows.
+  // with hard rows. The SQP loop takes the obstacles' clearance into the min too (their
+  // half-spaces contain every point that keeps r_i from the obstacle).
   double linearization_clearance = 0.0;
   QpSolveInfo qp;
   double qp_wall_time_s = 0.0;     // backend call, assembly included

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "turboadmm/errors.hpp"
 
@@ -37,7 +38,10 @@ int slot_of(const SparseMatrix& M, int row, int col) {
 
 double SparseQP::objective(const Vector& z) const { return 0.5 * z.dot(P * z) + q.dot(z) + constant; }
 
-QpLayout::QpLayout(const Problem& problem, bool elastic) : horizon_(problem.horizon), elastic_(elastic) {
+QpLayout::QpLayout(const Problem& problem, bool elastic) : QpLayout(problem, plan_obstacle_rows(problem), elastic) {}
+
+QpLayout::QpLayout(const Problem& problem, const std::vector<ObstacleRows>& obstacle_plan, bool elastic)
+    : horizon_(problem.horizon), elastic_(elastic) {
   for (const auto& a : problem.agents) {
     var_offset_.push_back(num_agent_variables_);
     row_offset_.push_back(num_dynamics_rows_);
@@ -47,6 +51,11 @@ QpLayout::QpLayout(const Problem& problem, bool elastic) : horizon_(problem.hori
     num_dynamics_rows_ += horizon_ * a.state_dim();
   }
   num_pair_rows_ = static_cast<int>(problem.pairs.size()) * horizon_;
+  obstacle_offset_.assign(problem.agents.size(), 0);
+  for (std::size_t i = 0; i < obstacle_plan.size(); ++i) {
+    obstacle_offset_[i] = num_obstacle_rows_;
+    num_obstacle_rows_ += obstacle_plan[i].size();
+  }
 }
 
 int QpLayout::input_index(int agent, int t) const {
@@ -61,8 +70,15 @@ int QpLayout::pair_row(int pair, int t) const { return num_dynamics_rows_ + pair
 
 int QpLayout::slack_index(int pair, int t) const { return num_agent_variables_ + pair * horizon_ + (t - 1); }
 
+int QpLayout::obstacle_row(int agent, int k) const {
+  return num_dynamics_rows_ + num_pair_rows_ + obstacle_offset_[agent] + k;
+}
+
 CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem, double collision_margin)
-    : problem_(problem), collision_margin_(collision_margin), layout_(problem) {
+    : problem_(problem),
+      collision_margin_(collision_margin),
+      obstacle_plan_(plan_obstacle_rows(problem)),
+      layout_(problem, obstacle_plan_, false) {
   if (!(collision_margin >= 0.0) || !std::isfinite(collision_margin))
     throw InvalidInputError("collision_margin", "must be finite and >= 0");
   build(false);
@@ -70,12 +86,13 @@ CentralizedQpBuilder::CentralizedQpBuilder(const Problem& problem, double collis
 
 void CentralizedQpBuilder::build(bool elastic) {
   const Problem& problem = problem_;
-  layout_ = QpLayout(problem, elastic);
+  layout_ = QpLayout(problem, obstacle_plan_, elastic);
   qp_ = SparseQP{};
   pair_entries_.clear();
+  obstacle_entries_.clear();
   const int T = problem.horizon;
   const int nv = layout_.num_variables();
-  const int nrows = layout_.num_dynamics_rows() + layout_.num_pair_rows();
+  const int nrows = layout_.num_rows();
   qp_.q = Vector::Zero(nv);
   qp_.var_lower = Vector::Constant(nv, -kInf);
   qp_.var_upper = Vector::Constant(nv, kInf);
@@ -140,6 +157,7 @@ void CentralizedQpBuilder::build(bool elastic) {
       qp_.var_names[slack] = "slack_" + tag;
     }
   }
+  add_obstacle_rows(A);
 
   qp_.P.resize(nv, nv);
   qp_.P.setFromTriplets(P.begin(), P.end());
@@ -158,10 +176,59 @@ void CentralizedQpBuilder::build(bool elastic) {
                                    agent == pair.i ? 1.0 : -1.0});
     }
   }
-  for (const auto& entry : pair_entries_) qp_.A.valuePtr()[entry.slot] = 0.0;  // explicit zeros keep the pattern
+  record_obstacle_slots(pos_cols);
+  // Explicit zeros keep the pattern.
+  for (const auto& entry : pair_entries_) qp_.A.valuePtr()[entry.slot] = 0.0;
+  for (const auto& entry : obstacle_entries_) qp_.A.valuePtr()[entry.slot] = 0.0;
+}
+
+// Placeholders in every slot a normal can touch (as for the pairs); update() writes the normals
+// and the lower bounds, which move with the linearization (the obstacle's extent along n).
+void CentralizedQpBuilder::add_obstacle_rows(Triplets& A) {
+  for (std::size_t i = 0; i < obstacle_plan_.size(); ++i) {
+    const ObstacleRows& plan = obstacle_plan_[i];
+    const int agent = static_cast<int>(i);
+    const std::vector<int> cols = position_columns(problem_.agents[i].C);
+    for (int k = 0; k < plan.size(); ++k) {
+      const int row = layout_.obstacle_row(agent, k), x = layout_.state_index(agent, plan.step[k]);
+      for (int c : cols) A.emplace_back(row, x + c, 1.0);
+      qp_.row_lower(row) = -kInf;  // no constraint until a linearization sets it
+      qp_.row_upper(row) = kInf;
+      qp_.row_names[row] = "obstacle_a" + std::to_string(agent) + "_o" + std::to_string(plan.obstacle[k]) + "_t" +
+                           std::to_string(plan.step[k]);
+    }
+  }
+}
+
+void CentralizedQpBuilder::record_obstacle_slots(const std::vector<std::vector<int>>& position_columns) {
+  for (std::size_t i = 0; i < obstacle_plan_.size(); ++i)
+    for (int k = 0; k < obstacle_plan_[i].size(); ++k) {
+      const int agent = static_cast<int>(i), row = layout_.obstacle_row(agent, k);
+      const int x = layout_.state_index(agent, obstacle_plan_[i].step[k]);
+      for (int c : position_columns[i]) obstacle_entries_.push_back({slot_of(qp_.A, row, x + c), agent, k, c});
+    }
+}
+
+void CentralizedQpBuilder::check_obstacle_rows(const Linearization& lin) const {
+  const auto mismatch = [](const std::string& what) {
+    throw InvalidInputError("linearization.obstacle_rows",
+                            what + ": not the rows plan_obstacle_rows(problem) gives (linearize_pairs fills them)");
+  };
+  if (lin.obstacle_rows.size() != obstacle_plan_.size())
+    mismatch(std::to_string(lin.obstacle_rows.size()) + " agents' rows for " +
+             std::to_string(obstacle_plan_.size()) + " planned");
+  const int d = problem_.position_dim();
+  for (std::size_t i = 0; i < obstacle_plan_.size(); ++i) {
+    const ObstacleRows& have = lin.obstacle_rows[i];
+    const ObstacleRows& plan = obstacle_plan_[i];
+    if (have.obstacle != plan.obstacle || have.step != plan.step || have.normals.rows() != d ||
+        have.normals.cols() != plan.size() || have.offsets.size() != plan.size())
+      mismatch("agent " + std::to_string(i) + "'s rows differ");
+  }
 }
 
 const SparseQP& CentralizedQpBuilder::update(const Linearization& lin) {
+  check_obstacle_rows(lin);
   if (lin.is_elastic() != layout_.is_elastic()) {
     build(lin.is_elastic());
     ++revision_;
@@ -169,6 +236,12 @@ const SparseQP& CentralizedQpBuilder::update(const Linearization& lin) {
   for (const PairEntry& entry : pair_entries_)
     qp_.A.valuePtr()[entry.slot] =
         entry.sign * lin.normals[entry.pair].col(entry.step - 1).dot(problem_.agents[entry.agent].C.col(entry.column));
+  for (const ObstacleEntry& entry : obstacle_entries_)
+    qp_.A.valuePtr()[entry.slot] =
+        lin.obstacle_rows[entry.agent].normals.col(entry.row).dot(problem_.agents[entry.agent].C.col(entry.column));
+  for (std::size_t i = 0; i < obstacle_plan_.size(); ++i)
+    for (int k = 0; k < obstacle_plan_[i].size(); ++k)
+      qp_.row_lower(layout_.obstacle_row(static_cast<int>(i), k)) = lin.obstacle_rows[i].offsets[k] + collision_margin_;
   if (layout_.is_elastic())
     qp_.q.tail(layout_.num_pair_rows()).setConstant(lin.elastic_weight);
   return qp_;

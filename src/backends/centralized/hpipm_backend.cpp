@@ -144,7 +144,14 @@ struct HpipmBackend::Impl {
   std::vector<int> x_offset, u_offset;  // agent's block in the stacked x_t / u_t
   std::vector<int> nx, nu, nbx, nbu, ng, ns;
   std::vector<Box> xbox, ubox;  // per stage
-  Matrix C;                     // num_pairs × NX, the pair rows of one stage
+  // Per stage t, its obstacle rows (agent, k: the agent's obstacle row k), after the pair rows
+  // among the stage's general constraints.
+  struct ObstacleRef {
+    int agent, row;
+  };
+  std::vector<std::vector<ObstacleRef>> obstacles_at;
+  Matrix C;                 // ng[t] × NX, the general rows of one stage (scratch: set_C copies)
+  std::vector<double> lg;   // ng[t], likewise
 
   Buffer dim_mem, qp_mem, sol_mem, arg_mem, ws_mem;
   d_ocp_qp_dim dim{};
@@ -156,6 +163,7 @@ struct HpipmBackend::Impl {
 
   void build(const Problem& p, const HpipmSettings& s, bool elastic_rows);
   void set_elastic_weight(double weight);
+  void set_general_rows(const Linearization& lin);
 };
 
 void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s, bool elastic_rows) {
@@ -208,8 +216,14 @@ void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s, bool el
     for (int k = 0; k < NU; ++k) ubox[t].add(k, ulo(k), uhi(k));
   nbx.resize(T + 1);
   nbu.resize(T + 1);
-  ng.assign(T + 1, num_pairs);
-  ng[0] = 0;
+  // Obstacle rows are stage-local on x_t: general rows of stage t, never soft (idxs below covers
+  // the pair rows only; centralized_qp.hpp says why).
+  obstacles_at.assign(T + 1, {});
+  const std::vector<ObstacleRows>& plan = builder->obstacle_plan();
+  for (std::size_t i = 0; i < plan.size(); ++i)
+    for (int k = 0; k < plan[i].size(); ++k) obstacles_at[plan[i].step[k]].push_back({static_cast<int>(i), k});
+  ng.assign(T + 1, 0);
+  for (int t = 1; t <= T; ++t) ng[t] = num_pairs + static_cast<int>(obstacles_at[t].size());
   ns.assign(T + 1, elastic ? num_pairs : 0);
   ns[0] = 0;
   for (int t = 0; t <= T; ++t) {
@@ -266,13 +280,16 @@ void HpipmBackend::Impl::build(const Problem& p, const HpipmSettings& s, bool el
     d_ocp_qp_set_lbu_mask(t, ptr(bu.lower_mask), &qp);
     d_ocp_qp_set_ubu_mask(t, ptr(bu.upper_mask), &qp);
   }
-  // Pair rows: n_e,tᵀC_i x_i,t − n_e,tᵀC_j x_j,t ≥ d_e (r_i + r_j), one-sided: ug masked out (the ug
-  // value itself is then never read; 0 as placeholder). C is written by each solve().
-  C = Matrix::Zero(num_pairs, NX);
+  // General rows of stage t: the pair rows n_e,tᵀC_i x_i,t − n_e,tᵀC_j x_j,t ≥ d_e (r_i + r_j), then
+  // the obstacle rows n_kᵀC_i x_i,t ≥ offset_k, all one-sided: ug masked out (the ug value itself
+  // is then never read; 0 as placeholder). C, and lg of the obstacle rows, are written by each solve().
   for (int t = 1; t <= T; ++t) {
-    std::vector<double> lg(num_pairs), ug(num_pairs, kMasked), lg_mask(num_pairs, 1.0), ug_mask(num_pairs, kMaskOff);
+    const int rows = ng[t];
+    std::vector<double> ug(rows, kMasked), lg_mask(rows, 1.0), ug_mask(rows, kMaskOff);
+    C = Matrix::Zero(rows, NX);
+    lg.assign(rows, 0.0);
     for (int e = 0; e < num_pairs; ++e) lg[e] = p.pair_distance(p.pairs[e]);
-    Matrix D = Matrix::Zero(num_pairs, nu[t]);
+    Matrix D = Matrix::Zero(rows, nu[t]);
     d_ocp_qp_set_C(t, ptr(C), &qp);
     d_ocp_qp_set_D(t, ptr(D), &qp);
     d_ocp_qp_set_lg(t, ptr(lg), &qp);
@@ -324,6 +341,36 @@ void HpipmBackend::Impl::set_elastic_weight(double weight) {
   }
 }
 
+// The linearization's rows of every stage: pair rows +n_e,tᵀC_i in agent i's columns, −n_e,tᵀC_j in
+// agent j's; obstacle rows n_kᵀC_i in agent i's, with their lower bounds (the builder's update()
+// has checked that the linearization's obstacle rows are the plan).
+void HpipmBackend::Impl::set_general_rows(const Linearization& lin) {
+  const Problem& p = *problem;
+  for (int t = 1; t <= T; ++t) {
+    C.setZero(ng[t], NX);
+    for (int e = 0; e < num_pairs; ++e) {
+      const auto& pair = p.pairs[e];
+      const Vector n = lin.normals[e].col(t - 1);
+      const auto& ai = p.agents[pair.i];
+      const auto& aj = p.agents[pair.j];
+      C.block(e, x_offset[pair.i], 1, ai.state_dim()) = n.transpose() * ai.C;
+      C.block(e, x_offset[pair.j], 1, aj.state_dim()) = -n.transpose() * aj.C;
+    }
+    lg.resize(ng[t]);
+    for (int e = 0; e < num_pairs; ++e) lg[e] = p.pair_distance(p.pairs[e]);
+    for (std::size_t j = 0; j < obstacles_at[t].size(); ++j) {
+      const auto [agent, k] = obstacles_at[t][j];
+      const ObstacleRows& rows = lin.obstacle_rows[agent];
+      const auto& a = p.agents[agent];
+      const int g = num_pairs + static_cast<int>(j);
+      C.block(g, x_offset[agent], 1, a.state_dim()) = rows.normals.col(k).transpose() * a.C;
+      lg[g] = rows.offsets[k];
+    }
+    d_ocp_qp_set_C(t, ptr(C), &qp);
+    d_ocp_qp_set_lg(t, ptr(lg), &qp);
+  }
+}
+
 HpipmBackend::HpipmBackend(HpipmSettings settings) : settings_(settings), impl_(std::make_unique<Impl>()) {
   settings_.validate();
 }
@@ -358,19 +405,7 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
   }
   d_ocp_qp_ipm_arg_set_tol_comp(&tol_comp, &m.arg);
 
-  // Pair rows of step t: +n_e,tᵀC_i in agent i's columns, −n_e,tᵀC_j in agent j's.
-  for (int t = 1; t <= m.T; ++t) {
-    m.C.setZero();
-    for (int e = 0; e < m.num_pairs; ++e) {
-      const auto& pair = p.pairs[e];
-      const Vector n = linearization.normals[e].col(t - 1);
-      const auto& ai = p.agents[pair.i];
-      const auto& aj = p.agents[pair.j];
-      m.C.block(e, m.x_offset[pair.i], 1, ai.state_dim()) = n.transpose() * ai.C;
-      m.C.block(e, m.x_offset[pair.j], 1, aj.state_dim()) = -n.transpose() * aj.C;
-    }
-    d_ocp_qp_set_C(t, ptr(m.C), &m.qp);
-  }
+  m.set_general_rows(linearization);
   if (settings_.warm_start && !linearization_point.empty()) {
     Vector x(m.NX), u(m.NU);
     for (int t = 0; t <= m.T; ++t) {
@@ -419,10 +454,11 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
   // dynamics duals are −π, pair-row duals λ_ug − λ_lg, bound duals λ_ub − λ_lb.
   const QpLayout& layout = m.builder->layout();
   Vector z(layout.num_variables());
-  Vector row_duals = Vector::Zero(layout.num_dynamics_rows() + layout.num_pair_rows());
+  Vector row_duals = Vector::Zero(layout.num_rows());
   Vector bound_duals = Vector::Zero(layout.num_variables());
   Vector x(m.NX), u(m.NU), pi(m.NX);
-  Vector lam_lg(m.num_pairs), lam_ug(m.num_pairs), slack(m.num_pairs), lam_ls(m.num_pairs);
+  const int max_ng = *std::max_element(m.ng.begin(), m.ng.end());
+  Vector lam_lg(max_ng), lam_ug(max_ng), slack(m.num_pairs), lam_ls(m.num_pairs);
   std::vector<double> lam_l, lam_u;
   for (int t = 0; t <= m.T; ++t) {
     if (t < m.T) {
@@ -456,10 +492,15 @@ QpSolveResult HpipmBackend::solve(const Linearization& linearization, const Traj
         z.segment(layout.state_index(i, t), ni) = x.segment(m.x_offset[i], ni);
         bound_duals.segment(layout.state_index(i, t), ni) = xbd.segment(m.x_offset[i], ni);
       }
-      if (m.num_pairs > 0) {
+      if (m.ng[t] > 0) {
         d_ocp_qp_sol_get_lam_lg(t, &m.sol, lam_lg.data());
         d_ocp_qp_sol_get_lam_ug(t, &m.sol, lam_ug.data());
         for (int e = 0; e < m.num_pairs; ++e) row_duals(layout.pair_row(e, t)) = lam_ug(e) - lam_lg(e);
+        for (std::size_t j = 0; j < m.obstacles_at[t].size(); ++j) {
+          const auto [agent, k] = m.obstacles_at[t][j];
+          const int g = m.num_pairs + static_cast<int>(j);
+          row_duals(layout.obstacle_row(agent, k)) = lam_ug(g) - lam_lg(g);
+        }
       }
       if (m.elastic && m.num_pairs > 0) {  // s_l, and its bound's multiplier (negative: lower side)
         d_ocp_qp_sol_get_sl(t, &m.sol, slack.data());

@@ -86,6 +86,7 @@ QpSolveResult QpoasesBackend::solve(const Linearization& linearization, const Tr
   // at setup; the elastic form adds one slack per pair row on top.)
   if (impl_->builder->revision() != impl_->revision) impl_->prepare(qp);
   impl_->A = RowMajorMatrix(qp.A);
+  impl_->lbA = clamp_infinite(qp.row_lower);  // obstacle rows' bounds move with the linearization
   QpSolveResult result;
   result.info.setup_time_s = t0.seconds();
   const detail::Stopwatch t1;

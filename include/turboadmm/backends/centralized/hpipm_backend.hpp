@@ -4,7 +4,9 @@
 // form (docs/design.md §3): stages t = 0..T, the state of a stage is the stacked x_t of all agents
 // (Σ n_i), its input the stacked u_t (Σ m_i, none at t = T); block-diagonal dynamics, cost and
 // boxes; the pair rows of step t are the general constraints (C rows, D = 0) of stage t,
-// lg = d_safe with the upper side masked out (ug_mask = 0). x_0 is eliminated: stage 0 has no
+// lg = d_safe with the upper side masked out (ug_mask = 0), followed by the obstacle rows of
+// step t (stage-local on x_t, lg = their offsets, ug masked; hard also when the pair rows are
+// soft, centralized_qp.hpp). x_0 is eliminated: stage 0 has no
 // state and A·x0 is its dynamics offset b_0 (or, eliminate_initial_state = false, a stage-0
 // state box lbx = ubx = x0).
 

@@ -1,7 +1,8 @@
 #pragma once
 // PIQP (proximal interior point, sparse, header-only from the casadi wheel) on the centralized
 // QP: the open interior-point solver standing in for MOSEK, which needs a licence. Dynamics
-// rows go to PIQP's A z = b, pair rows to h_l ≤ G z ≤ h_u, boxes to its native x_l ≤ z ≤ x_u.
+// rows go to PIQP's A z = b, pair and obstacle rows to h_l ≤ G z ≤ h_u, boxes to its native
+// x_l ≤ z ≤ x_u.
 
 #include <memory>
 

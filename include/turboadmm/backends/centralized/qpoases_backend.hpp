@@ -1,8 +1,8 @@
 #pragma once
 // qpOASES 3.2 (SQProblem, dense) on the whole centralized QP, "where it fits": its dense
 // active-set factorizations grow with the cube of the variable count, so setup() refuses
-// problems above max_variables. The SQP's new pair rows go to SQProblem::hotstart, which
-// keeps the previous working set.
+// problems above max_variables. The SQP's new pair and obstacle rows (and the obstacle rows'
+// new lower bounds) go to SQProblem::hotstart, which keeps the previous working set.
 
 #include <memory>
 
