@@ -148,7 +148,7 @@ struct SqpIterationInfo {
   // Largest violation of the original problem by the QP solution: collision shortfall
   // max(0, −min clearance), obstacle shortfall, box excess, or dynamics residual.
   double max_violation = 0.0;
-  int tie_breaks = 0;              // coincident positions resolved by the tie-break, and obstacle rows given a passing side
+  int tie_breaks = 0;              // coincident positions resolved by the tie-break
   double elastic_weight = 0.0;     // μ of the pair rows in this iteration (inf: hard rows)
   // Min clearance (distance − pair distance) at the point the iteration's normals were taken
   // from (the previous QP solution for the SQP loop, the consensus copies for the ADMM loop):
