@@ -349,24 +349,29 @@ Problem through_a_box() {
   return p;
 }
 
-// The reference's steps inside the box (only step 5: y = 4.5) pass on the reference's side of
-// the box's middle x = 0.3 (x ≤ −0.5 − 1); those outside keep the closest point's normal (step 4,
-// 0.2 m above: y ≥ 6.2; step 6, 0.4 m below: y ≤ 3). The nearest face at step 5 (the bottom,
-// y ≤ 3) would ask for 3.2 m in one step at |v| ≤ 2: the first QP was infeasible.
+// The reference's step inside the box (step 5: y = 4.5) passes on the reference's side of the
+// box's middle x = 0.3 (x ≤ −0.5 − 1), at any linearization; the steps just outside keep the
+// closest point's normal (step 4, 0.2 m above: y ≥ 6.2; step 6, 0.4 m below: y ≤ 3), except at
+// the first linearization, where every step within r = 1 of the box passes beside it too.
 TEST(ObstaclePassingSide, AReferenceThroughAnObstaclePassesBesideIt) {
   const Problem p = through_a_box();
   validate(p);
-  const ObstacleRows rows = test::first_linearization(p).obstacle_rows[0];
-  const auto normal_at = [&](int t) {
+  const auto row = [](const ObstacleRows& rows, int t) {
     const auto k = std::find(rows.step.begin(), rows.step.end(), t) - rows.step.begin();
     return std::make_pair(Vector(rows.normals.col(k)), rows.offsets[k]);
   };
-  EXPECT_NEAR((normal_at(4).first - vec({0, 1})).norm(), 0, 1e-12);
-  EXPECT_NEAR(normal_at(4).second, 5.2 + 1.0, 1e-12);
-  EXPECT_NEAR((normal_at(5).first - vec({-1, 0})).norm(), 0, 1e-12);
-  EXPECT_NEAR(normal_at(5).second, 0.5 + 1.0, 1e-12);
-  EXPECT_NEAR((normal_at(6).first - vec({0, -1})).norm(), 0, 1e-12);
-  EXPECT_NEAR(normal_at(6).second, -4.0 + 1.0, 1e-12);
+  const auto expect_row = [](const std::pair<Vector, double>& got, const Vector& normal, double offset) {
+    EXPECT_NEAR((got.first - normal).norm(), 0, 1e-12) << got.first.transpose();
+    EXPECT_NEAR(got.second, offset, 1e-12);
+  };
+  const ObstacleRows plain = linearize_pairs(p, reference_trajectory(p)).obstacle_rows[0];
+  expect_row(row(plain, 4), vec({0, 1}), 5.2 + 1.0);
+  expect_row(row(plain, 5), vec({-1, 0}), 0.5 + 1.0);
+  expect_row(row(plain, 6), vec({0, -1}), -4.0 + 1.0);
+  const ObstacleRows first = test::first_linearization(p).obstacle_rows[0];
+  for (int t : {4, 5, 6}) expect_row(row(first, t), vec({-1, 0}), 0.5 + 1.0);
+  expect_row(row(first, 3), row(plain, 3).first, row(plain, 3).second);  // 1.1 m above: clear
+  expect_row(row(first, 7), row(plain, 7).first, row(plain, 7).second);
   // The loop solves it, passing on that side.
   Solver solver("piqp");
   solver.setup(p);

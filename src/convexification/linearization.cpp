@@ -178,7 +178,7 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
   }
   if (!problem.obstacles.empty()) {
     lin.obstacle_rows = plan_obstacle_rows(problem);
-    linearize_obstacles(problem, around, lin.obstacle_rows);
+    linearize_obstacles(problem, around, lin.obstacle_rows, options);
   }
   return lin;
 }
@@ -240,20 +240,24 @@ Vector passing_direction(const Matrix& path, const Vector& c) {
 
 }  // namespace
 
-void linearize_obstacles(const Problem& problem, const Trajectory& around, std::vector<ObstacleRows>& rows) {
+void linearize_obstacles(const Problem& problem, const Trajectory& around, std::vector<ObstacleRows>& rows,
+                         const LinearizationOptions& options) {
   for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
     ObstacleRows& r = rows[static_cast<std::size_t>(i)];
     if (r.size() == 0) continue;
     const AgentModel& a = problem.agents[static_cast<std::size_t>(i)];
     const Matrix path = a.C * around.states[static_cast<std::size_t>(i)];
+    const double passing = std::max(0.0, options.tie_break_fraction * (problem.radius(i) - options.tie_break_tolerance));
     for (int k = 0; k < r.size(); ++k) {
       const Obstacle& o = problem.obstacles[r.obstacle[k]];
       const ObstacleProximity near = obstacle_proximity(o, path.col(r.step[k]));
       r.normals.col(k) = near.normal;
       r.offsets[k] = near.offset + problem.radius(i);
-      if (near.distance > 0.0) continue;
-      // Inside: the side the path passes the obstacle on, the same at every step inside (the
-      // radial normal turns half a circle across the obstacle, more than an agent can follow).
+      if (near.distance > passing) continue;
+      // Inside (or, at a first linearization, within r_i): the side the path passes the obstacle
+      // on, the same at every such step (the radial normal turns half a circle across the
+      // obstacle, more than an agent can follow; just outside, the closest point's normal still
+      // faces the path, entry side before the obstacle and exit side after it).
       const Vector side = passing_direction(path, obstacle_centre(o));
       if (side.size() == 0 || !(side.norm() > 0.0)) continue;
       r.normals.col(k) = side;

@@ -86,8 +86,16 @@ Linearization linearize_pairs(const Problem& problem, const Trajectory& around,
 std::vector<ObstacleRows> plan_obstacle_rows(const Problem& problem);
 
 // Sets every planned row's normal and offset from the agents' positions at `around`
-// (obstacle_proximity: the closest point's direction outside, the nearest face inside).
-void linearize_obstacles(const Problem& problem, const Trajectory& around, std::vector<ObstacleRows>& rows);
+// (obstacle_proximity: the closest point's direction outside), and, inside an obstacle, the side
+// on which the agent's path passes its centre (offset obstacle_support + r_i). With
+// options.tie_break_fraction > 0 (the SQP loop's first linearization, at the reference) the
+// passing side also takes every point closer than tie_break_fraction·(r_i − tie_break_tolerance):
+// a reference that grazes an obstacle's entry side at one step, is inside at the next and 0.5 m
+// past its exit side at the one after gets entry and exit half-spaces 2 r_i + the depth apart,
+// more than its velocity box lets it cross (crossing-4 with a 1.2 m box: every centralized
+// backend's first QP infeasible, tests/test_obstacles_centralized.cpp).
+void linearize_obstacles(const Problem& problem, const Trajectory& around, std::vector<ObstacleRows>& rows,
+                         const LinearizationOptions& options = {});
 
 // The tie-break normal above, of pair `pair` at step t = 1..T.
 Vector tie_break_normal(const Problem& problem, const AgentPair& pair, int t);
